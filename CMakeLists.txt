@@ -1,0 +1,99 @@
+cmake_minimum_required(VERSION 3.16)
+project(uav_fusion_nav LANGUAGES CXX C)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# Warnings are errors on our own targets only (not on third-party headers, included as SYSTEM).
+set(UFN_WARNINGS -Wall -Wextra -Werror)
+
+# Python used for the trainer tests (the venv made by catkin_ws_setup.sh); Debian's python otherwise.
+set(UFN_VENV_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python that runs the trainer's pytest suite")
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs rosgraph_msgs
+  tf2 tf2_ros tf2_eigen tf2_geometry_msgs tf2_sensor_msgs message_filters pcl_conversions cv_bridge
+  message_generation)
+find_package(Eigen3 REQUIRED)
+find_package(PCL REQUIRED COMPONENTS common filters)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+find_package(octomap REQUIRED)
+find_package(Torch REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+find_package(pybind11 CONFIG REQUIRED)
+
+add_message_files(FILES
+  RewardTerms.msg EpisodeStatus.msg DepthFeatures.msg DecisionStats.msg SafetyStatus.msg)
+add_service_files(FILES ResetEpisode.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES uav_fusion_nav_core uav_fusion_nav_nodelets
+  CATKIN_DEPENDS roscpp nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
+                 rosgraph_msgs tf2 tf2_ros message_filters message_runtime
+  DEPENDS OCTOMAP)
+
+# ---------------------------------------------------------------------------------------------------
+# The ROS-free core. The check below fails the build when any core file includes a ROS header.
+add_custom_target(uav_fusion_nav_core_ros_free_check ALL
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_core_ros_free.cmake
+  COMMENT "Checking that the core includes no ROS header"
+  VERBATIM)
+
+add_library(uav_fusion_nav_core
+  src/core/config_error.cpp
+  src/core/lidar_downsampler.cpp
+)
+add_dependencies(uav_fusion_nav_core uav_fusion_nav_core_ros_free_check)
+target_include_directories(uav_fusion_nav_core PUBLIC include)
+target_include_directories(uav_fusion_nav_core SYSTEM PUBLIC
+  ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
+target_compile_definitions(uav_fusion_nav_core PUBLIC ${PCL_DEFINITIONS})
+target_compile_options(uav_fusion_nav_core PRIVATE ${UFN_WARNINGS})
+target_link_libraries(uav_fusion_nav_core PUBLIC
+  ${PCL_LIBRARIES} ${OpenCV_LIBS} ${OCTOMAP_LIBRARIES} ${TORCH_LIBRARIES} PkgConfig::ODE
+  yaml-cpp nlohmann_json::nlohmann_json)
+
+# ---------------------------------------------------------------------------------------------------
+# The ROS side: thin nodelets over the core.
+add_library(uav_fusion_nav_nodelets
+  src/nodelets/lidar_downsample_nodelet.cpp
+)
+add_dependencies(uav_fusion_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+target_include_directories(uav_fusion_nav_nodelets SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_compile_options(uav_fusion_nav_nodelets PRIVATE ${UFN_WARNINGS})
+target_link_libraries(uav_fusion_nav_nodelets PUBLIC uav_fusion_nav_core ${catkin_LIBRARIES})
+
+install(TARGETS uav_fusion_nav_core uav_fusion_nav_nodelets
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch config scenarios models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---------------------------------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  catkin_add_gtest(test_core
+    test/core/test_lidar_downsampler.cpp
+    test/core/test_config_error.cpp)
+  target_compile_options(test_core PRIVATE ${UFN_WARNINGS})
+  target_link_libraries(test_core uav_fusion_nav_core gtest_main)
+
+  add_rostest(test/ros/lidar_downsample_nodelet.test)
+
+  # The trainer's pytest suite, run with the venv's Python; catkin's wrapper writes a failure result
+  # if pytest leaves none, and catkin_test_results counts it with every other suite.
+  catkin_run_tests_target("pytest" "trainer" "pytest-trainer.xml"
+    COMMAND "${UFN_VENV_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/trainer/tests --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-trainer.xml"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/trainer)
+endif()

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Runs every test of uav_fusion_nav: gtest (core), rostest (nodelets, sim) and pytest (trainer).
+# Sets the machine up first when needed (catkin_ws_setup.sh is idempotent and quick when done).
+# Prints per-suite counts and the closing line "N passed, N failed"; exits non-zero when any test
+# fails or errors, when a suite ran no test, or when the build fails.
+#
+# Usage: bash scripts/run_tests.sh     (environment: see catkin_ws_setup.sh; UFN_WS, UFN_VENV)
+set -eo pipefail
+REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+WS="${UFN_WS:-$REPO/.catkin_ws}"
+export UFN_WS="$WS"
+
+bash "$REPO/catkin_ws_setup.sh"
+
+results="$WS/build/uav_fusion_nav/test_results"
+rm -rf "$results"
+echo
+echo "==> [tests] building and running the tests (results in $results)"
+set +e
+(cd "$WS" && catkin build --no-status --no-deps uav_fusion_nav --make-args tests && \
+ catkin build --no-status --no-deps -v uav_fusion_nav --catkin-make-args run_tests) \
+  > "$WS/run_tests.log" 2>&1
+build_rc=$?
+set -e
+if [ "$build_rc" -ne 0 ]; then
+  tail -n 80 "$WS/run_tests.log"
+  echo "!!! [tests] the test build or run failed (rc $build_rc); full log: $WS/run_tests.log"
+  echo "0 passed, 1 failed"
+  exit 1
+fi
+# Show what the runners printed (gtest, rostest and pytest summaries) for the log reader.
+grep -E '^\[ *(RUN|OK|FAILED|PASSED) *\]|^\[(ROSTEST|ROSUNIT)\]|(passed|failed).* in [0-9.]+s|SUMMARY|^ \* RESULT|^ \* TESTS|^ \* ERRORS|^ \* FAILURES' \
+  "$WS/run_tests.log" || true
+echo
+/usr/bin/python3 "$REPO/scripts/test_summary.py" "$results" gtest rostest pytest

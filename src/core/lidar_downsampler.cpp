@@ -1,0 +1,113 @@
+#include "uav_fusion_nav/core/lidar_downsampler.h"
+
+#include <pcl/filters/voxel_grid.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "uav_fusion_nav/core/config_error.h"
+
+namespace uav_fusion_nav {
+
+namespace {
+constexpr double kTwoPi = 6.28318530717958647692;
+}  // namespace
+
+void LidarDownsamplerConfig::validate() const {
+  requireInRange("num_bins", num_bins, 4, 4096);
+  requireInRange("angle_min_rad", angle_min_rad, -kTwoPi, kTwoPi);
+  requireInRange("min_range_m", min_range_m, 0.0, 1000.0);
+  requireGreater("max_range_m", max_range_m, min_range_m);
+  requireInRange("z_min_m", z_min_m, -100.0, 100.0);
+  requireGreater("z_max_m", z_max_m, z_min_m);
+  requireInRange("voxel_leaf_m", voxel_leaf_m, 0.0, 10.0);
+}
+
+LidarDownsampler::LidarDownsampler(const LidarDownsamplerConfig& config)
+    : config_(config),
+      filtered_(new pcl::PointCloud<pcl::PointXYZ>),
+      voxelized_(new pcl::PointCloud<pcl::PointXYZ>) {
+  config_.validate();
+  bin_width_rad_ = kTwoPi / config_.num_bins;
+}
+
+int LidarDownsampler::binOf(float x, float y) const {
+  double a = std::atan2(static_cast<double>(y), static_cast<double>(x)) - config_.angle_min_rad;
+  a -= kTwoPi * std::floor(a / kTwoPi);  // [0, 2 pi)
+  const int b = static_cast<int>(a / bin_width_rad_);
+  return std::min(b, config_.num_bins - 1);  // guards a == 2 pi after rounding
+}
+
+const LidarDownsampleStats& LidarDownsampler::compute(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                                      float* ranges_m) {
+  stats_ = LidarDownsampleStats{};
+  stats_.input_points = cloud.size();
+  filtered_->clear();
+  filtered_->reserve(cloud.size());
+  double r2;
+  for (const auto& p : cloud.points) {
+    if (accept(p.x, p.y, p.z, &r2)) filtered_->push_back(p);
+  }
+  if (config_.voxel_leaf_m > 0.0 && !filtered_->empty()) {
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    const float leaf = static_cast<float>(config_.voxel_leaf_m);
+    grid.setLeafSize(leaf, leaf, leaf);
+    grid.setInputCloud(filtered_);
+    grid.filter(*voxelized_);
+    std::swap(filtered_, voxelized_);
+  }
+  binFiltered(ranges_m);
+  return stats_;
+}
+
+const LidarDownsampleStats& LidarDownsampler::computeXyz(const float* xyz, size_t num_points,
+                                                         float* ranges_m) {
+  stats_ = LidarDownsampleStats{};
+  stats_.input_points = num_points;
+  std::fill(ranges_m, ranges_m + config_.num_bins, static_cast<float>(config_.max_range_m));
+  double r2;
+  for (size_t i = 0; i < num_points; ++i) {
+    const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
+    if (!accept(x, y, z, &r2)) continue;
+    ++stats_.after_voxel;
+    float& bin = ranges_m[binOf(x, y)];
+    bin = std::min(bin, static_cast<float>(std::sqrt(r2)));
+  }
+  return stats_;
+}
+
+bool LidarDownsampler::accept(float x, float y, float z, double* r2) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+    ++stats_.non_finite;
+    return false;
+  }
+  if (z < config_.z_min_m || z > config_.z_max_m) {
+    ++stats_.out_of_band;
+    return false;
+  }
+  *r2 = static_cast<double>(x) * x + static_cast<double>(y) * y;
+  if (*r2 < config_.min_range_m * config_.min_range_m ||
+      *r2 > config_.max_range_m * config_.max_range_m) {
+    ++stats_.out_of_range;
+    return false;
+  }
+  return true;
+}
+
+void LidarDownsampler::binFiltered(float* ranges_m) {
+  std::fill(ranges_m, ranges_m + config_.num_bins, static_cast<float>(config_.max_range_m));
+  stats_.after_voxel = filtered_->size();
+  for (const auto& p : filtered_->points) {
+    float& bin = ranges_m[binOf(p.x, p.y)];
+    bin = std::min(bin, std::sqrt(p.x * p.x + p.y * p.y));
+  }
+}
+
+void LidarDownsampler::normalize(const float* ranges_m, float* out) const {
+  const float inv = static_cast<float>(1.0 / config_.max_range_m);
+  for (int i = 0; i < config_.num_bins; ++i) {
+    out[i] = std::clamp(ranges_m[i] * inv, 0.0f, 1.0f);
+  }
+}
+
+}  // namespace uav_fusion_nav

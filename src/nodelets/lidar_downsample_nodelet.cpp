@@ -1,0 +1,88 @@
+// velodyne_points (PointCloud2) -> scan_128 (LaserScan): a thin shell over core::LidarDownsampler.
+#include <nodelet/nodelet.h>
+#include <pcl_conversions/pcl_conversions.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/PointCloud2.h>
+
+#include <memory>
+
+#include "uav_fusion_nav/core/lidar_downsampler.h"
+#include "uav_fusion_nav/ros/params.h"
+
+namespace uav_fusion_nav {
+
+class LidarDownsampleNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    LidarDownsamplerConfig config;
+    ros_params::get(pnh, "num_bins", config.num_bins);
+    ros_params::get(pnh, "angle_min_rad", config.angle_min_rad);
+    ros_params::get(pnh, "min_range_m", config.min_range_m);
+    ros_params::get(pnh, "max_range_m", config.max_range_m);
+    ros_params::get(pnh, "z_min_m", config.z_min_m);
+    ros_params::get(pnh, "z_max_m", config.z_max_m);
+    ros_params::get(pnh, "voxel_leaf_m", config.voxel_leaf_m);
+    ros_params::validate(pnh, "", config);
+    downsampler_ = std::make_unique<LidarDownsampler>(config);
+    ranges_.resize(config.num_bins);
+
+    scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan_128", 1);
+    cloud_sub_ = nh.subscribe("velodyne_points", 1, &LidarDownsampleNodelet::onCloud, this);
+    NODELET_INFO("lidar_downsample: %d bins, range %.2f..%.2f m, band z %.2f..%.2f m, leaf %.3f m",
+                 config.num_bins, config.min_range_m, config.max_range_m, config.z_min_m,
+                 config.z_max_m, config.voxel_leaf_m);
+  }
+
+  void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
+    if (!hasXyz(*msg)) {
+      NODELET_ERROR_THROTTLE(5.0, "lidar_downsample: dropped cloud: expected float32 x, y, z fields");
+      return;
+    }
+    if (msg->data.size() < static_cast<size_t>(msg->row_step) * msg->height ||
+        msg->row_step < static_cast<size_t>(msg->point_step) * msg->width) {
+      NODELET_ERROR_THROTTLE(5.0, "lidar_downsample: dropped cloud: data size %zu does not match "
+                             "%u x %u points of %u bytes", msg->data.size(), msg->width, msg->height,
+                             msg->point_step);
+      return;
+    }
+    pcl::fromROSMsg(*msg, cloud_);
+    downsampler_->compute(cloud_, ranges_.data());
+
+    const LidarDownsamplerConfig& c = downsampler_->config();
+    sensor_msgs::LaserScan scan;
+    scan.header = msg->header;
+    scan.angle_increment = static_cast<float>(2.0 * M_PI / c.num_bins);
+    // Each beam reports its bin's centre angle.
+    scan.angle_min = static_cast<float>(c.angle_min_rad) + 0.5f * scan.angle_increment;
+    scan.angle_max = scan.angle_min + scan.angle_increment * (c.num_bins - 1);
+    scan.range_min = static_cast<float>(c.min_range_m);
+    scan.range_max = static_cast<float>(c.max_range_m);
+    scan.ranges = ranges_;
+    scan_pub_.publish(scan);
+  }
+
+  static bool hasXyz(const sensor_msgs::PointCloud2& msg) {
+    int found = 0;
+    for (const auto& f : msg.fields) {
+      if ((f.name == "x" || f.name == "y" || f.name == "z") &&
+          f.datatype == sensor_msgs::PointField::FLOAT32) {
+        ++found;
+      }
+    }
+    return found == 3;
+  }
+
+  std::unique_ptr<LidarDownsampler> downsampler_;
+  pcl::PointCloud<pcl::PointXYZ> cloud_;
+  std::vector<float> ranges_;
+  ros::Publisher scan_pub_;
+  ros::Subscriber cloud_sub_;
+};
+
+}  // namespace uav_fusion_nav
+
+PLUGINLIB_EXPORT_CLASS(uav_fusion_nav::LidarDownsampleNodelet, nodelet::Nodelet)
