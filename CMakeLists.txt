@@ -25,8 +25,10 @@ find_package(octomap REQUIRED)
 find_package(Torch REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
 add_message_files(FILES
@@ -49,18 +51,29 @@ add_custom_target(uav_fusion_nav_core_ros_free_check ALL
   VERBATIM)
 
 add_library(uav_fusion_nav_core
+  src/core/batch_simulator.cpp
   src/core/config_error.cpp
+  src/core/depth_preprocessor.cpp
+  src/core/geometry.cpp
   src/core/lidar_downsampler.cpp
+  src/core/observation.cpp
+  src/core/ray_caster.cpp
+  src/core/reward.cpp
+  src/core/scenario.cpp
+  src/core/sensors.cpp
+  src/core/simulator.cpp
+  src/core/uav_world.cpp
+  src/core/yaml_reader.cpp
 )
 add_dependencies(uav_fusion_nav_core uav_fusion_nav_core_ros_free_check)
 target_include_directories(uav_fusion_nav_core PUBLIC include)
 target_include_directories(uav_fusion_nav_core SYSTEM PUBLIC
   ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
-target_compile_definitions(uav_fusion_nav_core PUBLIC ${PCL_DEFINITIONS})
+target_compile_definitions(uav_fusion_nav_core PUBLIC ${PCL_DEFINITIONS} dDOUBLE)
 target_compile_options(uav_fusion_nav_core PRIVATE ${UFN_WARNINGS})
 target_link_libraries(uav_fusion_nav_core PUBLIC
   ${PCL_LIBRARIES} ${OpenCV_LIBS} ${OCTOMAP_LIBRARIES} ${TORCH_LIBRARIES} PkgConfig::ODE
-  yaml-cpp nlohmann_json::nlohmann_json)
+  yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 
 # ---------------------------------------------------------------------------------------------------
 # The ROS side: thin nodelets over the core.
@@ -71,6 +84,15 @@ add_dependencies(uav_fusion_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp $
 target_include_directories(uav_fusion_nav_nodelets SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_compile_options(uav_fusion_nav_nodelets PRIVATE ${UFN_WARNINGS})
 target_link_libraries(uav_fusion_nav_nodelets PUBLIC uav_fusion_nav_core ${catkin_LIBRARIES})
+
+# ---------------------------------------------------------------------------------------------------
+# Python bindings: `import uav_fusion_nav_sim` once the workspace is sourced.
+pybind11_add_module(uav_fusion_nav_sim MODULE src/python/module.cpp)
+target_compile_options(uav_fusion_nav_sim PRIVATE ${UFN_WARNINGS})
+target_link_libraries(uav_fusion_nav_sim PRIVATE uav_fusion_nav_core)
+set_target_properties(uav_fusion_nav_sim PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION})
+install(TARGETS uav_fusion_nav_sim LIBRARY DESTINATION ${CATKIN_GLOBAL_PYTHON_DESTINATION})
 
 install(TARGETS uav_fusion_nav_core uav_fusion_nav_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

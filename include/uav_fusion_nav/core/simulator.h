@@ -1,0 +1,111 @@
+// The headless simulator: one episode of one UAV in an ODE world with ray-cast sensors, the
+// episode logic and reward, and the observation builder. The ROS sim nodelet and the Python
+// bindings (and through them the trainer) both drive this class.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "uav_fusion_nav/core/observation.h"
+#include "uav_fusion_nav/core/reward.h"
+#include "uav_fusion_nav/core/scenario.h"
+#include "uav_fusion_nav/core/sensors.h"
+#include "uav_fusion_nav/core/uav_world.h"
+
+namespace uav_fusion_nav {
+
+/// Everything but the scenario. Defaults are the paper's (see docs/simulator.md); config/sim.yaml
+/// holds the same values for the ROS node and the trainer.
+struct SimConfig {
+  UavConfig uav;
+  LidarConfig lidar;
+  DepthCameraConfig camera;
+  LidarDownsamplerConfig lidar_bins;  //!< scan_128: height band around the flight altitude
+  DepthPreprocessorConfig depth;
+  EpisodeConfig episode;
+  RewardConfig reward;
+  double distance_max_m = 30.0;       //!< metres, normalisation of d in the state vector
+  void validate() const;
+  StateNormalization stateNormalization() const {
+    return {distance_max_m, uav.v_max_mps, uav.w_max_radps};
+  }
+};
+
+/// Reads a SimConfig from YAML (unknown keys are errors; missing keys keep defaults) and validates
+/// it. `source` names the origin in error messages.
+SimConfig parseSimConfig(const YAML::Node& root, const std::string& source);
+SimConfig loadSimConfig(const std::string& path);
+
+/// Result of one decision step.
+struct StepResult {
+  Outcome outcome = Outcome::kRunning;
+  double reward = 0.0;
+  RewardTerms terms;
+  bool terminated = false;  //!< success, collision or out of bounds
+  bool truncated = false;   //!< timeout
+};
+
+class Simulator {
+ public:
+  Simulator(const SimConfig& config, const Scenario& scenario);
+
+  /// Starts episode `index` of `seed`: builds the world, renders the sensors, builds the first
+  /// observation.
+  void reset(uint64_t seed, uint64_t index);
+  /// Holds (v, w) for uav.steps_per_decision physics steps, then renders the sensors, updates the
+  /// observation and scores the step. Commands are clamped to the limits; a NaN/Inf command throws
+  /// std::invalid_argument; stepping a finished episode throws std::logic_error.
+  StepResult step(double v_mps, double w_radps);
+  void setScenario(const Scenario& scenario) { scenario_ = scenario; }
+
+  /// Copies the current observation into caller-owned arrays (null pointers are skipped).
+  void observation(float* depth, float* lidar, float* state) const { obs_.write(depth, lidar, state); }
+  const ObservationBuilder& observationBuilder() const { return obs_; }
+
+  /// Last rendered sensor data: LiDAR points in the LiDAR frame; depth image (camera.width x
+  /// camera.height floats, metres, 0 = invalid), row-major.
+  const std::vector<LidarPoint>& lidarPoints() const { return lidar_points_; }
+  const std::vector<float>& depthImage() const { return depth_image_; }
+
+  UavState uavState() const { return world_.state(); }
+  const Episode& episode() const { return episode_; }
+  const Scenario& scenario() const { return scenario_; }
+  const SimConfig& config() const { return config_; }
+  Outcome outcome() const { return outcome_; }
+  int stepCount() const { return step_; }
+  double simTime() const { return sim_time_s_; }  //!< seconds since construction (monotonic)
+  double episodeReturn() const { return return_; }
+  const RewardTerms& lastTerms() const { return last_terms_; }
+  const RewardTerms& termsSum() const { return terms_sum_; }
+  double lastReward() const { return last_reward_; }
+  double pathLength() const { return path_length_m_; }
+  double distanceToGoal() const { return d_m_; }
+  double minObstacleRange() const { return obs_.minRange(); }
+
+ private:
+  void renderAndObserve();
+
+  SimConfig config_;
+  Scenario scenario_;
+  UavWorld world_;
+  Lidar lidar_;
+  DepthCamera camera_;
+  ObservationBuilder obs_;
+  Episode episode_;
+  Rng noise_rng_;
+  std::vector<LidarPoint> lidar_points_;
+  std::vector<float> lidar_xyz_base_;  // points in base_link for the bins
+  std::vector<float> depth_image_;
+  Outcome outcome_ = Outcome::kRunning;
+  int step_ = 0;
+  double sim_time_s_ = 0.0;
+  double return_ = 0.0, last_reward_ = 0.0, path_length_m_ = 0.0, d_m_ = 0.0, theta_diff_ = 0.0;
+  double v_prev_ = 0.0, w_prev_ = 0.0;
+  RewardTerms last_terms_, terms_sum_;
+};
+
+}  // namespace uav_fusion_nav

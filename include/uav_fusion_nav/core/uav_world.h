@@ -1,0 +1,71 @@
+// The UAV and its obstacles in ODE: a rigid body held at constant altitude by a plane-2D joint,
+// driven by the joint's velocity motors under acceleration limits, and ODE collision geoms for the
+// obstacles (contact with the UAV's sphere ends the episode).
+#pragma once
+
+#include <ode/ode.h>
+
+#include <vector>
+
+#include "uav_fusion_nav/core/geometry.h"
+
+namespace uav_fusion_nav {
+
+struct UavConfig {
+  double mass_kg = 1.5;               //!< kilograms
+  double radius_m = 0.3;              //!< metres, collision sphere
+  double altitude_m = 1.5;            //!< metres above the ground, held constant
+  double v_max_mps = 1.0;             //!< m/s, |commanded forward speed| limit (paper eq. 2)
+  double w_max_radps = 1.0;           //!< rad/s, |commanded yaw rate| limit
+  double accel_max_mps2 = 2.0;        //!< m/s^2, forward acceleration limit of the low-level loop
+  double yaw_accel_max_radps2 = 4.0;  //!< rad/s^2, yaw acceleration limit
+  double dt_s = 0.1;                  //!< seconds per physics step
+  int steps_per_decision = 4;         //!< physics steps one action is held for (0.4 s decisions)
+  void validate() const;
+  double decisionPeriod() const { return dt_s * steps_per_decision; }
+};
+
+/// Planar state of the UAV: position (m), yaw (rad), forward speed (m/s), yaw rate (rad/s).
+struct UavState {
+  double x_m = 0, y_m = 0, yaw_rad = 0, v_mps = 0, w_radps = 0;
+};
+
+/// One physics step of the discrete model that the ODE body realises: speeds move toward the
+/// (clamped) command by at most accel * dt, then x += v' cos(yaw) dt, yaw += w' dt. Planners that
+/// roll out trajectories (DWA, the safety filter) use this; test_uav_world checks ODE against it.
+UavState predictStep(const UavConfig& c, const UavState& s, double v_cmd, double w_cmd);
+
+class UavWorld {
+ public:
+  explicit UavWorld(const UavConfig& config);
+  ~UavWorld();
+  UavWorld(const UavWorld&) = delete;
+  UavWorld& operator=(const UavWorld&) = delete;
+
+  /// Replaces the obstacle geoms (and keeps the ground plane at z = 0).
+  void setObstacles(const std::vector<Obstacle>& obstacles);
+  /// Puts the UAV at rest at (x, y) with heading yaw.
+  void resetUav(double x_m, double y_m, double yaw_rad);
+  /// One physics step toward the command (clamped to the limits). Returns true on ODE contact
+  /// between the UAV's sphere and an obstacle.
+  bool step(double v_cmd, double w_cmd);
+  UavState state() const;
+  double altitude() const { return config_.altitude_m; }
+
+  /// ODE's own ray cast (world frame, unit direction): distance to the first obstacle or ground
+  /// hit, +inf if none within max_length_m. For validating the exact caster, not for speed.
+  double castRay(double ox, double oy, double oz, double dx, double dy, double dz,
+                 double max_length_m) const;
+
+ private:
+  UavConfig config_;
+  dWorldID world_ = nullptr;
+  dSpaceID space_ = nullptr;
+  dBodyID body_ = nullptr;
+  dGeomID uav_geom_ = nullptr;
+  dGeomID ground_ = nullptr;
+  dJointID plane_ = nullptr;
+  std::vector<dGeomID> obstacle_geoms_;
+};
+
+}  // namespace uav_fusion_nav

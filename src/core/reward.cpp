@@ -1,0 +1,84 @@
+#include "uav_fusion_nav/core/reward.h"
+
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "uav_fusion_nav/core/config_error.h"
+
+namespace uav_fusion_nav {
+
+const char* outcomeName(Outcome o) {
+  switch (o) {
+    case Outcome::kRunning: return "running";
+    case Outcome::kSuccess: return "success";
+    case Outcome::kCollision: return "collision";
+    case Outcome::kOutOfBounds: return "out_of_bounds";
+    case Outcome::kTimeout: return "timeout";
+  }
+  return "unknown";
+}
+
+void EpisodeConfig::validate() const {
+  requireInRange("episode.max_decisions", max_decisions, 1, 100000);
+  requireInRange("episode.goal_radius_m", goal_radius_m, 0.01, 10.0);
+  requireInRange("episode.d_coll_m", d_coll_m, 0.0, 10.0);
+  requireGreater("episode.d_pre_m", d_pre_m, d_coll_m);
+}
+
+void RewardConfig::validate() const {
+  const std::pair<const char*, double> fields[] = {
+      {"c_d", c_d}, {"c_p", c_p}, {"c_diff", c_diff}, {"c_s", c_s}, {"c_m", c_m}, {"c_c", c_c},
+      {"c_o", c_o}, {"c_f", c_f}, {"c_time", c_time}, {"completion_reward", completion_reward},
+      {"collision_penalty", collision_penalty}, {"pre_collision_scale", pre_collision_scale},
+      {"out_of_bounds_penalty", out_of_bounds_penalty}, {"timeout_penalty", timeout_penalty}};
+  for (const auto& [name, value] : fields) {
+    requireInRange(std::string("reward.") + name, value, 0.0, 1e6);
+  }
+}
+
+double RewardTerms::total() const {
+  double s = 0;
+  for (int i = 0; i < kCount; ++i) s += (*this)[i];
+  return s;
+}
+
+double& RewardTerms::operator[](int i) {
+  double* fields[kCount] = {&distance, &forward, &heading, &smoothness, &completion,
+                            &collision, &out_of_bounds, &timeout, &time};
+  return *fields[i];
+}
+
+const char* RewardTerms::name(int i) {
+  static const char* names[kCount] = {"distance", "forward", "heading", "smoothness", "completion",
+                                      "collision", "out_of_bounds", "timeout", "time"};
+  return names[i];
+}
+
+RewardTerms& RewardTerms::operator+=(const RewardTerms& o) {
+  for (int i = 0; i < kCount; ++i) (*this)[i] += o[i];
+  return *this;
+}
+
+RewardTerms computeReward(const RewardConfig& c, const EpisodeConfig& e, const RewardInput& in) {
+  RewardTerms r;
+  r.distance = c.c_d * (in.d_prev_m - in.d_m);
+  const double vn = in.v_mps / in.v_max_mps;
+  r.forward = vn >= 0.0 ? c.c_p * vn : -c.c_p * std::abs(vn);
+  r.heading = c.c_diff * std::cos(in.theta_diff_rad);
+  const double dv = (in.v_mps - in.v_prev_mps) / in.v_max_mps;
+  const double dw = (in.w_radps - in.w_prev_radps) / in.w_max_radps;
+  r.smoothness = -c.c_s * (dv * dv + dw * dw);
+  if (in.outcome == Outcome::kSuccess) r.completion = c.completion_reward * c.c_m;
+  if (in.outcome == Outcome::kCollision) {
+    r.collision = -c.collision_penalty * c.c_c;
+  } else if (in.d_o_m > e.d_coll_m && in.d_o_m < e.d_pre_m) {
+    r.collision = -c.c_c * c.pre_collision_scale / in.d_o_m;
+  }
+  if (in.outcome == Outcome::kOutOfBounds) r.out_of_bounds = -c.out_of_bounds_penalty * c.c_o;
+  if (in.outcome == Outcome::kTimeout) r.timeout = -c.timeout_penalty * c.c_f;
+  r.time = -c.c_time * in.t;
+  return r;
+}
+
+}  // namespace uav_fusion_nav

@@ -1,0 +1,163 @@
+#include "uav_fusion_nav/core/sensors.h"
+
+#include <cmath>
+#include <string>
+
+#include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/ray_caster.h"
+
+namespace uav_fusion_nav {
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+}  // namespace
+
+void SensorMount::validate(const char* prefix) const {
+  const std::string p(prefix);
+  requireInRange(p + "x_m", x_m, -5.0, 5.0);
+  requireInRange(p + "y_m", y_m, -5.0, 5.0);
+  requireInRange(p + "z_m", z_m, -5.0, 5.0);
+  requireInRange(p + "yaw_rad", yaw_rad, -7.0, 7.0);
+}
+
+SensorPose sensorPose(const SensorMount& m, double x_m, double y_m, double z_m, double yaw_rad) {
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  return {x_m + c * m.x_m - s * m.y_m, y_m + s * m.x_m + c * m.y_m, z_m + m.z_m,
+          yaw_rad + m.yaw_rad};
+}
+
+// ---------------------------------------------------------------------------------------------
+void LidarConfig::validate() const {
+  requireInRange("lidar.rings", rings, 1, 128);
+  requireInRange("lidar.elevation_min_deg", elevation_min_deg, -89.0, 89.0);
+  requireInRange("lidar.elevation_max_deg", elevation_max_deg, elevation_min_deg, 89.0);
+  if (rings > 1 && elevation_max_deg == elevation_min_deg) {
+    throw ConfigError("lidar.elevation_max_deg", "must exceed elevation_min_deg when rings > 1");
+  }
+  requireInRange("lidar.azimuth_resolution_deg", azimuth_resolution_deg, 0.05, 45.0);
+  requireInRange("lidar.range_min_m", range_min_m, 0.0, 10.0);
+  requireGreater("lidar.range_max_m", range_max_m, range_min_m);
+  requireInRange("lidar.noise_std_m", noise_std_m, 0.0, 1.0);
+  requireInRange("lidar.dropout_prob", dropout_prob, 0.0, 1.0);
+  mount.validate("lidar.mount.");
+}
+
+int LidarConfig::columns() const {
+  return static_cast<int>(std::lround(360.0 / azimuth_resolution_deg));
+}
+
+Lidar::Lidar(const LidarConfig& config) : config_(config) {
+  config_.validate();
+  columns_ = config_.columns();
+  az_.resize(columns_);
+  cos_az_.resize(columns_);
+  sin_az_.resize(columns_);
+  local_cos_.resize(columns_);
+  local_sin_.resize(columns_);
+  for (int c = 0; c < columns_; ++c) {
+    az_[c] = -M_PI + (c + 0.5) * 2.0 * M_PI / columns_;
+    local_cos_[c] = std::cos(az_[c]);
+    local_sin_[c] = std::sin(az_[c]);
+  }
+  slopes_.resize(config_.rings);
+  inv_cos_el_.resize(config_.rings);
+  for (int r = 0; r < config_.rings; ++r) {
+    const double el = config_.rings == 1 ? config_.elevation_min_deg
+                                         : config_.elevation_min_deg +
+                                               r * (config_.elevation_max_deg -
+                                                    config_.elevation_min_deg) / (config_.rings - 1);
+    slopes_[r] = std::tan(el * kDeg);
+    inv_cos_el_[r] = 1.0 / std::cos(el * kDeg);
+  }
+  h_.resize(static_cast<size_t>(columns_) * config_.rings);
+}
+
+void Lidar::render(const std::vector<Obstacle>& obstacles, const SensorPose& pose, Rng& rng,
+                   std::vector<LidarPoint>* out) {
+  for (int c = 0; c < columns_; ++c) {
+    cos_az_[c] = std::cos(pose.yaw_rad + az_[c]);
+    sin_az_[c] = std::sin(pose.yaw_rad + az_[c]);
+  }
+  RayFan fan{columns_, config_.rings, cos_az_.data(), sin_az_.data(), slopes_.data(), false};
+  castFan(obstacles, pose.x_m, pose.y_m, pose.z_m, fan, config_.range_max_m, h_.data());
+  out->clear();
+  out->reserve(h_.size());
+  const bool noisy = config_.noise_std_m > 0.0, drops = config_.dropout_prob > 0.0;
+  for (int c = 0; c < columns_; ++c) {
+    const double ca = local_cos_[c], sa = local_sin_[c];
+    for (int r = 0; r < config_.rings; ++r) {
+      const float h = h_[static_cast<size_t>(c) * config_.rings + r];
+      if (!std::isfinite(h)) continue;
+      double range = h * inv_cos_el_[r];
+      if (noisy) range += config_.noise_std_m * rng.normal();
+      if (drops && rng.uniform() < config_.dropout_prob) continue;
+      if (range < config_.range_min_m || range > config_.range_max_m) continue;
+      const double hh = range / inv_cos_el_[r];
+      const bool ground = std::abs(pose.z_m + slopes_[r] * h) < 1e-3;
+      out->push_back({static_cast<float>(hh * ca), static_cast<float>(hh * sa),
+                      static_cast<float>(hh * slopes_[r]), ground ? 20.f : 100.f,
+                      static_cast<uint16_t>(r)});
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+void DepthCameraConfig::validate() const {
+  requireInRange("camera.width", width, 4, 4096);
+  requireInRange("camera.height", height, 4, 4096);
+  requireInRange("camera.hfov_deg", hfov_deg, 1.0, 170.0);
+  requireInRange("camera.vfov_deg", vfov_deg, 1.0, 170.0);
+  requireInRange("camera.range_min_m", range_min_m, 0.0, 10.0);
+  requireGreater("camera.range_max_m", range_max_m, range_min_m);
+  requireInRange("camera.noise_std_at_1m_m", noise_std_at_1m_m, 0.0, 1.0);
+  mount.validate("camera.mount.");
+}
+
+double DepthCameraConfig::fx() const { return 0.5 * width / std::tan(0.5 * hfov_deg * kDeg); }
+double DepthCameraConfig::fy() const { return 0.5 * height / std::tan(0.5 * vfov_deg * kDeg); }
+
+DepthCamera::DepthCamera(const DepthCameraConfig& config) : config_(config) {
+  config_.validate();
+  const int w = config_.width, hgt = config_.height;
+  const double fx = config_.fx(), fy = config_.fy(), cx = config_.cx(), cy = config_.cy();
+  col_angle_.resize(w);
+  cos_az_.resize(w);
+  sin_az_.resize(w);
+  depth_per_h_.resize(w);
+  slopes_.resize(static_cast<size_t>(w) * hgt);
+  for (int u = 0; u < w; ++u) {
+    const double xn = (u + 0.5 - cx) / fx;       // optical x (right) per unit depth
+    const double norm = std::sqrt(1.0 + xn * xn);  // horizontal distance per unit depth
+    col_angle_[u] = -std::atan(xn);              // body-frame azimuth: right is negative
+    depth_per_h_[u] = 1.0 / norm;
+    for (int v = 0; v < hgt; ++v) {
+      const double yn = (v + 0.5 - cy) / fy;     // optical y (down) per unit depth
+      slopes_[static_cast<size_t>(u) * hgt + v] = -yn / norm;
+    }
+  }
+  h_.resize(static_cast<size_t>(w) * hgt);
+}
+
+void DepthCamera::render(const std::vector<Obstacle>& obstacles, const SensorPose& pose,
+                         Rng& rng, float* depth) {
+  const int w = config_.width, hgt = config_.height;
+  for (int u = 0; u < w; ++u) {
+    cos_az_[u] = std::cos(pose.yaw_rad + col_angle_[u]);
+    sin_az_[u] = std::sin(pose.yaw_rad + col_angle_[u]);
+  }
+  RayFan fan{w, hgt, cos_az_.data(), sin_az_.data(), slopes_.data(), true};
+  // Depth <= range_max means horizontal distance <= range_max * norm; cast a little farther.
+  castFan(obstacles, pose.x_m, pose.y_m, pose.z_m, fan, config_.range_max_m * 1.5, h_.data());
+  const bool noisy = config_.noise_std_at_1m_m > 0.0;
+  for (int u = 0; u < w; ++u) {
+    for (int v = 0; v < hgt; ++v) {
+      const float h = h_[static_cast<size_t>(u) * hgt + v];
+      double z = std::isfinite(h) ? h * depth_per_h_[u] : 0.0;
+      if (z > 0.0 && noisy) z += config_.noise_std_at_1m_m * z * z * rng.normal();
+      if (z < config_.range_min_m || z > config_.range_max_m) z = 0.0;
+      depth[static_cast<size_t>(v) * w + u] = static_cast<float>(z);
+    }
+  }
+}
+
+}  // namespace uav_fusion_nav

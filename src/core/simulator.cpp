@@ -1,0 +1,235 @@
+#include "uav_fusion_nav/core/simulator.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "uav_fusion_nav/core/yaml_reader.h"
+
+namespace uav_fusion_nav {
+
+namespace {
+
+void readMount(YamlReader r, SensorMount& m) {
+  r.get("x_m", m.x_m);
+  r.get("y_m", m.y_m);
+  r.get("z_m", m.z_m);
+  r.get("yaw_rad", m.yaw_rad);
+  r.finish();
+}
+
+}  // namespace
+
+void SimConfig::validate() const {
+  uav.validate();
+  lidar.validate();
+  camera.validate();
+  lidar_bins.validate();
+  depth.validate();
+  episode.validate();
+  reward.validate();
+  stateNormalization().validate();
+}
+
+SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
+  SimConfig c;
+  YamlReader r(root, source);
+  {
+    YamlReader u = r.child("uav");
+    u.get("mass_kg", c.uav.mass_kg);
+    u.get("radius_m", c.uav.radius_m);
+    u.get("altitude_m", c.uav.altitude_m);
+    u.get("v_max_mps", c.uav.v_max_mps);
+    u.get("w_max_radps", c.uav.w_max_radps);
+    u.get("accel_max_mps2", c.uav.accel_max_mps2);
+    u.get("yaw_accel_max_radps2", c.uav.yaw_accel_max_radps2);
+    u.get("dt_s", c.uav.dt_s);
+    u.get("steps_per_decision", c.uav.steps_per_decision);
+    u.finish();
+  }
+  {
+    YamlReader l = r.child("lidar");
+    l.get("rings", c.lidar.rings);
+    l.get("elevation_min_deg", c.lidar.elevation_min_deg);
+    l.get("elevation_max_deg", c.lidar.elevation_max_deg);
+    l.get("azimuth_resolution_deg", c.lidar.azimuth_resolution_deg);
+    l.get("range_min_m", c.lidar.range_min_m);
+    l.get("range_max_m", c.lidar.range_max_m);
+    l.get("noise_std_m", c.lidar.noise_std_m);
+    l.get("dropout_prob", c.lidar.dropout_prob);
+    readMount(l.child("mount"), c.lidar.mount);
+    l.finish();
+  }
+  {
+    YamlReader k = r.child("camera");
+    k.get("width", c.camera.width);
+    k.get("height", c.camera.height);
+    k.get("hfov_deg", c.camera.hfov_deg);
+    k.get("vfov_deg", c.camera.vfov_deg);
+    k.get("range_min_m", c.camera.range_min_m);
+    k.get("range_max_m", c.camera.range_max_m);
+    k.get("noise_std_at_1m_m", c.camera.noise_std_at_1m_m);
+    readMount(k.child("mount"), c.camera.mount);
+    k.finish();
+  }
+  {
+    YamlReader b = r.child("lidar_bins");
+    b.get("num_bins", c.lidar_bins.num_bins);
+    b.get("angle_min_rad", c.lidar_bins.angle_min_rad);
+    b.get("min_range_m", c.lidar_bins.min_range_m);
+    b.get("max_range_m", c.lidar_bins.max_range_m);
+    b.get("z_min_m", c.lidar_bins.z_min_m);
+    b.get("z_max_m", c.lidar_bins.z_max_m);
+    b.get("voxel_leaf_m", c.lidar_bins.voxel_leaf_m);
+    b.finish();
+  }
+  {
+    YamlReader d = r.child("depth");
+    d.get("out_width", c.depth.out_width);
+    d.get("out_height", c.depth.out_height);
+    d.get("frames", c.depth.frames);
+    d.get("max_range_m", c.depth.max_range_m);
+    d.finish();
+  }
+  {
+    YamlReader e = r.child("episode");
+    e.get("max_decisions", c.episode.max_decisions);
+    e.get("goal_radius_m", c.episode.goal_radius_m);
+    e.get("d_coll_m", c.episode.d_coll_m);
+    e.get("d_pre_m", c.episode.d_pre_m);
+    e.finish();
+  }
+  {
+    YamlReader w = r.child("reward");
+    w.get("c_d", c.reward.c_d);
+    w.get("c_p", c.reward.c_p);
+    w.get("c_diff", c.reward.c_diff);
+    w.get("c_s", c.reward.c_s);
+    w.get("c_m", c.reward.c_m);
+    w.get("c_c", c.reward.c_c);
+    w.get("c_o", c.reward.c_o);
+    w.get("c_f", c.reward.c_f);
+    w.get("c_time", c.reward.c_time);
+    w.get("completion_reward", c.reward.completion_reward);
+    w.get("collision_penalty", c.reward.collision_penalty);
+    w.get("pre_collision_scale", c.reward.pre_collision_scale);
+    w.get("out_of_bounds_penalty", c.reward.out_of_bounds_penalty);
+    w.get("timeout_penalty", c.reward.timeout_penalty);
+    w.finish();
+  }
+  {
+    YamlReader o = r.child("observation");
+    o.get("distance_max_m", c.distance_max_m);
+    o.finish();
+  }
+  r.finish();
+  validateFrom(c, source);
+  return c;
+}
+
+SimConfig loadSimConfig(const std::string& path) { return parseSimConfig(loadYamlFile(path), path); }
+
+Simulator::Simulator(const SimConfig& config, const Scenario& scenario)
+    : config_((config.validate(), config)),
+      scenario_(scenario),
+      world_(config_.uav),
+      lidar_(config_.lidar),
+      camera_(config_.camera),
+      obs_(config_.lidar_bins, config_.depth, config_.stateNormalization()) {
+  depth_image_.resize(static_cast<size_t>(config_.camera.width) * config_.camera.height);
+  lidar_xyz_base_.reserve(3 * static_cast<size_t>(config_.lidar.columns()) * config_.lidar.rings);
+  reset(0, 0);
+}
+
+void Simulator::reset(uint64_t seed, uint64_t index) {
+  episode_ = generateEpisode(scenario_, seed, index);
+  noise_rng_ = Rng(splitmix64(seed) + 0x5EED, index);
+  world_.setObstacles(episode_.obstacles);
+  world_.resetUav(episode_.start_x_m, episode_.start_y_m, episode_.start_yaw_rad);
+  obs_.reset();
+  outcome_ = Outcome::kRunning;
+  step_ = 0;
+  return_ = last_reward_ = path_length_m_ = 0.0;
+  v_prev_ = w_prev_ = 0.0;
+  last_terms_ = terms_sum_ = RewardTerms{};
+  renderAndObserve();
+}
+
+void Simulator::renderAndObserve() {
+  const UavState s = world_.state();
+  const double z = config_.uav.altitude_m;
+  // LiDAR: render in its frame, then move the points to base_link (level) for the bins.
+  const SensorMount& lm = config_.lidar.mount;
+  lidar_.render(episode_.obstacles, sensorPose(lm, s.x_m, s.y_m, z, s.yaw_rad), noise_rng_,
+                &lidar_points_);
+  const double c = std::cos(lm.yaw_rad), sn = std::sin(lm.yaw_rad);
+  lidar_xyz_base_.resize(3 * lidar_points_.size());
+  for (size_t i = 0; i < lidar_points_.size(); ++i) {
+    const LidarPoint& p = lidar_points_[i];
+    lidar_xyz_base_[3 * i] = static_cast<float>(lm.x_m + c * p.x - sn * p.y);
+    lidar_xyz_base_[3 * i + 1] = static_cast<float>(lm.y_m + sn * p.x + c * p.y);
+    lidar_xyz_base_[3 * i + 2] = static_cast<float>(lm.z_m + p.z);
+  }
+  obs_.setLidarXyz(lidar_xyz_base_.data(), lidar_points_.size());
+  camera_.render(episode_.obstacles, sensorPose(config_.camera.mount, s.x_m, s.y_m, z, s.yaw_rad),
+                 noise_rng_, depth_image_.data());
+  obs_.pushDepth(cv::Mat(config_.camera.height, config_.camera.width, CV_32FC1, depth_image_.data()));
+  goalGeometry(s.x_m, s.y_m, s.yaw_rad, episode_.goal_x_m, episode_.goal_y_m, &d_m_, &theta_diff_);
+  obs_.setState(d_m_, theta_diff_, s.v_mps, s.w_radps);
+}
+
+StepResult Simulator::step(double v_mps, double w_radps) {
+  if (!std::isfinite(v_mps) || !std::isfinite(w_radps)) {
+    throw std::invalid_argument("Simulator::step: command must be finite, got v=" +
+                                std::to_string(v_mps) + " w=" + std::to_string(w_radps));
+  }
+  if (outcome_ != Outcome::kRunning) {
+    throw std::logic_error(std::string("Simulator::step: the episode is over (") +
+                           outcomeName(outcome_) + "); call reset()");
+  }
+  const UavConfig& u = config_.uav;
+  v_mps = std::clamp(v_mps, -u.v_max_mps, u.v_max_mps);
+  w_radps = std::clamp(w_radps, -u.w_max_radps, u.w_max_radps);
+  const double d_prev = d_m_;
+  bool contact = false, out = false, reached = false;
+  for (int k = 0; k < u.steps_per_decision && !contact && !out && !reached; ++k) {
+    const UavState before = world_.state();
+    contact = world_.step(v_mps, w_radps);
+    sim_time_s_ += u.dt_s;
+    const UavState after = world_.state();
+    path_length_m_ += std::hypot(after.x_m - before.x_m, after.y_m - before.y_m);
+    out = !scenario_.arena.contains(after.x_m, after.y_m);
+    reached = std::hypot(episode_.goal_x_m - after.x_m, episode_.goal_y_m - after.y_m) <=
+              config_.episode.goal_radius_m;
+  }
+  ++step_;
+  renderAndObserve();
+
+  const EpisodeConfig& e = config_.episode;
+  if (contact || obs_.minRange() < e.d_coll_m) {
+    outcome_ = Outcome::kCollision;
+  } else if (out) {
+    outcome_ = Outcome::kOutOfBounds;
+  } else if (reached) {
+    outcome_ = Outcome::kSuccess;
+  } else if (step_ >= e.max_decisions) {
+    outcome_ = Outcome::kTimeout;
+  }
+  RewardInput in{d_prev, d_m_, v_mps, w_radps, v_prev_, w_prev_, u.v_max_mps, u.w_max_radps,
+                 theta_diff_, obs_.minRange(), step_, outcome_};
+  StepResult r;
+  r.terms = computeReward(config_.reward, e, in);
+  r.reward = r.terms.total();
+  r.outcome = outcome_;
+  r.terminated = outcome_ == Outcome::kSuccess || outcome_ == Outcome::kCollision ||
+                 outcome_ == Outcome::kOutOfBounds;
+  r.truncated = outcome_ == Outcome::kTimeout;
+  v_prev_ = v_mps;
+  w_prev_ = w_radps;
+  last_terms_ = r.terms;
+  terms_sum_ += r.terms;
+  last_reward_ = r.reward;
+  return_ += r.reward;
+  return r;
+}
+
+}  // namespace uav_fusion_nav

@@ -1,0 +1,176 @@
+#include "uav_fusion_nav/core/uav_world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include "uav_fusion_nav/core/config_error.h"
+
+namespace uav_fusion_nav {
+
+// ODE places the plane-2D joint's plane at z = 0; the world's z = altitude maps to ODE's z = 0.
+// All geoms are stored at (world z - altitude).
+
+namespace {
+
+void initOde() {
+  static std::once_flag once;
+  std::call_once(once, [] { dInitODE2(0); });
+}
+
+double clampAbs(double v, double limit) { return std::clamp(v, -limit, limit); }
+
+double approach(double current, double target, double max_delta) {
+  return current + std::clamp(target - current, -max_delta, max_delta);
+}
+
+struct ContactQuery {
+  bool hit = false;
+};
+
+void contactCallback(void* data, dGeomID a, dGeomID b) {
+  dContactGeom contact;
+  if (dCollide(a, b, 1, &contact, sizeof(dContactGeom)) > 0) static_cast<ContactQuery*>(data)->hit = true;
+}
+
+struct RayQuery {
+  double best;
+};
+
+void rayCallback(void* data, dGeomID a, dGeomID b) {
+  dContactGeom contact;
+  if (dCollide(a, b, 1, &contact, sizeof(dContactGeom)) > 0) {
+    auto* q = static_cast<RayQuery*>(data);
+    q->best = std::min(q->best, static_cast<double>(contact.depth));
+  }
+}
+
+}  // namespace
+
+void UavConfig::validate() const {
+  requireInRange("uav.mass_kg", mass_kg, 0.01, 1000.0);
+  requireInRange("uav.radius_m", radius_m, 0.01, 5.0);
+  requireInRange("uav.altitude_m", altitude_m, radius_m, 100.0);
+  requireInRange("uav.v_max_mps", v_max_mps, 0.01, 50.0);
+  requireInRange("uav.w_max_radps", w_max_radps, 0.01, 20.0);
+  requireInRange("uav.accel_max_mps2", accel_max_mps2, 0.01, 100.0);
+  requireInRange("uav.yaw_accel_max_radps2", yaw_accel_max_radps2, 0.01, 100.0);
+  requireInRange("uav.dt_s", dt_s, 0.001, 1.0);
+  requireInRange("uav.steps_per_decision", steps_per_decision, 1, 1000);
+}
+
+UavState predictStep(const UavConfig& c, const UavState& s, double v_cmd, double w_cmd) {
+  UavState n = s;
+  n.v_mps = approach(s.v_mps, clampAbs(v_cmd, c.v_max_mps), c.accel_max_mps2 * c.dt_s);
+  n.w_radps = approach(s.w_radps, clampAbs(w_cmd, c.w_max_radps), c.yaw_accel_max_radps2 * c.dt_s);
+  n.x_m = s.x_m + n.v_mps * std::cos(s.yaw_rad) * c.dt_s;
+  n.y_m = s.y_m + n.v_mps * std::sin(s.yaw_rad) * c.dt_s;
+  n.yaw_rad = wrapAngle(s.yaw_rad + n.w_radps * c.dt_s);
+  return n;
+}
+
+UavWorld::UavWorld(const UavConfig& config) : config_(config) {
+  config_.validate();
+  initOde();
+  world_ = dWorldCreate();
+  dWorldSetGravity(world_, 0, 0, 0);  // altitude is held by the plane-2D joint
+  space_ = dHashSpaceCreate(nullptr);
+  ground_ = dCreatePlane(space_, 0, 0, 1, -config_.altitude_m);
+  body_ = dBodyCreate(world_);
+  dMass m;
+  dMassSetSphereTotal(&m, config_.mass_kg, config_.radius_m);
+  dBodySetMass(body_, &m);
+  dBodySetFiniteRotationMode(body_, 1);  // exact yaw += w dt, as in predictStep
+  uav_geom_ = dCreateSphere(nullptr, config_.radius_m);  // not in space_: queried against it
+  dGeomSetBody(uav_geom_, body_);
+  plane_ = dJointCreatePlane2D(world_, nullptr);
+  dJointAttach(plane_, body_, nullptr);
+  // Velocity motors strong enough to reach the rate-limited target within one step.
+  const double fmax = config_.mass_kg * 1e4;
+  dJointSetPlane2DXParam(plane_, dParamFMax, fmax);
+  dJointSetPlane2DYParam(plane_, dParamFMax, fmax);
+  dJointSetPlane2DAngleParam(plane_, dParamFMax, fmax);
+  resetUav(0, 0, 0);
+}
+
+UavWorld::~UavWorld() {
+  for (dGeomID g : obstacle_geoms_) dGeomDestroy(g);
+  dGeomDestroy(uav_geom_);
+  dGeomDestroy(ground_);
+  dJointDestroy(plane_);
+  dBodyDestroy(body_);
+  dSpaceDestroy(space_);
+  dWorldDestroy(world_);
+}
+
+void UavWorld::setObstacles(const std::vector<Obstacle>& obstacles) {
+  for (dGeomID g : obstacle_geoms_) dGeomDestroy(g);
+  obstacle_geoms_.clear();
+  for (const Obstacle& o : obstacles) {
+    dGeomID g;
+    if (o.shape == ObstacleShape::kCylinder) {
+      g = dCreateCylinder(space_, o.radius_m, o.height_m);  // axis along z
+    } else {
+      g = dCreateBox(space_, o.size_x_m, o.size_y_m, o.height_m);
+      dMatrix3 R;
+      dRFromAxisAndAngle(R, 0, 0, 1, o.yaw_rad);
+      dGeomSetRotation(g, R);
+    }
+    dGeomSetPosition(g, o.x_m, o.y_m, 0.5 * o.height_m - config_.altitude_m);
+    obstacle_geoms_.push_back(g);
+  }
+}
+
+void UavWorld::resetUav(double x_m, double y_m, double yaw_rad) {
+  dBodySetPosition(body_, x_m, y_m, 0);
+  dMatrix3 R;
+  dRFromAxisAndAngle(R, 0, 0, 1, yaw_rad);
+  dBodySetRotation(body_, R);
+  dBodySetLinearVel(body_, 0, 0, 0);
+  dBodySetAngularVel(body_, 0, 0, 0);
+  dBodySetForce(body_, 0, 0, 0);
+  dBodySetTorque(body_, 0, 0, 0);
+}
+
+bool UavWorld::step(double v_cmd, double w_cmd) {
+  const UavState s = state();
+  const double v = approach(s.v_mps, clampAbs(v_cmd, config_.v_max_mps),
+                            config_.accel_max_mps2 * config_.dt_s);
+  const double w = approach(s.w_radps, clampAbs(w_cmd, config_.w_max_radps),
+                            config_.yaw_accel_max_radps2 * config_.dt_s);
+  // Non-holonomic: velocity along the heading at the start of the step, no side slip.
+  dJointSetPlane2DXParam(plane_, dParamVel, v * std::cos(s.yaw_rad));
+  dJointSetPlane2DYParam(plane_, dParamVel, v * std::sin(s.yaw_rad));
+  dJointSetPlane2DAngleParam(plane_, dParamVel, w);
+  dWorldStep(world_, config_.dt_s);
+  ContactQuery q;
+  dSpaceCollide2(uav_geom_, reinterpret_cast<dGeomID>(space_), &q, &contactCallback);
+  return q.hit;
+}
+
+UavState UavWorld::state() const {
+  const dReal* p = dBodyGetPosition(body_);
+  const dReal* q = dBodyGetQuaternion(body_);  // (w, x, y, z); rotation about z only
+  UavState s;
+  s.x_m = p[0];
+  s.y_m = p[1];
+  s.yaw_rad = wrapAngle(2.0 * std::atan2(q[3], q[0]));
+  const dReal* lv = dBodyGetLinearVel(body_);
+  s.v_mps = lv[0] * std::cos(s.yaw_rad) + lv[1] * std::sin(s.yaw_rad);
+  s.w_radps = dBodyGetAngularVel(body_)[2];
+  return s;
+}
+
+double UavWorld::castRay(double ox, double oy, double oz, double dx, double dy, double dz,
+                         double max_length_m) const {
+  dGeomID ray = dCreateRay(nullptr, max_length_m);
+  dGeomRaySet(ray, ox, oy, oz - config_.altitude_m, dx, dy, dz);
+  dGeomRaySetClosestHit(ray, 1);
+  RayQuery q{std::numeric_limits<double>::infinity()};
+  dSpaceCollide2(ray, reinterpret_cast<dGeomID>(space_), &q, &rayCallback);
+  dGeomDestroy(ray);
+  return q.best;
+}
+
+}  // namespace uav_fusion_nav

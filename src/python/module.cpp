@@ -1,0 +1,263 @@
+// Python bindings over the core simulator: `import uav_fusion_nav_sim`. The batch simulator writes
+// straight into numpy arrays that this module owns and hands out as views (no copies per step);
+// the GIL is released while stepping.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+#include "uav_fusion_nav/core/batch_simulator.h"
+#include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/scenario.h"
+#include "uav_fusion_nav/core/simulator.h"
+
+namespace py = pybind11;
+using namespace uav_fusion_nav;
+
+namespace {
+
+template <typename T>
+py::array_t<T> zeros(std::vector<py::ssize_t> shape) {
+  py::array_t<T> a(shape);
+  std::fill(a.mutable_data(), a.mutable_data() + a.size(), T{});
+  return a;
+}
+
+py::dict obstacleDict(const Obstacle& o) {
+  py::dict d;
+  d["shape"] = shapeName(o.shape);
+  d["x_m"] = o.x_m;
+  d["y_m"] = o.y_m;
+  d["radius_m"] = o.radius_m;
+  d["size_x_m"] = o.size_x_m;
+  d["size_y_m"] = o.size_y_m;
+  d["yaw_rad"] = o.yaw_rad;
+  d["height_m"] = o.height_m;
+  return d;
+}
+
+py::dict episodeDict(const Episode& e) {
+  py::dict d;
+  py::list obs;
+  for (const auto& o : e.obstacles) obs.append(obstacleDict(o));
+  d["obstacles"] = obs;
+  d["start"] = py::make_tuple(e.start_x_m, e.start_y_m, e.start_yaw_rad);
+  d["goal"] = py::make_tuple(e.goal_x_m, e.goal_y_m);
+  d["seed"] = e.seed;
+  d["index"] = e.index;
+  return d;
+}
+
+py::dict termsDict(const RewardTerms& t) {
+  py::dict d;
+  for (int i = 0; i < RewardTerms::kCount; ++i) d[RewardTerms::name(i)] = t[i];
+  return d;
+}
+
+/// Owns the numpy arrays the batch simulator writes into.
+class PyBatch {
+ public:
+  PyBatch(const SimConfig& config, const Scenario& scenario, int num_envs, int num_threads)
+      : sim_(config, scenario, num_envs, num_threads) {
+    const py::ssize_t n = num_envs;
+    const py::ssize_t f = config.depth.frames, h = config.depth.out_height, w = config.depth.out_width;
+    const py::ssize_t l = config.lidar_bins.num_bins;
+    depth = zeros<float>({n, f, h, w});
+    lidar = zeros<float>({n, l});
+    state = zeros<float>({n, kStateSize});
+    reward = zeros<float>({n});
+    terms = zeros<float>({n, RewardTerms::kCount});
+    terminated = zeros<bool>({n});
+    truncated = zeros<bool>({n});
+    outcome = zeros<uint8_t>({n});
+    final_depth = zeros<float>({n, f, h, w});
+    final_lidar = zeros<float>({n, l});
+    final_state = zeros<float>({n, kStateSize});
+    steps = zeros<int32_t>({n});
+    episode_return = zeros<float>({n});
+    episode_index = zeros<uint64_t>({n});
+    static_assert(sizeof(bool) == sizeof(uint8_t), "bool arrays are written as bytes");
+    BatchBuffers b;
+    b.depth = depth.mutable_data();
+    b.lidar = lidar.mutable_data();
+    b.state = state.mutable_data();
+    b.reward = reward.mutable_data();
+    b.terms = terms.mutable_data();
+    b.terminated = reinterpret_cast<uint8_t*>(terminated.mutable_data());
+    b.truncated = reinterpret_cast<uint8_t*>(truncated.mutable_data());
+    b.outcome = outcome.mutable_data();
+    b.final_depth = final_depth.mutable_data();
+    b.final_lidar = final_lidar.mutable_data();
+    b.final_state = final_state.mutable_data();
+    b.steps = steps.mutable_data();
+    b.episode_return = episode_return.mutable_data();
+    b.episode_index = episode_index.mutable_data();
+    sim_.bind(b);
+  }
+
+  void reset(uint64_t seed) {
+    py::gil_scoped_release release;
+    sim_.reset(seed);
+  }
+
+  void step(py::array_t<float, py::array::c_style | py::array::forcecast> actions) {
+    if (actions.ndim() != 2 || actions.shape(0) != sim_.numEnvs() || actions.shape(1) != 2) {
+      throw std::invalid_argument("actions must have shape (" + std::to_string(sim_.numEnvs()) +
+                                  ", 2): (v m/s, w rad/s) per env");
+    }
+    const float* a = actions.data();
+    py::gil_scoped_release release;
+    sim_.step(a);
+  }
+
+  BatchSimulator sim_;
+  py::array_t<float> depth, lidar, state, reward, terms, final_depth, final_lidar, final_state,
+      episode_return;
+  py::array_t<bool> terminated, truncated;
+  py::array_t<uint8_t> outcome;
+  py::array_t<int32_t> steps;
+  py::array_t<uint64_t> episode_index;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(uav_fusion_nav_sim, m) {
+  m.doc() = "uav_fusion_nav's C++ simulator (ODE world, ray-cast sensors, reward, observation)";
+  py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
+
+  m.attr("STATE_SIZE") = kStateSize;
+  m.attr("REWARD_TERMS") = [] {
+    std::vector<std::string> names;
+    for (int i = 0; i < RewardTerms::kCount; ++i) names.emplace_back(RewardTerms::name(i));
+    return names;
+  }();
+  m.attr("OUTCOMES") = std::vector<std::string>{"running", "success", "collision", "out_of_bounds",
+                                                "timeout"};
+
+  py::class_<SimConfig>(m, "SimConfig")
+      .def_property_readonly("depth_shape", [](const SimConfig& c) {
+        return py::make_tuple(c.depth.frames, c.depth.out_height, c.depth.out_width);
+      })
+      .def_property_readonly("lidar_size", [](const SimConfig& c) { return c.lidar_bins.num_bins; })
+      .def_property_readonly("v_max_mps", [](const SimConfig& c) { return c.uav.v_max_mps; })
+      .def_property_readonly("w_max_radps", [](const SimConfig& c) { return c.uav.w_max_radps; })
+      .def_property_readonly("max_decisions", [](const SimConfig& c) { return c.episode.max_decisions; })
+      .def_property_readonly("decision_period_s", [](const SimConfig& c) { return c.uav.decisionPeriod(); })
+      .def_property_readonly("lidar_max_range_m", [](const SimConfig& c) { return c.lidar_bins.max_range_m; })
+      .def_property_readonly("depth_max_range_m", [](const SimConfig& c) { return c.depth.max_range_m; })
+      .def_property_readonly("distance_max_m", [](const SimConfig& c) { return c.distance_max_m; })
+      .def_property_readonly("camera_shape", [](const SimConfig& c) {
+        return py::make_tuple(c.camera.height, c.camera.width);
+      });
+  m.def("load_sim_config", &loadSimConfig, py::arg("path"), "Loads and validates config/sim.yaml");
+  m.def("parse_sim_config", [](const std::string& text) {
+    return parseSimConfig(YAML::Load(text), "<string>");
+  }, py::arg("yaml_text"), "Parses a sim config from YAML text (missing keys keep defaults)");
+
+  py::class_<Scenario>(m, "Scenario")
+      .def_readonly("name", &Scenario::name)
+      .def_readonly("source", &Scenario::source)
+      .def_property_readonly("arena", [](const Scenario& s) {
+        return py::make_tuple(s.arena.x_min, s.arena.x_max, s.arena.y_min, s.arena.y_max);
+      })
+      .def_property_readonly("fixed_obstacles", [](const Scenario& s) {
+        py::list l;
+        for (const auto& o : s.obstacles) l.append(obstacleDict(o));
+        return l;
+      });
+  m.def("load_scenario", &loadScenario, py::arg("path"), "Loads and validates a scenario file");
+  m.def("generate_episode", [](const Scenario& s, uint64_t seed, uint64_t index) {
+    return episodeDict(generateEpisode(s, seed, index));
+  }, py::arg("scenario"), py::arg("seed"), py::arg("index"));
+
+  py::class_<Simulator>(m, "Simulator")
+      .def(py::init<const SimConfig&, const Scenario&>(), py::arg("config"), py::arg("scenario"))
+      .def("reset", [](Simulator& s, uint64_t seed, uint64_t index) {
+        py::gil_scoped_release release;
+        s.reset(seed, index);
+      }, py::arg("seed"), py::arg("index"))
+      .def("step", [](Simulator& s, double v, double w) {
+        StepResult r;
+        {
+          py::gil_scoped_release release;
+          r = s.step(v, w);
+        }
+        py::dict d;
+        d["outcome"] = static_cast<int>(r.outcome);
+        d["reward"] = r.reward;
+        d["terms"] = termsDict(r.terms);
+        d["terminated"] = r.terminated;
+        d["truncated"] = r.truncated;
+        return d;
+      }, py::arg("v_mps"), py::arg("w_radps"))
+      .def("set_scenario", &Simulator::setScenario)
+      .def("observation", [](const Simulator& s) {
+        const auto& c = s.config();
+        auto depth = zeros<float>({c.depth.frames, c.depth.out_height, c.depth.out_width});
+        auto lidar = zeros<float>({c.lidar_bins.num_bins});
+        auto state = zeros<float>({kStateSize});
+        s.observation(depth.mutable_data(), lidar.mutable_data(), state.mutable_data());
+        py::dict d;
+        d["depth"] = depth;
+        d["lidar"] = lidar;
+        d["state"] = state;
+        return d;
+      })
+      .def("lidar_points", [](const Simulator& s) {
+        const auto& pts = s.lidarPoints();
+        auto a = zeros<float>({static_cast<py::ssize_t>(pts.size()), 5});
+        float* p = a.mutable_data();
+        for (const auto& q : pts) {
+          *p++ = q.x; *p++ = q.y; *p++ = q.z; *p++ = q.intensity; *p++ = q.ring;
+        }
+        return a;
+      }, "LiDAR points in the LiDAR frame: columns x, y, z, intensity, ring")
+      .def("depth_image", [](const Simulator& s) {
+        const auto& c = s.config().camera;
+        auto a = zeros<float>({c.height, c.width});
+        std::copy(s.depthImage().begin(), s.depthImage().end(), a.mutable_data());
+        return a;
+      }, "Depth image in metres (0 = invalid)")
+      .def("lidar_bins_m", [](const Simulator& s) { return s.observationBuilder().binsM(); })
+      .def("uav_state", [](const Simulator& s) {
+        const UavState u = s.uavState();
+        return py::make_tuple(u.x_m, u.y_m, u.yaw_rad, u.v_mps, u.w_radps);
+      }, "(x m, y m, yaw rad, v m/s, w rad/s)")
+      .def("episode", [](const Simulator& s) { return episodeDict(s.episode()); })
+      .def_property_readonly("outcome", [](const Simulator& s) { return static_cast<int>(s.outcome()); })
+      .def_property_readonly("step_count", &Simulator::stepCount)
+      .def_property_readonly("sim_time_s", &Simulator::simTime)
+      .def_property_readonly("episode_return", &Simulator::episodeReturn)
+      .def_property_readonly("path_length_m", &Simulator::pathLength)
+      .def_property_readonly("distance_to_goal_m", &Simulator::distanceToGoal)
+      .def_property_readonly("min_obstacle_range_m", &Simulator::minObstacleRange)
+      .def_property_readonly("terms_sum", [](const Simulator& s) { return termsDict(s.termsSum()); });
+
+  py::class_<PyBatch>(m, "BatchSimulator")
+      .def(py::init<const SimConfig&, const Scenario&, int, int>(), py::arg("config"),
+           py::arg("scenario"), py::arg("num_envs"), py::arg("num_threads") = 1)
+      .def("reset", &PyBatch::reset, py::arg("seed"))
+      .def("step", &PyBatch::step, py::arg("actions"),
+           "Steps every env; results land in the arrays below (views, overwritten each step)")
+      .def_property_readonly("num_envs", [](PyBatch& b) { return b.sim_.numEnvs(); })
+      .def_readonly("depth", &PyBatch::depth)
+      .def_readonly("lidar", &PyBatch::lidar)
+      .def_readonly("state", &PyBatch::state)
+      .def_readonly("reward", &PyBatch::reward)
+      .def_readonly("terms", &PyBatch::terms)
+      .def_readonly("terminated", &PyBatch::terminated)
+      .def_readonly("truncated", &PyBatch::truncated)
+      .def_readonly("outcome", &PyBatch::outcome)
+      .def_readonly("final_depth", &PyBatch::final_depth)
+      .def_readonly("final_lidar", &PyBatch::final_lidar)
+      .def_readonly("final_state", &PyBatch::final_state)
+      .def_readonly("steps", &PyBatch::steps)
+      .def_readonly("episode_return", &PyBatch::episode_return)
+      .def_readonly("episode_index", &PyBatch::episode_index)
+      .def("env", [](PyBatch& b, int i) -> Simulator& {
+        if (i < 0 || i >= b.sim_.numEnvs()) throw py::index_error("env index out of range");
+        return b.sim_.env(i);
+      }, py::return_value_policy::reference_internal);
+}
