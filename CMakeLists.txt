@@ -106,9 +106,14 @@ install(DIRECTORY launch config scenarios models DESTINATION ${CATKIN_PACKAGE_SH
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   catkin_add_gtest(test_core
+    test/core/test_config_error.cpp
+    test/core/test_depth_preprocessor.cpp
     test/core/test_lidar_downsampler.cpp
-    test/core/test_config_error.cpp)
+    test/core/test_ray_caster.cpp
+    test/core/test_simulator.cpp
+    test/core/test_uav_world.cpp)
   target_compile_options(test_core PRIVATE ${UFN_WARNINGS})
+  target_compile_definitions(test_core PRIVATE UFN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_core uav_fusion_nav_core gtest_main)
 
   add_rostest(test/ros/lidar_downsample_nodelet.test)

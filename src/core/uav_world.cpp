@@ -131,6 +131,7 @@ void UavWorld::resetUav(double x_m, double y_m, double yaw_rad) {
   dBodySetAngularVel(body_, 0, 0, 0);
   dBodySetForce(body_, 0, 0, 0);
   dBodySetTorque(body_, 0, 0, 0);
+  v_ = 0.0;
 }
 
 bool UavWorld::step(double v_cmd, double w_cmd) {
@@ -144,6 +145,9 @@ bool UavWorld::step(double v_cmd, double w_cmd) {
   dJointSetPlane2DYParam(plane_, dParamVel, v * std::sin(s.yaw_rad));
   dJointSetPlane2DAngleParam(plane_, dParamVel, w);
   dWorldStep(world_, config_.dt_s);
+  // The realised forward speed: the body's velocity along the heading it was commanded along.
+  const dReal* lv = dBodyGetLinearVel(body_);
+  v_ = lv[0] * std::cos(s.yaw_rad) + lv[1] * std::sin(s.yaw_rad);
   ContactQuery q;
   dSpaceCollide2(uav_geom_, reinterpret_cast<dGeomID>(space_), &q, &contactCallback);
   return q.hit;
@@ -156,8 +160,7 @@ UavState UavWorld::state() const {
   s.x_m = p[0];
   s.y_m = p[1];
   s.yaw_rad = wrapAngle(2.0 * std::atan2(q[3], q[0]));
-  const dReal* lv = dBodyGetLinearVel(body_);
-  s.v_mps = lv[0] * std::cos(s.yaw_rad) + lv[1] * std::sin(s.yaw_rad);
+  s.v_mps = v_;
   s.w_radps = dBodyGetAngularVel(body_)[2];
   return s;
 }

@@ -66,6 +66,7 @@ class UavWorld {
   dGeomID ground_ = nullptr;
   dJointID plane_ = nullptr;
   std::vector<dGeomID> obstacle_geoms_;
+  double v_ = 0.0;  // realised forward speed of the last step (m/s)
 };
 
 }  // namespace uav_fusion_nav

@@ -1,0 +1,66 @@
+// Shared fixtures of the core gtests.
+#pragma once
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "uav_fusion_nav/core/scenario.h"
+#include "uav_fusion_nav/core/simulator.h"
+
+namespace uav_fusion_nav {
+namespace testing {
+
+inline std::string sourcePath(const std::string& rel) { return std::string(UFN_SOURCE_DIR) + "/" + rel; }
+
+inline Obstacle cylinder(double x, double y, double r, double h = 5.0) {
+  Obstacle o;
+  o.shape = ObstacleShape::kCylinder;
+  o.x_m = x;
+  o.y_m = y;
+  o.radius_m = r;
+  o.height_m = h;
+  return o;
+}
+
+inline Obstacle box(double x, double y, double sx, double sy, double yaw, double h = 5.0) {
+  Obstacle o;
+  o.shape = ObstacleShape::kBox;
+  o.x_m = x;
+  o.y_m = y;
+  o.size_x_m = sx;
+  o.size_y_m = sy;
+  o.yaw_rad = yaw;
+  o.height_m = h;
+  return o;
+}
+
+/// A scenario with fixed obstacles and one start/goal pair, no jitter.
+inline Scenario fixedScenario(std::vector<Obstacle> obstacles, double sx, double sy, double gx,
+                              double gy) {
+  Scenario s;
+  s.name = "test";
+  s.source = "<test>";
+  s.obstacles = std::move(obstacles);
+  s.pairs.push_back({sx, sy, gx, gy});
+  s.validate();
+  return s;
+}
+
+/// The shipped config with sensor noise off (for exact assertions).
+inline SimConfig noiselessConfig() {
+  SimConfig c = loadSimConfig(sourcePath("config/sim.yaml"));
+  c.lidar.noise_std_m = 0.0;
+  c.camera.noise_std_at_1m_m = 0.0;
+  return c;
+}
+
+/// Writes `text` to a temporary file and returns its path.
+inline std::string writeTemp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace testing
+}  // namespace uav_fusion_nav

@@ -1,0 +1,276 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "test_helpers.h"
+#include "uav_fusion_nav/core/batch_simulator.h"
+#include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/simulator.h"
+
+namespace uav_fusion_nav {
+namespace {
+
+using testing::cylinder;
+using testing::fixedScenario;
+using testing::noiselessConfig;
+using testing::sourcePath;
+using testing::writeTemp;
+
+/// Flies (v, w) until the episode ends; returns the last result.
+StepResult flyUntilDone(Simulator& sim, double v, double w) {
+  StepResult r;
+  while (sim.outcome() == Outcome::kRunning) r = sim.step(v, w);
+  return r;
+}
+
+TEST(Simulator, ReachesGoalInOpenArena) {
+  Simulator sim(noiselessConfig(), fixedScenario({}, -5, 0, 5, 0));
+  sim.reset(0, 0);
+  const StepResult r = flyUntilDone(sim, 1.0, 0.0);
+  EXPECT_EQ(r.outcome, Outcome::kSuccess);
+  EXPECT_TRUE(r.terminated);
+  EXPECT_FALSE(r.truncated);
+  EXPECT_DOUBLE_EQ(r.terms.completion, 200.0);
+  // 9.5 m at 1 m/s with 0.4 s decisions: about 24-25 decisions.
+  EXPECT_NEAR(sim.stepCount(), 25, 1);
+  EXPECT_NEAR(sim.pathLength(), 9.5, 0.45);
+}
+
+TEST(Simulator, CollisionWhenLidarRangeDropsBelowDcoll) {
+  Simulator sim(noiselessConfig(), fixedScenario({cylinder(0, 0, 0.5)}, -5, 0, 5, 0));
+  sim.reset(0, 0);
+  const StepResult r = flyUntilDone(sim, 1.0, 0.0);
+  EXPECT_EQ(r.outcome, Outcome::kCollision);
+  EXPECT_DOUBLE_EQ(r.terms.collision, -100.0);
+  EXPECT_LT(sim.minObstacleRange(), 1.0);
+  // Stopped by the LiDAR criterion before touching: surface at x = -0.5, body radius 0.3.
+  EXPECT_LT(sim.uavState().x_m, -0.8);
+}
+
+TEST(Simulator, OdeContactIsACollisionEvenWithDcollZero) {
+  SimConfig c = noiselessConfig();
+  c.episode.d_coll_m = 0.0;
+  c.episode.d_pre_m = 0.01;
+  Simulator sim(c, fixedScenario({cylinder(0, 0, 0.5)}, -5, 0, 5, 0));
+  sim.reset(0, 0);
+  EXPECT_EQ(flyUntilDone(sim, 1.0, 0.0).outcome, Outcome::kCollision);
+  EXPECT_GT(sim.uavState().x_m, -0.85);  // the sphere (0.3 m) touched the surface (-0.5 m)
+}
+
+TEST(Simulator, OutOfBoundsAndTimeout) {
+  Simulator sim(noiselessConfig(), fixedScenario({}, -5, 0, 5, 0));
+  sim.reset(0, 0);
+  StepResult r = flyUntilDone(sim, -1.0, 0.0);  // backwards, out through x = -12
+  EXPECT_EQ(r.outcome, Outcome::kOutOfBounds);
+  EXPECT_DOUBLE_EQ(r.terms.out_of_bounds, -100.0);
+  EXPECT_LT(r.terms.forward, 0.0);
+
+  sim.reset(0, 1);
+  r = flyUntilDone(sim, 0.0, 0.0);  // hover
+  EXPECT_EQ(r.outcome, Outcome::kTimeout);
+  EXPECT_TRUE(r.truncated);
+  EXPECT_FALSE(r.terminated);
+  EXPECT_EQ(sim.stepCount(), 70);
+  EXPECT_DOUBLE_EQ(r.terms.timeout, -100.0);
+  EXPECT_NEAR(r.terms.time, -0.7, 1e-12);
+  EXPECT_THROW(sim.step(0, 0), std::logic_error);
+}
+
+TEST(Simulator, RewardTermsFollowThePaper) {
+  Simulator sim(noiselessConfig(), fixedScenario({}, -5, 0, 5, 0));
+  sim.reset(0, 0);
+  const double d0 = sim.distanceToGoal();
+  StepResult r = sim.step(0.5, 0.5);
+  EXPECT_NEAR(r.terms.distance, 10.0 * (d0 - sim.distanceToGoal()), 1e-9);
+  EXPECT_NEAR(r.terms.forward, 2.0 * 0.5, 1e-12);
+  EXPECT_NEAR(r.terms.smoothness, -0.5 * (0.25 + 0.25), 1e-12);  // from (0, 0)
+  EXPECT_NEAR(r.terms.time, -0.01, 1e-12);
+  const UavState s = sim.uavState();
+  const double theta = wrapAngle(std::atan2(-s.y_m, 5 - s.x_m) - s.yaw_rad);
+  EXPECT_NEAR(r.terms.heading, 5.0 * std::cos(theta), 1e-9);
+  EXPECT_DOUBLE_EQ(r.terms.completion + r.terms.collision + r.terms.out_of_bounds + r.terms.timeout, 0.0);
+  EXPECT_NEAR(r.reward, r.terms.total(), 1e-12);
+  r = sim.step(0.5, 0.5);
+  EXPECT_NEAR(r.terms.smoothness, 0.0, 1e-12);
+  EXPECT_NEAR(r.terms.time, -0.02, 1e-12);
+}
+
+TEST(Simulator, PreCollisionBandIsPenalised) {
+  RewardConfig c;
+  EpisodeConfig e;
+  RewardInput in{5, 5, 0, 0, 0, 0, 1, 1, 0, 1.25, 1, Outcome::kRunning};
+  EXPECT_NEAR(computeReward(c, e, in).collision, -50.0 / 1.25, 1e-12);
+  in.d_o_m = 1.5;  // outside the band
+  EXPECT_DOUBLE_EQ(computeReward(c, e, in).collision, 0.0);
+}
+
+TEST(Simulator, SameSeedSameEpisodeBitForBit) {
+  SimConfig c = loadSimConfig(sourcePath("config/sim.yaml"));  // with noise
+  const Scenario sc = loadScenario(sourcePath("scenarios/training.yaml"));
+  Simulator a(c, sc), b(c, sc);
+  a.reset(11, 5);
+  b.reset(0, 0);
+  b.reset(11, 5);
+  std::vector<float> da(a.observationBuilder().depthSize()), db(da.size()), la(128), lb(128), sa(5), sb(5);
+  for (int k = 0; k < 30 && a.outcome() == Outcome::kRunning; ++k) {
+    const double v = 0.8, w = 0.3 * std::sin(0.2 * k);
+    const StepResult ra = a.step(v, w), rb = b.step(v, w);
+    a.observation(da.data(), la.data(), sa.data());
+    b.observation(db.data(), lb.data(), sb.data());
+    ASSERT_EQ(std::memcmp(da.data(), db.data(), da.size() * 4), 0) << "step " << k;
+    ASSERT_EQ(std::memcmp(la.data(), lb.data(), 128 * 4), 0);
+    ASSERT_EQ(std::memcmp(sa.data(), sb.data(), 5 * 4), 0);
+    ASSERT_EQ(ra.reward, rb.reward);
+  }
+  // A different episode index gives a different layout.
+  const Episode e1 = generateEpisode(sc, 11, 5), e2 = generateEpisode(sc, 11, 6);
+  EXPECT_NE(e1.start_y_m, e2.start_y_m);
+  EXPECT_EQ(generateEpisode(sc, 11, 5).obstacles.size(), e1.obstacles.size());
+}
+
+TEST(Simulator, ObservationLayoutAndRanges) {
+  Simulator sim(loadSimConfig(sourcePath("config/sim.yaml")), loadScenario(sourcePath("scenarios/mission_1.yaml")));
+  sim.reset(0, 0);
+  std::vector<float> d(4 * 64 * 64), l(128), s(5);
+  sim.observation(d.data(), l.data(), s.data());
+  for (float x : d) ASSERT_TRUE(x >= 0.f && x <= 1.f);
+  for (float x : l) ASSERT_TRUE(x >= 0.f && x <= 1.f);
+  // At the start the UAV faces the goal (yaw noise 0.2): cos term near 1, sin near 0.5.
+  EXPECT_NEAR(s[0], sim.distanceToGoal() / 30.0, 1e-6);
+  EXPECT_GT(s[2], 0.97);
+  EXPECT_NEAR(s[3], 0.5f, 1e-6);  // v = 0
+  EXPECT_NEAR(s[4], 0.5f, 1e-6);  // w = 0
+  // First frame fills the stack.
+  EXPECT_EQ(std::memcmp(d.data(), d.data() + 3 * 4096, 4096 * 4), 0);
+}
+
+TEST(Simulator, StepRejectsNonFiniteCommands) {
+  Simulator sim(noiselessConfig(), fixedScenario({}, -5, 0, 5, 0));
+  EXPECT_THROW(sim.step(std::nan(""), 0), std::invalid_argument);
+  EXPECT_THROW(sim.step(0, INFINITY), std::invalid_argument);
+  EXPECT_EQ(sim.stepCount(), 0);
+}
+
+TEST(BatchSimulator, MatchesSingleSimulatorsAndAutoResets) {
+  const SimConfig c = loadSimConfig(sourcePath("config/sim.yaml"));
+  const Scenario sc = loadScenario(sourcePath("scenarios/training.yaml"));
+  const int n = 3;
+  for (int threads : {1, 2}) {
+    BatchSimulator batch(c, sc, n, threads);
+    const size_t ds = batch.depthSize();
+    std::vector<float> depth(n * ds), lidar(n * 128), state(n * 5), reward(n), terms(n * 9),
+        fdepth(n * ds), flidar(n * 128), fstate(n * 5), ret(n);
+    std::vector<uint8_t> term(n), trunc(n), outc(n);
+    std::vector<int32_t> steps(n);
+    std::vector<uint64_t> idx(n);
+    batch.bind({depth.data(), lidar.data(), state.data(), reward.data(), terms.data(), term.data(),
+                trunc.data(), outc.data(), fdepth.data(), flidar.data(), fstate.data(), steps.data(),
+                ret.data(), idx.data()});
+    batch.reset(9);
+    std::vector<std::unique_ptr<Simulator>> ref;
+    for (int i = 0; i < n; ++i) {
+      ref.push_back(std::make_unique<Simulator>(c, sc));
+      ref[i]->reset(9, i);
+    }
+    std::vector<uint64_t> next(n);
+    for (int i = 0; i < n; ++i) next[i] = i;
+    std::vector<float> actions(2 * n), l(128);
+    int finished = 0;
+    for (int k = 0; k < 150; ++k) {
+      for (int i = 0; i < n; ++i) {
+        actions[2 * i] = 1.0f;
+        actions[2 * i + 1] = static_cast<float>(0.5 * std::sin(0.1 * k + i));
+      }
+      batch.step(actions.data());
+      for (int i = 0; i < n; ++i) {
+        const StepResult r = ref[i]->step(actions[2 * i], actions[2 * i + 1]);
+        ASSERT_EQ(reward[i], static_cast<float>(r.reward)) << "env " << i << " step " << k;
+        ASSERT_EQ(outc[i], static_cast<uint8_t>(r.outcome));
+        if (r.terminated || r.truncated) {
+          ref[i]->observation(nullptr, l.data(), nullptr);
+          ASSERT_EQ(std::memcmp(l.data(), flidar.data() + i * 128, 128 * 4), 0);
+          next[i] += n;
+          ref[i]->reset(9, next[i]);
+          ++finished;
+        }
+        ASSERT_EQ(idx[i], next[i]);
+        ref[i]->observation(nullptr, l.data(), nullptr);
+        ASSERT_EQ(std::memcmp(l.data(), lidar.data() + i * 128, 128 * 4), 0);
+      }
+    }
+    EXPECT_GT(finished, 3) << "threads " << threads;
+  }
+}
+
+// ---- configs and scenario files -------------------------------------------------------------
+TEST(Config, ShippedConfigAndScenariosLoad) {
+  EXPECT_NO_THROW(loadSimConfig(sourcePath("config/sim.yaml")));
+  for (const char* s : {"training", "mission_1", "mission_2", "mission_3", "generalization_1",
+                        "generalization_2"}) {
+    const Scenario sc = loadScenario(sourcePath(std::string("scenarios/") + s + ".yaml"));
+    EXPECT_EQ(sc.name, s);
+    const Episode e = generateEpisode(sc, 1, 2);
+    EXPECT_GE(e.obstacles.size(), 6u) << s;
+    for (const auto& o : e.obstacles) {
+      EXPECT_GE(o.signedDistance(e.start_x_m, e.start_y_m), 1.0) << s;
+      EXPECT_GE(o.signedDistance(e.goal_x_m, e.goal_y_m), 1.0) << s;
+    }
+  }
+}
+
+TEST(Config, BadSimConfigNamesTheField) {
+  try {
+    parseSimConfig(YAML::Load("lidar: {azimuth_resolution_deg: -1}"), "sim.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "lidar.azimuth_resolution_deg");
+    EXPECT_NE(std::string(e.what()).find("sim.yaml"), std::string::npos) << e.what();
+  }
+  try {
+    parseSimConfig(YAML::Load("uav: {v_max: 2.0}"), "sim.yaml");  // misspelt key
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "uav.v_max");
+  }
+  EXPECT_THROW(parseSimConfig(YAML::Load("episode: {d_coll_m: 2.0, d_pre_m: 1.0}"), "x"), ConfigError);
+  EXPECT_THROW(parseSimConfig(YAML::Load("uav: {dt_s: fast}"), "x"), ConfigError);
+}
+
+TEST(Config, BadScenarioFileNamesFileFieldAndValue) {
+  const std::string base =
+      "start_goal: {pairs: [{start: [-11, 0], goal: [11, 0]}]}\n";
+  auto expectError = [&](const std::string& name, const std::string& text, const std::string& field,
+                         const std::string& value) {
+    const std::string path = writeTemp(name, text);
+    try {
+      loadScenario(path);
+      FAIL() << "no error for " << name;
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(e.field(), field) << what;
+      EXPECT_NE(what.find(path), std::string::npos) << what;
+      EXPECT_NE(what.find(value), std::string::npos) << what;
+    }
+  };
+  expectError("bad_radius.yaml", base + "obstacles: [{shape: cylinder, x_m: 0, y_m: 0, radius_m: -2}]\n",
+              "obstacles[0].radius_m", "-2");
+  expectError("bad_shape.yaml", base + "obstacles: [{shape: cone, x_m: 0, y_m: 0}]\n",
+              "obstacles[0].shape", "cone");
+  expectError("bad_key.yaml", base + "obstacles: [{shape: box, x_m: 0, y_m: 0, sizex: 1}]\n",
+              "obstacles[0].sizex", "unknown key");
+  expectError("bad_goal.yaml", "start_goal: {pairs: [{start: [-11, 0], goal: [30, 0]}]}\n",
+              "start_goal.pairs[0].goal", "30");
+  expectError("no_start.yaml", "arena: {x_min: -1, x_max: 1, y_min: -1, y_max: 1}\n",
+              "start_goal.pairs", "required");
+  try {
+    loadScenario("/nonexistent/scenario.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/scenario.yaml"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace uav_fusion_nav
