@@ -17,7 +17,7 @@ set(UFN_VENV_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python that runs the trai
 find_package(catkin REQUIRED COMPONENTS
   roscpp nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs rosgraph_msgs
   tf2 tf2_ros tf2_eigen tf2_geometry_msgs tf2_sensor_msgs message_filters pcl_conversions cv_bridge
-  message_generation)
+  roslib message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(PCL REQUIRED COMPONENTS common filters)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
@@ -78,7 +78,10 @@ target_link_libraries(uav_fusion_nav_core PUBLIC
 # ---------------------------------------------------------------------------------------------------
 # The ROS side: thin nodelets over the core.
 add_library(uav_fusion_nav_nodelets
+  src/nodelets/conversions.cpp
   src/nodelets/lidar_downsample_nodelet.cpp
+  src/nodelets/params.cpp
+  src/nodelets/sim_nodelet.cpp
 )
 add_dependencies(uav_fusion_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 target_include_directories(uav_fusion_nav_nodelets SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
@@ -117,6 +120,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_core uav_fusion_nav_core gtest_main)
 
   add_rostest(test/ros/lidar_downsample_nodelet.test)
+  add_rostest(test/ros/sim.test)
 
   # The trainer's pytest suite, run with the venv's Python; catkin's wrapper writes a failure result
   # if pytest leaves none, and catkin_test_results counts it with every other suite.

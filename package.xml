@@ -18,6 +18,7 @@
   <exec_depend>message_runtime</exec_depend>
 
   <depend>roscpp</depend>
+  <depend>roslib</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
   <depend>std_msgs</depend>

@@ -85,7 +85,7 @@ void BatchSimulator::reset(uint64_t seed) {
     sims_[i]->reset(seed_, episode_index_[i]);
     sims_[i]->observation(buf_.depth + i * ds, buf_.lidar + i * ls, buf_.state + i * kStateSize);
     buf_.reward[i] = 0.f;
-    for (int k = 0; k < RewardTerms::kCount; ++k) buf_.terms[i * RewardTerms::kCount + k] = 0.f;
+    for (int k = 0; k < RewardBreakdown::kCount; ++k) buf_.terms[i * RewardBreakdown::kCount + k] = 0.f;
     buf_.terminated[i] = buf_.truncated[i] = buf_.outcome[i] = 0;
     buf_.steps[i] = 0;
     buf_.episode_return[i] = 0.f;
@@ -110,8 +110,8 @@ void BatchSimulator::stepOne(int i, const float* actions) {
   const size_t ds = depthSize(), ls = lidarSize();
   const StepResult r = sim.step(actions[2 * i], actions[2 * i + 1]);
   buf_.reward[i] = static_cast<float>(r.reward);
-  for (int k = 0; k < RewardTerms::kCount; ++k) {
-    buf_.terms[i * RewardTerms::kCount + k] = static_cast<float>(r.terms[k]);
+  for (int k = 0; k < RewardBreakdown::kCount; ++k) {
+    buf_.terms[i * RewardBreakdown::kCount + k] = static_cast<float>(r.terms[k]);
   }
   buf_.terminated[i] = r.terminated;
   buf_.truncated[i] = r.truncated;

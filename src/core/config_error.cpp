@@ -5,8 +5,8 @@
 
 namespace uav_fusion_nav {
 
-ConfigError::ConfigError(const std::string& field, const std::string& what)
-    : std::invalid_argument(field + ": " + what), field_(field) {}
+ConfigError::ConfigError(const std::string& field, const std::string& reason)
+    : std::invalid_argument(field + ": " + reason), field_(field), reason_(reason) {}
 
 void requireInRange(const std::string& field, double value, double lo, double hi) {
   if (!std::isfinite(value) || value < lo || value > hi) {

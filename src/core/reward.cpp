@@ -37,31 +37,31 @@ void RewardConfig::validate() const {
   }
 }
 
-double RewardTerms::total() const {
+double RewardBreakdown::total() const {
   double s = 0;
   for (int i = 0; i < kCount; ++i) s += (*this)[i];
   return s;
 }
 
-double& RewardTerms::operator[](int i) {
+double& RewardBreakdown::operator[](int i) {
   double* fields[kCount] = {&distance, &forward, &heading, &smoothness, &completion,
                             &collision, &out_of_bounds, &timeout, &time};
   return *fields[i];
 }
 
-const char* RewardTerms::name(int i) {
+const char* RewardBreakdown::name(int i) {
   static const char* names[kCount] = {"distance", "forward", "heading", "smoothness", "completion",
                                       "collision", "out_of_bounds", "timeout", "time"};
   return names[i];
 }
 
-RewardTerms& RewardTerms::operator+=(const RewardTerms& o) {
+RewardBreakdown& RewardBreakdown::operator+=(const RewardBreakdown& o) {
   for (int i = 0; i < kCount; ++i) (*this)[i] += o[i];
   return *this;
 }
 
-RewardTerms computeReward(const RewardConfig& c, const EpisodeConfig& e, const RewardInput& in) {
-  RewardTerms r;
+RewardBreakdown computeReward(const RewardConfig& c, const EpisodeConfig& e, const RewardInput& in) {
+  RewardBreakdown r;
   r.distance = c.c_d * (in.d_prev_m - in.d_m);
   const double vn = in.v_mps / in.v_max_mps;
   r.forward = vn >= 0.0 ? c.c_p * vn : -c.c_p * std::abs(vn);

@@ -190,7 +190,7 @@ void Scenario::validate() const {
     requireInRange("start_goal.goal_jitter_m", goal_jitter_m, 0.0, 10.0);
     requireInRange("start_goal.yaw_noise_rad", yaw_noise_rad, 0.0, 3.15);
   } catch (const ConfigError& e) {
-    throw ConfigError(e.field(), source + ": " + e.what());
+    throw ConfigError(e.field(), source + ": " + e.reason());
   }
 }
 

@@ -150,7 +150,7 @@ void Simulator::reset(uint64_t seed, uint64_t index) {
   step_ = 0;
   return_ = last_reward_ = path_length_m_ = 0.0;
   v_prev_ = w_prev_ = 0.0;
-  last_terms_ = terms_sum_ = RewardTerms{};
+  last_terms_ = terms_sum_ = RewardBreakdown{};
   renderAndObserve();
 }
 

@@ -50,9 +50,9 @@ py::dict episodeDict(const Episode& e) {
   return d;
 }
 
-py::dict termsDict(const RewardTerms& t) {
+py::dict termsDict(const RewardBreakdown& t) {
   py::dict d;
-  for (int i = 0; i < RewardTerms::kCount; ++i) d[RewardTerms::name(i)] = t[i];
+  for (int i = 0; i < RewardBreakdown::kCount; ++i) d[RewardBreakdown::name(i)] = t[i];
   return d;
 }
 
@@ -68,7 +68,7 @@ class PyBatch {
     lidar = zeros<float>({n, l});
     state = zeros<float>({n, kStateSize});
     reward = zeros<float>({n});
-    terms = zeros<float>({n, RewardTerms::kCount});
+    terms = zeros<float>({n, RewardBreakdown::kCount});
     terminated = zeros<bool>({n});
     truncated = zeros<bool>({n});
     outcome = zeros<uint8_t>({n});
@@ -130,7 +130,7 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
   m.attr("STATE_SIZE") = kStateSize;
   m.attr("REWARD_TERMS") = [] {
     std::vector<std::string> names;
-    for (int i = 0; i < RewardTerms::kCount; ++i) names.emplace_back(RewardTerms::name(i));
+    for (int i = 0; i < RewardBreakdown::kCount; ++i) names.emplace_back(RewardBreakdown::name(i));
     return names;
   }();
   m.attr("OUTCOMES") = std::vector<std::string>{"running", "success", "collision", "out_of_bounds",

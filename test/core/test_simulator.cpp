@@ -78,7 +78,7 @@ TEST(Simulator, OutOfBoundsAndTimeout) {
   EXPECT_THROW(sim.step(0, 0), std::logic_error);
 }
 
-TEST(Simulator, RewardTermsFollowThePaper) {
+TEST(Simulator, RewardBreakdownFollowThePaper) {
   Simulator sim(noiselessConfig(), fixedScenario({}, -5, 0, 5, 0));
   sim.reset(0, 0);
   const double d0 = sim.distanceToGoal();

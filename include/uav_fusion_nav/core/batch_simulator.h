@@ -21,7 +21,7 @@ struct BatchBuffers {
   float* lidar = nullptr;         //!< [N, bins]
   float* state = nullptr;         //!< [N, 5]
   float* reward = nullptr;        //!< [N]
-  float* terms = nullptr;         //!< [N, 9] reward terms of the step (RewardTerms order)
+  float* terms = nullptr;         //!< [N, 9] reward terms of the step (RewardBreakdown order)
   uint8_t* terminated = nullptr;  //!< [N] success, collision or out of bounds
   uint8_t* truncated = nullptr;   //!< [N] timeout
   uint8_t* outcome = nullptr;     //!< [N] Outcome of the step (0 while running)

@@ -10,11 +10,13 @@ namespace uav_fusion_nav {
 /// that a ROS shell can map it back to the parameter and refuse to start.
 class ConfigError : public std::invalid_argument {
  public:
-  ConfigError(const std::string& field, const std::string& what);
+  ConfigError(const std::string& field, const std::string& reason);
   const std::string& field() const { return field_; }
+  /// The message without the field prefix (what() is "field: reason").
+  const std::string& reason() const { return reason_; }
 
  private:
-  std::string field_;
+  std::string field_, reason_;
 };
 
 /// Throws ConfigError unless lo <= value <= hi (and value is finite).

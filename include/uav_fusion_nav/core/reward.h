@@ -36,15 +36,15 @@ struct RewardConfig {
 };
 
 /// The nine terms of one step's reward, each with its coefficient applied (sum = step reward).
-struct RewardTerms {
+struct RewardBreakdown {
   static constexpr int kCount = 9;
   double distance = 0, forward = 0, heading = 0, smoothness = 0, completion = 0, collision = 0,
          out_of_bounds = 0, timeout = 0, time = 0;
   double total() const;
   double& operator[](int i);
-  double operator[](int i) const { return const_cast<RewardTerms&>(*this)[i]; }
+  double operator[](int i) const { return const_cast<RewardBreakdown&>(*this)[i]; }
   static const char* name(int i);
-  RewardTerms& operator+=(const RewardTerms& o);
+  RewardBreakdown& operator+=(const RewardBreakdown& o);
 };
 
 /// What the reward of one decision step depends on.
@@ -59,6 +59,6 @@ struct RewardInput {
   Outcome outcome;                   //!< outcome after the step
 };
 
-RewardTerms computeReward(const RewardConfig& c, const EpisodeConfig& e, const RewardInput& in);
+RewardBreakdown computeReward(const RewardConfig& c, const EpisodeConfig& e, const RewardInput& in);
 
 }  // namespace uav_fusion_nav

@@ -44,7 +44,7 @@ SimConfig loadSimConfig(const std::string& path);
 struct StepResult {
   Outcome outcome = Outcome::kRunning;
   double reward = 0.0;
-  RewardTerms terms;
+  RewardBreakdown terms;
   bool terminated = false;  //!< success, collision or out of bounds
   bool truncated = false;   //!< timeout
 };
@@ -79,8 +79,8 @@ class Simulator {
   int stepCount() const { return step_; }
   double simTime() const { return sim_time_s_; }  //!< seconds since construction (monotonic)
   double episodeReturn() const { return return_; }
-  const RewardTerms& lastTerms() const { return last_terms_; }
-  const RewardTerms& termsSum() const { return terms_sum_; }
+  const RewardBreakdown& lastTerms() const { return last_terms_; }
+  const RewardBreakdown& termsSum() const { return terms_sum_; }
   double lastReward() const { return last_reward_; }
   double pathLength() const { return path_length_m_; }
   double distanceToGoal() const { return d_m_; }
@@ -105,7 +105,7 @@ class Simulator {
   double sim_time_s_ = 0.0;
   double return_ = 0.0, last_reward_ = 0.0, path_length_m_ = 0.0, d_m_ = 0.0, theta_diff_ = 0.0;
   double v_prev_ = 0.0, w_prev_ = 0.0;
-  RewardTerms last_terms_, terms_sum_;
+  RewardBreakdown last_terms_, terms_sum_;
 };
 
 }  // namespace uav_fusion_nav

@@ -63,7 +63,7 @@ void validateFrom(const Config& config, const std::string& source) {
   try {
     config.validate();
   } catch (const ConfigError& e) {
-    throw ConfigError(e.field(), source + ": " + e.what());
+    throw ConfigError(e.field(), source + ": " + e.reason());
   }
 }
 

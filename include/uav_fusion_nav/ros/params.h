@@ -3,6 +3,7 @@
 #pragma once
 
 #include <ros/node_handle.h>
+#include <yaml-cpp/yaml.h>
 
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,13 @@ void get(const ros::NodeHandle& nh, const std::string& name, T& value) {
   }
 }
 
+/// The parameter tree under `name` as YAML (an empty map if unset), for the core's YAML parsers:
+/// one parser serves config files (Python, tests) and ROS parameters alike.
+YAML::Node getTree(const ros::NodeHandle& nh, const std::string& name);
+
+/// "lidar.range_max_m" under namespace ~sim -> "/sim_node/sim/lidar/range_max_m".
+std::string paramName(const ros::NodeHandle& nh, const std::string& ns, const std::string& field);
+
 /// Runs config.validate(); on ConfigError rethrows with the fully resolved parameter name
 /// (`prefix` + field) so the user sees which parameter to fix.
 template <typename Config>
@@ -29,8 +37,8 @@ void validate(const ros::NodeHandle& nh, const std::string& prefix, const Config
   try {
     config.validate();
   } catch (const ConfigError& e) {
-    throw std::invalid_argument("invalid parameter '" + nh.resolveName(prefix + e.field()) +
-                                "': " + e.what());
+    throw std::invalid_argument("invalid parameter '" + paramName(nh, prefix, e.field()) +
+                                "': " + e.reason());
   }
 }
 

@@ -1,0 +1,44 @@
+// Core data -> ROS messages (and back), shared by the nodelets. No logic beyond packing.
+#pragma once
+
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
+
+#include <string>
+#include <vector>
+
+#include "uav_fusion_nav/EpisodeStatus.h"
+#include "uav_fusion_nav/core/sensors.h"
+#include "uav_fusion_nav/core/simulator.h"
+
+namespace uav_fusion_nav {
+namespace conversions {
+
+/// velodyne_points layout: x y z intensity (float32) ring (uint16), as the velodyne driver.
+void toPointCloud2(const std::vector<LidarPoint>& points, const std::string& frame,
+                   const ros::Time& stamp, sensor_msgs::PointCloud2* msg);
+/// 32FC1 depth image in metres, row-major width x height.
+void toDepthImage(const std::vector<float>& depth, int width, int height, const std::string& frame,
+                  const ros::Time& stamp, sensor_msgs::Image* msg);
+/// Pinhole intrinsics of the simulated camera (no distortion).
+sensor_msgs::CameraInfo cameraInfo(const DepthCameraConfig& c, const std::string& frame,
+                                   const ros::Time& stamp);
+/// odom -> base_link pose at the flight altitude; twist in base_link.
+nav_msgs::Odometry odometry(const UavState& s, double altitude_m, const std::string& odom_frame,
+                            const std::string& base_frame, const ros::Time& stamp);
+geometry_msgs::TransformStamped odomTransform(const nav_msgs::Odometry& odom);
+/// base_link -> sensor frame for a level mount; `optical` adds the camera optical rotation
+/// (z forward, x right, y down).
+geometry_msgs::TransformStamped mountTransform(const SensorMount& m, const std::string& base_frame,
+                                               const std::string& child, bool optical,
+                                               const ros::Time& stamp);
+EpisodeStatus episodeStatus(const Simulator& sim, const std::string& frame, const ros::Time& stamp);
+geometry_msgs::PoseStamped goalPose(const Episode& e, double altitude_m, const std::string& frame,
+                                    const ros::Time& stamp);
+
+}  // namespace conversions
+}  // namespace uav_fusion_nav

@@ -1,0 +1,47 @@
+#include "uav_fusion_nav/ros/params.h"
+
+#include <xmlrpcpp/XmlRpcValue.h>
+
+#include <algorithm>
+
+namespace uav_fusion_nav {
+namespace ros_params {
+
+namespace {
+
+YAML::Node toYaml(XmlRpc::XmlRpcValue& v) {
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean: return YAML::Node(static_cast<bool>(v));
+    case XmlRpc::XmlRpcValue::TypeInt: return YAML::Node(static_cast<int>(v));
+    case XmlRpc::XmlRpcValue::TypeDouble: return YAML::Node(static_cast<double>(v));
+    case XmlRpc::XmlRpcValue::TypeString: return YAML::Node(static_cast<std::string>(v));
+    case XmlRpc::XmlRpcValue::TypeArray: {
+      YAML::Node n(YAML::NodeType::Sequence);
+      for (int i = 0; i < v.size(); ++i) n.push_back(toYaml(v[i]));
+      return n;
+    }
+    case XmlRpc::XmlRpcValue::TypeStruct: {
+      YAML::Node n(YAML::NodeType::Map);
+      for (auto& kv : v) n[kv.first] = toYaml(kv.second);
+      return n;
+    }
+    default: return YAML::Node();
+  }
+}
+
+}  // namespace
+
+YAML::Node getTree(const ros::NodeHandle& nh, const std::string& name) {
+  XmlRpc::XmlRpcValue v;
+  if (!nh.getParam(name, v)) return YAML::Node(YAML::NodeType::Map);
+  return toYaml(v);
+}
+
+std::string paramName(const ros::NodeHandle& nh, const std::string& ns, const std::string& field) {
+  std::string f = field;
+  std::replace(f.begin(), f.end(), '.', '/');
+  return nh.resolveName(ns.empty() ? f : ns + "/" + f);
+}
+
+}  // namespace ros_params
+}  // namespace uav_fusion_nav

@@ -1,0 +1,272 @@
+// The headless simulator as a nodelet: a thin ROS door onto core::Simulator (the same class the
+// trainer drives through the Python bindings). Lockstep (one decision step per cmd_vel) or
+// free-running at a real-time factor, scheduled by a wall timer (never by sleeping).
+#include <geometry_msgs/Twist.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/package.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <mutex>
+
+#include "uav_fusion_nav/ResetEpisode.h"
+#include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/ros/conversions.h"
+#include "uav_fusion_nav/ros/params.h"
+
+namespace uav_fusion_nav {
+
+namespace {
+// Sim time starts here rather than at 0, where ros::Time(0) means "latest" to tf2.
+constexpr double kClockStartS = 1.0;
+}  // namespace
+
+class SimNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    SimConfig config;
+    try {
+      config = parseSimConfig(ros_params::getTree(pnh, "sim"), "ROS parameters");
+    } catch (const ConfigError& e) {
+      refuse("invalid parameter '" + ros_params::paramName(pnh, "sim", e.field()) + "': " + e.reason());
+    }
+    std::string scenario = "training", mode = "lockstep";
+    int seed = 0, first_index = 0;
+    ros_params::get(pnh, "scenario", scenario);
+    ros_params::get(pnh, "mode", mode);
+    ros_params::get(pnh, "seed", seed);
+    ros_params::get(pnh, "episode_index", first_index);
+    ros_params::get(pnh, "real_time_factor", real_time_factor_);
+    ros_params::get(pnh, "cmd_timeout_s", cmd_timeout_s_);
+    ros_params::get(pnh, "auto_reset", auto_reset_);
+    ros_params::get(pnh, "max_episodes", max_episodes_);
+    ros_params::get(pnh, "episode_log", episode_log_);
+    ros_params::get(pnh, "republish_period_s", republish_period_s_);
+    ros_params::get(pnh, "odom_frame", odom_frame_);
+    ros_params::get(pnh, "base_frame", base_frame_);
+    ros_params::get(pnh, "lidar_frame", lidar_frame_);
+    ros_params::get(pnh, "camera_frame", camera_frame_);
+    if (mode != "lockstep" && mode != "free") {
+      refuse("invalid parameter '" + pnh.resolveName("mode") + "': '" + mode +
+             "' is not one of: lockstep, free");
+    }
+    lockstep_ = mode == "lockstep";
+    if (!(real_time_factor_ > 0.0 && real_time_factor_ <= 1e4)) {
+      refuse("invalid parameter '" + pnh.resolveName("real_time_factor") + "': " +
+             std::to_string(real_time_factor_) + " is outside (0, 10000]");
+    }
+    if (seed < 0 || first_index < 0 || max_episodes_ < 0) {
+      refuse("parameters '" + pnh.resolveName("seed") + "', '" + pnh.resolveName("episode_index") +
+             "' and '" + pnh.resolveName("max_episodes") + "' must be >= 0");
+    }
+    try {
+      sim_ = std::make_unique<Simulator>(config, loadScenario(resolveScenario(scenario)));
+    } catch (const ConfigError& e) {
+      refuse(std::string("cannot load scenario: ") + e.what());
+    }
+    if (!episode_log_.empty()) {
+      std::filesystem::create_directories(std::filesystem::path(episode_log_).parent_path());
+      log_.open(episode_log_, std::ios::app);
+      if (!log_) refuse("cannot open episode_log '" + episode_log_ + "' for writing");
+    }
+
+    cloud_pub_ = nh.advertise<sensor_msgs::PointCloud2>("velodyne_points", 2);
+    depth_pub_ = nh.advertise<sensor_msgs::Image>("camera/depth/image_rect_raw", 2);
+    info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("camera/depth/camera_info", 2);
+    odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
+    goal_pub_ = nh.advertise<geometry_msgs::PoseStamped>("goal", 1, true);
+    episode_pub_ = nh.advertise<EpisodeStatus>("episode", 10, true);
+    clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    static_tf_.sendTransform(
+        {conversions::mountTransform(config.lidar.mount, base_frame_, lidar_frame_, false, stamp()),
+         conversions::mountTransform(config.camera.mount, base_frame_, camera_frame_, true, stamp())});
+    cmd_sub_ = nh.subscribe("cmd_vel", 1, &SimNodelet::onCmd, this);
+    reset_srv_ = nh.advertiseService("reset_episode", &SimNodelet::onReset, this);
+
+    seed_ = static_cast<uint64_t>(seed);
+    index_ = static_cast<uint64_t>(first_index);
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      startEpisode();
+    }
+    const double period = lockstep_ ? republish_period_s_
+                                    : config.uav.decisionPeriod() / real_time_factor_;
+    timer_ = nh.createWallTimer(ros::WallDuration(period), &SimNodelet::onTimer, this);
+    NODELET_INFO("sim: scenario '%s' (%s), seed %d from episode %d, %s mode%s, decision period %.2f s",
+                 sim_->scenario().name.c_str(), sim_->scenario().source.c_str(), seed, first_index,
+                 mode.c_str(), lockstep_ ? "" : (", real-time factor " + std::to_string(real_time_factor_)).c_str(),
+                 config.uav.decisionPeriod());
+  }
+
+  [[noreturn]] void refuse(const std::string& why) {
+    NODELET_FATAL("sim refuses to start: %s", why.c_str());
+    throw std::invalid_argument(why);
+  }
+
+  std::string resolveScenario(const std::string& s) const {
+    if (s.find('/') != std::string::npos || (s.size() > 5 && s.substr(s.size() - 5) == ".yaml")) return s;
+    return ros::package::getPath("uav_fusion_nav") + "/scenarios/" + s + ".yaml";
+  }
+
+  ros::Time stamp() const { return ros::Time(kClockStartS + (sim_ ? sim_->simTime() : 0.0)); }
+
+  // ---- episodes ------------------------------------------------------------------------------
+  void startEpisode() {
+    sim_->reset(seed_, index_);
+    wall_start_ = std::chrono::steady_clock::now();
+    goal_pub_.publish(conversions::goalPose(sim_->episode(), sim_->config().uav.altitude_m,
+                                            odom_frame_, stamp()));
+    publishAll();
+  }
+
+  void finishEpisode() {
+    const Outcome o = sim_->outcome();
+    ++episodes_done_;
+    if (o == Outcome::kSuccess) ++successes_;
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+    NODELET_INFO("sim: episode %lu of '%s' ended in %s after %d steps, return %.1f, path %.1f m "
+                 "(%d/%d successful so far)",
+                 static_cast<unsigned long>(index_), sim_->scenario().name.c_str(), outcomeName(o),
+                 sim_->stepCount(), sim_->episodeReturn(), sim_->pathLength(), successes_,
+                 episodes_done_);
+    if (log_) {
+      nlohmann::json j;
+      j["scenario"] = sim_->scenario().name;
+      j["seed"] = seed_;
+      j["episode_index"] = index_;
+      j["outcome"] = outcomeName(o);
+      j["steps"] = sim_->stepCount();
+      j["return"] = sim_->episodeReturn();
+      j["path_length_m"] = sim_->pathLength();
+      j["sim_time_s"] = sim_->simTime();
+      j["wall_time_s"] = wall_s;
+      for (int i = 0; i < RewardBreakdown::kCount; ++i) {
+        j["terms"][RewardBreakdown::name(i)] = sim_->termsSum()[i];
+      }
+      log_ << j.dump() << std::endl;
+    }
+    if (max_episodes_ > 0 && episodes_done_ >= max_episodes_) {
+      NODELET_INFO("sim: %d episodes done (%d successful, %.1f %%); shutting down", episodes_done_,
+                   successes_, 100.0 * successes_ / episodes_done_);
+      finished_ = true;
+      ros::requestShutdown();
+      return;
+    }
+    if (auto_reset_) {
+      ++index_;
+      startEpisode();
+    }
+  }
+
+  void stepOnce(double v, double w) {
+    if (finished_ || sim_->outcome() != Outcome::kRunning) return;
+    sim_->step(v, w);
+    publishAll();
+    if (sim_->outcome() != Outcome::kRunning) finishEpisode();
+  }
+
+  void publishAll() {
+    const ros::Time t = stamp();
+    rosgraph_msgs::Clock clock;
+    clock.clock = t;
+    clock_pub_.publish(clock);
+    const nav_msgs::Odometry odom = conversions::odometry(sim_->uavState(), sim_->config().uav.altitude_m,
+                                                          odom_frame_, base_frame_, t);
+    tf_.sendTransform(conversions::odomTransform(odom));
+    odom_pub_.publish(odom);
+    sensor_msgs::PointCloud2Ptr cloud(new sensor_msgs::PointCloud2);
+    conversions::toPointCloud2(sim_->lidarPoints(), lidar_frame_, t, cloud.get());
+    cloud_pub_.publish(cloud);
+    const DepthCameraConfig& cam = sim_->config().camera;
+    sensor_msgs::ImagePtr depth(new sensor_msgs::Image);
+    conversions::toDepthImage(sim_->depthImage(), cam.width, cam.height, camera_frame_, t, depth.get());
+    depth_pub_.publish(depth);
+    info_pub_.publish(conversions::cameraInfo(cam, camera_frame_, t));
+    episode_pub_.publish(conversions::episodeStatus(*sim_, odom_frame_, t));
+    last_publish_ = ros::WallTime::now();
+  }
+
+  // ---- callbacks -----------------------------------------------------------------------------
+  void onCmd(const geometry_msgs::TwistConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mu_);
+    double v = msg->linear.x, w = msg->angular.z;
+    if (!std::isfinite(v) || !std::isfinite(w)) {
+      NODELET_ERROR_THROTTLE(2.0, "sim: non-finite cmd_vel (v=%f, w=%f) replaced by zero", v, w);
+      v = w = 0.0;
+    }
+    if (lockstep_) {
+      stepOnce(v, w);
+    } else {
+      cmd_v_ = v;
+      cmd_w_ = w;
+      cmd_time_s_ = sim_->simTime();
+      have_cmd_ = true;
+    }
+  }
+
+  void onTimer(const ros::WallTimerEvent&) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (finished_) return;
+    if (lockstep_) {
+      // Nobody answered yet (e.g. the stack started after us): publish the current state again.
+      if ((ros::WallTime::now() - last_publish_).toSec() >= republish_period_s_) publishAll();
+      return;
+    }
+    const bool fresh = have_cmd_ && sim_->simTime() - cmd_time_s_ <= cmd_timeout_s_;
+    if (!fresh && have_cmd_) NODELET_WARN_THROTTLE(5.0, "sim: cmd_vel older than %.2f s; hovering", cmd_timeout_s_);
+    stepOnce(fresh ? cmd_v_ : 0.0, fresh ? cmd_w_ : 0.0);
+  }
+
+  bool onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
+    std::lock_guard<std::mutex> lock(mu_);
+    try {
+      if (!req.scenario.empty()) sim_->setScenario(loadScenario(resolveScenario(req.scenario)));
+      seed_ = req.seed;
+      index_ = req.episode_index;
+      finished_ = false;
+      startEpisode();
+      res.success = true;
+      res.status = conversions::episodeStatus(*sim_, odom_frame_, stamp());
+    } catch (const std::exception& e) {
+      res.success = false;
+      res.message = e.what();
+      NODELET_ERROR("sim: reset_episode failed: %s", e.what());
+    }
+    return true;
+  }
+
+  std::unique_ptr<Simulator> sim_;
+  std::mutex mu_;
+  bool lockstep_ = true, auto_reset_ = true, finished_ = false, have_cmd_ = false;
+  double real_time_factor_ = 1.0, cmd_timeout_s_ = 1.0, republish_period_s_ = 1.0;
+  double cmd_v_ = 0.0, cmd_w_ = 0.0, cmd_time_s_ = 0.0;
+  int max_episodes_ = 0, episodes_done_ = 0, successes_ = 0;
+  uint64_t seed_ = 0, index_ = 0;
+  std::string odom_frame_ = "odom", base_frame_ = "base_link", lidar_frame_ = "velodyne",
+              camera_frame_ = "camera_depth_optical_frame", episode_log_;
+  std::ofstream log_;
+  std::chrono::steady_clock::time_point wall_start_;
+  ros::WallTime last_publish_;
+  ros::Publisher cloud_pub_, depth_pub_, info_pub_, odom_pub_, goal_pub_, episode_pub_, clock_pub_;
+  ros::Subscriber cmd_sub_;
+  ros::ServiceServer reset_srv_;
+  ros::WallTimer timer_;
+  tf2_ros::TransformBroadcaster tf_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
+};
+
+}  // namespace uav_fusion_nav
+
+PLUGINLIB_EXPORT_CLASS(uav_fusion_nav::SimNodelet, nodelet::Nodelet)

@@ -1,0 +1,305 @@
+"""Networks of paper section 3.3: shapes, squashed-Gaussian log-prob, TorchScript export."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from torch.distributions import Normal, TanhTransform, TransformedDistribution
+
+from uav_fusion_nav_trainer.networks import (
+    LOG_STD_MAX,
+    LOG_STD_MIN,
+    SENSORS,
+    Actor,
+    Critic,
+    DepthEncoder,
+    DeterministicActor,
+    ExportableActor,
+    ExportableDepthEncoder,
+    FusionEncoder,
+    count_parameters,
+    tanh_gaussian_log_prob,
+    to_torchscript,
+)
+
+torch.set_num_threads(1)
+
+
+def make_obs(batch: int = 3, depth_features: bool = False, seed: int = 0) -> dict:
+    g = torch.Generator().manual_seed(seed)
+    obs = {
+        "lidar": torch.rand(batch, 128, generator=g),
+        "state": torch.rand(batch, 5, generator=g) * 2 - 1,
+    }
+    if depth_features:
+        obs["depth_features"] = torch.rand(batch, 128, generator=g)
+    else:
+        obs["depth"] = torch.rand(batch, 4, 64, 64, generator=g)
+    return obs
+
+
+def test_depth_encoder_feature_maps_and_fc_size():
+    enc = DepthEncoder()
+    x = torch.rand(2, 4, 64, 64)
+    a = torch.relu(enc.conv1(x))
+    assert a.shape == (2, 32, 33, 32)
+    b = torch.relu(enc.conv2(a))
+    assert b.shape == (2, 64, 17, 16)
+    c = enc.res(enc.pool(b))
+    assert c.shape == (2, 64, 8, 8)
+    assert enc.fc.in_features == enc.flat_dim == 64 * 8 * 8
+    y = enc(x)
+    assert y.shape == (2, 128) and bool((y >= 0).all())
+    # the residual block adds its input back: zero convs make it relu(x)
+    blk = enc.res
+    for conv in (blk.conv1, blk.conv2):
+        torch.nn.init.zeros_(conv.weight)
+        torch.nn.init.zeros_(conv.bias)
+    z = torch.randn(1, 64, 8, 8)
+    assert torch.equal(blk(z), torch.relu(z))
+
+
+@pytest.mark.parametrize("depth_features", [False, True])
+@pytest.mark.parametrize("sensors", SENSORS)
+def test_shapes_for_each_sensor_option(sensors, depth_features):
+    torch.manual_seed(0)
+    obs = make_obs(3, depth_features)
+    enc = FusionEncoder(sensors, depth_features)
+    expected_dim = {"fusion": 384, "depth": 256, "lidar": 256}[sensors]
+    assert enc.out_dim == expected_dim
+    assert enc(obs).shape == (3, expected_dim)
+    actor = Actor(sensors, depth_features)
+    action, log_prob, mean_action = actor(obs)
+    assert action.shape == (3, 2) and log_prob.shape == (3,) and mean_action.shape == (3, 2)
+    assert bool((action.abs() <= 1).all())
+    critic = Critic(sensors, depth_features)
+    q1, q2 = critic(obs, action)
+    assert q1.shape == (3,) and q2.shape == (3,)
+    assert torch.allclose(critic.q1(obs, action), q1)
+    det = DeterministicActor(sensors, depth_features)
+    assert det(obs).shape == (3, 2)
+    print(
+        f"\n[params] sensors={sensors} depth_features={depth_features}: "
+        f"actor {count_parameters(actor):,}  critic {count_parameters(critic):,}  "
+        f"deterministic actor {count_parameters(det):,}"
+    )
+
+
+def test_branch_order_is_lidar_depth_state_and_ablation_ignores_dropped_inputs():
+    torch.manual_seed(0)
+    enc = FusionEncoder("fusion", depth_features=True)
+    obs = make_obs(2, depth_features=True)
+    out = enc(obs)
+    assert torch.equal(out[:, :128], enc.lidar(obs["lidar"]))
+    assert torch.equal(out[:, 128:256], obs["depth_features"])  # identity branch
+    assert torch.equal(out[:, 256:], enc.state(obs["state"]))
+    assert enc.input_keys == ["lidar", "depth_features", "state"]
+    lidar_only = FusionEncoder("lidar")
+    assert lidar_only.depth is None and lidar_only.input_keys == ["lidar", "state"]
+    out = lidar_only({"lidar": obs["lidar"], "state": obs["state"]})  # no depth key needed
+    assert out.shape == (2, 256)
+    depth_only = FusionEncoder("depth")
+    assert depth_only.lidar is None and depth_only.input_keys == ["depth", "state"]
+    with pytest.raises(ValueError):
+        FusionEncoder("camera")
+
+
+def test_each_actor_and_critic_owns_its_encoder():
+    actor, critic = Actor(), Critic()
+    actor_params = {id(p) for p in actor.parameters()}
+    assert not actor_params & {id(p) for p in critic.parameters()}
+    # the twin heads share the critic's one encoder
+    assert critic.encoder.out_dim + 2 == critic.q1_head[0].in_features
+
+
+def test_log_prob_matches_torch_transformed_distribution():
+    torch.manual_seed(1)
+    actor = Actor("fusion", depth_features=True).double()
+    obs = {k: v.double() for k, v in make_obs(64, depth_features=True).items()}
+    with torch.no_grad():
+        torch.manual_seed(2)
+        action, log_prob, _ = actor(obs)
+        mean, log_std = actor.dist_params(obs)
+        torch.manual_seed(2)  # same noise again: reconstruct u
+        u = mean + log_std.exp() * torch.randn_like(mean)
+    assert torch.allclose(action, torch.tanh(u))
+    ref = TransformedDistribution(Normal(mean, log_std.exp()), TanhTransform(cache_size=1))
+    ref_lp = ref.log_prob(torch.tanh(u)).sum(-1)
+    assert torch.allclose(log_prob, ref_lp, atol=1e-6)
+    # and a naive (overflow-prone) formula, away from saturation
+    naive = Normal(mean, log_std.exp()).log_prob(u).sum(-1) - torch.log(1 - action**2).sum(-1)
+    ok = action.abs().max(dim=1).values < 0.999
+    assert bool(ok.any())
+    assert torch.allclose(log_prob[ok], naive[ok], atol=1e-8)
+
+
+def test_log_prob_is_a_density_on_the_square():
+    # integrate exp(log pi(a)) over [-1, 1]^2 with the midpoint rule in u = atanh(a) space
+    mean = torch.tensor([[0.3, -0.6]], dtype=torch.float64)
+    log_std = torch.tensor([[math.log(0.5), math.log(0.8)]], dtype=torch.float64)
+    n = 800
+    edges = torch.linspace(-0.9999, 0.9999, n + 1, dtype=torch.float64)
+    a = 0.5 * (edges[1:] + edges[:-1])
+    da = edges[1:] - edges[:-1]
+    aa, bb = torch.meshgrid(a, a, indexing="ij")
+    act = torch.stack([aa.reshape(-1), bb.reshape(-1)], dim=1)
+    lp = tanh_gaussian_log_prob(torch.atanh(act), mean, log_std)
+    mass = (lp.exp().reshape(n, n) * da[:, None] * da[None, :]).sum()
+    assert abs(float(mass) - 1.0) < 2e-3
+    # a wrong correction (e.g. dropping it) would not integrate to 1
+    gauss_only = torch.distributions.Normal(mean, log_std.exp()).log_prob(torch.atanh(act)).sum(-1)
+    wrong = (gauss_only.exp().reshape(n, n) * da[:, None] * da[None, :]).sum()
+    assert abs(float(wrong) - 1.0) > 0.1
+
+
+def test_log_prob_is_finite_at_saturation():
+    u = torch.tensor([[30.0, -40.0]])
+    lp = tanh_gaussian_log_prob(u, torch.zeros(1, 2), torch.zeros(1, 2))
+    assert torch.isfinite(lp).all()
+
+
+def test_deterministic_action_is_tanh_mean_and_log_std_is_clamped():
+    torch.manual_seed(3)
+    actor = Actor()
+    obs = make_obs(4)
+    with torch.no_grad():
+        _, _, mean_action = actor(obs)
+        mean, _ = actor.dist_params(obs)
+        det = actor.deterministic(obs)
+    assert torch.allclose(det, torch.tanh(mean))
+    assert torch.allclose(det, mean_action)
+    with torch.no_grad():
+        actor.log_std_head.bias.fill_(100.0)
+        assert torch.all(actor.dist_params(obs)[1] == LOG_STD_MAX)
+        actor.log_std_head.bias.fill_(-100.0)
+        assert torch.all(actor.dist_params(obs)[1] == LOG_STD_MIN)
+        a, _, m = actor(obs)  # std = e^-20: the sample is the mean action
+    assert torch.allclose(a, m, atol=1e-6)
+
+
+def test_gradients_reach_every_parameter():
+    torch.manual_seed(4)
+    actor, critic = Actor(), Critic()
+    obs = make_obs(5)
+    action, log_prob, _ = actor(obs)
+    q1, q2 = critic(obs, action)
+    (log_prob - q1 - q2).mean().backward()  # min() would route each sample to one head
+    for name, p in list(actor.named_parameters()) + list(critic.named_parameters()):
+        assert p.grad is not None and bool(p.grad.abs().sum() > 0), name
+
+
+@pytest.mark.parametrize("sensors", SENSORS)
+def test_training_modules_compile_with_torchscript(sensors):
+    torch.manual_seed(5)
+    obs = make_obs(2)
+    for module in (Actor(sensors), DeterministicActor(sensors), Critic(sensors)):
+        scripted = torch.jit.script(module)
+        if isinstance(module, Critic):
+            act = torch.rand(2, 2) * 2 - 1
+            for got, want in zip(scripted(obs, act), module(obs, act), strict=True):
+                assert torch.allclose(got, want, atol=1e-6)
+        elif isinstance(module, Actor):
+            assert torch.allclose(scripted.deterministic(obs), module.deterministic(obs))
+        else:
+            assert torch.allclose(scripted(obs), module(obs), atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("cls", "sensors", "depth_features", "depth_input"),
+    [
+        (Actor, "fusion", False, "depth"),
+        (Actor, "fusion", False, "depth_features"),  # the CNN goes to ExportableDepthEncoder
+        (Actor, "fusion", True, "depth_features"),
+        (Actor, "depth", False, "depth"),
+        (Actor, "lidar", False, "depth"),
+        (DeterministicActor, "fusion", True, "depth_features"),
+    ],
+)
+def test_export_round_trip(tmp_path, cls, sensors, depth_features, depth_input):
+    torch.manual_seed(6)
+    actor = cls(sensors, depth_features).eval()
+    obs = make_obs(3, depth_features)
+    exported = ExportableActor(actor, depth_input=depth_input)
+    depth_arg = obs.get("depth_features", obs.get("depth"))
+    if depth_input == "depth_features" and not depth_features:
+        depth_arg = actor.encoder.depth(obs["depth"]).detach()  # features from its own CNN
+    args = (obs["lidar"], depth_arg, obs["state"])
+    with torch.no_grad():
+        want = actor.deterministic(obs)
+        assert torch.allclose(exported(*args), want, atol=1e-6)
+        path = tmp_path / "actor.pt"
+        to_torchscript(exported, freeze=True).save(str(path))
+        loaded = torch.jit.load(str(path))
+        got = loaded(*args)
+    assert got.shape == (3, 2) and bool((got.abs() <= 1).all())
+    assert torch.allclose(got, want, atol=1e-5)
+    # an export is a snapshot: training the actor afterwards does not change it
+    with torch.no_grad():
+        for p in actor.parameters():
+            p.add_(0.1)
+        assert torch.allclose(loaded(*args), got)
+
+
+def test_depth_encoder_export_round_trip_and_optimize_after_load(tmp_path):
+    torch.manual_seed(7)
+    actor = Actor("fusion").eval()
+    depth = torch.rand(2, 4, 64, 64)
+    enc = ExportableDepthEncoder(actor.encoder.depth)
+    with torch.no_grad():
+        want = actor.encoder.depth(depth)
+        for freeze in (False, True):
+            path = tmp_path / f"enc_freeze_{freeze}.pt"
+            to_torchscript(enc, freeze=freeze).save(str(path))
+            loaded = torch.jit.load(str(path))
+            assert torch.allclose(loaded(depth), want, atol=1e-5)
+        # the deployment path: load the frozen file, then optimize_for_inference (MKLDNN)
+        optimized = torch.jit.optimize_for_inference(loaded)
+        got = optimized(depth)
+        assert got.shape == (2, 128)
+        assert torch.allclose(got, want, atol=1e-4)
+        assert torch.allclose(to_torchscript(enc, optimize=True)(depth), want, atol=1e-4)
+    # the CNN + features-actor pair reproduces the end-to-end actor
+    head = ExportableActor(actor, depth_input="depth_features")
+    obs = make_obs(2)
+    obs["depth"] = depth
+    with torch.no_grad():
+        pair = head(obs["lidar"], enc(depth), obs["state"])
+        assert torch.allclose(pair, actor.deterministic(obs), atol=1e-6)
+    with pytest.raises(TypeError):
+        ExportableDepthEncoder(torch.nn.Identity())
+
+
+def test_trace_also_works_for_the_exportable_actor():
+    torch.manual_seed(8)
+    actor = Actor("fusion", depth_features=True).eval()
+    exp = ExportableActor(actor, depth_input="depth_features").eval()
+    obs = make_obs(4, depth_features=True)
+    args = (obs["lidar"], obs["depth_features"], obs["state"])
+    traced = torch.jit.freeze(torch.jit.trace(exp, args))
+    other = make_obs(7, depth_features=True, seed=1)
+    args2 = (other["lidar"], other["depth_features"], other["state"])
+    with torch.no_grad():
+        assert torch.allclose(traced(*args2), exp(*args2), atol=1e-6)
+
+
+def test_export_rejects_mismatched_depth_input():
+    with pytest.raises(ValueError):
+        ExportableActor(Actor("fusion", depth_features=True), depth_input="depth")
+    with pytest.raises(ValueError):
+        ExportableActor(Actor(), depth_input="rgb")
+
+
+def test_parameter_counts_are_reported():
+    counts = {
+        "DepthEncoder": count_parameters(DepthEncoder()),
+        "Actor(fusion)": count_parameters(Actor()),
+        "Critic(fusion)": count_parameters(Critic()),
+        "Actor(fusion, depth_features)": count_parameters(Actor(depth_features=True)),
+        "Critic(fusion, depth_features)": count_parameters(Critic(depth_features=True)),
+    }
+    print("\n[params] " + "  ".join(f"{k}: {v:,}" for k, v in counts.items()))
+    # conv1 1,568 + conv2 24,640 + residual 2 x 36,928 + FC 4096 x 128 + 128 = 624,480
+    assert counts["DepthEncoder"] == 624_480
+    assert counts["Actor(fusion)"] - counts["Actor(fusion, depth_features)"] == 624_480
+    assert np.all(np.array(list(counts.values())) > 0)

@@ -1,0 +1,417 @@
+"""The one definition of the networks that training, export and tests use (paper section 3.3).
+
+Observation (a dict of float32 tensors, batch first):
+
+- ``"depth"``: ``[B, 4, 64, 64]``, four consecutive normalised depth frames, or
+  ``"depth_features"``: ``[B, 128]``, the output of a frozen :class:`DepthEncoder`;
+- ``"lidar"``: ``[B, 128]`` down-sampled, normalised ranges;
+- ``"state"``: ``[B, 5]`` = ``[d, sin(theta_diff), cos(theta_diff), v, w]``.
+
+:class:`FusionEncoder` maps each branch to 128 features and concatenates them in the fixed order
+``[lidar, depth, state]``; the ``sensors`` option drops the lidar or the depth branch (the paper's
+sensor ablation). Actors and critics each own an encoder (no sharing between actor and critic,
+as Stable-Baselines3's SAC does by default; the two Q heads of a :class:`Critic` share its one
+encoder, as SB3's ``ContinuousCritic`` does).
+
+Actions are in ``[-1, 1]^2`` (normalised ``[v, w]``; the paper's ``v_max = w_max = 1``).
+Every module here compiles with ``torch.jit.script``; :class:`ExportableActor` and
+:class:`ExportableDepthEncoder` are the plain-tensor entry points the LibTorch nodelets load.
+"""
+
+import copy
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+__all__ = [
+    "ACTION_DIM",
+    "DEPTH_SHAPE",
+    "FEATURE_DIM",
+    "LIDAR_DIM",
+    "LOG_STD_MAX",
+    "LOG_STD_MIN",
+    "SENSORS",
+    "STATE_DIM",
+    "Actor",
+    "Critic",
+    "DepthEncoder",
+    "DeterministicActor",
+    "ExportableActor",
+    "ExportableDepthEncoder",
+    "FusionEncoder",
+    "LidarEncoder",
+    "StateEncoder",
+    "count_parameters",
+    "mlp",
+    "tanh_gaussian_log_prob",
+    "to_torchscript",
+]
+
+DEPTH_SHAPE = (4, 64, 64)  #: depth stack: frames, height, width
+LIDAR_DIM = 128  #: down-sampled LiDAR beams
+STATE_DIM = 5  #: [d, sin(theta_diff), cos(theta_diff), v, w]
+FEATURE_DIM = 128  #: width of each encoder branch's output
+ACTION_DIM = 2  #: [v, w], normalised to [-1, 1]
+LOG_STD_MIN = -20.0
+LOG_STD_MAX = 2.0
+SENSORS = ("fusion", "depth", "lidar")
+
+
+def mlp(in_dim: int, hidden: tuple[int, ...], out_dim: int | None = None) -> nn.Sequential:
+    """Linear + ReLU layers of widths ``hidden``, then an optional linear output of ``out_dim``."""
+    layers: list[nn.Module] = []
+    d = in_dim
+    for h in hidden:
+        layers += [nn.Linear(d, h), nn.ReLU()]
+        d = h
+    if out_dim is not None:
+        layers.append(nn.Linear(d, out_dim))
+    return nn.Sequential(*layers)
+
+
+def count_parameters(module: nn.Module, trainable_only: bool = True) -> int:
+    """Number of (trainable) parameters of ``module``."""
+    return sum(p.numel() for p in module.parameters() if p.requires_grad or not trainable_only)
+
+
+class _ResidualBlock(nn.Module):
+    """Two 3x3 convs (stride 1, padding 1) with an identity skip: relu(x + c2(relu(c1(x))))."""
+
+    def __init__(self, channels: int) -> None:
+        super().__init__()
+        self.conv1 = nn.Conv2d(channels, channels, 3, stride=1, padding=1)
+        self.conv2 = nn.Conv2d(channels, channels, 3, stride=1, padding=1)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return F.relu(x + self.conv2(F.relu(self.conv1(x))))
+
+
+class DepthEncoder(nn.Module):
+    """The paper's CNN: a 4 x 64 x 64 depth stack -> 128 features.
+
+    The paper's "4 x 3 kernels, stride 2, padding (2, 1)" is read as ``kernel_size=(4, 3)``
+    (height 4, width 3) with ``padding=(2, 1)`` (height 2, width 1). Feature maps (C x H x W)::
+
+        input                    4 x 64 x 64
+        conv (4,3)/2 pad (2,1)  32 x 33 x 32   + ReLU
+        conv (4,3)/2 pad (2,1)  64 x 17 x 16   + ReLU
+        avg pool 2x2            64 x  8 x  8   (floor: the 17th row is dropped)
+        residual block (3x3 x2) 64 x  8 x  8   relu(x + conv(relu(conv(x))))
+        flatten -> FC -> ReLU   128
+
+    The paper states 16 x 16 after the second convolution; a (4, 3) kernel with padding (2, 1)
+    gives 17 x 16, and the 2x2 pooling brings both readings to the stated 8 x 8. The FC input
+    size is taken from a dummy forward, not hard-coded. The output goes through a ReLU like the
+    LiDAR and state branches, so the fused vector is uniformly non-negative.
+    """
+
+    def __init__(self, in_shape: tuple[int, int, int] = DEPTH_SHAPE, out_dim: int = FEATURE_DIM):
+        """Build the CNN for inputs of ``in_shape`` (C, H, W) and ``out_dim`` output features."""
+        super().__init__()
+        c = in_shape[0]
+        self.conv1 = nn.Conv2d(c, 32, kernel_size=(4, 3), stride=2, padding=(2, 1))
+        self.conv2 = nn.Conv2d(32, 64, kernel_size=(4, 3), stride=2, padding=(2, 1))
+        self.pool = nn.AvgPool2d(2)
+        self.res = _ResidualBlock(64)
+        with torch.no_grad():
+            n_flat = self._conv_features(torch.zeros(1, *in_shape)).shape[1]
+        self.fc = nn.Linear(n_flat, out_dim)
+        self.in_shape = tuple(in_shape)
+        self.flat_dim = int(n_flat)
+        self.out_dim = int(out_dim)
+
+    def _conv_features(self, depth: torch.Tensor) -> torch.Tensor:
+        x = F.relu(self.conv1(depth))
+        x = F.relu(self.conv2(x))
+        x = self.res(self.pool(x))
+        return torch.flatten(x, 1)
+
+    def forward(self, depth: torch.Tensor) -> torch.Tensor:
+        """``[B, 4, 64, 64]`` -> ``[B, 128]``."""
+        return F.relu(self.fc(self._conv_features(depth)))
+
+
+class LidarEncoder(nn.Module):
+    """FC 128 -> 128 + ReLU over the down-sampled LiDAR ranges."""
+
+    def __init__(self, in_dim: int = LIDAR_DIM, out_dim: int = FEATURE_DIM) -> None:
+        """One linear layer ``in_dim -> out_dim``."""
+        super().__init__()
+        self.fc = nn.Linear(in_dim, out_dim)
+
+    def forward(self, lidar: torch.Tensor) -> torch.Tensor:
+        """``[B, 128]`` -> ``[B, 128]``."""
+        return F.relu(self.fc(lidar))
+
+
+class StateEncoder(nn.Module):
+    """FC 5 -> 128 + ReLU over ``[d, sin(theta_diff), cos(theta_diff), v, w]``."""
+
+    def __init__(self, in_dim: int = STATE_DIM, out_dim: int = FEATURE_DIM) -> None:
+        """One linear layer ``in_dim -> out_dim``."""
+        super().__init__()
+        self.fc = nn.Linear(in_dim, out_dim)
+
+    def forward(self, state: torch.Tensor) -> torch.Tensor:
+        """``[B, 5]`` -> ``[B, 128]``."""
+        return F.relu(self.fc(state))
+
+
+class FusionEncoder(nn.Module):
+    """Per-sensor encoders concatenated in the order ``[lidar, depth, state]``.
+
+    ``sensors``: ``"fusion"`` (all three, 384 features), ``"depth"`` (depth + state, 256) or
+    ``"lidar"`` (lidar + state, 256). ``depth_features=True``: the depth input is already the
+    128-d output of a pre-trained, frozen :class:`DepthEncoder` (read from key
+    ``"depth_features"``, e.g. cached in the replay buffer) and the depth branch is the identity.
+    """
+
+    def __init__(
+        self,
+        sensors: str = "fusion",
+        depth_features: bool = False,
+        lidar_dim: int = LIDAR_DIM,
+        state_dim: int = STATE_DIM,
+        depth_shape: tuple[int, int, int] = DEPTH_SHAPE,
+        feature_dim: int = FEATURE_DIM,
+    ) -> None:
+        """Build the branches that ``sensors`` selects."""
+        super().__init__()
+        if sensors not in SENSORS:
+            raise ValueError(f"sensors must be one of {SENSORS}, got {sensors!r}")
+        self.sensors = sensors
+        self.depth_features = bool(depth_features)
+        self.depth_key = "depth_features" if depth_features else "depth"
+        self.lidar: LidarEncoder | None = (
+            LidarEncoder(lidar_dim, feature_dim) if sensors in ("fusion", "lidar") else None
+        )
+        self.depth: nn.Module | None = None
+        if sensors in ("fusion", "depth"):
+            self.depth = nn.Identity() if depth_features else DepthEncoder(depth_shape, feature_dim)
+        self.state = StateEncoder(state_dim, feature_dim)
+        n_branches = 1 + int(self.lidar is not None) + int(self.depth is not None)
+        self.out_dim = n_branches * feature_dim
+        self.input_keys = [
+            k
+            for k, used in (
+                ("lidar", self.lidar is not None),
+                (self.depth_key, self.depth is not None),
+                ("state", True),
+            )
+            if used
+        ]
+
+    def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """Observation dict -> ``[B, out_dim]`` fused features."""
+        feats: list[torch.Tensor] = []
+        if self.lidar is not None:
+            feats.append(self.lidar(obs["lidar"]))
+        if self.depth is not None:
+            feats.append(self.depth(obs[self.depth_key]))
+        feats.append(self.state(obs["state"]))
+        return torch.cat(feats, dim=1)
+
+
+def tanh_gaussian_log_prob(
+    u: torch.Tensor, mean: torch.Tensor, log_std: torch.Tensor
+) -> torch.Tensor:
+    """Log-density of ``a = tanh(u)``, ``u ~ N(mean, exp(log_std))``, summed over the last axis.
+
+    ``log pi(a) = log N(u; mean, std) - sum log(1 - tanh(u)^2)``, with the correction in the
+    overflow-free form ``log(1 - tanh(u)^2) = 2 * (log 2 - u - softplus(-2u))``.
+    """
+    # literals, not module globals: TorchScript cannot close over a Python float
+    z = (u - mean) * torch.exp(-log_std)
+    gauss = -0.5 * z * z - log_std - 0.9189385332046727  # 0.5 * log(2 pi)
+    correction = 2.0 * (0.6931471805599453 - u - F.softplus(-2.0 * u))  # log 2
+    return (gauss - correction).sum(dim=-1)
+
+
+class Actor(nn.Module):
+    """SAC's squashed-Gaussian policy: encoder -> MLP 2 x 256 -> mean and log-std heads.
+
+    ``log_std`` is clamped to ``[LOG_STD_MIN, LOG_STD_MAX] = [-20, 2]``; the action is
+    ``tanh(mean + std * xi)``, ``xi ~ N(0, I)`` (reparameterised), with the tanh log-prob
+    correction. Log-probs have shape ``[B]``.
+    """
+
+    def __init__(
+        self,
+        sensors: str = "fusion",
+        depth_features: bool = False,
+        action_dim: int = ACTION_DIM,
+        hidden: tuple[int, ...] = (256, 256),
+    ) -> None:
+        """Build the encoder (see :class:`FusionEncoder`) and the policy MLP."""
+        super().__init__()
+        self.encoder = FusionEncoder(sensors, depth_features)
+        self.trunk = mlp(self.encoder.out_dim, hidden)
+        self.mean_head = nn.Linear(hidden[-1], action_dim)
+        self.log_std_head = nn.Linear(hidden[-1], action_dim)
+        self.action_dim = action_dim
+        self.log_std_min = LOG_STD_MIN
+        self.log_std_max = LOG_STD_MAX
+
+    @torch.jit.export
+    def dist_params(self, obs: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(mean, log_std)`` of the pre-tanh Gaussian, log_std clamped to [-20, 2]."""
+        h = self.trunk(self.encoder(obs))
+        log_std = torch.clamp(self.log_std_head(h), self.log_std_min, self.log_std_max)
+        return self.mean_head(h), log_std
+
+    def forward(
+        self, obs: dict[str, torch.Tensor]
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Sample: ``(action [B, A], log_prob [B], mean_action [B, A] = tanh(mean))``."""
+        mean, log_std = self.dist_params(obs)
+        u = mean + torch.exp(log_std) * torch.randn_like(mean)
+        return torch.tanh(u), tanh_gaussian_log_prob(u, mean, log_std), torch.tanh(mean)
+
+    @torch.jit.export
+    def deterministic(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """The evaluation action ``tanh(mean)``."""
+        return torch.tanh(self.mean_head(self.trunk(self.encoder(obs))))
+
+    def policy_head(self) -> nn.Sequential:
+        """Fused features -> pre-tanh mean (shares this actor's parameters)."""
+        return nn.Sequential(self.trunk, self.mean_head)
+
+
+class DeterministicActor(nn.Module):
+    """TD3 / DDPG policy: encoder -> MLP 2 x 256 -> tanh, actions in [-1, 1]."""
+
+    def __init__(
+        self,
+        sensors: str = "fusion",
+        depth_features: bool = False,
+        action_dim: int = ACTION_DIM,
+        hidden: tuple[int, ...] = (256, 256),
+    ) -> None:
+        """Build the encoder (see :class:`FusionEncoder`) and the policy MLP."""
+        super().__init__()
+        self.encoder = FusionEncoder(sensors, depth_features)
+        self.trunk = mlp(self.encoder.out_dim, hidden)
+        self.out = nn.Linear(hidden[-1], action_dim)
+        self.action_dim = action_dim
+
+    def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """``[B, A]`` action in [-1, 1]."""
+        return torch.tanh(self.out(self.trunk(self.encoder(obs))))
+
+    @torch.jit.export
+    def deterministic(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """Same as :meth:`forward` (for an interface shared with :class:`Actor`)."""
+        return self.forward(obs)
+
+    def policy_head(self) -> nn.Sequential:
+        """Fused features -> pre-tanh action (shares this actor's parameters)."""
+        return nn.Sequential(self.trunk, self.out)
+
+
+class Critic(nn.Module):
+    """Twin Q functions: one encoder, two MLP 2 x 256 heads on ``[features, action]``."""
+
+    def __init__(
+        self,
+        sensors: str = "fusion",
+        depth_features: bool = False,
+        action_dim: int = ACTION_DIM,
+        hidden: tuple[int, ...] = (256, 256),
+    ) -> None:
+        """Build the encoder (see :class:`FusionEncoder`) and the two Q heads."""
+        super().__init__()
+        self.encoder = FusionEncoder(sensors, depth_features)
+        in_dim = self.encoder.out_dim + action_dim
+        self.q1_head = mlp(in_dim, hidden, 1)
+        self.q2_head = mlp(in_dim, hidden, 1)
+
+    def forward(
+        self, obs: dict[str, torch.Tensor], action: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(q1 [B], q2 [B])``; the encoder runs once for both heads."""
+        x = torch.cat([self.encoder(obs), action], dim=1)
+        return self.q1_head(x).squeeze(-1), self.q2_head(x).squeeze(-1)
+
+    @torch.jit.export
+    def q1(self, obs: dict[str, torch.Tensor], action: torch.Tensor) -> torch.Tensor:
+        """``q1 [B]`` only (TD3's actor loss)."""
+        return self.q1_head(torch.cat([self.encoder(obs), action], dim=1)).squeeze(-1)
+
+
+class ExportableActor(nn.Module):
+    """Deployment policy: plain tensors in, deterministic action in [-1, 1] out.
+
+    ``forward(lidar [B, 128], depth, state [B, 5]) -> [B, 2]``. ``depth`` is the stack
+    ``[B, 4, 64, 64]`` when ``depth_input == "depth"``, or ``[B, 128]`` depth features when
+    ``depth_input == "depth_features"``. Exporting an end-to-end actor with
+    ``depth_input="depth_features"`` drops its CNN: pair it with
+    ``ExportableDepthEncoder(actor.encoder.depth)`` (the depth_encoder nodelet's model) so the
+    features come from the actor's own CNN. A branch the actor's ``sensors`` lacks ignores its
+    argument (the signature stays the same for every model). The module holds deep copies, so
+    further training does not change an export.
+    """
+
+    def __init__(self, actor: nn.Module, depth_input: str = "depth") -> None:
+        """Wrap an :class:`Actor` or :class:`DeterministicActor`."""
+        super().__init__()
+        if depth_input not in ("depth", "depth_features"):
+            raise ValueError(f"depth_input must be depth or depth_features, got {depth_input!r}")
+        enc = actor.encoder
+        if depth_input == "depth" and enc.depth_features and enc.depth is not None:
+            raise ValueError("actor reads depth features: export with depth_input='depth_features'")
+        self.sensors: str = enc.sensors
+        self.depth_input: str = depth_input
+        self.lidar = copy.deepcopy(enc.lidar)
+        self.depth: nn.Module | None = None
+        if enc.depth is not None:
+            self.depth = copy.deepcopy(enc.depth) if depth_input == "depth" else nn.Identity()
+        self.state = copy.deepcopy(enc.state)
+        self.head = copy.deepcopy(actor.policy_head())
+
+    def forward(
+        self, lidar: torch.Tensor, depth: torch.Tensor, state: torch.Tensor
+    ) -> torch.Tensor:
+        """Deterministic action ``[B, 2]`` in [-1, 1]."""
+        feats: list[torch.Tensor] = []
+        if self.lidar is not None:
+            feats.append(self.lidar(lidar))
+        if self.depth is not None:
+            feats.append(self.depth(depth))
+        feats.append(self.state(state))
+        return torch.tanh(self.head(torch.cat(feats, dim=1)))
+
+
+class ExportableDepthEncoder(nn.Module):
+    """Deployment CNN: depth stack ``[B, 4, 64, 64]`` -> ``[B, 128]`` features (a deep copy)."""
+
+    def __init__(self, encoder: DepthEncoder) -> None:
+        """Wrap a :class:`DepthEncoder` (e.g. ``actor.encoder.depth``)."""
+        super().__init__()
+        if not isinstance(encoder, DepthEncoder):
+            raise TypeError(f"expected a DepthEncoder, got {type(encoder).__name__}")
+        self.encoder = copy.deepcopy(encoder)
+
+    def forward(self, depth: torch.Tensor) -> torch.Tensor:
+        """``[B, 4, 64, 64]`` -> ``[B, 128]``."""
+        return self.encoder(depth)
+
+
+def to_torchscript(
+    module: nn.Module, freeze: bool = True, optimize: bool = False
+) -> torch.jit.ScriptModule:
+    """``torch.jit.script`` a copy of ``module`` in eval mode; optionally freeze and optimise.
+
+    Save the frozen module (``freeze=True``), not the optimised one: ``optimize=True``
+    (``torch.jit.optimize_for_inference``) folds the convolutions into MKLDNN constants, and
+    torch 1.13 saves those into a file that ``torch.jit.load`` then rejects ("required keyword
+    attribute 'value' is undefined"). Apply the optimisation after loading instead
+    (``torch::jit::optimize_for_inference`` in LibTorch, or in Python on the loaded module).
+    """
+    m = copy.deepcopy(module).eval()
+    scripted = torch.jit.script(m)
+    if optimize:
+        return torch.jit.optimize_for_inference(torch.jit.freeze(scripted))
+    if freeze:
+        return torch.jit.freeze(scripted)
+    return scripted
