@@ -97,6 +97,13 @@ set_target_properties(uav_fusion_nav_sim PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION})
 install(TARGETS uav_fusion_nav_sim LIBRARY DESTINATION ${CATKIN_GLOBAL_PYTHON_DESTINATION})
 
+# ---------------------------------------------------------------------------------------------------
+# Benchmarks (bench/): built with the package, never run as tests.
+add_executable(bench_sim_throughput bench/sim_throughput.cpp)
+target_compile_options(bench_sim_throughput PRIVATE ${UFN_WARNINGS})
+target_compile_definitions(bench_sim_throughput PRIVATE UFN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_sim_throughput uav_fusion_nav_core)
+
 install(TARGETS uav_fusion_nav_core uav_fusion_nav_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

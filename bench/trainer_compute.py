@@ -18,6 +18,7 @@ Prints a table and the command that reproduces it::
 
 import argparse
 import copy
+import os
 import platform
 import statistics
 import sys
@@ -39,16 +40,22 @@ from uav_fusion_nav_trainer.networks import (  # noqa: E402
 from uav_fusion_nav_trainer.per import PrioritizedReplayBuffer, default_obs_spec  # noqa: E402
 
 
-def timeit(fn: Callable[[], object], reps: int, warmup: int) -> tuple[float, float]:
-    """(p50, mean) wall time of ``fn`` in milliseconds."""
+def timeit(
+    fn: Callable[[], object], reps: int, warmup: int
+) -> tuple[float, float, float]:
+    """(p50 wall, mean wall, p50 process CPU) time of ``fn`` in milliseconds.
+
+    The CPU time is less disturbed than wall time when other processes share the cores.
+    """
     for _ in range(warmup):
         fn()
-    times = []
+    wall, cpu = [], []
     for _ in range(reps):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         fn()
-        times.append((time.perf_counter() - t0) * 1e3)
-    return statistics.median(times), statistics.fmean(times)
+        wall.append((time.perf_counter() - t0) * 1e3)
+        cpu.append((time.process_time() - c0) * 1e3)
+    return statistics.median(wall), statistics.fmean(wall), statistics.median(cpu)
 
 
 def make_obs(batch: int, depth_features: bool) -> dict[str, torch.Tensor]:
@@ -140,8 +147,9 @@ def main() -> None:
     )
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
+    load0 = f"{os.getloadavg()[0]:.2f}"
     torch.manual_seed(0)
-    rows: list[tuple[str, float, float]] = []
+    rows: list[tuple[str, float, float, float]] = []
 
     # 1. CNN forward
     enc = ExportableDepthEncoder(DepthEncoder()).eval()
@@ -157,17 +165,17 @@ def main() -> None:
             ("+optimize_for_inf", optimized),
         ):
             with torch.no_grad():
-                p50, mean = timeit(lambda m=m, x=x: m(x), reps, warm)
-            rows.append((f"CNN forward  batch {batch:3d}  {name}", p50, mean))
+                p50, mean, cpu = timeit(lambda m=m, x=x: m(x), reps, warm)
+            rows.append((f"CNN forward  batch {batch:3d}  {name}", p50, mean, cpu))
 
     # 2. SAC-P update on depth features
     for batch in (256, 128, 64):
         upd = SacUpdate(depth_features=True)
         b = upd.batch(batch)
-        p50, mean = timeit(lambda u=upd, b=b: u.forward_backward(b), 20, 3)
-        rows.append((f"SAC fwd+bwd (features)  batch {batch:3d}", p50, mean))
-        p50, mean = timeit(lambda u=upd, b=b: u.step(b), 20, 3)
-        rows.append((f"SAC full update (features)  batch {batch:3d}", p50, mean))
+        p50, mean, cpu = timeit(lambda u=upd, b=b: u.forward_backward(b), 20, 3)
+        rows.append((f"SAC fwd+bwd (features)  batch {batch:3d}", p50, mean, cpu))
+        p50, mean, cpu = timeit(lambda u=upd, b=b: u.step(b), 20, 3)
+        rows.append((f"SAC full update (features)  batch {batch:3d}", p50, mean, cpu))
 
     # 3. replay: 100k transitions of depth features; 20k of uint8 depth stacks
     rng = np.random.default_rng(0)
@@ -185,16 +193,16 @@ def main() -> None:
             _, idx, _ = buf.sample(256, beta=0.5)
             buf.update_priorities(idx, rng.random(256))
 
-        p50, mean = timeit(sample_update, 50, 5)
+        p50, mean, cpu = timeit(sample_update, 50, 5)
         what = "features" if depth_features else "uint8 depth"
-        rows.append((f"PER sample+update 256 ({what}, N={cap:,})", p50, mean))
+        rows.append((f"PER sample+update 256 ({what}, N={cap:,})", p50, mean, cpu))
 
     # 4. end to end (CNN in actor and critic)
     if args.with_cnn:
         for batch in (64,):
             upd = SacUpdate(depth_features=False)
             b = upd.batch(batch)
-            p50, mean = timeit(lambda u=upd, b=b: u.step(b), 5, 1)
+            p50, mean, cpu = timeit(lambda u=upd, b=b: u.step(b), 5, 1)
             rows.append(
                 (f"SAC full update (end-to-end CNN)  batch {batch:3d}", p50, mean)
             )
@@ -202,9 +210,10 @@ def main() -> None:
     print(
         f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), {platform.processor()}"
     )
-    print(f"{'what':52s} {'p50 ms':>9s} {'mean ms':>9s}")
-    for name, p50, mean in rows:
-        print(f"{name:52s} {p50:9.2f} {mean:9.2f}")
+    print(f"load average before: {load0}, after: {os.getloadavg()[0]:.2f}")
+    print(f"{'what':52s} {'p50 ms':>9s} {'mean ms':>9s} {'p50 CPU':>9s}")
+    for name, p50, mean, cpu in rows:
+        print(f"{name:52s} {p50:9.2f} {mean:9.2f} {cpu:9.2f}")
     cmd = f".venv/bin/python bench/trainer_compute.py --threads {args.threads}"
     print("reproduce: " + cmd + (" --with-cnn" if args.with_cnn else ""))
 

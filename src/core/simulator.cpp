@@ -1,5 +1,6 @@
 #include "uav_fusion_nav/core/simulator.h"
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -8,6 +9,11 @@
 namespace uav_fusion_nav {
 
 namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 void readMount(YamlReader r, SensorMount& m) {
   r.get("x_m", m.x_m);
@@ -159,8 +165,10 @@ void Simulator::renderAndObserve() {
   const double z = config_.uav.altitude_m;
   // LiDAR: render in its frame, then move the points to base_link (level) for the bins.
   const SensorMount& lm = config_.lidar.mount;
+  const auto t0 = Clock::now();
   lidar_.render(episode_.obstacles, sensorPose(lm, s.x_m, s.y_m, z, s.yaw_rad), noise_rng_,
                 &lidar_points_);
+  const auto t1 = Clock::now();
   const double c = std::cos(lm.yaw_rad), sn = std::sin(lm.yaw_rad);
   lidar_xyz_base_.resize(3 * lidar_points_.size());
   for (size_t i = 0; i < lidar_points_.size(); ++i) {
@@ -170,11 +178,18 @@ void Simulator::renderAndObserve() {
     lidar_xyz_base_[3 * i + 2] = static_cast<float>(lm.z_m + p.z);
   }
   obs_.setLidarXyz(lidar_xyz_base_.data(), lidar_points_.size());
+  const auto t2 = Clock::now();
   camera_.render(episode_.obstacles, sensorPose(config_.camera.mount, s.x_m, s.y_m, z, s.yaw_rad),
                  noise_rng_, depth_image_.data());
+  const auto t3 = Clock::now();
   obs_.pushDepth(cv::Mat(config_.camera.height, config_.camera.width, CV_32FC1, depth_image_.data()));
+  const auto t4 = Clock::now();
   goalGeometry(s.x_m, s.y_m, s.yaw_rad, episode_.goal_x_m, episode_.goal_y_m, &d_m_, &theta_diff_);
   obs_.setState(d_m_, theta_diff_, s.v_mps, s.w_radps);
+  times_.lidar_render_s += seconds(t0, t1);
+  times_.lidar_bins_s += seconds(t1, t2);
+  times_.depth_render_s += seconds(t2, t3);
+  times_.depth_preprocess_s += seconds(t3, t4);
 }
 
 StepResult Simulator::step(double v_mps, double w_radps) {
@@ -190,6 +205,7 @@ StepResult Simulator::step(double v_mps, double w_radps) {
   v_mps = std::clamp(v_mps, -u.v_max_mps, u.v_max_mps);
   w_radps = std::clamp(w_radps, -u.w_max_radps, u.w_max_radps);
   const double d_prev = d_m_;
+  const auto t0 = Clock::now();
   bool contact = false, out = false, reached = false;
   for (int k = 0; k < u.steps_per_decision && !contact && !out && !reached; ++k) {
     const UavState before = world_.state();
@@ -202,7 +218,9 @@ StepResult Simulator::step(double v_mps, double w_radps) {
               config_.episode.goal_radius_m;
   }
   ++step_;
+  times_.physics_s += seconds(t0, Clock::now());
   renderAndObserve();
+  const auto t1 = Clock::now();
 
   const EpisodeConfig& e = config_.episode;
   if (contact || obs_.minRange() < e.d_coll_m) {
@@ -229,6 +247,8 @@ StepResult Simulator::step(double v_mps, double w_radps) {
   terms_sum_ += r.terms;
   last_reward_ = r.reward;
   return_ += r.reward;
+  times_.episode_s += seconds(t1, Clock::now());
+  ++times_.decisions;
   return r;
 }
 

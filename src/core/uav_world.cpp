@@ -14,9 +14,16 @@ namespace uav_fusion_nav {
 
 namespace {
 
+/// ODE needs one library init and per-thread data in every thread that steps or collides (the
+/// batch simulator's workers, Python threads): cheap to check on every call.
 void initOde() {
   static std::once_flag once;
   std::call_once(once, [] { dInitODE2(0); });
+  thread_local bool thread_ready = false;
+  if (!thread_ready) {
+    dAllocateODEDataForThread(dAllocateMaskAll);
+    thread_ready = true;
+  }
 }
 
 double clampAbs(double v, double limit) { return std::clamp(v, -limit, limit); }
@@ -74,6 +81,11 @@ UavWorld::UavWorld(const UavConfig& config) : config_(config) {
   config_.validate();
   initOde();
   world_ = dWorldCreate();
+  // A threading implementation per world: ODE's default one is shared by all worlds and breaks
+  // when the batch simulator steps worlds on several threads at once.
+  threading_ = dThreadingAllocateSelfThreadedImplementation();
+  dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_),
+                                       threading_);
   dWorldSetGravity(world_, 0, 0, 0);  // altitude is held by the plane-2D joint
   space_ = dHashSpaceCreate(nullptr);
   ground_ = dCreatePlane(space_, 0, 0, 1, -config_.altitude_m);
@@ -101,10 +113,13 @@ UavWorld::~UavWorld() {
   dJointDestroy(plane_);
   dBodyDestroy(body_);
   dSpaceDestroy(space_);
+  dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
   dWorldDestroy(world_);
+  dThreadingFreeImplementation(threading_);
 }
 
 void UavWorld::setObstacles(const std::vector<Obstacle>& obstacles) {
+  initOde();
   for (dGeomID g : obstacle_geoms_) dGeomDestroy(g);
   obstacle_geoms_.clear();
   for (const Obstacle& o : obstacles) {
@@ -135,6 +150,7 @@ void UavWorld::resetUav(double x_m, double y_m, double yaw_rad) {
 }
 
 bool UavWorld::step(double v_cmd, double w_cmd) {
+  initOde();
   const UavState s = state();
   const double v = approach(s.v_mps, clampAbs(v_cmd, config_.v_max_mps),
                             config_.accel_max_mps2 * config_.dt_s);
@@ -167,6 +183,7 @@ UavState UavWorld::state() const {
 
 double UavWorld::castRay(double ox, double oy, double oz, double dx, double dy, double dz,
                          double max_length_m) const {
+  initOde();
   dGeomID ray = dCreateRay(nullptr, max_length_m);
   dGeomRaySet(ray, ox, oy, oz - config_.altitude_m, dx, dy, dz);
   dGeomRaySetClosestHit(ray, 1);

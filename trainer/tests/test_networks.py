@@ -2,7 +2,6 @@
 
 import math
 
-import numpy as np
 import pytest
 import torch
 from torch.distributions import Normal, TanhTransform, TransformedDistribution
@@ -79,11 +78,6 @@ def test_shapes_for_each_sensor_option(sensors, depth_features):
     assert torch.allclose(critic.q1(obs, action), q1)
     det = DeterministicActor(sensors, depth_features)
     assert det(obs).shape == (3, 2)
-    print(
-        f"\n[params] sensors={sensors} depth_features={depth_features}: "
-        f"actor {count_parameters(actor):,}  critic {count_parameters(critic):,}  "
-        f"deterministic actor {count_parameters(det):,}"
-    )
 
 
 def test_branch_order_is_lidar_depth_state_and_ablation_ignores_dropped_inputs():
@@ -238,7 +232,8 @@ def test_export_round_trip(tmp_path, cls, sensors, depth_features, depth_input):
     with torch.no_grad():
         for p in actor.parameters():
             p.add_(0.1)
-        assert torch.allclose(loaded(*args), got)
+        assert not torch.allclose(actor.deterministic(obs), want, atol=1e-4)
+        assert torch.allclose(exported(*args), got, atol=1e-5)
 
 
 def test_depth_encoder_export_round_trip_and_optimize_after_load(tmp_path):
@@ -290,16 +285,23 @@ def test_export_rejects_mismatched_depth_input():
         ExportableActor(Actor(), depth_input="rgb")
 
 
-def test_parameter_counts_are_reported():
-    counts = {
-        "DepthEncoder": count_parameters(DepthEncoder()),
-        "Actor(fusion)": count_parameters(Actor()),
-        "Critic(fusion)": count_parameters(Critic()),
-        "Actor(fusion, depth_features)": count_parameters(Actor(depth_features=True)),
-        "Critic(fusion, depth_features)": count_parameters(Critic(depth_features=True)),
-    }
-    print("\n[params] " + "  ".join(f"{k}: {v:,}" for k, v in counts.items()))
+def test_parameter_counts_are_reported(capsys):
+    counts = {"DepthEncoder": count_parameters(DepthEncoder())}
+    for sensors in SENSORS:
+        for feats in (False, True):
+            tag = f"{sensors}{', depth_features' if feats else ''}"
+            counts[f"Actor({tag})"] = count_parameters(Actor(sensors, feats))
+            counts[f"Critic({tag})"] = count_parameters(Critic(sensors, feats))
+            counts[f"DeterministicActor({tag})"] = count_parameters(
+                DeterministicActor(sensors, feats)
+            )
+    with capsys.disabled():
+        print("\n[parameter counts]")
+        for k, v in counts.items():
+            print(f"  {k:42s} {v:>9,}")
     # conv1 1,568 + conv2 24,640 + residual 2 x 36,928 + FC 4096 x 128 + 128 = 624,480
     assert counts["DepthEncoder"] == 624_480
     assert counts["Actor(fusion)"] - counts["Actor(fusion, depth_features)"] == 624_480
-    assert np.all(np.array(list(counts.values())) > 0)
+    assert counts["Critic(lidar)"] == counts["Critic(lidar, depth_features)"]
+    # lidar FC 16,512 + state FC 768 + trunk (384*256+256 + 256*256+256) + 2 heads 2 x 514
+    assert counts["Actor(fusion, depth_features)"] == 16_512 + 768 + 98_560 + 65_792 + 1_028

@@ -23,6 +23,7 @@ class Rng {
   Rng(uint64_t seed, uint64_t stream) { reseed(splitmix64(seed) ^ splitmix64(~stream * 0x9E37ull)); }
 
   void reseed(uint64_t seed) {
+    has_spare_ = false;
     uint64_t x = seed;
     for (auto& s : s_) s = x = splitmix64(x);
   }
@@ -47,16 +48,29 @@ class Rng {
   int64_t integer(int64_t lo, int64_t hi) {
     return lo + static_cast<int64_t>(uniform() * static_cast<double>(hi - lo + 1));
   }
-  /// Standard normal (Box-Muller; one value per call, the pair's twin is discarded for simplicity).
+  /// Standard normal (Marsaglia's polar method; the pair's second value is kept for the next call).
   double normal() {
-    const double u1 = 1.0 - uniform();  // (0, 1]
-    const double u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.28318530717958647692 * u2);
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    double u, v, s;
+    do {
+      u = 2.0 * uniform() - 1.0;
+      v = 2.0 * uniform() - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double f = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * f;
+    has_spare_ = true;
+    return u * f;
   }
 
  private:
   static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   uint64_t s_[4];
+  double spare_ = 0.0;
+  bool has_spare_ = false;
 };
 
 }  // namespace uav_fusion_nav

@@ -40,6 +40,13 @@ struct SimConfig {
 SimConfig parseSimConfig(const YAML::Node& root, const std::string& source);
 SimConfig loadSimConfig(const std::string& path);
 
+/// Wall time spent per stage since construction (or the last clearStageTimes()), in seconds.
+struct StageTimes {
+  double physics_s = 0, lidar_render_s = 0, lidar_bins_s = 0, depth_render_s = 0,
+         depth_preprocess_s = 0, episode_s = 0;
+  long decisions = 0;
+};
+
 /// Result of one decision step.
 struct StepResult {
   Outcome outcome = Outcome::kRunning;
@@ -85,6 +92,8 @@ class Simulator {
   double pathLength() const { return path_length_m_; }
   double distanceToGoal() const { return d_m_; }
   double minObstacleRange() const { return obs_.minRange(); }
+  const StageTimes& stageTimes() const { return times_; }
+  void clearStageTimes() { times_ = StageTimes{}; }
 
  private:
   void renderAndObserve();
@@ -106,6 +115,7 @@ class Simulator {
   double return_ = 0.0, last_reward_ = 0.0, path_length_m_ = 0.0, d_m_ = 0.0, theta_diff_ = 0.0;
   double v_prev_ = 0.0, w_prev_ = 0.0;
   RewardBreakdown last_terms_, terms_sum_;
+  StageTimes times_;
 };
 
 }  // namespace uav_fusion_nav

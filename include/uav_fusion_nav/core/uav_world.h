@@ -60,6 +60,7 @@ class UavWorld {
  private:
   UavConfig config_;
   dWorldID world_ = nullptr;
+  dThreadingImplementationID threading_ = nullptr;
   dSpaceID space_ = nullptr;
   dBodyID body_ = nullptr;
   dGeomID uav_geom_ = nullptr;
