@@ -16,7 +16,8 @@ if [ ! -f "$REPO/launch/sim_navigation.launch" ]; then
   echo "==> [run] the full stack is not built yet. What exists:"
   rospack plugins --attrib=plugin nodelet | grep -q uav_fusion_nav && \
     echo "    - nodelets: $(grep -o 'name="uav_fusion_nav/[a-z_0-9]*"' "$REPO/nodelet_plugins.xml" | cut -d'"' -f2 | tr '\n' ' ')"
-  echo "    Missing: the ODE simulator node (issue 3), the trained policy and its nodelets (issues 4, 7)."
+  echo "    - the headless ODE simulator: roslaunch uav_fusion_nav sim.launch scenario:=mission_1"
+  echo "    Missing: the trained policy and its nodelets (issues 4, 7), hence launch/sim_navigation.launch."
   exit 0
 fi
 mkdir -p "$REPO/runs"

@@ -230,6 +230,7 @@ class UavFusionNavEnv(gymnasium.Env):
     Raises:
         ValueError: Invalid ``sensors``, ``seed`` or ``render_mode``; invalid config or scenario
             contents (the simulator's ``ConfigError``, a ValueError subclass).
+        TypeError: A non-integer ``seed``.
         FileNotFoundError: Unknown scenario (lists the available ones) or missing config file.
     """
 
