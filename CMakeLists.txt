@@ -133,5 +133,6 @@ if(CATKIN_ENABLE_TESTING)
   # if pytest leaves none, and catkin_test_results counts it with every other suite.
   catkin_run_tests_target("pytest" "trainer" "pytest-trainer.xml"
     COMMAND "${UFN_VENV_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/trainer/tests --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-trainer.xml"
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/trainer)
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/trainer
+    DEPENDENCIES uav_fusion_nav_sim)
 endif()

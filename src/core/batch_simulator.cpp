@@ -78,6 +78,7 @@ void BatchSimulator::bind(const BatchBuffers& b) {
 void BatchSimulator::reset(uint64_t seed) {
   if (!bound_) throw std::logic_error("BatchSimulator::reset: call bind() first");
   seed_ = seed;
+  reset_ = true;
   const int n = numEnvs();
   const size_t ds = depthSize(), ls = lidarSize();
   pool_.run(n, [&](int i) {
@@ -94,7 +95,7 @@ void BatchSimulator::reset(uint64_t seed) {
 }
 
 void BatchSimulator::step(const float* actions) {
-  if (!bound_) throw std::logic_error("BatchSimulator::step: call bind() and reset() first");
+  if (!bound_ || !reset_) throw std::logic_error("BatchSimulator::step: call bind() and reset() first");
   const int n = numEnvs();
   for (int i = 0; i < 2 * n; ++i) {
     if (!std::isfinite(actions[i])) {

@@ -72,7 +72,7 @@ class BatchSimulator {
   std::vector<uint64_t> episode_index_;
   uint64_t seed_ = 0;
   BatchBuffers buf_;
-  bool bound_ = false;
+  bool bound_ = false, reset_ = false;
   WorkerPool pool_;
 };
 
