@@ -8,6 +8,7 @@ Run (with the workspace sourced):
 The figure includes publishing every sensor topic (PointCloud2, depth image, tf, ...) and one
 round trip through the ROS master-less TCP transport per decision.
 """
+
 import argparse
 import threading
 import time
@@ -19,7 +20,9 @@ from uav_fusion_nav.msg import EpisodeStatus
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--seconds", type=float, default=10.0, help="wall seconds to measure")
+    parser.add_argument(
+        "--seconds", type=float, default=10.0, help="wall seconds to measure"
+    )
     parser.add_argument("--ns", default="/uav", help="namespace of the sim's topics")
     args = parser.parse_args()
     rospy.init_node("sim_lockstep_rate", anonymous=True)
@@ -46,10 +49,14 @@ def main() -> None:
     with lock:
         n = count[0] - start
     dt = time.monotonic() - t0
-    print(f"sim nodelet lockstep with a trivial responder: {n / dt:.0f} decision steps/s "
-          f"({n} in {dt:.1f} s)")
-    print("reproduce: roslaunch uav_fusion_nav sim.launch & bench/sim_lockstep_rate.py "
-          f"--seconds {args.seconds:g}")
+    print(
+        f"sim nodelet lockstep with a trivial responder: {n / dt:.0f} decision steps/s "
+        f"({n} in {dt:.1f} s)"
+    )
+    print(
+        "reproduce: roslaunch uav_fusion_nav sim.launch & bench/sim_lockstep_rate.py "
+        f"--seconds {args.seconds:g}"
+    )
 
 
 if __name__ == "__main__":

@@ -11,9 +11,11 @@ Measures, with ``torch.set_num_threads(THREADS)`` (1 by default, as the learner 
 3. prioritized replay ``sample`` + ``update_priorities`` at batch 256;
 4. optionally (``--with-cnn``) the same update with the CNN inside actor and critic (end to end).
 
+``OPENBLAS_NUM_THREADS`` is set to the same count before torch loads: Debian's torch does its
+matmuls in OpenBLAS (pthread build), whose own pool ignores ``torch.set_num_threads``.
 Prints a table and the command that reproduces it::
 
-    .venv/bin/python bench/trainer_compute.py [--threads 1] [--with-cnn]
+    .venv/bin/python bench/trainer_compute.py [--threads 1] [--openblas-threads N] [--with-cnn]
 """
 
 import argparse
@@ -26,8 +28,29 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
-import torch
+
+def _parse_args() -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description="What the trainer's networks and replay cost.")
+    ap.add_argument("--threads", type=int, default=1, help="torch.set_num_threads")
+    ap.add_argument(
+        "--openblas-threads",
+        type=int,
+        default=None,
+        help="OPENBLAS_NUM_THREADS (default: same as --threads); torch.set_num_threads does not "
+        "limit the OpenBLAS pool that Debian's torch uses for matmul",
+    )
+    ap.add_argument("--with-cnn", action="store_true", help="also time an end-to-end update")
+    return ap.parse_args()
+
+
+# OpenBLAS reads its thread count when it is loaded, i.e. at `import torch`: set it first.
+ARGS = _parse_args() if __name__ == "__main__" else None
+if ARGS is not None:
+    blas = ARGS.openblas_threads if ARGS.openblas_threads is not None else ARGS.threads
+    os.environ["OPENBLAS_NUM_THREADS"] = str(blas)
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "trainer"))
 
@@ -40,9 +63,7 @@ from uav_fusion_nav_trainer.networks import (  # noqa: E402
 from uav_fusion_nav_trainer.per import PrioritizedReplayBuffer, default_obs_spec  # noqa: E402
 
 
-def timeit(
-    fn: Callable[[], object], reps: int, warmup: int
-) -> tuple[float, float, float]:
+def timeit(fn: Callable[[], object], reps: int, warmup: int) -> tuple[float, float, float]:
     """(p50 wall, mean wall, p50 process CPU) time of ``fn`` in milliseconds.
 
     The CPU time is less disturbed than wall time when other processes share the cores.
@@ -70,9 +91,7 @@ def make_obs(batch: int, depth_features: bool) -> dict[str, torch.Tensor]:
 class SacUpdate:
     """One SAC-P gradient step, as sac_p.py will do it (kept here only to time it)."""
 
-    def __init__(
-        self, depth_features: bool, gamma: float = 0.99, tau: float = 0.005
-    ) -> None:
+    def __init__(self, depth_features: bool, gamma: float = 0.99, tau: float = 0.005) -> None:
         self.actor = Actor("fusion", depth_features)
         self.critic = Critic("fusion", depth_features)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
@@ -140,12 +159,7 @@ class SacUpdate:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--threads", type=int, default=1, help="torch.set_num_threads")
-    ap.add_argument(
-        "--with-cnn", action="store_true", help="also time an end-to-end update"
-    )
-    args = ap.parse_args()
+    args = ARGS if ARGS is not None else _parse_args()
     torch.set_num_threads(args.threads)
     load0 = f"{os.getloadavg()[0]:.2f}"
     torch.manual_seed(0)
@@ -154,9 +168,7 @@ def main() -> None:
     # 1. CNN forward
     enc = ExportableDepthEncoder(DepthEncoder()).eval()
     frozen = torch.jit.freeze(torch.jit.script(copy.deepcopy(enc)))
-    optimized = torch.jit.optimize_for_inference(
-        torch.jit.freeze(torch.jit.script(enc))
-    )
+    optimized = torch.jit.optimize_for_inference(torch.jit.freeze(torch.jit.script(enc)))
     for batch, reps, warm in ((1, 300, 30), (256, 12, 3)):
         x = torch.rand(batch, 4, 64, 64)
         for name, m in (
@@ -182,10 +194,7 @@ def main() -> None:
     for depth_features, cap in ((True, 100_000), (False, 20_000)):
         buf = PrioritizedReplayBuffer(cap, default_obs_spec(depth_features), seed=0)
         chunk = 1000
-        obs = {
-            k: rng.random((chunk, *s.shape), dtype=np.float32)
-            for k, s in buf.obs_spec.items()
-        }
+        obs = {k: rng.random((chunk, *s.shape), dtype=np.float32) for k, s in buf.obs_spec.items()}
         for _ in range(cap // chunk):
             buf.add(obs, np.zeros((chunk, 2)), np.zeros(chunk), obs, np.zeros(chunk))
 
@@ -203,18 +212,17 @@ def main() -> None:
             upd = SacUpdate(depth_features=False)
             b = upd.batch(batch)
             p50, mean, cpu = timeit(lambda u=upd, b=b: u.step(b), 5, 1)
-            rows.append(
-                (f"SAC full update (end-to-end CNN)  batch {batch:3d}", p50, mean)
-            )
+            rows.append((f"SAC full update (end-to-end CNN)  batch {batch:3d}", p50, mean, cpu))
 
-    print(
-        f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), {platform.processor()}"
-    )
+    print(f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), {platform.processor()}")
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
     print(f"load average before: {load0}, after: {os.getloadavg()[0]:.2f}")
     print(f"{'what':52s} {'p50 ms':>9s} {'mean ms':>9s} {'p50 CPU':>9s}")
     for name, p50, mean, cpu in rows:
         print(f"{name:52s} {p50:9.2f} {mean:9.2f} {cpu:9.2f}")
     cmd = f".venv/bin/python bench/trainer_compute.py --threads {args.threads}"
+    if args.openblas_threads is not None:
+        cmd += f" --openblas-threads {args.openblas_threads}"
     print("reproduce: " + cmd + (" --with-cnn" if args.with_cnn else ""))
 
 

@@ -9,6 +9,7 @@ failure for each node whose rostest-*.xml failed without a matching failed case 
 
 Exits 1 when any test failed or errored, or when a named suite ran no test.
 """
+
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -51,14 +52,19 @@ def main(argv):
                     f += cf
                     for n in names:
                         print(f"  FAILED [{suite}] {path.name}: {n}")
-        print(f"{suite}: {p} passed, {f} failed, {s} skipped ({len(files)} result files)")
+        print(
+            f"{suite}: {p} passed, {f} failed, {s} skipped ({len(files)} result files)"
+        )
         if p + f == 0:
             empty.append(suite)
         total_p, total_f, total_s = total_p + p, total_f + f, total_s + s
     for suite in empty:
         print(f"  ERROR: suite '{suite}' ran no test")
     fails = total_f + len(empty)
-    print(f"{total_p} passed, {fails} failed" + (f", {total_s} skipped" if total_s else ""))
+    print(
+        f"{total_p} passed, {fails} failed"
+        + (f", {total_s} skipped" if total_s else "")
+    )
     return 1 if fails else 0
 
 

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
 """rostest: the lidar_downsample nodelet turns a PointCloud2 into a 128-beam LaserScan."""
+
 import math
 import struct
 import threading
@@ -15,7 +16,9 @@ def make_cloud(points, frame="base_link", stamp=None):
     msg.header.frame_id = frame
     msg.header.stamp = stamp or rospy.Time.now()
     msg.height, msg.width = 1, len(points)
-    msg.fields = [PointField(n, 4 * i, PointField.FLOAT32, 1) for i, n in enumerate("xyz")]
+    msg.fields = [
+        PointField(n, 4 * i, PointField.FLOAT32, 1) for i, n in enumerate("xyz")
+    ]
     msg.is_bigendian, msg.point_step = False, 12
     msg.row_step = 12 * len(points)
     msg.is_dense = False
@@ -30,7 +33,9 @@ class LidarDownsampleNodeletTest(unittest.TestCase):
         self.sub = rospy.Subscriber("scan_128", LaserScan, self.on_scan)
         self.pub = rospy.Publisher("velodyne_points", PointCloud2, queue_size=1)
         deadline = rospy.Time.now() + rospy.Duration(20)
-        while self.pub.get_num_connections() == 0 or self.sub.get_num_connections() == 0:
+        while (
+            self.pub.get_num_connections() == 0 or self.sub.get_num_connections() == 0
+        ):
             self.assertLess(rospy.Time.now(), deadline, "nodelet never connected")
             rospy.sleep(0.05)
 
@@ -51,8 +56,10 @@ class LidarDownsampleNodeletTest(unittest.TestCase):
     def test_obstacle_ahead_and_left(self):
         nan = float("nan")
         stamp = rospy.Time(1234, 5678)
-        cloud = make_cloud([(3.0, 0.01, 0.0), (0.01, 2.0, 0.1), (nan, 1.0, 0.0), (1.0, 1.0, 5.0)],
-                           stamp=stamp)
+        cloud = make_cloud(
+            [(3.0, 0.01, 0.0), (0.01, 2.0, 0.1), (nan, 1.0, 0.0), (1.0, 1.0, 5.0)],
+            stamp=stamp,
+        )
         scan = self.publish_and_wait(cloud)
         self.assertEqual(len(scan.ranges), 128)
         self.assertEqual(scan.header.stamp, stamp)
@@ -80,4 +87,6 @@ class LidarDownsampleNodeletTest(unittest.TestCase):
 
 if __name__ == "__main__":
     rospy.init_node("test_lidar_downsample_nodelet")
-    rostest.rosrun("uav_fusion_nav", "lidar_downsample_nodelet", LidarDownsampleNodeletTest)
+    rostest.rosrun(
+        "uav_fusion_nav", "lidar_downsample_nodelet", LidarDownsampleNodeletTest
+    )

@@ -4,6 +4,7 @@
 The graph runs on sim time (/use_sim_time) and the sim only advances when commanded, so every wait
 here is on the wall clock (time.sleep / Condition timeouts), never rospy.sleep.
 """
+
 import os
 import subprocess
 import threading
@@ -40,7 +41,10 @@ class SimNodeletTest(unittest.TestCase):
         cls.counts = {}
         cls.statuses = []  # every EpisodeStatus, in order
         cls.cv = threading.Condition()
-        cls.subs = [rospy.Subscriber(t, k, cls.on_msg, callback_args=t) for t, k in TOPICS.items()]
+        cls.subs = [
+            rospy.Subscriber(t, k, cls.on_msg, callback_args=t)
+            for t, k in TOPICS.items()
+        ]
         cls.cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         rospy.wait_for_service("reset_episode", timeout=30)
         cls.reset_srv = rospy.ServiceProxy("reset_episode", ResetEpisode)
@@ -66,8 +70,12 @@ class SimNodeletTest(unittest.TestCase):
 
     def reset(self, scenario="", seed=3, index=0):
         res = self.reset_srv(scenario, seed, index)
-        self.wait_for(lambda: "episode" in self.latest and self.latest["episode"].step == 0
-                      and self.latest["episode"].episode_index == index, what="reset status")
+        self.wait_for(
+            lambda: "episode" in self.latest
+            and self.latest["episode"].step == 0
+            and self.latest["episode"].episode_index == index,
+            what="reset status",
+        )
         return res
 
     def step(self, v, w):
@@ -78,16 +86,24 @@ class SimNodeletTest(unittest.TestCase):
         self.cmd.publish(Twist(linear=_vec(v, 0, 0), angular=_vec(0, 0, w)))
         self.wait_for(lambda: len(self.statuses) > n, what="a step after cmd_vel")
         with self.cv:
-            status = self.statuses[n]  # (a finished episode's reset status may follow it)
+            status = self.statuses[
+                n
+            ]  # (a finished episode's reset status may follow it)
         self.assertEqual(status.step, before + 1)
         return status
 
     def test_1_topics_types_frames_encodings_stamps(self):
         self.reset()
-        self.wait_for(lambda: all(t in self.latest for t in TOPICS), timeout=15, what="every topic")
+        self.wait_for(
+            lambda: all(t in self.latest for t in TOPICS),
+            timeout=15,
+            what="every topic",
+        )
         cloud = self.latest["velodyne_points"]
         self.assertEqual(cloud.header.frame_id, "velodyne")
-        self.assertEqual([f.name for f in cloud.fields], ["x", "y", "z", "intensity", "ring"])
+        self.assertEqual(
+            [f.name for f in cloud.fields], ["x", "y", "z", "intensity", "ring"]
+        )
         self.assertGreater(cloud.width, 100)
         img = self.latest["camera/depth/image_rect_raw"]
         self.assertEqual(img.encoding, "32FC1")
@@ -98,7 +114,9 @@ class SimNodeletTest(unittest.TestCase):
         self.assertTrue(np.all(np.isfinite(depth)))
         self.assertTrue(np.all((depth == 0) | ((depth >= 0.3) & (depth <= 10.0))))
         odom = self.latest["odom"]
-        self.assertEqual((odom.header.frame_id, odom.child_frame_id), ("odom", "base_link"))
+        self.assertEqual(
+            (odom.header.frame_id, odom.child_frame_id), ("odom", "base_link")
+        )
         # All data of one step carries the sim clock's stamp.
         stamp = self.latest["/clock"].clock
         for t in ("velodyne_points", "camera/depth/image_rect_raw", "odom", "episode"):
@@ -106,16 +124,23 @@ class SimNodeletTest(unittest.TestCase):
         self.assertEqual(self.latest["goal"].header.frame_id, "odom")
 
     def test_2_tf_tree(self):
-        for parent, child in (("odom", "base_link"), ("base_link", "velodyne"),
-                              ("base_link", "camera_depth_optical_frame")):
+        for parent, child in (
+            ("odom", "base_link"),
+            ("base_link", "velodyne"),
+            ("base_link", "camera_depth_optical_frame"),
+        ):
             deadline = time.monotonic() + 10
             while not self.tf_buffer.can_transform(parent, child, rospy.Time(0)):
-                self.assertLess(time.monotonic(), deadline, f"no transform {parent} -> {child}")
+                self.assertLess(
+                    time.monotonic(), deadline, f"no transform {parent} -> {child}"
+                )
                 time.sleep(0.05)
             t = self.tf_buffer.lookup_transform(parent, child, rospy.Time(0))
             self.assertEqual(t.child_frame_id, child)
         # Optical frame: its z axis is base_link's x (forward).
-        t = self.tf_buffer.lookup_transform("base_link", "camera_depth_optical_frame", rospy.Time(0))
+        t = self.tf_buffer.lookup_transform(
+            "base_link", "camera_depth_optical_frame", rospy.Time(0)
+        )
         q = t.transform.rotation
         z_axis = _rotate((q.x, q.y, q.z, q.w), (0, 0, 1))
         np.testing.assert_allclose(z_axis, (1, 0, 0), atol=1e-6)
@@ -124,28 +149,40 @@ class SimNodeletTest(unittest.TestCase):
         """The ROS door and the Python door onto the core give the same episode."""
         self.reset(seed=3, index=2)
         clock0 = self.latest["/clock"].clock.to_sec()
-        sim = core.Simulator(core.load_sim_config(rospy.get_param("~config")),
-                             core.load_scenario(rospy.get_param("~scenario_file")))
+        sim = core.Simulator(
+            core.load_sim_config(rospy.get_param("~config")),
+            core.load_scenario(rospy.get_param("~scenario_file")),
+        )
         sim.reset(3, 2)
         commands = [(1.0, 0.2 * np.sin(0.3 * k)) for k in range(12)]
         for k, (v, w) in enumerate(commands):
             status = self.step(v, w)
             ref = sim.step(v, w)
-            self.assertAlmostEqual(status.reward, ref["reward"], places=9, msg=f"step {k}")
+            self.assertAlmostEqual(
+                status.reward, ref["reward"], places=9, msg=f"step {k}"
+            )
             self.assertEqual(status.outcome, ref["outcome"])
             if status.outcome != EpisodeStatus.RUNNING:
                 break
         self.assertAlmostEqual(status.episode_return, sim.episode_return, places=6)
         self.assertAlmostEqual(status.path_length_m, sim.path_length_m, places=9)
-        self.assertAlmostEqual(status.distance_to_goal_m, sim.distance_to_goal_m, places=9)
+        self.assertAlmostEqual(
+            status.distance_to_goal_m, sim.distance_to_goal_m, places=9
+        )
         # One decision = 4 physics steps of 0.1 s on /clock.
-        self.assertAlmostEqual(self.latest["/clock"].clock.to_sec() - clock0, 0.4 * (k + 1), places=6)
+        self.assertAlmostEqual(
+            self.latest["/clock"].clock.to_sec() - clock0, 0.4 * (k + 1), places=6
+        )
 
     def test_4_reset_service(self):
         res = self.reset(seed=5, index=7)
         self.assertTrue(res.success, res.message)
-        self.assertEqual((res.status.seed, res.status.episode_index, res.status.step), (5, 7, 0))
-        ep = core.generate_episode(core.load_scenario(rospy.get_param("~scenario_file")), 5, 7)
+        self.assertEqual(
+            (res.status.seed, res.status.episode_index, res.status.step), (5, 7, 0)
+        )
+        ep = core.generate_episode(
+            core.load_scenario(rospy.get_param("~scenario_file")), 5, 7
+        )
         self.assertAlmostEqual(res.status.start.x, ep["start"][0], places=9)
         bad = self.reset_srv("no_such_scenario", 0, 0)
         self.assertFalse(bad.success)
@@ -154,9 +191,20 @@ class SimNodeletTest(unittest.TestCase):
     def test_5_invalid_parameter_refuses_to_start(self):
         env = dict(os.environ)
         proc = subprocess.run(
-            ["rosrun", "nodelet", "nodelet", "standalone", "uav_fusion_nav/sim", "__name:=bad_sim",
-             "_sim/lidar/azimuth_resolution_deg:=-1.0"],
-            capture_output=True, text=True, timeout=30, env=env)
+            [
+                "rosrun",
+                "nodelet",
+                "nodelet",
+                "standalone",
+                "uav_fusion_nav/sim",
+                "__name:=bad_sim",
+                "_sim/lidar/azimuth_resolution_deg:=-1.0",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=30,
+            env=env,
+        )
         self.assertNotEqual(proc.returncode, 0)
         out = proc.stdout + proc.stderr
         self.assertIn("bad_sim/sim/lidar/azimuth_resolution_deg", out)
@@ -165,14 +213,19 @@ class SimNodeletTest(unittest.TestCase):
 
 def _vec(x, y, z):
     from geometry_msgs.msg import Vector3
+
     return Vector3(x, y, z)
 
 
 def _rotate(q, v):
     x, y, z, w = q
-    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    r = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
     return r @ np.asarray(v, dtype=float)
 
 

@@ -1,0 +1,170 @@
+"""``uav-fusion-export``: a trained run -> TorchScript models + manifest that the nodelets load.
+
+    uav-fusion-export --run runs/sacp_s0 --out models/sacp_fusion
+
+Writes ``actor.pt`` (``forward(lidar [B,128], depth_features [B,128], state [B,5]) -> action
+[B,2]`` in [-1, 1]; scale by ``action_scaling``), ``depth_encoder.pt`` (``forward(depth
+[B,4,64,64]) -> [B,128]``, for fusion and depth-only models) and ``manifest.json``: model kind,
+inputs and outputs with shapes, the observation layout and normalisation ranges (from the sim
+config the run trained with), action scaling, versions and the hash of the training config.
+Each file is scripted, frozen, saved, loaded back and compared with the eager module before the
+export counts as done.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import torch
+import yaml
+
+from .networks import (
+    Actor,
+    DepthEncoder,
+    ExportableActor,
+    ExportableDepthEncoder,
+    to_torchscript,
+)
+from .paths import default_sim_config
+
+__all__ = ["MANIFEST_VERSION", "export_models", "main"]
+
+MANIFEST_VERSION = 1
+
+
+def _check_roundtrip(
+    module: torch.nn.Module, path: Path, inputs: tuple[torch.Tensor, ...]
+) -> float:
+    """Saves the frozen TorchScript of ``module`` to ``path``, reloads it, returns max |diff|."""
+    scripted = to_torchscript(module, freeze=True)
+    scripted.save(str(path))
+    loaded = torch.jit.load(str(path))
+    with torch.no_grad():
+        diff = (loaded(*inputs) - module.eval()(*inputs)).abs().max().item()
+    if not diff <= 1e-5:
+        raise RuntimeError(f"{path}: TorchScript output differs from eager by {diff}")
+    return float(diff)
+
+
+def observation_manifest(sim_config: Path) -> dict[str, Any]:
+    """The observation layout and fixed normalisation ranges, from the sim config file."""
+    cfg = yaml.safe_load(Path(sim_config).read_text())
+    bins, depth, uav = cfg["lidar_bins"], cfg["depth"], cfg["uav"]
+    return {
+        "lidar": {
+            "shape": [bins["num_bins"]],
+            "frame": "base_link",
+            "angle_min_rad": bins["angle_min_rad"],
+            "min_range_m": bins["min_range_m"],
+            "max_range_m": bins["max_range_m"],
+            "z_min_m": bins["z_min_m"],
+            "z_max_m": bins["z_max_m"],
+            "value": "min horizontal range per bin / max_range_m; empty bin = 1",
+        },
+        "depth": {
+            "shape": [depth["frames"], depth["out_height"], depth["out_width"]],
+            "max_range_m": depth["max_range_m"],
+            "value": "depth / max_range_m; invalid (0, NaN, Inf, > max) = 1; oldest frame first",
+        },
+        "state": {
+            "shape": [5],
+            "layout": ["d", "sin(theta_diff)", "cos(theta_diff)", "v", "w"],
+            "distance_max_m": cfg["observation"]["distance_max_m"],
+            "v_max_mps": uav["v_max_mps"],
+            "w_max_radps": uav["w_max_radps"],
+            "value": "d/distance_max; (sin+1)/2; (cos+1)/2; (v/v_max+1)/2; (w/w_max+1)/2",
+        },
+        "decision_period_s": uav["dt_s"] * uav["steps_per_decision"],
+    }
+
+
+def export_models(run: Path, out: Path, sim_config: Path | None = None) -> dict[str, Any]:
+    """Exports the run's actor (and depth encoder) into ``out``; returns the manifest."""
+    run, out = Path(run), Path(out)
+    cfg_text = (run / "config.json").read_text()
+    cfg = json.loads(cfg_text)
+    sensors = cfg["sensors"]
+    hidden = tuple(cfg["sac"]["hidden"])
+    actor = Actor(sensors, depth_features=True, hidden=hidden)
+    actor.load_state_dict(torch.load(run / "actor.pt"))
+    out.mkdir(parents=True, exist_ok=True)
+    b = 2
+    lidar, feats, state = torch.rand(b, 128), torch.rand(b, 128), torch.rand(b, 5)
+    files: dict[str, str] = {}
+    diffs: dict[str, float] = {}
+    diffs["actor"] = _check_roundtrip(
+        ExportableActor(actor, "depth_features"), out / "actor.pt", (lidar, feats, state)
+    )
+    files["actor"] = "actor.pt"
+    if sensors in ("fusion", "depth"):
+        enc = DepthEncoder()
+        enc.load_state_dict(torch.load(run / "encoder.pt"))
+        diffs["depth_encoder"] = _check_roundtrip(
+            ExportableDepthEncoder(enc), out / "depth_encoder.pt", (torch.rand(b, 4, 64, 64),)
+        )
+        files["depth_encoder"] = "depth_encoder.pt"
+    summary = (
+        json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+    )
+    config_hash = hashlib.sha256(cfg_text.encode()).hexdigest()[:16]
+    manifest = {
+        "manifest_version": MANIFEST_VERSION,
+        "model_id": f"{cfg['algo']}_{sensors}_s{cfg['seed']}_{config_hash}",
+        "kind": f"{cfg['algo']}_actor",
+        "algo": cfg["algo"],
+        "sensors": sensors,
+        "files": files,
+        "inputs": {
+            "actor": [
+                {"name": "lidar", "shape": [-1, 128]},
+                {"name": "depth_features", "shape": [-1, 128]},
+                {"name": "state", "shape": [-1, 5]},
+            ],
+            "depth_encoder": [{"name": "depth", "shape": [-1, 4, 64, 64]}],
+        },
+        "outputs": {
+            "actor": {"name": "action", "shape": [-1, 2], "range": [-1.0, 1.0]},
+            "depth_encoder": {"name": "depth_features", "shape": [-1, 128]},
+        },
+        "unused_inputs": {"fusion": [], "depth": ["lidar"], "lidar": ["depth_features"]}[sensors],
+        "observation": observation_manifest(sim_config or default_sim_config()),
+        "action_scaling": {"v_max_mps": 1.0, "w_max_radps": 1.0},
+        "training": {
+            "config_sha256_16": config_hash,
+            "seed": cfg["seed"],
+            "steps": summary.get("steps"),
+            "final_eval": summary.get("final_eval"),
+            "wall_s": summary.get("wall_s"),
+        },
+        "torch_version": torch.__version__,
+        "exported_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "roundtrip_max_abs_diff": diffs,
+    }
+    obs = manifest["observation"]["state"]
+    manifest["action_scaling"] = {"v_max_mps": obs["v_max_mps"], "w_max_radps": obs["w_max_radps"]}
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    return manifest
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``uav-fusion-export``."""
+    p = argparse.ArgumentParser(prog="uav-fusion-export", description=__doc__.split("\n")[0])
+    p.add_argument("--run", type=Path, required=True, help="run directory of uav-fusion-train")
+    p.add_argument("--out", type=Path, required=True, help="model directory to write")
+    p.add_argument("--sim-config", type=Path, default=None, help="sim config (default: repo's)")
+    args = p.parse_args(argv)
+    m = export_models(args.run, args.out, args.sim_config)
+    print(
+        f"[export] {m['model_id']} -> {args.out} ({', '.join(m['files'].values())}, manifest.json)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,469 @@
+"""``uav-fusion-train``: trains SAC-P (or the SAC baseline) on the C++ simulator.
+
+    uav-fusion-train --algo sacp --config trainer/configs/sacp.yaml --seed 0 \\
+        --steps 150000 --sensors fusion --out runs/sacp_s0
+
+Pipeline: (1) pre-train the depth CNN as an autoencoder on simulator frames and freeze it
+(skipped for ``--sensors lidar``, or reused from ``--encoder`` / an earlier run in ``--out``);
+(2) SAC-P on N vectorised C++ envs with the frozen 128-d depth features, LiDAR bins and state in
+a prioritized replay buffer; (3) periodic evaluation of the deterministic policy on held-out
+training-distribution episodes (a seed disjoint from training); (4) TensorBoard and CSV logs,
+checkpoints that ``--resume`` continues from, and a TorchScript export with manifest at the end.
+
+Resume restores networks, optimisers, temperature, replay buffer, counters and random states;
+the environments restart at fresh episodes (an episode in flight at the checkpoint is dropped).
+"""
+
+from __future__ import annotations
+
+import os
+
+# One BLAS thread: on 2 cores OpenMP and OpenBLAS threads fight, and torch.set_num_threads(1) does
+# not stop Debian's OpenBLAS pool; this only works before torch is first imported.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import csv
+import dataclasses
+import json
+import pickle
+import sys
+import time
+from collections import deque
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import yaml
+from tqdm import tqdm
+
+from .encoder_pretrain import PretrainConfig, pretrain_encoder
+from .envs import OUTCOMES, REWARD_TERMS, UavFusionNavVecEnv
+from .networks import DepthEncoder
+from .per import PrioritizedReplayBuffer, default_obs_spec, linear_schedule
+from .sac_p import SACP, SACPConfig
+
+__all__ = ["TrainConfig", "evaluate", "main", "train"]
+
+EVAL_SEED_OFFSET = 1_000_003  #: evaluation seed = training seed + this (disjoint episodes)
+
+
+@dataclasses.dataclass
+class TrainConfig:
+    """The ``train`` section of a config file."""
+
+    scenario: str = "training"
+    num_envs: int = 8
+    total_steps: int = 150_000
+    learning_starts: int = 4_000
+    updates_per_step: float = 0.5
+    eval_every: int = 10_000
+    eval_episodes: int = 64
+    checkpoint_every: int = 20_000
+    log_every: int = 2_000
+
+
+def _dataclass_from(cls: type, d: dict[str, Any] | None, section: str) -> Any:
+    d = dict(d or {})
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(d) - names)
+    if unknown:
+        raise ValueError(
+            f"config section '{section}': unknown keys {unknown}; known: {sorted(names)}"
+        )
+    if "hidden" in d:
+        d["hidden"] = tuple(d["hidden"])
+    return cls(**d)
+
+
+def load_config(path: Path) -> tuple[str, SACPConfig, PretrainConfig, TrainConfig]:
+    """Reads a trainer config file (see trainer/configs/)."""
+    raw = yaml.safe_load(Path(path).read_text()) or {}
+    unknown = sorted(set(raw) - {"algo", "sac", "encoder", "train"})
+    if unknown:
+        raise ValueError(f"{path}: unknown sections {unknown}")
+    return (
+        raw.get("algo", "sacp"),
+        _dataclass_from(SACPConfig, raw.get("sac"), "sac"),
+        _dataclass_from(PretrainConfig, raw.get("encoder"), "encoder"),
+        _dataclass_from(TrainConfig, raw.get("train"), "train"),
+    )
+
+
+class FeatureObs:
+    """Env observation -> the agent's observation (depth stack replaced by frozen CNN features)."""
+
+    def __init__(self, encoder: DepthEncoder | None, sensors: str) -> None:
+        """``encoder`` is None for LiDAR-only agents."""
+        self.sensors = sensors
+        self.encoder = None
+        if encoder is not None and sensors in ("fusion", "depth"):
+            self.encoder = torch.jit.freeze(torch.jit.script(encoder.eval()))
+
+    @torch.no_grad()
+    def __call__(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Numpy dict in, numpy dict out (keys ``lidar``/``depth_features``/``state``)."""
+        out = {k: v for k, v in obs.items() if k != "depth"}
+        if self.encoder is not None:
+            out["depth_features"] = self.encoder(torch.from_numpy(obs["depth"])).numpy()
+        return out
+
+
+def _tensors(obs: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
+    return {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in obs.items()}
+
+
+def evaluate(
+    agent: SACP,
+    features: FeatureObs,
+    scenario: str,
+    sensors: str,
+    seed: int,
+    episodes: int,
+    num_envs: int = 8,
+) -> dict[str, float]:
+    """Deterministic policy on ``episodes`` episodes of ``scenario`` (seed ``seed``)."""
+    env = UavFusionNavVecEnv(num_envs, scenario=scenario, sensors=sensors, seed=seed)
+    obs, _ = env.reset(seed=seed)
+    results: list[tuple[int, float, int]] = []
+    started = num_envs
+    active = np.ones(num_envs, bool)  # envs whose current episode index is < episodes
+    while len(results) < episodes:
+        actions = agent.act(_tensors(features(obs)), deterministic=True)
+        obs, _, _, _, info = env.step(actions)
+        for i in np.flatnonzero(info["done"] & active):
+            results.append(
+                (
+                    int(info["outcome"][i]),
+                    float(info["episode_return"][i]),
+                    int(info["episode_steps"][i]),
+                )
+            )
+            started += 1
+            if started > episodes + num_envs - 1:
+                active[i] = False
+    env.close()
+    outcomes = np.array([r[0] for r in results[:episodes]])
+    steps = np.array([r[2] for r in results[:episodes]])
+    success = outcomes == OUTCOMES.index("success")
+    return {
+        "success_rate": float(success.mean()),
+        "collision_rate": float((outcomes == OUTCOMES.index("collision")).mean()),
+        "out_of_bounds_rate": float((outcomes == OUTCOMES.index("out_of_bounds")).mean()),
+        "timeout_rate": float((outcomes == OUTCOMES.index("timeout")).mean()),
+        "return": float(np.mean([r[1] for r in results[:episodes]])),
+        "ats": float(steps[success].mean()) if success.any() else float("nan"),
+    }
+
+
+def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
+    tmp = path.with_suffix(".tmp")
+    with tmp.open("wb") as f:
+        pickle.dump(state, f, protocol=pickle.HIGHEST_PROTOCOL)
+    tmp.replace(path)
+
+
+def train(args: argparse.Namespace) -> dict[str, Any]:
+    """Runs one training job (see the module docstring); returns the final summary."""
+    algo, sac_cfg, enc_cfg, tcfg = load_config(args.config)
+    algo = args.algo or algo
+    if algo not in ("sacp", "sac"):
+        raise SystemExit(
+            f"--algo {algo}: only sacp and sac are implemented so far (TD3, DDPG and "
+            "PPO are tracked in the Trainer issue)"
+        )
+    sac_cfg.prioritized = algo == "sacp" and sac_cfg.prioritized
+    if args.steps:
+        tcfg.total_steps = args.steps
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(1)  # OpenMP and OpenBLAS threads fight on 2 cores (ARCHITECTURE.md)
+    torch.manual_seed(args.seed)
+    rng = np.random.default_rng(args.seed)
+    (out / "config.json").write_text(
+        json.dumps(
+            {
+                "algo": algo,
+                "sensors": args.sensors,
+                "seed": args.seed,
+                "sac": sac_cfg.to_dict(),
+                "encoder": dataclasses.asdict(enc_cfg),
+                "train": dataclasses.asdict(tcfg),
+                "config_file": str(args.config),
+            },
+            indent=2,
+        )
+    )
+
+    encoder = None
+    if args.sensors in ("fusion", "depth"):
+        enc_path = Path(args.encoder) if args.encoder else out / "encoder.pt"
+        encoder = DepthEncoder()
+        if enc_path.exists():
+            encoder.load_state_dict(torch.load(enc_path))
+            print(f"[train] depth encoder: loaded {enc_path}")
+        else:
+            encoder, m = pretrain_encoder(enc_cfg, args.seed, out, show_progress=not args.quiet)
+            print(
+                f"[train] depth encoder pre-trained: val MSE {m['val_mse']:.5f} "
+                f"(mean predictor {m['val_mse_mean_predictor']:.5f}) in {m['total_s']:.0f} s"
+            )
+    features = FeatureObs(encoder, args.sensors)
+
+    agent = SACP(sac_cfg, args.sensors, depth_features=True)
+    spec = {
+        k: v
+        for k, v in default_obs_spec(depth_features=True).items()
+        if k != "depth_features" or features.encoder is not None
+    }
+    if args.sensors == "depth":
+        spec.pop("lidar")
+    lam = sac_cfg.per_lambda if sac_cfg.prioritized else 0.0
+    buffer = PrioritizedReplayBuffer(
+        sac_cfg.buffer_size, spec, lam=lam, eps=sac_cfg.per_eps, seed=args.seed
+    )
+    step, n_updates_due, episodes = 0, 0.0, 0
+    history: deque[tuple[int, float]] = deque(maxlen=100)  # (success, return) of recent episodes
+    ckpt_path = out / "checkpoint.pkl"
+    if args.resume and ckpt_path.exists():
+        with ckpt_path.open("rb") as f:
+            ck = pickle.load(f)
+        agent.load_state_dict(ck["agent"])
+        buffer.__dict__.update(ck["buffer"])
+        step, n_updates_due, episodes = ck["step"], ck["n_updates_due"], ck["episodes"]
+        history = deque(ck["history"], maxlen=100)
+        rng = ck["rng"]
+        torch.set_rng_state(ck["torch_rng"])
+        print(f"[train] resumed from {ckpt_path} at step {step}")
+
+    env = UavFusionNavVecEnv(
+        tcfg.num_envs, scenario=tcfg.scenario, sensors=args.sensors, seed=args.seed
+    )
+    obs, _ = env.reset(seed=args.seed + 7919 * (step // max(1, tcfg.num_envs)))
+    fobs = features(obs)
+    csv_file = (out / "progress.csv").open("a", newline="")
+    writer = csv.writer(csv_file)
+    if csv_file.tell() == 0:
+        writer.writerow(
+            [
+                "step",
+                "wall_s",
+                "episodes",
+                "train_success_rate",
+                "train_return",
+                "eval_success_rate",
+                "eval_collision_rate",
+                "eval_return",
+                "eval_ats",
+                "alpha",
+                "loss_critic",
+                "loss_actor",
+                "env_steps_per_s",
+                "updates_per_s",
+                *[f"term_{t}" for t in REWARD_TERMS],
+            ]
+        )
+    try:
+        from torch.utils.tensorboard import SummaryWriter
+
+        tb = SummaryWriter(str(out / "tb"))
+    except ImportError:  # tensorboard missing: CSV only
+        tb = None
+    t_start = time.monotonic()
+    t_env = t_upd = 0.0
+    upd_done = 0
+    metrics: dict[str, float] = {}
+    terms_sum = np.zeros(len(REWARD_TERMS))
+    eval_result: dict[str, float] = {}
+    next_eval = (step // tcfg.eval_every + 1) * tcfg.eval_every
+    next_ckpt = (step // tcfg.checkpoint_every + 1) * tcfg.checkpoint_every
+    next_log = step + tcfg.log_every
+    bar = tqdm(
+        total=tcfg.total_steps,
+        initial=step,
+        desc=f"{algo} {args.sensors}",
+        unit="step",
+        disable=args.quiet,
+        smoothing=0.05,
+    )
+    while step < tcfg.total_steps:
+        t0 = time.monotonic()
+        if step < tcfg.learning_starts:
+            actions = rng.uniform(-1, 1, (tcfg.num_envs, 2)).astype(np.float32)
+        else:
+            actions = agent.act(_tensors(fobs))
+        next_obs, reward, terminated, truncated, info = env.step(actions)
+        fnext = features(next_obs)
+        ffinal = {k: v.copy() for k, v in fnext.items()}
+        done = info["done"]
+        if done.any():  # the finished episodes' last observations
+            final = {k: v[done] for k, v in info["final_obs"].items()}
+            for k, v in features(final).items():
+                ffinal[k][done] = v
+        buffer.add(fobs, actions, reward, ffinal, terminated)
+        terms_sum += info["terms"].sum(axis=0)
+        for i in np.flatnonzero(done):
+            episodes += 1
+            history.append(
+                (
+                    int(info["outcome"][i] == OUTCOMES.index("success")),
+                    float(info["episode_return"][i]),
+                )
+            )
+        fobs = fnext
+        step += tcfg.num_envs
+        bar.update(tcfg.num_envs)
+        t1 = time.monotonic()
+        t_env += t1 - t0
+        if step >= tcfg.learning_starts:
+            n_updates_due += tcfg.updates_per_step * tcfg.num_envs
+            beta = linear_schedule(sac_cfg.per_beta0, 1.0, tcfg.total_steps, step)
+            while n_updates_due >= 1.0:
+                batch, idx, weights = buffer.sample(sac_cfg.batch_size, beta)
+                td, metrics = agent.update(batch, weights)
+                buffer.update_priorities(idx, td)
+                n_updates_due -= 1.0
+                upd_done += 1
+            t_upd += time.monotonic() - t1
+        if step >= next_eval or step >= tcfg.total_steps:
+            eval_result = evaluate(
+                agent,
+                features,
+                tcfg.scenario,
+                args.sensors,
+                args.seed + EVAL_SEED_OFFSET,
+                tcfg.eval_episodes,
+                tcfg.num_envs,
+            )
+            next_eval += tcfg.eval_every
+            tqdm.write(
+                f"[eval] step {step}: success {eval_result['success_rate']:.2f} "
+                f"collision {eval_result['collision_rate']:.2f} "
+                f"return {eval_result['return']:.1f} ATS {eval_result['ats']:.1f}"
+            )
+            if tb:
+                for k, v in eval_result.items():
+                    tb.add_scalar(f"eval/{k}", v, step)
+        if step >= next_log or step >= tcfg.total_steps:
+            wall = time.monotonic() - t_start
+            sr = float(np.mean([h[0] for h in history])) if history else float("nan")
+            ret = float(np.mean([h[1] for h in history])) if history else float("nan")
+            terms_mean = terms_sum / max(1, tcfg.log_every)
+            row = [
+                step,
+                f"{wall:.1f}",
+                episodes,
+                f"{sr:.4f}",
+                f"{ret:.2f}",
+                eval_result.get("success_rate", ""),
+                eval_result.get("collision_rate", ""),
+                eval_result.get("return", ""),
+                eval_result.get("ats", ""),
+                f"{agent.alpha:.5f}",
+                metrics.get("loss/critic", ""),
+                metrics.get("loss/actor", ""),
+                f"{step / max(t_env, 1e-9):.0f}",
+                f"{upd_done / max(t_upd, 1e-9):.1f}",
+                *[f"{t:.4f}" for t in terms_mean],
+            ]
+            writer.writerow(row)
+            csv_file.flush()
+            if tb:
+                tb.add_scalar("train/success_rate_100ep", sr, step)
+                tb.add_scalar("train/return_100ep", ret, step)
+                for k, v in metrics.items():
+                    tb.add_scalar(k, v, step)
+                for t, v in zip(REWARD_TERMS, terms_mean, strict=False):
+                    tb.add_scalar(f"reward_terms/{t}", v, step)
+            bar.set_postfix(sr=f"{sr:.2f}", ret=f"{ret:.0f}", alpha=f"{agent.alpha:.3f}")
+            terms_sum[:] = 0
+            next_log += tcfg.log_every
+            eval_result = {}
+        if step >= next_ckpt:
+            _save_checkpoint(
+                ckpt_path,
+                {
+                    "agent": agent.state_dict(),
+                    "buffer": dict(buffer.__dict__),
+                    "step": step,
+                    "n_updates_due": n_updates_due,
+                    "episodes": episodes,
+                    "history": list(history),
+                    "rng": rng,
+                    "torch_rng": torch.get_rng_state(),
+                },
+            )
+            next_ckpt += tcfg.checkpoint_every
+    bar.close()
+    csv_file.close()
+    env.close()
+    torch.save(agent.actor.state_dict(), out / "actor.pt")
+    final = evaluate(
+        agent,
+        features,
+        tcfg.scenario,
+        args.sensors,
+        args.seed + EVAL_SEED_OFFSET,
+        max(tcfg.eval_episodes, 100),
+        tcfg.num_envs,
+    )
+    wall = time.monotonic() - t_start
+    summary = {
+        "algo": algo,
+        "sensors": args.sensors,
+        "seed": args.seed,
+        "steps": step,
+        "episodes": episodes,
+        "updates": agent.updates,
+        "wall_s": wall,
+        "env_steps_per_s": step / max(t_env, 1e-9),
+        "updates_per_s": upd_done / max(t_upd, 1e-9),
+        "final_eval": final,
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    print(
+        f"[train] done: {algo} {args.sensors} seed {args.seed}: {step} steps in {wall / 60:.1f} "
+        f"min, eval success {final['success_rate']:.1%} (collision {final['collision_rate']:.1%},"
+        f" timeout {final['timeout_rate']:.1%}) over 100 held-out episodes; {out}"
+    )
+    if tb:
+        tb.close()
+    return summary
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line of ``uav-fusion-train``."""
+    p = argparse.ArgumentParser(prog="uav-fusion-train", description=__doc__.split("\n")[0])
+    p.add_argument(
+        "--algo",
+        choices=["sacp", "sac", "td3", "ddpg", "ppo"],
+        default=None,
+        help="algorithm (default: the config file's)",
+    )
+    p.add_argument(
+        "--config",
+        type=Path,
+        default=Path(__file__).resolve().parents[1] / "configs" / "sacp.yaml",
+        help="hyper-parameter file (trainer/configs/*.yaml)",
+    )
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--steps", type=int, default=0, help="environment transitions (0: config's)")
+    p.add_argument("--sensors", choices=["fusion", "depth", "lidar"], default="fusion")
+    p.add_argument("--out", type=Path, required=True, help="run directory (logs, checkpoints)")
+    p.add_argument("--encoder", type=Path, default=None, help="pre-trained encoder.pt to reuse")
+    p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pkl")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point."""
+    args = build_parser().parse_args(argv)
+    train(args)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
