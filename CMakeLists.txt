@@ -62,6 +62,7 @@ add_library(uav_fusion_nav_core
   src/core/scenario.cpp
   src/core/sensors.cpp
   src/core/simulator.cpp
+  src/core/torch_model.cpp
   src/core/uav_world.cpp
   src/core/yaml_reader.cpp
 )
@@ -121,10 +122,22 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_lidar_downsampler.cpp
     test/core/test_ray_caster.cpp
     test/core/test_simulator.cpp
+    test/core/test_torch_model.cpp
     test/core/test_uav_world.cpp)
   target_compile_options(test_core PRIVATE ${UFN_WARNINGS})
   target_compile_definitions(test_core PRIVATE UFN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_core uav_fusion_nav_core gtest_main)
+
+  # Small models exported through the trainer's real export path, for the LibTorch tests.
+  set(UFN_TEST_MODELS ${CMAKE_CURRENT_BINARY_DIR}/test_models)
+  add_custom_command(OUTPUT ${UFN_TEST_MODELS}/stamp
+    COMMAND ${UFN_VENV_PYTHON} ${PROJECT_SOURCE_DIR}/test/data/make_test_models.py ${UFN_TEST_MODELS}
+    DEPENDS test/data/make_test_models.py trainer/uav_fusion_nav_trainer/networks.py
+            trainer/uav_fusion_nav_trainer/export.py config/sim.yaml
+    COMMENT "Exporting small test models with the trainer")
+  add_custom_target(uav_fusion_nav_test_models DEPENDS ${UFN_TEST_MODELS}/stamp)
+  add_dependencies(test_core uav_fusion_nav_test_models)
+  target_compile_definitions(test_core PRIVATE UFN_TEST_MODELS="${UFN_TEST_MODELS}")
 
   add_rostest(test/ros/lidar_downsample_nodelet.test)
   add_rostest(test/ros/sim.test)

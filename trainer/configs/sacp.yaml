@@ -19,7 +19,7 @@ sac:
   grad_clip: 10.0
 encoder:                 # self-supervised pre-training of the depth CNN, then frozen
   samples: 20000
-  iterations: 3000
+  iterations: 800        # ~0.35 s each at batch 64 on one core: about 5 min
   batch_size: 64
   lr: 1.0e-3
   num_envs: 8

@@ -36,7 +36,7 @@ class PretrainConfig:
     """Encoder pre-training settings (trainer/configs/*.yaml, section ``encoder``)."""
 
     samples: int = 20_000  #: depth stacks collected
-    iterations: int = 3_000  #: gradient steps
+    iterations: int = 800  #: gradient steps
     batch_size: int = 64
     lr: float = 1e-3
     num_envs: int = 8

@@ -1,0 +1,86 @@
+// TorchScript models exported by the trainer (uav-fusion-export) and their manifest: loading,
+// validation at load time, and allocation-light inference at batch 1 with no autograd.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "uav_fusion_nav/core/depth_preprocessor.h"
+#include "uav_fusion_nav/core/lidar_downsampler.h"
+#include "uav_fusion_nav/core/observation.h"
+
+namespace uav_fusion_nav {
+
+/// manifest.json of an exported model directory. Every field is checked on load; an error names
+/// the manifest file and the field.
+struct ModelManifest {
+  std::string path;           //!< the manifest file
+  std::string model_id, kind, algo, sensors;
+  std::string actor_file;           //!< absolute path of the actor TorchScript
+  std::string depth_encoder_file;   //!< absolute path of the depth CNN (empty for LiDAR-only)
+  LidarDownsamplerConfig lidar;     //!< the bins the model was trained on
+  DepthPreprocessorConfig depth;    //!< the depth stack the model was trained on
+  StateNormalization state;
+  int feature_dim = 128;            //!< depth features
+  double decision_period_s = 0.4;   //!< seconds per decision in training
+
+  static ModelManifest load(const std::string& manifest_path);
+  bool usesDepth() const { return !depth_encoder_file.empty(); }
+};
+
+struct TorchModelConfig {
+  int num_threads = 1;    //!< intra-op threads of LibTorch (process-wide)
+  bool optimize = true;   //!< torch::jit::optimize_for_inference after loading
+};
+
+/// One TorchScript module with fixed input shapes (batch 1) and one float32 output.
+class TorchModel {
+ public:
+  /// Loads `file` and runs zeros of `input_shapes` through it; throws std::runtime_error naming
+  /// the file if loading fails, the forward fails, or the output is not `output_shape`.
+  TorchModel(const std::string& file, const std::vector<std::vector<int64_t>>& input_shapes,
+             const std::vector<int64_t>& output_shape, const TorchModelConfig& config);
+  ~TorchModel();
+  TorchModel(const TorchModel&) = delete;
+  TorchModel& operator=(const TorchModel&) = delete;
+
+  /// inputs[i] points at a contiguous float array of input_shapes[i]; writes the output.
+  void forward(const std::vector<const float*>& inputs, float* output) const;
+  size_t outputSize() const { return output_size_; }
+  const std::string& file() const { return file_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string file_;
+  size_t output_size_ = 0;
+};
+
+/// Command in physical units.
+struct VelocityCommand {
+  double v_mps = 0.0, w_radps = 0.0;
+};
+
+/// The deployed SAC-P policy: depth CNN (optional) + actor, as the manifest describes them.
+class Policy {
+ public:
+  Policy(const ModelManifest& manifest, const TorchModelConfig& config);
+
+  /// Depth stack (frames x H x W, normalised) -> features (feature_dim floats).
+  void encodeDepth(const float* stack, float* features) const;
+  /// Normalised lidar bins, depth features (ignored by LiDAR-only models; may be null then) and
+  /// normalised state -> deterministic action scaled to (v_max, w_max). Throws
+  /// std::runtime_error if the model returns a non-finite action.
+  VelocityCommand act(const float* lidar, const float* depth_features, const float* state) const;
+
+  const ModelManifest& manifest() const { return manifest_; }
+
+ private:
+  ModelManifest manifest_;
+  std::unique_ptr<TorchModel> encoder_, actor_;
+  std::vector<float> zeros_;  // stands in for an input the model does not use
+};
+
+}  // namespace uav_fusion_nav

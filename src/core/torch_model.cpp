@@ -1,0 +1,205 @@
+#include "uav_fusion_nav/core/torch_model.h"
+
+#include <ATen/Parallel.h>
+#include <torch/script.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/yaml_reader.h"
+
+namespace uav_fusion_nav {
+
+namespace {
+
+using nlohmann::json;
+
+/// Reads a required field at a JSON pointer, naming the manifest and the field on error.
+template <typename T>
+T field(const json& j, const std::string& pointer, const std::string& file) {
+  try {
+    return j.at(json::json_pointer(pointer)).get<T>();
+  } catch (const json::exception& e) {
+    throw ConfigError(pointer, file + ": manifest field '" + pointer + "' is missing or invalid (" +
+                                   e.what() + ")");
+  }
+}
+
+std::string shapeString(const std::vector<int64_t>& s) {
+  std::ostringstream o;
+  o << "[";
+  for (size_t i = 0; i < s.size(); ++i) o << (i ? ", " : "") << s[i];
+  o << "]";
+  return o.str();
+}
+
+}  // namespace
+
+ModelManifest ModelManifest::load(const std::string& manifest_path) {
+  std::ifstream in(manifest_path);
+  if (!in) throw ConfigError("<file>", manifest_path + ": cannot open the model manifest");
+  json j;
+  try {
+    in >> j;
+  } catch (const json::exception& e) {
+    throw ConfigError("<file>", manifest_path + ": not valid JSON: " + e.what());
+  }
+  const std::string& f = manifest_path;
+  const int version = field<int>(j, "/manifest_version", f);
+  if (version != 1) {
+    throw ConfigError("/manifest_version", f + ": manifest_version " + std::to_string(version) +
+                                               " is not supported (this build reads 1)");
+  }
+  ModelManifest m;
+  m.path = manifest_path;
+  m.model_id = field<std::string>(j, "/model_id", f);
+  m.kind = field<std::string>(j, "/kind", f);
+  m.algo = field<std::string>(j, "/algo", f);
+  m.sensors = field<std::string>(j, "/sensors", f);
+  if (m.sensors != "fusion" && m.sensors != "depth" && m.sensors != "lidar") {
+    throw ConfigError("/sensors", f + ": sensors '" + m.sensors + "' is not fusion, depth or lidar");
+  }
+  const std::filesystem::path dir = std::filesystem::path(manifest_path).parent_path();
+  auto resolve = [&](const std::string& pointer) {
+    const std::filesystem::path p = dir / field<std::string>(j, pointer, f);
+    if (!std::filesystem::exists(p)) {
+      throw ConfigError(pointer, f + ": file '" + p.string() + "' named by '" + pointer + "' does not exist");
+    }
+    return p.string();
+  };
+  m.actor_file = resolve("/files/actor");
+  if (m.sensors != "lidar") m.depth_encoder_file = resolve("/files/depth_encoder");
+
+  m.lidar.num_bins = field<std::vector<int>>(j, "/observation/lidar/shape", f).at(0);
+  m.lidar.angle_min_rad = field<double>(j, "/observation/lidar/angle_min_rad", f);
+  m.lidar.min_range_m = field<double>(j, "/observation/lidar/min_range_m", f);
+  m.lidar.max_range_m = field<double>(j, "/observation/lidar/max_range_m", f);
+  m.lidar.z_min_m = field<double>(j, "/observation/lidar/z_min_m", f);
+  m.lidar.z_max_m = field<double>(j, "/observation/lidar/z_max_m", f);
+  const auto ds = field<std::vector<int>>(j, "/observation/depth/shape", f);
+  if (ds.size() != 3) throw ConfigError("/observation/depth/shape", f + ": expected [frames, H, W]");
+  m.depth.frames = ds[0];
+  m.depth.out_height = ds[1];
+  m.depth.out_width = ds[2];
+  m.depth.max_range_m = field<double>(j, "/observation/depth/max_range_m", f);
+  m.state.distance_max_m = field<double>(j, "/observation/state/distance_max_m", f);
+  m.state.v_max_mps = field<double>(j, "/action_scaling/v_max_mps", f);
+  m.state.w_max_radps = field<double>(j, "/action_scaling/w_max_radps", f);
+  m.decision_period_s = field<double>(j, "/observation/decision_period_s", f);
+  m.feature_dim = static_cast<int>(field<std::vector<int64_t>>(j, "/outputs/depth_encoder/shape", f).at(1));
+  validateFrom(m.lidar, f);
+  validateFrom(m.depth, f);
+  validateFrom(m.state, f);
+  return m;
+}
+
+struct TorchModel::Impl {
+  mutable torch::jit::script::Module module;
+  std::vector<std::vector<int64_t>> input_shapes;
+};
+
+TorchModel::TorchModel(const std::string& file, const std::vector<std::vector<int64_t>>& input_shapes,
+                       const std::vector<int64_t>& output_shape, const TorchModelConfig& config)
+    : impl_(std::make_unique<Impl>()), file_(file) {
+  if (config.num_threads < 1 || config.num_threads > 64) {
+    throw ConfigError("num_threads", "value " + std::to_string(config.num_threads) +
+                                         " is outside the allowed range [1, 64]");
+  }
+  at::set_num_threads(config.num_threads);
+  try {
+    impl_->module = torch::jit::load(file);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(file + ": cannot load TorchScript model: " + e.what_without_backtrace());
+  }
+  impl_->module.eval();
+  if (config.optimize) {
+    try {
+      impl_->module = torch::jit::optimize_for_inference(impl_->module);
+    } catch (const c10::Error&) {
+      // Not frozen or not optimisable: run it as saved.
+    }
+  }
+  impl_->input_shapes = input_shapes;
+  // Validate by running zeros through it.
+  std::vector<std::vector<float>> zeros;
+  std::vector<const float*> ptrs;
+  for (const auto& s : input_shapes) {
+    size_t n = 1;
+    for (int64_t d : s) n *= static_cast<size_t>(d);
+    zeros.emplace_back(n, 0.f);
+    ptrs.push_back(zeros.back().data());
+  }
+  torch::NoGradGuard no_grad;
+  std::vector<torch::jit::IValue> in;
+  for (size_t i = 0; i < input_shapes.size(); ++i) {
+    in.emplace_back(torch::from_blob(const_cast<float*>(ptrs[i]), input_shapes[i]));
+  }
+  torch::Tensor out;
+  try {
+    out = impl_->module.forward(in).toTensor();
+  } catch (const std::exception& e) {
+    std::string shapes;
+    for (const auto& s : input_shapes) shapes += shapeString(s) + " ";
+    throw std::runtime_error(file + ": the model does not accept inputs of shapes " + shapes +
+                             "(as the manifest describes them): " + e.what());
+  }
+  if (out.sizes().vec() != output_shape) {
+    throw std::runtime_error(file + ": the model's output has shape " + shapeString(out.sizes().vec()) +
+                             ", the manifest says " + shapeString(output_shape));
+  }
+  output_size_ = static_cast<size_t>(out.numel());
+}
+
+TorchModel::~TorchModel() = default;
+
+void TorchModel::forward(const std::vector<const float*>& inputs, float* output) const {
+  torch::NoGradGuard no_grad;
+  std::vector<torch::jit::IValue> in;
+  in.reserve(inputs.size());
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    in.emplace_back(torch::from_blob(const_cast<float*>(inputs[i]), impl_->input_shapes[i]));
+  }
+  const torch::Tensor out = impl_->module.forward(in).toTensor().contiguous();
+  std::memcpy(output, out.data_ptr<float>(), output_size_ * sizeof(float));
+}
+
+Policy::Policy(const ModelManifest& manifest, const TorchModelConfig& config) : manifest_(manifest) {
+  const int64_t f = manifest_.feature_dim, l = manifest_.lidar.num_bins;
+  if (manifest_.usesDepth()) {
+    encoder_ = std::make_unique<TorchModel>(
+        manifest_.depth_encoder_file,
+        std::vector<std::vector<int64_t>>{{1, manifest_.depth.frames, manifest_.depth.out_height,
+                                           manifest_.depth.out_width}},
+        std::vector<int64_t>{1, f}, config);
+  }
+  actor_ = std::make_unique<TorchModel>(manifest_.actor_file,
+                                        std::vector<std::vector<int64_t>>{{1, l}, {1, f}, {1, kStateSize}},
+                                        std::vector<int64_t>{1, 2}, config);
+  zeros_.assign(static_cast<size_t>(std::max(f, l)), 0.f);
+}
+
+void Policy::encodeDepth(const float* stack, float* features) const {
+  if (!encoder_) throw std::logic_error("Policy::encodeDepth: model '" + manifest_.model_id + "' uses no depth");
+  encoder_->forward({stack}, features);
+}
+
+VelocityCommand Policy::act(const float* lidar, const float* depth_features, const float* state) const {
+  float a[2];
+  actor_->forward({manifest_.sensors == "depth" ? zeros_.data() : lidar,
+                   manifest_.sensors == "lidar" ? zeros_.data() : depth_features, state},
+                  a);
+  if (!std::isfinite(a[0]) || !std::isfinite(a[1])) {
+    throw std::runtime_error("policy '" + manifest_.model_id + "' returned a non-finite action");
+  }
+  return {std::clamp(static_cast<double>(a[0]), -1.0, 1.0) * manifest_.state.v_max_mps,
+          std::clamp(static_cast<double>(a[1]), -1.0, 1.0) * manifest_.state.w_max_radps};
+}
+
+}  // namespace uav_fusion_nav

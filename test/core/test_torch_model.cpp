@@ -1,0 +1,121 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "test_helpers.h"
+#include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/torch_model.h"
+
+namespace uav_fusion_nav {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string modelDir(const std::string& sensors) { return std::string(UFN_TEST_MODELS) + "/" + sensors; }
+
+json readJson(const std::string& path) {
+  json j;
+  std::ifstream(path) >> j;
+  return j;
+}
+
+/// Copies a model directory and applies `edit` to its manifest.
+std::string editedCopy(const std::string& name, const std::function<void(json&)>& edit) {
+  const fs::path dst = fs::path(::testing::TempDir()) / name;
+  fs::remove_all(dst);
+  fs::copy(modelDir("fusion"), dst, fs::copy_options::recursive);
+  json m = readJson((dst / "manifest.json").string());
+  edit(m);
+  std::ofstream((dst / "manifest.json").string()) << m.dump(2);
+  return (dst / "manifest.json").string();
+}
+
+TEST(TorchModel, ManifestCarriesTheTrainingObservationLayout) {
+  const ModelManifest m = ModelManifest::load(modelDir("fusion") + "/manifest.json");
+  EXPECT_EQ(m.sensors, "fusion");
+  EXPECT_TRUE(m.usesDepth());
+  const SimConfig sim = testing::noiselessConfig();  // what the models were exported against
+  EXPECT_EQ(m.lidar.num_bins, sim.lidar_bins.num_bins);
+  EXPECT_DOUBLE_EQ(m.lidar.max_range_m, sim.lidar_bins.max_range_m);
+  EXPECT_DOUBLE_EQ(m.lidar.z_min_m, sim.lidar_bins.z_min_m);
+  EXPECT_EQ(m.depth.frames, sim.depth.frames);
+  EXPECT_DOUBLE_EQ(m.depth.max_range_m, sim.depth.max_range_m);
+  EXPECT_DOUBLE_EQ(m.state.distance_max_m, sim.distance_max_m);
+  EXPECT_DOUBLE_EQ(m.decision_period_s, sim.uav.decisionPeriod());
+}
+
+/// LibTorch reproduces the Python actor and encoder on the same inputs (the export contract).
+TEST(TorchModel, LibTorchReproducesPythonOnReferenceInputs) {
+  for (const std::string sensors : {"fusion", "lidar"}) {
+    const ModelManifest m = ModelManifest::load(modelDir(sensors) + "/manifest.json");
+    Policy policy(m, {});
+    const json ref = readJson(modelDir(sensors) + "/reference.json");
+    const auto lidar = ref["lidar"].get<std::vector<float>>();
+    const auto depth = ref["depth"].get<std::vector<float>>();
+    const auto feats_ref = ref["depth_features"].get<std::vector<float>>();
+    const auto state = ref["state"].get<std::vector<float>>();
+    const auto action = ref["action"].get<std::vector<float>>();
+    std::vector<float> feats(128);
+    if (m.usesDepth()) {
+      policy.encodeDepth(depth.data(), feats.data());
+      for (int i = 0; i < 128; ++i) ASSERT_NEAR(feats[i], feats_ref[i], 1e-4) << sensors << " " << i;
+    } else {
+      EXPECT_THROW(policy.encodeDepth(depth.data(), feats.data()), std::logic_error);
+    }
+    const VelocityCommand c = policy.act(lidar.data(), feats_ref.data(), state.data());
+    EXPECT_NEAR(c.v_mps, action[0] * m.state.v_max_mps, 1e-5) << sensors;
+    EXPECT_NEAR(c.w_radps, action[1] * m.state.w_max_radps, 1e-5) << sensors;
+  }
+}
+
+TEST(TorchModel, MissingFilesAndFieldsAreNamed) {
+  try {
+    ModelManifest::load("/nonexistent/manifest.json");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/manifest.json"), std::string::npos);
+  }
+  const std::string no_field = editedCopy("no_field", [](json& m) { m["observation"]["lidar"].erase("max_range_m"); });
+  try {
+    ModelManifest::load(no_field);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "/observation/lidar/max_range_m");
+    EXPECT_NE(std::string(e.what()).find(no_field), std::string::npos);
+  }
+  const std::string no_file = editedCopy("no_file", [](json& m) { m["files"]["actor"] = "gone.pt"; });
+  try {
+    ModelManifest::load(no_file);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "/files/actor");
+    EXPECT_NE(std::string(e.what()).find("gone.pt"), std::string::npos);
+  }
+  EXPECT_THROW(ModelManifest::load(editedCopy("bad_version", [](json& m) { m["manifest_version"] = 9; })),
+               ConfigError);
+}
+
+TEST(TorchModel, ShapeMismatchBetweenManifestAndModelIsAClearError) {
+  // The manifest claims 64 LiDAR bins; the actor takes 128.
+  const ModelManifest m = ModelManifest::load(
+      editedCopy("bad_shape", [](json& j) { j["observation"]["lidar"]["shape"] = {64}; }));
+  try {
+    Policy p(m, {});
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("actor.pt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[1, 64]"), std::string::npos) << e.what();
+  }
+  // A file that is not TorchScript.
+  const fs::path junk = fs::path(::testing::TempDir()) / "junk.pt";
+  std::ofstream(junk.string()) << "not a model";
+  EXPECT_THROW(TorchModel(junk.string(), {{1, 5}}, {1, 2}, {}), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace uav_fusion_nav

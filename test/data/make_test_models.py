@@ -1,0 +1,54 @@
+#!/usr/bin/python3
+"""Builds small exported models for the C++ tests, through the trainer's real export path.
+
+Usage: make_test_models.py OUT_DIR   (run by CMake with the trainer venv's Python)
+
+For each of fusion and lidar: an untrained Actor (hidden 16 x 16) and, for fusion, an untrained
+DepthEncoder, saved like a uav-fusion-train run and exported with uav-fusion-export's
+export_models. Also writes reference.json: random inputs and the Python actor's deterministic
+action for them, so the C++ side can check that LibTorch reproduces Python.
+"""
+
+import json
+import sys
+from pathlib import Path
+
+import torch
+
+from uav_fusion_nav_trainer.export import export_models
+from uav_fusion_nav_trainer.networks import Actor, DepthEncoder
+
+
+def make(out: Path, sensors: str, seed: int) -> None:
+    torch.manual_seed(seed)
+    run = out / f"run_{sensors}"
+    run.mkdir(parents=True, exist_ok=True)
+    cfg = {"algo": "sacp", "sensors": sensors, "seed": seed, "sac": {"hidden": [16, 16]}}
+    (run / "config.json").write_text(json.dumps(cfg))
+    actor = Actor(sensors, depth_features=True, hidden=(16, 16))
+    torch.save(actor.state_dict(), run / "actor.pt")
+    enc = DepthEncoder()
+    torch.save(enc.state_dict(), run / "encoder.pt")
+    export_models(run, out / sensors)
+    g = torch.Generator().manual_seed(seed + 1)
+    lidar, depth, state = torch.rand(1, 128, generator=g), torch.rand(1, 4, 64, 64, generator=g), torch.rand(1, 5, generator=g)
+    with torch.no_grad():
+        feats = enc(depth)
+        obs = {"lidar": lidar, "depth_features": feats, "state": state}
+        action = actor.deterministic(obs)
+    ref = {"lidar": lidar.flatten().tolist(), "depth": depth.flatten().tolist(),
+           "depth_features": feats.flatten().tolist(), "state": state.flatten().tolist(),
+           "action": action.flatten().tolist()}
+    (out / sensors / "reference.json").write_text(json.dumps(ref))
+
+
+def main() -> int:
+    out = Path(sys.argv[1])
+    make(out, "fusion", 11)
+    make(out, "lidar", 12)
+    (out / "stamp").write_text("ok\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
