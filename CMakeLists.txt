@@ -80,8 +80,10 @@ target_link_libraries(uav_fusion_nav_core PUBLIC
 # The ROS side: thin nodelets over the core.
 add_library(uav_fusion_nav_nodelets
   src/nodelets/conversions.cpp
+  src/nodelets/depth_encoder_nodelet.cpp
   src/nodelets/lidar_downsample_nodelet.cpp
   src/nodelets/params.cpp
+  src/nodelets/policy_nodelet.cpp
   src/nodelets/sim_nodelet.cpp
 )
 add_dependencies(uav_fusion_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
@@ -141,6 +143,8 @@ if(CATKIN_ENABLE_TESTING)
 
   add_rostest(test/ros/lidar_downsample_nodelet.test)
   add_rostest(test/ros/sim.test)
+  add_rostest(test/ros/navigation.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
+              DEPENDENCIES uav_fusion_nav_test_models)
 
   # The trainer's pytest suite, run with the venv's Python; catkin's wrapper writes a failure result
   # if pytest leaves none, and catkin_test_results counts it with every other suite.

@@ -9,4 +9,12 @@
       episode (EpisodeStatus), /clock; takes cmd_vel; reset_episode service. Lockstep or
       free-running.</description>
   </class>
+  <class name="uav_fusion_nav/depth_encoder" type="uav_fusion_nav::DepthEncoderNodelet" base_class_type="nodelet::Nodelet">
+    <description>Depth image (32FC1 m or 16UC1 mm) -> 4-frame 64 x 64 stack -> TorchScript CNN ->
+      depth_features (DepthFeatures).</description>
+  </class>
+  <class name="uav_fusion_nav/policy" type="uav_fusion_nav::PolicyNodelet" base_class_type="nodelet::Nodelet">
+    <description>scan_128 + depth_features + odom + goal -> TorchScript SAC-P actor -> cmd_vel_raw and
+      decision_stats; zero velocity on stale inputs.</description>
+  </class>
 </library>

@@ -148,6 +148,9 @@ Simulator::Simulator(const SimConfig& config, const Scenario& scenario)
 
 void Simulator::reset(uint64_t seed, uint64_t index) {
   episode_ = generateEpisode(scenario_, seed, index);
+  // Each episode starts one decision period after the last state: stamps never repeat, and
+  // consumers (tf, the policy's input sync) see a new state.
+  sim_time_s_ += config_.uav.decisionPeriod();
   noise_rng_ = Rng(splitmix64(seed) + 0x5EED, index);
   world_.setObstacles(episode_.obstacles);
   world_.resetUav(episode_.start_x_m, episode_.start_y_m, episode_.start_yaw_rad);

@@ -1,14 +1,20 @@
 // velodyne_points (PointCloud2) -> scan_128 (LaserScan): a thin shell over core::LidarDownsampler.
+// The cloud is first transformed into target_frame (base_link) with tf2: the LiDAR sits off the
+// body centre, and the bins (and the collision distance) are measured from the body centre.
 #include <nodelet/nodelet.h>
 #include <pcl_conversions/pcl_conversions.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <tf2_sensor_msgs/tf2_sensor_msgs.h>
 
 #include <memory>
 
 #include "uav_fusion_nav/core/lidar_downsampler.h"
+#include "uav_fusion_nav/core/torch_model.h"
 #include "uav_fusion_nav/ros/params.h"
 
 namespace uav_fusion_nav {
@@ -19,6 +25,21 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     LidarDownsamplerConfig config;
+    // With model_dir set, the bins are the ones the model was trained on (its manifest).
+    std::string model_dir;
+    ros_params::get(pnh, "model_dir", model_dir);
+    if (!model_dir.empty()) {
+      try {
+        const double leaf = config.voxel_leaf_m;
+        config = ModelManifest::load(model_dir + "/manifest.json").lidar;
+        config.voxel_leaf_m = leaf;
+      } catch (const std::exception& e) {
+        NODELET_FATAL("lidar_downsample refuses to start: parameter '%s': %s",
+                      pnh.resolveName("model_dir").c_str(), e.what());
+        throw;
+      }
+    }
+    ros_params::get(pnh, "target_frame", target_frame_);
     ros_params::get(pnh, "num_bins", config.num_bins);
     ros_params::get(pnh, "angle_min_rad", config.angle_min_rad);
     ros_params::get(pnh, "min_range_m", config.min_range_m);
@@ -29,6 +50,7 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
     ros_params::validate(pnh, "", config);
     downsampler_ = std::make_unique<LidarDownsampler>(config);
     ranges_.resize(config.num_bins);
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
 
     scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan_128", 1);
     cloud_sub_ = nh.subscribe("velodyne_points", 1, &LidarDownsampleNodelet::onCloud, this);
@@ -49,12 +71,25 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
                              msg->point_step);
       return;
     }
-    pcl::fromROSMsg(*msg, cloud_);
+    const sensor_msgs::PointCloud2* in = msg.get();
+    if (!target_frame_.empty() && msg->header.frame_id != target_frame_) {
+      try {
+        const auto t = tf_buffer_.lookupTransform(target_frame_, msg->header.frame_id, msg->header.stamp,
+                                                  ros::Duration(0.1));
+        tf2::doTransform(*msg, transformed_, t);
+        in = &transformed_;
+      } catch (const tf2::TransformException& e) {
+        NODELET_WARN_THROTTLE(5.0, "lidar_downsample: dropped cloud: no transform %s -> %s: %s",
+                              msg->header.frame_id.c_str(), target_frame_.c_str(), e.what());
+        return;
+      }
+    }
+    pcl::fromROSMsg(*in, cloud_);
     downsampler_->compute(cloud_, ranges_.data());
 
     const LidarDownsamplerConfig& c = downsampler_->config();
     sensor_msgs::LaserScan scan;
-    scan.header = msg->header;
+    scan.header = in->header;
     scan.angle_increment = static_cast<float>(2.0 * M_PI / c.num_bins);
     // Each beam reports its bin's centre angle.
     scan.angle_min = static_cast<float>(c.angle_min_rad) + 0.5f * scan.angle_increment;
@@ -77,6 +112,10 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
   }
 
   std::unique_ptr<LidarDownsampler> downsampler_;
+  std::string target_frame_ = "base_link";
+  tf2_ros::Buffer tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  sensor_msgs::PointCloud2 transformed_;
   pcl::PointCloud<pcl::PointXYZ> cloud_;
   std::vector<float> ranges_;
   ros::Publisher scan_pub_;

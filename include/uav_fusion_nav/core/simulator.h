@@ -84,7 +84,8 @@ class Simulator {
   const SimConfig& config() const { return config_; }
   Outcome outcome() const { return outcome_; }
   int stepCount() const { return step_; }
-  double simTime() const { return sim_time_s_; }  //!< seconds since construction (monotonic)
+  /// Seconds since construction (monotonic; each reset adds one decision period).
+  double simTime() const { return sim_time_s_; }
   double episodeReturn() const { return return_; }
   const RewardBreakdown& lastTerms() const { return last_terms_; }
   const RewardBreakdown& termsSum() const { return terms_sum_; }

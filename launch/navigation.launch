@@ -1,0 +1,33 @@
+<launch>
+  <!-- The navigation stack in one nodelet manager: lidar_downsample (PCL), depth_encoder
+       (TorchScript CNN) and policy (TorchScript SAC-P actor). Topics relative to ns. -->
+  <arg name="ns" default="uav" doc="namespace of the UAV's topics"/>
+  <arg name="model_dir" default="$(find uav_fusion_nav)/models/sacp_fusion"
+       doc="exported model directory (manifest.json, actor.pt, depth_encoder.pt)"/>
+  <arg name="voxel_leaf_m" default="0.05" doc="PCL VoxelGrid leaf of lidar_downsample (0: off)"/>
+  <arg name="num_threads" default="1" doc="LibTorch intra-op threads"/>
+  <arg name="stale_timeout_s" default="1.0" doc="policy: zero velocity when inputs are older (s)"/>
+  <arg name="cmd_topic" default="cmd_vel_raw" doc="where the policy publishes (cmd_vel without a safety filter)"/>
+  <arg name="manager" default="nav_manager"/>
+
+  <group ns="$(arg ns)">
+    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
+    <node pkg="nodelet" type="nodelet" name="lidar_downsample"
+          args="load uav_fusion_nav/lidar_downsample $(arg manager)" output="screen" required="true">
+      <param name="model_dir" value="$(arg model_dir)"/>
+      <param name="voxel_leaf_m" value="$(arg voxel_leaf_m)"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="depth_encoder"
+          args="load uav_fusion_nav/depth_encoder $(arg manager)" output="screen" required="true">
+      <param name="model_dir" value="$(arg model_dir)"/>
+      <param name="num_threads" value="$(arg num_threads)"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="policy"
+          args="load uav_fusion_nav/policy $(arg manager)" output="screen" required="true">
+      <param name="model_dir" value="$(arg model_dir)"/>
+      <param name="num_threads" value="$(arg num_threads)"/>
+      <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
+      <remap from="cmd_vel_raw" to="$(arg cmd_topic)"/>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,34 @@
+<launch>
+  <!-- The main job: the headless simulator in lockstep with the full navigation stack and the
+       shipped policy, no rviz. Logs one JSON line per episode to log_dir/episodes.jsonl and,
+       with record:=true, a rosbag of the key topics. -->
+  <arg name="scenario" default="mission_1"/>
+  <arg name="seed" default="0"/>
+  <arg name="episodes" default="10" doc="episodes to run, then shut down (0: run forever)"/>
+  <arg name="mode" default="lockstep"/>
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="model_dir" default="$(find uav_fusion_nav)/models/sacp_fusion"/>
+  <arg name="log_dir" default="$(env HOME)/.ros/uav_fusion_nav" doc="episode log and bag directory"/>
+  <arg name="record" default="false" doc="record a rosbag of the key topics"/>
+  <arg name="ns" default="uav"/>
+
+  <include file="$(find uav_fusion_nav)/launch/sim.launch">
+    <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="mode" value="$(arg mode)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="max_episodes" value="$(arg episodes)"/>
+    <arg name="episode_log" value="$(arg log_dir)/episodes.jsonl"/>
+    <arg name="ns" value="$(arg ns)"/>
+  </include>
+  <!-- The sim's rays are distinct points: no voxel filter, so the bins equal the training ones. -->
+  <include file="$(find uav_fusion_nav)/launch/navigation.launch">
+    <arg name="ns" value="$(arg ns)"/>
+    <arg name="model_dir" value="$(arg model_dir)"/>
+    <arg name="voxel_leaf_m" value="0.0"/>
+    <arg name="cmd_topic" value="cmd_vel"/>
+  </include>
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+        args="-o $(arg log_dir)/sim_navigation $(arg ns)/episode $(arg ns)/odom $(arg ns)/goal
+              $(arg ns)/cmd_vel $(arg ns)/decision_stats $(arg ns)/scan_128 /tf /tf_static /clock"/>
+</launch>

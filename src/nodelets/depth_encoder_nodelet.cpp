@@ -1,0 +1,109 @@
+// depth image -> depth_features: a thin shell over core::DepthPreprocessor (the 4-frame stack the
+// simulator's observation also uses) and the TorchScript depth CNN of the model's manifest.
+#include <cv_bridge/cv_bridge.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/package.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/image_encodings.h>
+
+#include <chrono>
+#include <memory>
+#include <vector>
+
+#include "uav_fusion_nav/DepthFeatures.h"
+#include "uav_fusion_nav/EpisodeStatus.h"
+#include "uav_fusion_nav/core/torch_model.h"
+#include "uav_fusion_nav/ros/params.h"
+
+namespace uav_fusion_nav {
+
+class DepthEncoderNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    std::string model_dir = ros::package::getPath("uav_fusion_nav") + "/models/sacp_fusion";
+    TorchModelConfig tc;
+    ros_params::get(pnh, "model_dir", model_dir);
+    ros_params::get(pnh, "num_threads", tc.num_threads);
+    try {
+      policy_ = std::make_unique<Policy>(ModelManifest::load(model_dir + "/manifest.json"), tc);
+    } catch (const std::exception& e) {
+      NODELET_FATAL("depth_encoder refuses to start: parameter '%s' = '%s': %s",
+                    pnh.resolveName("model_dir").c_str(), model_dir.c_str(), e.what());
+      throw;
+    }
+    if (!policy_->manifest().usesDepth()) {
+      NODELET_WARN("depth_encoder: model '%s' is LiDAR-only; no depth features will be published",
+                   policy_->manifest().model_id.c_str());
+      return;
+    }
+    stack_ = std::make_unique<DepthPreprocessor>(policy_->manifest().depth);
+    buffer_.resize(stack_->stackSize());
+    features_.resize(policy_->manifest().feature_dim);
+    pub_ = nh.advertise<DepthFeatures>("depth_features", 2);
+    image_sub_ = nh.subscribe("camera/depth/image_rect_raw", 2, &DepthEncoderNodelet::onImage, this);
+    // A new episode (sim) starts a new stack, as the simulator's observation does.
+    episode_sub_ = nh.subscribe("episode", 10, &DepthEncoderNodelet::onEpisode, this);
+    NODELET_INFO("depth_encoder: model '%s' (%s), stack %d x %d x %d", policy_->manifest().model_id.c_str(),
+                 policy_->manifest().depth_encoder_file.c_str(), policy_->manifest().depth.frames,
+                 policy_->manifest().depth.out_height, policy_->manifest().depth.out_width);
+  }
+
+  void onEpisode(const EpisodeStatusConstPtr& msg) {
+    if (msg->step != 0) return;
+    // The first image of the episode may have arrived before this status: redo it on a new stack.
+    stack_->reset();
+    if (last_ && last_->header.stamp == msg->header.stamp) onImage(last_);
+    else reset_pending_ = true;
+  }
+
+  void onImage(const sensor_msgs::ImageConstPtr& msg) {
+    cv_bridge::CvImageConstPtr cv;
+    try {
+      cv = cv_bridge::toCvShare(msg);
+    } catch (const cv_bridge::Exception& e) {
+      NODELET_ERROR_THROTTLE(5.0, "depth_encoder: dropped image: %s", e.what());
+      return;
+    }
+    if (msg->encoding != sensor_msgs::image_encodings::TYPE_32FC1 &&
+        msg->encoding != sensor_msgs::image_encodings::TYPE_16UC1) {
+      NODELET_ERROR_THROTTLE(5.0, "depth_encoder: dropped image with encoding '%s'; expected 32FC1 "
+                             "(metres) or 16UC1 (millimetres)", msg->encoding.c_str());
+      return;
+    }
+    if (reset_pending_) {
+      stack_->reset();
+      reset_pending_ = false;
+    }
+    try {
+      stack_->push(cv->image);
+    } catch (const std::invalid_argument& e) {
+      NODELET_ERROR_THROTTLE(5.0, "depth_encoder: dropped image: %s", e.what());
+      return;
+    }
+    last_ = msg;
+    stack_->stack(buffer_.data());
+    policy_->encodeDepth(buffer_.data(), features_.data());
+    DepthFeaturesPtr out(new DepthFeatures);
+    out->header = msg->header;
+    out->model_id = policy_->manifest().model_id;
+    out->frames_valid = static_cast<uint8_t>(stack_->framesValid());
+    out->features = features_;
+    pub_.publish(out);
+  }
+
+  std::unique_ptr<Policy> policy_;
+  std::unique_ptr<DepthPreprocessor> stack_;
+  std::vector<float> buffer_, features_;
+  sensor_msgs::ImageConstPtr last_;
+  bool reset_pending_ = false;
+  ros::Publisher pub_;
+  ros::Subscriber image_sub_, episode_sub_;
+};
+
+}  // namespace uav_fusion_nav
+
+PLUGINLIB_EXPORT_CLASS(uav_fusion_nav::DepthEncoderNodelet, nodelet::Nodelet)
