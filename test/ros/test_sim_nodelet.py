@@ -148,7 +148,7 @@ class SimNodeletTest(unittest.TestCase):
     def test_3_lockstep_matches_python_bindings(self):
         """The ROS door and the Python door onto the core give the same episode."""
         self.reset(seed=3, index=2)
-        clock0 = self.latest["/clock"].clock.to_sec()
+        clock0 = self.latest["episode"].header.stamp.to_sec()  # the reset status
         sim = core.Simulator(
             core.load_sim_config(rospy.get_param("~config")),
             core.load_scenario(rospy.get_param("~scenario_file")),
@@ -171,7 +171,7 @@ class SimNodeletTest(unittest.TestCase):
         )
         # One decision = 4 physics steps of 0.1 s on /clock.
         self.assertAlmostEqual(
-            self.latest["/clock"].clock.to_sec() - clock0, 0.4 * (k + 1), places=6
+            status.header.stamp.to_sec() - clock0, 0.4 * (k + 1), places=6
         )
 
     def test_4_reset_service(self):
