@@ -58,6 +58,7 @@ add_library(uav_fusion_nav_core
   src/core/lidar_downsampler.cpp
   src/core/observation.cpp
   src/core/ray_caster.cpp
+  src/core/safety_checker.cpp
   src/core/reward.cpp
   src/core/scenario.cpp
   src/core/sensors.cpp
@@ -84,6 +85,7 @@ add_library(uav_fusion_nav_nodelets
   src/nodelets/lidar_downsample_nodelet.cpp
   src/nodelets/params.cpp
   src/nodelets/policy_nodelet.cpp
+  src/nodelets/safety_filter_nodelet.cpp
   src/nodelets/sim_nodelet.cpp
 )
 add_dependencies(uav_fusion_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
@@ -123,6 +125,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_depth_preprocessor.cpp
     test/core/test_lidar_downsampler.cpp
     test/core/test_ray_caster.cpp
+    test/core/test_safety_checker.cpp
     test/core/test_simulator.cpp
     test/core/test_torch_model.cpp
     test/core/test_uav_world.cpp)
@@ -144,6 +147,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/lidar_downsample_nodelet.test)
   add_rostest(test/ros/sim.test)
   add_rostest(test/ros/navigation.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
+              DEPENDENCIES uav_fusion_nav_test_models)
+  add_rostest(test/ros/sim_navigation.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
               DEPENDENCIES uav_fusion_nav_test_models)
 
   # The trainer's pytest suite, run with the venv's Python; catkin's wrapper writes a failure result

@@ -17,4 +17,8 @@
     <description>scan_128 + depth_features + odom + goal -> TorchScript SAC-P actor -> cmd_vel_raw and
       decision_stats; zero velocity on stale inputs.</description>
   </class>
+  <class name="uav_fusion_nav/safety_filter" type="uav_fusion_nav::SafetyFilterNodelet" base_class_type="nodelet::Nodelet">
+    <description>cmd_vel_raw + velodyne_points (OctoMap) + odom -> cmd_vel and safety_status; nearest
+      collision-free command over a rollout horizon, or stop; pass-through when disabled.</description>
+  </class>
 </library>

@@ -1,13 +1,16 @@
 <launch>
   <!-- The navigation stack in one nodelet manager: lidar_downsample (PCL), depth_encoder
-       (TorchScript CNN) and policy (TorchScript SAC-P actor). Topics relative to ns. -->
+       (TorchScript CNN), policy (TorchScript SAC-P actor) and safety_filter (OctoMap).
+       Topics relative to ns: policy -> cmd_vel_raw -> safety_filter -> cmd_topic. -->
   <arg name="ns" default="uav" doc="namespace of the UAV's topics"/>
   <arg name="model_dir" default="$(find uav_fusion_nav)/models/sacp_fusion"
        doc="exported model directory (manifest.json, actor.pt, depth_encoder.pt)"/>
   <arg name="voxel_leaf_m" default="0.05" doc="PCL VoxelGrid leaf of lidar_downsample (0: off)"/>
   <arg name="num_threads" default="1" doc="LibTorch intra-op threads"/>
   <arg name="stale_timeout_s" default="1.0" doc="policy: zero velocity when inputs are older (s)"/>
-  <arg name="cmd_topic" default="cmd_vel_raw" doc="where the policy publishes (cmd_vel without a safety filter)"/>
+  <arg name="safety" default="true" doc="OctoMap safety filter on (false: pass-through, evaluates the raw policy)"/>
+  <arg name="cmd_topic" default="cmd_vel" doc="the command the stack sends to the vehicle"/>
+  <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml" doc="UAV kinematics for the safety rollouts"/>
   <arg name="manager" default="nav_manager"/>
 
   <group ns="$(arg ns)">
@@ -27,7 +30,13 @@
       <param name="model_dir" value="$(arg model_dir)"/>
       <param name="num_threads" value="$(arg num_threads)"/>
       <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
-      <remap from="cmd_vel_raw" to="$(arg cmd_topic)"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="safety_filter"
+          args="load uav_fusion_nav/safety_filter $(arg manager)" output="screen" required="true">
+      <rosparam command="load" file="$(arg config)" ns="sim"/>
+      <param name="enabled" value="$(arg safety)"/>
+      <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
+      <remap from="cmd_vel" to="$(arg cmd_topic)"/>
     </node>
   </group>
 </launch>

@@ -11,6 +11,7 @@
   <arg name="log_dir" default="$(env HOME)/.ros/uav_fusion_nav" doc="episode log and bag directory"/>
   <arg name="record" default="false" doc="record a rosbag of the key topics"/>
   <arg name="ns" default="uav"/>
+  <arg name="safety" default="true" doc="OctoMap safety filter (false: evaluate the raw policy)"/>
 
   <include file="$(find uav_fusion_nav)/launch/sim.launch">
     <arg name="scenario" value="$(arg scenario)"/>
@@ -26,9 +27,9 @@
     <arg name="ns" value="$(arg ns)"/>
     <arg name="model_dir" value="$(arg model_dir)"/>
     <arg name="voxel_leaf_m" value="0.0"/>
-    <arg name="cmd_topic" value="cmd_vel"/>
+    <arg name="safety" value="$(arg safety)"/>
   </include>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-o $(arg log_dir)/sim_navigation $(arg ns)/episode $(arg ns)/odom $(arg ns)/goal
-              $(arg ns)/cmd_vel $(arg ns)/decision_stats $(arg ns)/scan_128 /tf /tf_static /clock"/>
+              $(arg ns)/cmd_vel $(arg ns)/cmd_vel_raw $(arg ns)/decision_stats $(arg ns)/safety_status $(arg ns)/scan_128 /tf /tf_static /clock"/>
 </launch>

@@ -74,9 +74,11 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
     const sensor_msgs::PointCloud2* in = msg.get();
     if (!target_frame_.empty() && msg->header.frame_id != target_frame_) {
       try {
-        const auto t = tf_buffer_.lookupTransform(target_frame_, msg->header.frame_id, msg->header.stamp,
-                                                  ros::Duration(0.1));
+        // The mount is static: the latest transform serves. Never wait on tf (lockstep sim time
+        // stands still until the stack answers).
+        const auto t = tf_buffer_.lookupTransform(target_frame_, msg->header.frame_id, ros::Time(0));
         tf2::doTransform(*msg, transformed_, t);
+        transformed_.header.stamp = msg->header.stamp;  // doTransform stamps it with t's (latest) time
         in = &transformed_;
       } catch (const tf2::TransformException& e) {
         NODELET_WARN_THROTTLE(5.0, "lidar_downsample: dropped cloud: no transform %s -> %s: %s",

@@ -101,7 +101,7 @@ class PolicyNodelet : public nodelet::Nodelet {
     geometry_msgs::PoseStamped g = *msg;
     if (msg->header.frame_id != odom_frame_) {
       try {
-        g = tf_buffer_.transform(*msg, odom_frame_, ros::Duration(0.5));
+        g = tf_buffer_.transform(*msg, odom_frame_);  // never block: sim time may stand still
       } catch (const tf2::TransformException& e) {
         NODELET_WARN_THROTTLE(5.0, "policy: cannot transform the goal into '%s': %s", odom_frame_.c_str(), e.what());
         return;

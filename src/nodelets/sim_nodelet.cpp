@@ -177,14 +177,14 @@ class SimNodelet : public nodelet::Nodelet {
     if (sim_->outcome() != Outcome::kRunning) finishEpisode();
   }
 
-  void publishAll() {
+  void publishAll(bool republish = false) {
     const ros::Time t = stamp();
     rosgraph_msgs::Clock clock;
     clock.clock = t;
     clock_pub_.publish(clock);
     const nav_msgs::Odometry odom = conversions::odometry(sim_->uavState(), sim_->config().uav.altitude_m,
                                                           odom_frame_, base_frame_, t);
-    tf_.sendTransform(conversions::odomTransform(odom));
+    if (!republish) tf_.sendTransform(conversions::odomTransform(odom));  // tf rejects repeated stamps
     odom_pub_.publish(odom);
     sensor_msgs::PointCloud2Ptr cloud(new sensor_msgs::PointCloud2);
     conversions::toPointCloud2(sim_->lidarPoints(), lidar_frame_, t, cloud.get());
@@ -221,7 +221,7 @@ class SimNodelet : public nodelet::Nodelet {
     if (finished_) return;
     if (lockstep_) {
       // Nobody answered yet (e.g. the stack started after us): publish the current state again.
-      if ((ros::WallTime::now() - last_publish_).toSec() >= republish_period_s_) publishAll();
+      if ((ros::WallTime::now() - last_publish_).toSec() >= republish_period_s_) publishAll(true);
       return;
     }
     const bool fresh = have_cmd_ && sim_->simTime() - cmd_time_s_ <= cmd_timeout_s_;

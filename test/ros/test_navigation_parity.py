@@ -30,7 +30,9 @@ class NavigationParityTest(unittest.TestCase):
         rospy.Subscriber("decision_stats", DecisionStats, self.on_stats)
         rospy.Subscriber("episode", EpisodeStatus, self.on_episode)
         rospy.Subscriber("scan_128", LaserScan, self.on_any, callback_args="scan")
-        rospy.Subscriber("depth_features", DepthFeatures, self.on_any, callback_args="feat")
+        rospy.Subscriber(
+            "depth_features", DepthFeatures, self.on_any, callback_args="feat"
+        )
         self.episodes = []
         self.by_stamp = {"scan": {}, "feat": {}}
         self.cmd = rospy.Publisher("cmd_vel", Twist, queue_size=10)
@@ -42,7 +44,9 @@ class NavigationParityTest(unittest.TestCase):
         # The stack may come up after us: wait until scans and features reach this node (the
         # lockstep sim republishes its state every second until a command arrives).
         with self.cv:
-            ok = self.cv.wait_for(lambda: self.by_stamp["scan"] and self.by_stamp["feat"], timeout=60)
+            ok = self.cv.wait_for(
+                lambda: self.by_stamp["scan"] and self.by_stamp["feat"], timeout=60
+            )
         self.assertTrue(ok, "no scan_128 / depth_features from the stack")
 
     def on_any(self, msg, kind):
@@ -64,8 +68,10 @@ class NavigationParityTest(unittest.TestCase):
         model_dir = rospy.get_param("~model_dir")
         actor = torch.jit.load(f"{model_dir}/actor.pt")
         encoder = torch.jit.load(f"{model_dir}/depth_encoder.pt")
-        sim = core.Simulator(core.load_sim_config(rospy.get_param("~config")),
-                             core.load_scenario(rospy.get_param("~scenario_file")))
+        sim = core.Simulator(
+            core.load_sim_config(rospy.get_param("~config")),
+            core.load_scenario(rospy.get_param("~scenario_file")),
+        )
         seed = rospy.get_param("~seed")
         sim.reset(seed, 0)
         start = self.reset("", seed, 0).status.header.stamp.to_nsec()
@@ -73,32 +79,62 @@ class NavigationParityTest(unittest.TestCase):
         for k in range(25):
             with self.cv:
                 ok = self.cv.wait_for(
-                    lambda: len([s for s in self.stats if s.header.stamp.to_nsec() >= start]) > k,
-                    timeout=30)
+                    lambda: len(
+                        [s for s in self.stats if s.header.stamp.to_nsec() >= start]
+                    )
+                    > k,
+                    timeout=30,
+                )
                 mine = [s for s in self.stats if s.header.stamp.to_nsec() >= start]
             self.assertTrue(ok, f"no decision {k} from the stack")
             cmd = mine[k].command
             stamp = mine[k].header.stamp.to_nsec()
             obs = sim.observation()
-            with self.cv:  # topics race each other: wait for this stamp's scan and features
-                self.cv.wait_for(lambda: stamp in self.by_stamp["scan"]
-                                 and stamp in self.by_stamp["feat"], timeout=10)
-                scan, feat = self.by_stamp["scan"].get(stamp), self.by_stamp["feat"].get(stamp)
-            self.assertIsNotNone(scan, f"decision {k} at {stamp} without a scan of its stamp; "
-                                 f"scans: {sorted(self.by_stamp['scan'])[-5:]}")
-            np.testing.assert_allclose(np.asarray(scan.ranges), sim.lidar_bins_m(), atol=1e-4,
-                                       err_msg=f"scan_128 of decision {k}")
+            with (
+                self.cv
+            ):  # topics race each other: wait for this stamp's scan and features
+                self.cv.wait_for(
+                    lambda: stamp in self.by_stamp["scan"]
+                    and stamp in self.by_stamp["feat"],
+                    timeout=10,
+                )
+                scan, feat = (
+                    self.by_stamp["scan"].get(stamp),
+                    self.by_stamp["feat"].get(stamp),
+                )
+            self.assertIsNotNone(
+                scan,
+                f"decision {k} at {stamp} without a scan of its stamp; "
+                f"scans: {sorted(self.by_stamp['scan'])[-5:]}",
+            )
+            np.testing.assert_allclose(
+                np.asarray(scan.ranges),
+                sim.lidar_bins_m(),
+                atol=1e-4,
+                err_msg=f"scan_128 of decision {k}",
+            )
             with torch.no_grad():
                 feats = encoder(torch.from_numpy(obs["depth"][None]))
-            self.assertIsNotNone(feat, f"decision {k} at {stamp} without depth features of its "
-                                 f"stamp; features: {sorted(self.by_stamp['feat'])[-5:]}")
-            np.testing.assert_allclose(np.asarray(feat.features), feats[0].numpy(), atol=1e-4,
-                                       err_msg=f"depth features of decision {k}")
+            self.assertIsNotNone(
+                feat,
+                f"decision {k} at {stamp} without depth features of its "
+                f"stamp; features: {sorted(self.by_stamp['feat'])[-5:]}",
+            )
+            np.testing.assert_allclose(
+                np.asarray(feat.features),
+                feats[0].numpy(),
+                atol=1e-4,
+                err_msg=f"depth features of decision {k}",
+            )
             with torch.no_grad():
-                a = actor(torch.from_numpy(obs["lidar"][None]), feats,
-                          torch.from_numpy(obs["state"][None]))[0].numpy()
-            np.testing.assert_allclose([cmd.linear.x, cmd.angular.z], a, atol=2e-4,
-                                       err_msg=f"decision {k}")
+                a = actor(
+                    torch.from_numpy(obs["lidar"][None]),
+                    feats,
+                    torch.from_numpy(obs["state"][None]),
+                )[0].numpy()
+            np.testing.assert_allclose(
+                [cmd.linear.x, cmd.angular.z], a, atol=2e-4, err_msg=f"decision {k}"
+            )
             self.assertFalse(mine[k].stale)
             self.assertGreater(mine[k].total_ms, 0.0)
             compared += 1
@@ -109,8 +145,14 @@ class NavigationParityTest(unittest.TestCase):
         self.assertGreaterEqual(compared, 3)
         # The sim's own record of the episode agrees with the Python replay.
         with self.cv:
-            self.cv.wait_for(lambda: any(e.step == sim.step_count for e in self.episodes), timeout=10)
-            status = [e for e in self.episodes if e.step == sim.step_count and e.episode_index == 0]
+            self.cv.wait_for(
+                lambda: any(e.step == sim.step_count for e in self.episodes), timeout=10
+            )
+            status = [
+                e
+                for e in self.episodes
+                if e.step == sim.step_count and e.episode_index == 0
+            ]
         self.assertTrue(status)
         self.assertAlmostEqual(status[0].episode_return, sim.episode_return, places=5)
 

@@ -1,0 +1,126 @@
+#include "uav_fusion_nav/core/safety_checker.h"
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "uav_fusion_nav/core/config_error.h"
+
+namespace uav_fusion_nav {
+
+void SafetyConfig::validate() const {
+  requireInRange("safety.resolution_m", resolution_m, 0.02, 2.0);
+  requireInRange("safety.max_range_m", max_range_m, 0.5, 100.0);
+  requireInRange("safety.band_m", band_m, 0.05, 10.0);
+  requireInRange("safety.prob_hit", prob_hit, 0.5, 1.0);
+  requireInRange("safety.prob_miss", prob_miss, 0.0, 0.5);
+  requireInRange("safety.horizon_s", horizon_s, 0.1, 10.0);
+  requireInRange("safety.margin_m", margin_m, 0.0, 5.0);
+  if (speed_scales.empty()) throw ConfigError("safety.speed_scales", "at least one scale is needed");
+  for (double s : speed_scales) requireInRange("safety.speed_scales", s, 0.0, 1.0);
+  if (yaw_offsets_radps.empty()) throw ConfigError("safety.yaw_offsets_radps", "at least one offset is needed");
+  for (double w : yaw_offsets_radps) requireInRange("safety.yaw_offsets_radps", w, -10.0, 10.0);
+}
+
+SafetyChecker::SafetyChecker(const SafetyConfig& config, const UavConfig& uav)
+    : config_(config), uav_(uav), tree_(std::make_unique<octomap::OcTree>(config.resolution_m)) {
+  config_.validate();
+  uav_.validate();
+  tree_->setProbHit(config_.prob_hit);
+  tree_->setProbMiss(config_.prob_miss);
+  tree_->setClampingThresMin(config_.clamping_min);
+  tree_->setClampingThresMax(config_.clamping_max);
+}
+
+SafetyChecker::~SafetyChecker() = default;
+
+void SafetyChecker::insertCloud(const float* xyz, size_t n, double ox, double oy, double oz) {
+  octomap::Pointcloud cloud;
+  cloud.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
+    if (std::abs(z - oz) > config_.band_m) continue;  // only what a constant-altitude flight can hit
+    cloud.push_back(x, y, z);
+  }
+  tree_->insertPointCloud(cloud, octomap::point3d(ox, oy, oz), config_.max_range_m, false, true);
+}
+
+size_t SafetyChecker::occupiedVoxels() const {
+  size_t n = 0;
+  for (auto it = tree_->begin_leafs(); it != tree_->end_leafs(); ++it) n += tree_->isNodeOccupied(*it);
+  return n;
+}
+
+double SafetyChecker::clearanceAt(double x, double y, double z, double radius) const {
+  const double r = radius + config_.resolution_m;
+  const double h = 0.5 * config_.resolution_m;
+  double best = std::numeric_limits<double>::infinity();
+  const octomap::point3d lo(x - r, y - r, z - config_.resolution_m), hi(x + r, y + r, z + config_.resolution_m);
+  for (auto it = tree_->begin_leafs_bbx(lo, hi); it != tree_->end_leafs_bbx(); ++it) {
+    if (!tree_->isNodeOccupied(*it)) continue;
+    // Distance from the body centre to the voxel's square footprint.
+    const double half = std::max(h, 0.5 * it.getSize());
+    const double dx = std::max(0.0, std::abs(it.getX() - x) - half);
+    const double dy = std::max(0.0, std::abs(it.getY() - y) - half);
+    best = std::min(best, std::hypot(dx, dy));
+  }
+  return best;
+}
+
+double SafetyChecker::rolloutClearance(const UavState& state, double altitude_m,
+                                       const VelocityCommand& cmd) const {
+  const double radius = uav_.radius_m + config_.margin_m;
+  UavState s = state;
+  double best = clearanceAt(s.x_m, s.y_m, altitude_m, radius);
+  const int steps = std::max(1, static_cast<int>(std::ceil(config_.horizon_s / uav_.dt_s)));
+  for (int k = 0; k < steps; ++k) {
+    s = predictStep(uav_, s, cmd.v_mps, cmd.w_radps);
+    best = std::min(best, clearanceAt(s.x_m, s.y_m, altitude_m, radius));
+  }
+  return best;
+}
+
+SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
+                                  const VelocityCommand& requested) const {
+  SafetyResult r;
+  r.applied = requested;
+  if (!config_.enabled) {
+    r.action = SafetyAction::kBypass;
+    return r;
+  }
+  const double need = uav_.radius_m + config_.margin_m;
+  r.min_clearance_m = rolloutClearance(state, altitude_m, requested);
+  r.candidates_checked = 1;
+  if (r.min_clearance_m >= need) return r;
+  // The nearest free candidate: change of v and w, each relative to its limit.
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (double scale : config_.speed_scales) {
+    for (double dw : config_.yaw_offsets_radps) {
+      const VelocityCommand c{scale * requested.v_mps,
+                              std::clamp(requested.w_radps + dw, -uav_.w_max_radps, uav_.w_max_radps)};
+      const double cost = std::abs(c.v_mps - requested.v_mps) / uav_.v_max_mps +
+                          std::abs(c.w_radps - requested.w_radps) / uav_.w_max_radps;
+      if (cost >= best_cost || (scale == 1.0 && dw == 0.0)) continue;
+      ++r.candidates_checked;
+      const double clearance = rolloutClearance(state, altitude_m, c);
+      if (clearance >= need) {
+        best_cost = cost;
+        r.applied = c;
+        r.min_clearance_m = clearance;
+      }
+    }
+  }
+  if (std::isfinite(best_cost)) {
+    r.action = SafetyAction::kModified;
+  } else {
+    r.action = SafetyAction::kStopped;
+    r.applied = VelocityCommand{};
+    r.min_clearance_m = rolloutClearance(state, altitude_m, r.applied);
+  }
+  return r;
+}
+
+}  // namespace uav_fusion_nav

@@ -1,0 +1,159 @@
+// cmd_vel_raw + velodyne_points + odom -> cmd_vel: a thin shell over core::SafetyChecker (OctoMap
+// built from the clouds, rollouts with the simulator's kinematic model). `enabled: false` makes it
+// a pass-through so the raw planner can be evaluated; stale inputs stop the UAV.
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/Odometry.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+#include <tf2/utils.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <tf2_sensor_msgs/tf2_sensor_msgs.h>
+
+#include <chrono>
+#include <memory>
+#include <vector>
+
+#include "uav_fusion_nav/SafetyStatus.h"
+#include "uav_fusion_nav/core/safety_checker.h"
+#include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/ros/params.h"
+
+namespace uav_fusion_nav {
+
+class SafetyFilterNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    SafetyConfig c;
+    UavConfig uav;
+    try {
+      uav = parseSimConfig(ros_params::getTree(pnh, "sim"), "ROS parameters").uav;
+      ros_params::get(pnh, "enabled", c.enabled);
+      ros_params::get(pnh, "resolution_m", c.resolution_m);
+      ros_params::get(pnh, "max_range_m", c.max_range_m);
+      ros_params::get(pnh, "band_m", c.band_m);
+      ros_params::get(pnh, "horizon_s", c.horizon_s);
+      ros_params::get(pnh, "margin_m", c.margin_m);
+      ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
+      ros_params::get(pnh, "odom_frame", odom_frame_);
+      ros_params::validate(pnh, "", c);
+      if (!(stale_timeout_s_ > 0)) throw std::invalid_argument("'" + pnh.resolveName("stale_timeout_s") + "' must be > 0");
+      checker_ = std::make_unique<SafetyChecker>(c, uav);
+    } catch (const ConfigError& e) {
+      NODELET_FATAL("safety_filter refuses to start: invalid parameter '%s': %s",
+                    ros_params::paramName(pnh, "sim", e.field()).c_str(), e.reason().c_str());
+      throw;
+    } catch (const std::exception& e) {
+      NODELET_FATAL("safety_filter refuses to start: %s", e.what());
+      throw;
+    }
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
+    cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+    status_pub_ = nh.advertise<SafetyStatus>("safety_status", 10);
+    cmd_sub_ = nh.subscribe("cmd_vel_raw", 1, &SafetyFilterNodelet::onCmd, this);
+    odom_sub_ = nh.subscribe("odom", 10, &SafetyFilterNodelet::onOdom, this);
+    if (c.enabled) cloud_sub_ = nh.subscribe("velodyne_points", 2, &SafetyFilterNodelet::onCloud, this);
+    NODELET_INFO("safety_filter: %s, OctoMap %.2f m, horizon %.1f s, margin %.2f m",
+                 c.enabled ? "enabled" : "pass-through", c.resolution_m, c.horizon_s, c.margin_m);
+  }
+
+  void onOdom(const nav_msgs::OdometryConstPtr& msg) { odom_ = msg; }
+
+  void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
+    pending_cloud_ = msg;
+    insertPending();
+  }
+
+  /// Maps the latest cloud once tf can place it. Never waits on tf: in lockstep the sim clock
+  /// stands still until a command goes out, so a blocking lookup would deadlock the loop.
+  void insertPending() {
+    if (!pending_cloud_) return;
+    const sensor_msgs::PointCloud2ConstPtr msg = pending_cloud_;
+    geometry_msgs::TransformStamped t;
+    try {
+      t = tf_buffer_.lookupTransform(odom_frame_, msg->header.frame_id, msg->header.stamp);
+    } catch (const tf2::TransformException& e) {
+      return;  // odom -> base_link of this stamp has not arrived yet; retried on the next command
+    }
+    pending_cloud_.reset();
+    sensor_msgs::PointCloud2 world;
+    tf2::doTransform(*msg, world, t);
+    xyz_.clear();
+    xyz_.reserve(3 * static_cast<size_t>(world.width) * world.height);
+    try {
+      for (sensor_msgs::PointCloud2ConstIterator<float> it(world, "x"); it != it.end(); ++it) {
+        xyz_.insert(xyz_.end(), {it[0], it[1], it[2]});
+      }
+    } catch (const std::runtime_error& e) {
+      NODELET_ERROR_THROTTLE(5.0, "safety_filter: dropped cloud without x/y/z: %s", e.what());
+      return;
+    }
+    const auto& o = t.transform.translation;
+    checker_->insertCloud(xyz_.data(), xyz_.size() / 3, o.x, o.y, o.z);
+    cloud_stamp_ = msg->header.stamp;
+  }
+
+  void onCmd(const geometry_msgs::TwistConstPtr& msg) {
+    const auto t0 = std::chrono::steady_clock::now();
+    insertPending();
+    SafetyStatus status;
+    status.header.stamp = ros::Time::now();
+    status.requested = *msg;
+    SafetyResult r;
+    const bool finite = std::isfinite(msg->linear.x) && std::isfinite(msg->angular.z);
+    const ros::Time now = ros::Time::now();
+    const bool stale = !odom_ || (now - odom_->header.stamp).toSec() > stale_timeout_s_ ||
+                       (checker_->config().enabled && (cloud_stamp_.isZero() ||
+                        (now - cloud_stamp_).toSec() > stale_timeout_s_));
+    if (!finite) {
+      NODELET_ERROR_THROTTLE(2.0, "safety_filter: non-finite command replaced by zero");
+      r.action = SafetyAction::kStopped;
+    } else if (stale) {
+      NODELET_WARN_THROTTLE(5.0, "safety_filter: odom or cloud older than %.2f s; stopping", stale_timeout_s_);
+      r.action = SafetyAction::kStale;
+    } else {
+      const auto& p = odom_->pose.pose;
+      UavState s{p.position.x, p.position.y, tf2::getYaw(p.orientation), odom_->twist.twist.linear.x,
+                 odom_->twist.twist.angular.z};
+      r = checker_->check(s, p.position.z, {msg->linear.x, msg->angular.z});
+      if (r.action == SafetyAction::kModified || r.action == SafetyAction::kStopped) {
+        NODELET_DEBUG("safety_filter: %s (%.2f, %.2f) -> (%.2f, %.2f), clearance %.2f m",
+                      r.action == SafetyAction::kModified ? "modified" : "stopped", msg->linear.x,
+                      msg->angular.z, r.applied.v_mps, r.applied.w_radps, r.min_clearance_m);
+      }
+    }
+    geometry_msgs::Twist out;
+    out.linear.x = r.applied.v_mps;
+    out.angular.z = r.applied.w_radps;
+    if (!finite || stale) out = geometry_msgs::Twist();
+    cmd_pub_.publish(out);
+    status.action = static_cast<uint8_t>(r.action);
+    status.applied = out;
+    status.min_clearance_m = static_cast<float>(r.min_clearance_m);
+    status.candidates_checked = r.candidates_checked;
+    status.check_ms = static_cast<float>(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    status_pub_.publish(status);
+  }
+
+  std::unique_ptr<SafetyChecker> checker_;
+  double stale_timeout_s_ = 1.0;
+  std::string odom_frame_ = "odom";
+  nav_msgs::OdometryConstPtr odom_;
+  ros::Time cloud_stamp_;
+  sensor_msgs::PointCloud2ConstPtr pending_cloud_;
+  std::vector<float> xyz_;
+  tf2_ros::Buffer tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Publisher cmd_pub_, status_pub_;
+  ros::Subscriber cmd_sub_, odom_sub_, cloud_sub_;
+};
+
+}  // namespace uav_fusion_nav
+
+PLUGINLIB_EXPORT_CLASS(uav_fusion_nav::SafetyFilterNodelet, nodelet::Nodelet)
