@@ -84,7 +84,19 @@ def observation_manifest(sim_config: Path) -> dict[str, Any]:
     }
 
 
-def export_models(run: Path, out: Path, sim_config: Path | None = None) -> dict[str, Any]:
+def _actor_state(run: Path, from_checkpoint: bool) -> dict[str, Any]:
+    """The final actor (``actor.pt``) or, mid-training, the latest checkpoint's."""
+    if from_checkpoint or not (run / "actor.pt").exists():
+        import pickle
+
+        with (run / "checkpoint.pkl").open("rb") as f:
+            return pickle.load(f)["agent"]["actor"]
+    return torch.load(run / "actor.pt")
+
+
+def export_models(
+    run: Path, out: Path, sim_config: Path | None = None, from_checkpoint: bool = False
+) -> dict[str, Any]:
     """Exports the run's actor (and depth encoder) into ``out``; returns the manifest."""
     run, out = Path(run), Path(out)
     cfg_text = (run / "config.json").read_text()
@@ -92,7 +104,7 @@ def export_models(run: Path, out: Path, sim_config: Path | None = None) -> dict[
     sensors = cfg["sensors"]
     hidden = tuple(cfg["sac"]["hidden"])
     actor = Actor(sensors, depth_features=True, hidden=hidden)
-    actor.load_state_dict(torch.load(run / "actor.pt"))
+    actor.load_state_dict(_actor_state(run, from_checkpoint))
     out.mkdir(parents=True, exist_ok=True)
     b = 2
     lidar, feats, state = torch.rand(b, 128), torch.rand(b, 128), torch.rand(b, 5)
@@ -158,8 +170,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--run", type=Path, required=True, help="run directory of uav-fusion-train")
     p.add_argument("--out", type=Path, required=True, help="model directory to write")
     p.add_argument("--sim-config", type=Path, default=None, help="sim config (default: repo's)")
+    p.add_argument(
+        "--from-checkpoint",
+        action="store_true",
+        help="export the latest checkpoint's actor (a run still training)",
+    )
     args = p.parse_args(argv)
-    m = export_models(args.run, args.out, args.sim_config)
+    m = export_models(args.run, args.out, args.sim_config, args.from_checkpoint)
     print(
         f"[export] {m['model_id']} -> {args.out} ({', '.join(m['files'].values())}, manifest.json)"
     )

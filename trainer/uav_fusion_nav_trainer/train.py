@@ -63,6 +63,7 @@ class TrainConfig:
     eval_episodes: int = 64
     checkpoint_every: int = 20_000
     log_every: int = 2_000
+    warmup_forward: bool = False  #: warm-up actions draw v in [0, 1] (forward) instead of [-1, 1]
 
 
 def _dataclass_from(cls: type, d: dict[str, Any] | None, section: str) -> Any:
@@ -292,6 +293,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         t0 = time.monotonic()
         if step < tcfg.learning_starts:
             actions = rng.uniform(-1, 1, (tcfg.num_envs, 2)).astype(np.float32)
+            if tcfg.warmup_forward:
+                actions[:, 0] = np.abs(actions[:, 0])
         else:
             actions = agent.act(_tensors(fobs))
         next_obs, reward, terminated, truncated, info = env.step(actions)
