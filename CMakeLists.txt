@@ -108,6 +108,9 @@ add_executable(bench_sim_throughput bench/sim_throughput.cpp)
 target_compile_options(bench_sim_throughput PRIVATE ${UFN_WARNINGS})
 target_compile_definitions(bench_sim_throughput PRIVATE UFN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_sim_throughput uav_fusion_nav_core)
+add_executable(bench_decision_latency bench/decision_latency.cpp)
+target_compile_options(bench_decision_latency PRIVATE ${UFN_WARNINGS})
+target_link_libraries(bench_decision_latency uav_fusion_nav_core)
 
 install(TARGETS uav_fusion_nav_core uav_fusion_nav_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
