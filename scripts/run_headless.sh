@@ -11,14 +11,23 @@ bash "$REPO/catkin_ws_setup.sh"
 # shellcheck disable=SC1091
 source "$WS/devel/setup.bash"
 
-if [ ! -f "$REPO/launch/sim_navigation.launch" ]; then
-  echo
-  echo "==> [run] the full stack is not built yet. What exists:"
-  rospack plugins --attrib=plugin nodelet | grep -q uav_fusion_nav && \
-    echo "    - nodelets: $(grep -o 'name="uav_fusion_nav/[a-z_0-9]*"' "$REPO/nodelet_plugins.xml" | cut -d'"' -f2 | tr '\n' ' ')"
-  echo "    - the headless ODE simulator: roslaunch uav_fusion_nav sim.launch scenario:=mission_1"
-  echo "    Missing: the trained policy and its nodelets (issues 4, 7), hence launch/sim_navigation.launch."
-  exit 0
+model="$REPO/models/sacp_fusion"
+if [ ! -f "$model/manifest.json" ]; then
+  echo "!!! [run] no shipped policy at $model (train and export one: docs/trainer.md)" >&2
+  exit 1
 fi
-mkdir -p "$REPO/runs"
-exec roslaunch uav_fusion_nav sim_navigation.launch log_dir:="$REPO/runs/headless" "$@"
+echo "==> [run] headless sim + navigation stack, policy $(grep -o '"model_id": "[^"]*"' "$model/manifest.json" | cut -d'"' -f4)"
+log_dir="$REPO/runs/headless"
+mkdir -p "$log_dir"
+rm -f "$log_dir/episodes.jsonl"  # this run's log only
+roslaunch uav_fusion_nav sim_navigation.launch log_dir:="$log_dir" "$@"
+echo
+echo "==> [run] episodes logged to $log_dir/episodes.jsonl:"
+/usr/bin/python3 -c '
+import json, sys
+rows = [json.loads(l) for l in sys.stdin if l.strip()]
+for r in rows:
+    print(f"    {r[\"scenario\"]} episode {r[\"episode_index\"]}: {r[\"outcome\"]} after {r[\"steps\"]} steps, return {r[\"return\"]:.1f}")
+ok = sum(r["outcome"] == "success" for r in rows)
+print(f"    {ok}/{len(rows)} successful")' < "$log_dir/episodes.jsonl"
+

@@ -3,7 +3,6 @@
 #include <cv_bridge/cv_bridge.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
-#include <ros/package.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
@@ -24,17 +23,7 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    std::string model_dir = ros::package::getPath("uav_fusion_nav") + "/models/sacp_fusion";
-    TorchModelConfig tc;
-    ros_params::get(pnh, "model_dir", model_dir);
-    ros_params::get(pnh, "num_threads", tc.num_threads);
-    try {
-      policy_ = std::make_unique<Policy>(ModelManifest::load(model_dir + "/manifest.json"), tc);
-    } catch (const std::exception& e) {
-      NODELET_FATAL("depth_encoder refuses to start: parameter '%s' = '%s': %s",
-                    pnh.resolveName("model_dir").c_str(), model_dir.c_str(), e.what());
-      throw;
-    }
+    policy_ = ros_params::loadPolicy(pnh, "depth_encoder");
     if (!policy_->manifest().usesDepth()) {
       NODELET_WARN("depth_encoder: model '%s' is LiDAR-only; no depth features will be published",
                    policy_->manifest().model_id.c_str());

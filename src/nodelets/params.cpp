@@ -1,5 +1,7 @@
 #include "uav_fusion_nav/ros/params.h"
 
+#include <ros/package.h>
+#include <ros/ros.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include <algorithm>
@@ -41,6 +43,20 @@ std::string paramName(const ros::NodeHandle& nh, const std::string& ns, const st
   std::string f = field;
   std::replace(f.begin(), f.end(), '.', '/');
   return nh.resolveName(ns.empty() ? f : ns + "/" + f);
+}
+
+std::unique_ptr<Policy> loadPolicy(const ros::NodeHandle& pnh, const std::string& who) {
+  std::string model_dir = ros::package::getPath("uav_fusion_nav") + "/models/sacp_fusion";
+  TorchModelConfig tc;
+  get(pnh, "model_dir", model_dir);
+  get(pnh, "num_threads", tc.num_threads);
+  try {
+    return std::make_unique<Policy>(ModelManifest::load(model_dir + "/manifest.json"), tc);
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s refuses to start: parameter '%s' = '%s': %s", who.c_str(),
+              pnh.resolveName("model_dir").c_str(), model_dir.c_str(), e.what());
+    throw;
+  }
 }
 
 }  // namespace ros_params

@@ -7,7 +7,6 @@
 #include <nav_msgs/Odometry.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
-#include <ros/package.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2/utils.h>
@@ -34,10 +33,6 @@ class PolicyNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    std::string model_dir = ros::package::getPath("uav_fusion_nav") + "/models/sacp_fusion";
-    TorchModelConfig tc;
-    ros_params::get(pnh, "model_dir", model_dir);
-    ros_params::get(pnh, "num_threads", tc.num_threads);
     ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
     ros_params::get(pnh, "sync_tolerance_s", sync_tolerance_s_);
     ros_params::get(pnh, "odom_frame", odom_frame_);
@@ -46,13 +41,7 @@ class PolicyNodelet : public nodelet::Nodelet {
                     pnh.resolveName("stale_timeout_s").c_str(), pnh.resolveName("sync_tolerance_s").c_str());
       throw std::invalid_argument("invalid policy parameters");
     }
-    try {
-      policy_ = std::make_unique<Policy>(ModelManifest::load(model_dir + "/manifest.json"), tc);
-    } catch (const std::exception& e) {
-      NODELET_FATAL("policy refuses to start: parameter '%s' = '%s': %s",
-                    pnh.resolveName("model_dir").c_str(), model_dir.c_str(), e.what());
-      throw;
-    }
+    policy_ = ros_params::loadPolicy(pnh, "policy");
     const ModelManifest& m = policy_->manifest();
     lidar_ = std::make_unique<LidarDownsampler>(m.lidar);
     needs_lidar_ = m.sensors != "depth";

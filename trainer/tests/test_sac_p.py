@@ -141,7 +141,7 @@ def test_train_cli_writes_logs_checkpoint_and_summary(tiny_run):
     assert rows[0].startswith("step,wall_s,episodes") and len(rows) >= 4
     assert "term_collision" in rows[0]
     summary = json.loads((run / "summary.json").read_text())
-    assert summary["steps"] == 160 and 0.0 <= summary["final_eval"]["success_rate"] <= 1.0
+    assert summary["steps"] == 160 and 0.0 <= summary["final_eval"]["SR"] <= 1.0
 
 
 def test_resume_continues_from_the_checkpoint(tiny_run):

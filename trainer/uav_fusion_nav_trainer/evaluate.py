@@ -18,6 +18,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse  # noqa: E402
 import json  # noqa: E402
 import sys  # noqa: E402
+from collections.abc import Callable  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -25,43 +26,33 @@ import torch  # noqa: E402
 
 from .envs import OUTCOMES, UavFusionNavVecEnv  # noqa: E402
 
-__all__ = ["evaluate_model", "main"]
+__all__ = ["evaluate_model", "main", "run_episodes", "torchscript_policy"]
 
 
-def evaluate_model(
-    model_dir: Path, scenario: str, seed: int, episodes: int, num_envs: int = 8
-) -> dict:
-    """Metrics of one (model, scenario, seed); ``episodes`` episodes, indices 0..episodes-1."""
-    torch.set_num_threads(1)
-    manifest = json.loads((Path(model_dir) / "manifest.json").read_text())
-    actor = torch.jit.load(str(Path(model_dir) / manifest["files"]["actor"]))
-    enc = manifest["files"].get("depth_encoder")
-    encoder = torch.jit.load(str(Path(model_dir) / enc)) if enc else None
-    sensors = manifest["sensors"]
+def run_episodes(
+    policy: Callable[[dict[str, np.ndarray]], np.ndarray],
+    scenario: str,
+    seed: int,
+    episodes: int,
+    num_envs: int = 8,
+    sensors: str = "fusion",
+) -> dict[str, float]:
+    """Episodes ``0..episodes-1`` of ``(scenario, seed)`` under ``policy`` (env obs -> actions in
+    [-1, 1]); returns SR, CR, OR, TR (rates), ATS (mean decisions of successes) and mean return."""
     n = min(num_envs, episodes)
-    env = UavFusionNavVecEnv(n, scenario=scenario, sensors="fusion", seed=seed)
+    env = UavFusionNavVecEnv(n, scenario=scenario, sensors=sensors, seed=seed)
     obs, _ = env.reset(seed=seed)
     results: dict[int, tuple[int, int, float]] = {}
-    with torch.no_grad():
-        while len(results) < episodes:
-            lidar = torch.from_numpy(obs["lidar"])
-            feats = (
-                encoder(torch.from_numpy(obs["depth"]))
-                if encoder is not None
-                else torch.zeros(n, 128)
-            )
-            if sensors == "depth":
-                lidar = torch.zeros_like(lidar)
-            action = actor(lidar, feats, torch.from_numpy(obs["state"])).numpy()
-            obs, _, _, _, info = env.step(action)
-            for i in np.flatnonzero(info["done"]):
-                idx = int(info["episode_index"][i])
-                if idx < episodes:
-                    results[idx] = (
-                        int(info["outcome"][i]),
-                        int(info["episode_steps"][i]),
-                        float(info["episode_return"][i]),
-                    )
+    while len(results) < episodes:
+        obs, _, _, _, info = env.step(policy(obs))
+        for i in np.flatnonzero(info["done"]):
+            idx = int(info["episode_index"][i])
+            if idx < episodes:
+                results[idx] = (
+                    int(info["outcome"][i]),
+                    int(info["episode_steps"][i]),
+                    float(info["episode_return"][i]),
+                )
     env.close()
     out = np.array([results[i][0] for i in range(episodes)])
     steps = np.array([results[i][1] for i in range(episodes)])
@@ -74,6 +65,35 @@ def evaluate_model(
         "ATS": float(steps[ok].mean()) if ok.any() else float("nan"),
         "return": float(np.mean([results[i][2] for i in range(episodes)])),
     }
+
+
+def torchscript_policy(model_dir: Path) -> Callable[[dict[str, np.ndarray]], np.ndarray]:
+    """The exported deployment files of ``model_dir`` as a batch policy (env obs -> actions)."""
+    torch.set_num_threads(1)
+    manifest = json.loads((Path(model_dir) / "manifest.json").read_text())
+    actor = torch.jit.load(str(Path(model_dir) / manifest["files"]["actor"]))
+    enc = manifest["files"].get("depth_encoder")
+    encoder = torch.jit.load(str(Path(model_dir) / enc)) if enc else None
+
+    @torch.no_grad()
+    def policy(obs: dict[str, np.ndarray]) -> np.ndarray:
+        lidar = torch.from_numpy(obs["lidar"])
+        n = lidar.shape[0]
+        feats = (
+            encoder(torch.from_numpy(obs["depth"])) if encoder is not None else torch.zeros(n, 128)
+        )
+        if manifest["sensors"] == "depth":
+            lidar = torch.zeros_like(lidar)
+        return actor(lidar, feats, torch.from_numpy(obs["state"])).numpy()
+
+    return policy
+
+
+def evaluate_model(
+    model_dir: Path, scenario: str, seed: int, episodes: int, num_envs: int = 8
+) -> dict[str, float]:
+    """Metrics of one (exported model, scenario, seed); see :func:`run_episodes`."""
+    return run_episodes(torchscript_policy(model_dir), scenario, seed, episodes, num_envs)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -41,6 +41,7 @@ from tqdm import tqdm
 
 from .encoder_pretrain import PretrainConfig, pretrain_encoder
 from .envs import OUTCOMES, REWARD_TERMS, UavFusionNavVecEnv
+from .evaluate import run_episodes
 from .networks import DepthEncoder
 from .per import PrioritizedReplayBuffer, default_obs_spec, linear_schedule
 from .sac_p import SACP, SACPConfig
@@ -125,38 +126,15 @@ def evaluate(
     episodes: int,
     num_envs: int = 8,
 ) -> dict[str, float]:
-    """Deterministic policy on ``episodes`` episodes of ``scenario`` (seed ``seed``)."""
-    env = UavFusionNavVecEnv(num_envs, scenario=scenario, sensors=sensors, seed=seed)
-    obs, _ = env.reset(seed=seed)
-    results: list[tuple[int, float, int]] = []
-    started = num_envs
-    active = np.ones(num_envs, bool)  # envs whose current episode index is < episodes
-    while len(results) < episodes:
-        actions = agent.act(_tensors(features(obs)), deterministic=True)
-        obs, _, _, _, info = env.step(actions)
-        for i in np.flatnonzero(info["done"] & active):
-            results.append(
-                (
-                    int(info["outcome"][i]),
-                    float(info["episode_return"][i]),
-                    int(info["episode_steps"][i]),
-                )
-            )
-            started += 1
-            if started > episodes + num_envs - 1:
-                active[i] = False
-    env.close()
-    outcomes = np.array([r[0] for r in results[:episodes]])
-    steps = np.array([r[2] for r in results[:episodes]])
-    success = outcomes == OUTCOMES.index("success")
-    return {
-        "success_rate": float(success.mean()),
-        "collision_rate": float((outcomes == OUTCOMES.index("collision")).mean()),
-        "out_of_bounds_rate": float((outcomes == OUTCOMES.index("out_of_bounds")).mean()),
-        "timeout_rate": float((outcomes == OUTCOMES.index("timeout")).mean()),
-        "return": float(np.mean([r[1] for r in results[:episodes]])),
-        "ats": float(steps[success].mean()) if success.any() else float("nan"),
-    }
+    """The deterministic policy on episodes ``0..episodes-1`` of ``(scenario, seed)``."""
+    return run_episodes(
+        lambda obs: agent.act(_tensors(features(obs)), deterministic=True),
+        scenario,
+        seed,
+        episodes,
+        num_envs,
+        sensors,
+    )
 
 
 def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
@@ -342,9 +320,9 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
             )
             next_eval += tcfg.eval_every
             tqdm.write(
-                f"[eval] step {step}: success {eval_result['success_rate']:.2f} "
-                f"collision {eval_result['collision_rate']:.2f} "
-                f"return {eval_result['return']:.1f} ATS {eval_result['ats']:.1f}"
+                f"[eval] step {step}: success {eval_result['SR']:.2f} "
+                f"collision {eval_result['CR']:.2f} "
+                f"return {eval_result['return']:.1f} ATS {eval_result['ATS']:.1f}"
             )
             if tb:
                 for k, v in eval_result.items():
@@ -360,10 +338,10 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                 episodes,
                 f"{sr:.4f}",
                 f"{ret:.2f}",
-                eval_result.get("success_rate", ""),
-                eval_result.get("collision_rate", ""),
+                eval_result.get("SR", ""),
+                eval_result.get("CR", ""),
                 eval_result.get("return", ""),
-                eval_result.get("ats", ""),
+                eval_result.get("ATS", ""),
                 f"{agent.alpha:.5f}",
                 metrics.get("loss/critic", ""),
                 metrics.get("loss/actor", ""),
@@ -428,8 +406,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     print(
         f"[train] done: {algo} {args.sensors} seed {args.seed}: {step} steps in {wall / 60:.1f} "
-        f"min, eval success {final['success_rate']:.1%} (collision {final['collision_rate']:.1%},"
-        f" timeout {final['timeout_rate']:.1%}) over 100 held-out episodes; {out}"
+        f"min, eval success {final['SR']:.1%} (collision {final['CR']:.1%},"
+        f" timeout {final['TR']:.1%}) over 100 held-out episodes; {out}"
     )
     if tb:
         tb.close()

@@ -5,10 +5,12 @@
 #include <ros/node_handle.h>
 #include <yaml-cpp/yaml.h>
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/torch_model.h"
 
 namespace uav_fusion_nav {
 namespace ros_params {
@@ -41,6 +43,11 @@ void validate(const ros::NodeHandle& nh, const std::string& prefix, const Config
                                 "': " + e.reason());
   }
 }
+
+/// The exported model named by ~model_dir (default: the package's models/sacp_fusion) with
+/// ~num_threads LibTorch threads. On any error logs why `who` refuses to start (parameter, file,
+/// field) and throws.
+std::unique_ptr<Policy> loadPolicy(const ros::NodeHandle& pnh, const std::string& who);
 
 }  // namespace ros_params
 }  // namespace uav_fusion_nav
