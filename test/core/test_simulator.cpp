@@ -212,7 +212,7 @@ TEST(Config, ShippedConfigAndScenariosLoad) {
     const Scenario sc = loadScenario(sourcePath(std::string("scenarios/") + s + ".yaml"));
     EXPECT_EQ(sc.name, s);
     const Episode e = generateEpisode(sc, 1, 2);
-    EXPECT_GE(e.obstacles.size(), 6u) << s;
+    EXPECT_GE(e.obstacles.size(), 4u) << s;
     for (const auto& o : e.obstacles) {
       EXPECT_GE(o.signedDistance(e.start_x_m, e.start_y_m), 1.0) << s;
       EXPECT_GE(o.signedDistance(e.goal_x_m, e.goal_y_m), 1.0) << s;

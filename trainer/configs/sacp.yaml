@@ -34,3 +34,4 @@ train:
   eval_episodes: 64      # held-out training-distribution episodes (a disjoint seed)
   checkpoint_every: 20000
   log_every: 2000
+  warmup_forward: true   # warm-up flies forward, so early episodes reach the obstacles and the goal
