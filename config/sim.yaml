@@ -63,5 +63,6 @@ reward:                       # paper Table 3
   pre_collision_scale: 50.0
   out_of_bounds_penalty: 100.0
   timeout_penalty: 100.0
+  heading_gated_by_speed: false   # ours, not the paper's: heading term x max(v, 0)/v_max
 observation:
   distance_max_m: 30.0

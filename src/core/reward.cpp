@@ -1,5 +1,6 @@
 #include "uav_fusion_nav/core/reward.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -66,6 +67,7 @@ RewardBreakdown computeReward(const RewardConfig& c, const EpisodeConfig& e, con
   const double vn = in.v_mps / in.v_max_mps;
   r.forward = vn >= 0.0 ? c.c_p * vn : -c.c_p * std::abs(vn);
   r.heading = c.c_diff * std::cos(in.theta_diff_rad);
+  if (c.heading_gated_by_speed) r.heading *= std::max(vn, 0.0);
   const double dv = (in.v_mps - in.v_prev_mps) / in.v_max_mps;
   const double dw = (in.w_radps - in.w_prev_radps) / in.w_max_radps;
   r.smoothness = -c.c_s * (dv * dv + dw * dw);

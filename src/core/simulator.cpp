@@ -120,6 +120,7 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
     w.get("pre_collision_scale", c.reward.pre_collision_scale);
     w.get("out_of_bounds_penalty", c.reward.out_of_bounds_penalty);
     w.get("timeout_penalty", c.reward.timeout_penalty);
+    w.get("heading_gated_by_speed", c.reward.heading_gated_by_speed);
     w.finish();
   }
   {

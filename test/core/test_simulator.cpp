@@ -97,6 +97,19 @@ TEST(Simulator, RewardBreakdownFollowThePaper) {
   EXPECT_NEAR(r.terms.time, -0.02, 1e-12);
 }
 
+TEST(Simulator, HeadingTermCanBeGatedBySpeed) {
+  RewardConfig c;
+  EpisodeConfig e;
+  RewardInput in{5, 5, 0.0, 0, 0, 0, 1, 1, 0.0, 5.0, 1, Outcome::kRunning};
+  EXPECT_DOUBLE_EQ(computeReward(c, e, in).heading, 5.0);  // the paper: paid while hovering
+  c.heading_gated_by_speed = true;
+  EXPECT_DOUBLE_EQ(computeReward(c, e, in).heading, 0.0);
+  in.v_mps = 0.5;
+  EXPECT_DOUBLE_EQ(computeReward(c, e, in).heading, 2.5);
+  in.v_mps = -0.5;
+  EXPECT_DOUBLE_EQ(computeReward(c, e, in).heading, 0.0);
+}
+
 TEST(Simulator, PreCollisionBandIsPenalised) {
   RewardConfig c;
   EpisodeConfig e;

@@ -36,11 +36,12 @@ def run_episodes(
     episodes: int,
     num_envs: int = 8,
     sensors: str = "fusion",
+    sim_config: str | None = None,
 ) -> dict[str, float]:
     """Episodes ``0..episodes-1`` of ``(scenario, seed)`` under ``policy`` (env obs -> actions in
     [-1, 1]); returns SR, CR, OR, TR (rates), ATS (mean decisions of successes) and mean return."""
     n = min(num_envs, episodes)
-    env = UavFusionNavVecEnv(n, scenario=scenario, sensors=sensors, seed=seed)
+    env = UavFusionNavVecEnv(n, scenario=scenario, config=sim_config, sensors=sensors, seed=seed)
     obs, _ = env.reset(seed=seed)
     results: dict[int, tuple[int, int, float]] = {}
     while len(results) < episodes:

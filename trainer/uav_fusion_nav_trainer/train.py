@@ -43,6 +43,7 @@ from .encoder_pretrain import PretrainConfig, pretrain_encoder
 from .envs import OUTCOMES, REWARD_TERMS, UavFusionNavVecEnv
 from .evaluate import run_episodes
 from .networks import DepthEncoder
+from .paths import default_sim_config
 from .per import PrioritizedReplayBuffer, default_obs_spec, linear_schedule
 from .sac_p import SACP, SACPConfig
 
@@ -65,6 +66,8 @@ class TrainConfig:
     checkpoint_every: int = 20_000
     log_every: int = 2_000
     warmup_forward: bool = False  #: warm-up actions draw v in [0, 1] (forward) instead of [-1, 1]
+    sim_config: str | None = None  #: simulator config file (None: the repo's config/sim.yaml)
+    sim_overrides: dict | None = None  #: merged onto sim_config, e.g. {reward: {c_d: 10}}
 
 
 def _dataclass_from(cls: type, d: dict[str, Any] | None, section: str) -> Any:
@@ -125,6 +128,7 @@ def evaluate(
     seed: int,
     episodes: int,
     num_envs: int = 8,
+    sim_config: str | None = None,
 ) -> dict[str, float]:
     """The deterministic policy on episodes ``0..episodes-1`` of ``(scenario, seed)``."""
     return run_episodes(
@@ -134,6 +138,7 @@ def evaluate(
         episodes,
         num_envs,
         sensors,
+        sim_config,
     )
 
 
@@ -175,6 +180,13 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
             indent=2,
         )
     )
+
+    # The simulator config this run trains on, overrides applied, kept with the run.
+    sim_cfg = yaml.safe_load(Path(tcfg.sim_config or default_sim_config()).read_text())
+    for section, values in (tcfg.sim_overrides or {}).items():
+        sim_cfg.setdefault(section, {}).update(values)
+    tcfg.sim_config = str(out / "sim.yaml")
+    Path(tcfg.sim_config).write_text(yaml.safe_dump(sim_cfg, sort_keys=False))
 
     encoder = None
     if args.sensors in ("fusion", "depth"):
@@ -218,7 +230,11 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         print(f"[train] resumed from {ckpt_path} at step {step}")
 
     env = UavFusionNavVecEnv(
-        tcfg.num_envs, scenario=tcfg.scenario, sensors=args.sensors, seed=args.seed
+        tcfg.num_envs,
+        scenario=tcfg.scenario,
+        config=tcfg.sim_config,
+        sensors=args.sensors,
+        seed=args.seed,
     )
     obs, _ = env.reset(seed=args.seed + 7919 * (step // max(1, tcfg.num_envs)))
     fobs = features(obs)
@@ -317,6 +333,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                 args.seed + EVAL_SEED_OFFSET,
                 tcfg.eval_episodes,
                 tcfg.num_envs,
+                tcfg.sim_config,
             )
             next_eval += tcfg.eval_every
             tqdm.write(
@@ -389,6 +406,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         args.seed + EVAL_SEED_OFFSET,
         max(tcfg.eval_episodes, 100),
         tcfg.num_envs,
+        tcfg.sim_config,
     )
     wall = time.monotonic() - t_start
     summary = {

@@ -32,6 +32,10 @@ struct RewardConfig {
   double pre_collision_scale = 50.0;   //!< times c_c / d_o, inside the pre-collision band
   double out_of_bounds_penalty = 100.0;
   double timeout_penalty = 100.0;
+  /// Not in the paper (false there): scale the heading term by max(v, 0) / v_max, so that facing
+  /// the goal pays only while flying toward it (hovering in place is otherwise a strong local
+  /// optimum: +c_diff per step for 70 steps).
+  bool heading_gated_by_speed = false;
   void validate() const;
 };
 
