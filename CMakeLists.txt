@@ -151,6 +151,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/sim.test)
   add_rostest(test/ros/navigation.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
               DEPENDENCIES uav_fusion_nav_test_models)
+  add_rostest(test/ros/depth_encoder_nodelet.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
+              DEPENDENCIES uav_fusion_nav_test_models)
   add_rostest(test/ros/sim_navigation.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
               DEPENDENCIES uav_fusion_nav_test_models)
 

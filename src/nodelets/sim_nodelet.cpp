@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -123,6 +124,7 @@ class SimNodelet : public nodelet::Nodelet {
 
   // ---- episodes ------------------------------------------------------------------------------
   void startEpisode() {
+    response_ms_.clear();
     sim_->reset(seed_, index_);
     wall_start_ = std::chrono::steady_clock::now();
     goal_pub_.publish(conversions::goalPose(sim_->episode(), sim_->config().uav.altitude_m,
@@ -154,6 +156,12 @@ class SimNodelet : public nodelet::Nodelet {
       j["wall_time_s"] = wall_s;
       for (int i = 0; i < RewardBreakdown::kCount; ++i) {
         j["terms"][RewardBreakdown::name(i)] = sim_->termsSum()[i];
+      }
+      if (!response_ms_.empty()) {
+        std::sort(response_ms_.begin(), response_ms_.end());
+        auto q = [&](double f) { return response_ms_[static_cast<size_t>(f * (response_ms_.size() - 1))]; };
+        j["response_ms"] = {{"p50", q(0.5)}, {"p99", q(0.99)}, {"max", response_ms_.back()},
+                            {"n", response_ms_.size()}};
       }
       log_ << j.dump() << std::endl;
     }
@@ -207,6 +215,8 @@ class SimNodelet : public nodelet::Nodelet {
       v = w = 0.0;
     }
     if (lockstep_) {
+      // The stack's response time: our publication of the state to its command arriving.
+      if (!last_publish_.isZero()) response_ms_.push_back(1e3 * (ros::WallTime::now() - last_publish_).toSec());
       stepOnce(v, w);
     } else {
       cmd_v_ = v;
@@ -257,6 +267,7 @@ class SimNodelet : public nodelet::Nodelet {
   std::string odom_frame_ = "odom", base_frame_ = "base_link", lidar_frame_ = "velodyne",
               camera_frame_ = "camera_depth_optical_frame", episode_log_;
   std::ofstream log_;
+  std::vector<double> response_ms_;  // lockstep: wall ms from publishing a state to its command
   std::chrono::steady_clock::time_point wall_start_;
   ros::WallTime last_publish_;
   ros::Publisher cloud_pub_, depth_pub_, info_pub_, odom_pub_, goal_pub_, episode_pub_, clock_pub_;

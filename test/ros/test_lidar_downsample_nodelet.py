@@ -4,6 +4,7 @@
 import math
 import struct
 import threading
+import time
 import unittest
 
 import rospy
@@ -83,6 +84,40 @@ class LidarDownsampleNodeletTest(unittest.TestCase):
             self.assertEqual(len(self.scans), n, "a malformed cloud produced a scan")
         scan = self.publish_and_wait(make_cloud([(-4.0, -0.01, 0.0)]))
         self.assertAlmostEqual(scan.ranges[0], 4.0, delta=0.05)
+
+    def assert_dropped_then_alive(self, bad):
+        with self.cv:
+            n = len(self.scans)
+        self.pub.publish(bad)
+        time.sleep(0.5)
+        with self.cv:
+            self.assertEqual(len(self.scans), n, "a malformed cloud produced a scan")
+        scan = self.publish_and_wait(make_cloud([(0.0, -5.0, 0.0)]))
+        self.assertAlmostEqual(scan.ranges[32], 5.0, delta=0.05)  # -y is bin 32
+
+    def test_cloud_without_xyz_fields_is_dropped(self):
+        bad = make_cloud([(1.0, 0.0, 0.0)] * 3)
+        bad.fields = [
+            PointField("a", 0, PointField.FLOAT32, 1),
+            PointField("b", 4, PointField.FLOAT32, 1),
+            PointField("c", 8, PointField.FLOAT32, 1),
+        ]
+        self.assert_dropped_then_alive(bad)
+
+    def test_cloud_with_wrong_point_step_is_dropped(self):
+        bad = make_cloud([(1.0, 0.0, 0.0)] * 3)
+        bad.point_step = 16  # says 16 bytes a point, carries 12
+        self.assert_dropped_then_alive(bad)
+
+    def test_empty_cloud_reads_max_range_everywhere(self):
+        scan = self.publish_and_wait(make_cloud([]))
+        self.assertEqual(len(scan.ranges), 128)
+        self.assertTrue(all(r == scan.range_max for r in scan.ranges))
+
+    def test_all_nan_cloud_gives_a_finite_scan(self):
+        nan = float("nan")
+        scan = self.publish_and_wait(make_cloud([(nan, nan, nan)] * 10))
+        self.assertTrue(all(math.isfinite(r) for r in scan.ranges))
 
 
 if __name__ == "__main__":
