@@ -1,0 +1,43 @@
+"""The Figure 9 plot command and its convergence rule, on hand-made training logs."""
+
+import csv
+import json
+
+import numpy as np
+
+from uav_fusion_nav_trainer.plots import convergence_step, load_run, main
+
+
+def test_convergence_rule():
+    steps = np.arange(1, 11) * 1000
+    sr = np.array([0.0, 0.1, 0.5, 0.85, 0.2, 0.9, 0.92, 0.95, 0.93, 0.94])
+    # plateau = mean of the last 2 = 0.935; 90 % = 0.8415; first 3-in-a-row from index 5 (6000)
+    assert convergence_step(steps, sr) == 6000
+    assert convergence_step(steps, np.zeros(10)) is None  # never learned
+    assert convergence_step(steps[:2], sr[:2]) is None  # too short
+
+
+def _fake_run(path, algo, seed, sr):
+    path.mkdir()
+    (path / "config.json").write_text(json.dumps({"algo": algo, "sensors": "fusion", "seed": seed}))
+    with (path / "progress.csv").open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["step", "train_success_rate", "train_return"])
+        for i, s in enumerate(sr):
+            w.writerow([(i + 1) * 2000, s, 100 * s])
+
+
+def test_plot_groups_seeds_and_writes_png(tmp_path, capsys):
+    _fake_run(tmp_path / "a", "sacp", 0, [0, 0.2, 0.6, 0.8, 0.8, 0.8, 0.8])
+    _fake_run(tmp_path / "b", "sacp", 1, [0, 0.1, 0.4, 0.8, 0.8, 0.8, 0.8])
+    _fake_run(tmp_path / "c", "sac", 0, [0, 0, 0.1, 0.2, 0.3, 0.3])
+    label, steps, ret, sr = load_run(tmp_path / "a")
+    assert label == "sacp (fusion)" and steps[-1] == 14000 and ret[2] == 60.0
+    out = tmp_path / "fig.png"
+    assert (
+        main([str(tmp_path / "a"), str(tmp_path / "b"), str(tmp_path / "c"), "--out", str(out)])
+        == 0
+    )
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    printed = capsys.readouterr().out
+    assert "sacp (fusion): steps to convergence" in printed and "(2/2 runs converged)" in printed

@@ -1,0 +1,111 @@
+"""``uav-fusion-plot``: the paper's Figure 9 analogue from training runs.
+
+    uav-fusion-plot runs/sacp_gated_s0 runs/sacp_gated_s1 runs/sac_s0 --out docs/results/fig9.png
+
+Two panels against environment steps: the mean episodic return over the last 100 episodes
+(sliding window, as logged in progress.csv) and the success rate over the last 100 episodes;
+one line per label (``config.json`` algo and sensors, or ``--label`` per run), mean +- SD over the
+runs (seeds) that share it. Steps to convergence, per run, by this rule: the first logged step
+from which the sliding success rate stays at or above 90 % of its mean over the last 20 % of the
+run for three consecutive logs; printed with the mean over seeds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["convergence_step", "load_run", "main"]
+
+
+def load_run(run: Path) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
+    """(label, steps, sliding return, sliding success rate) of one run directory."""
+    cfg = json.loads((run / "config.json").read_text())
+    label = f"{cfg['algo']} ({cfg['sensors']})"
+    if (cfg.get("train") or {}).get("sim_overrides"):
+        label += " *"
+    steps, ret, sr = [], [], []
+    with (run / "progress.csv").open() as f:
+        for row in csv.DictReader(f):
+            if row["train_return"] in ("", "nan"):
+                continue
+            steps.append(int(row["step"]))
+            ret.append(float(row["train_return"]))
+            sr.append(float(row["train_success_rate"]))
+    return label, np.array(steps), np.array(ret), np.array(sr)
+
+
+def convergence_step(steps: np.ndarray, sr: np.ndarray, hold: int = 3) -> int | None:
+    """First step from which ``sr`` stays >= 0.9 x its mean over the last 20 % for ``hold`` logs."""
+    if len(sr) < hold + 1:
+        return None
+    plateau = float(np.mean(sr[int(0.8 * len(sr)) :]))
+    if plateau <= 0.0:
+        return None
+    ok = sr >= 0.9 * plateau
+    for i in range(len(ok) - hold + 1):
+        if ok[i : i + hold].all():
+            return int(steps[i])
+    return None
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point."""
+    p = argparse.ArgumentParser(prog="uav-fusion-plot", description=__doc__.split("\n")[0])
+    p.add_argument("runs", nargs="+", type=Path, help="run directories of uav-fusion-train")
+    p.add_argument("--label", action="append", default=None, help="label per run (in order)")
+    p.add_argument("--out", type=Path, required=True, help="PNG to write")
+    args = p.parse_args(argv)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    groups: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = defaultdict(list)
+    for k, run in enumerate(args.runs):
+        label, steps, ret, sr = load_run(run)
+        if args.label:
+            label = args.label[k]
+        groups[label].append((steps, ret, sr))
+        conv = convergence_step(steps, sr)
+        print(
+            f"{run}: {label}, {steps[-1] if len(steps) else 0} steps, final sliding success "
+            f"{sr[-1] if len(sr) else float('nan'):.2f}, converged at "
+            f"{conv if conv is not None else 'n/a'}"
+        )
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for label, runs in groups.items():
+        n = min(len(r[0]) for r in runs)
+        steps = runs[0][0][:n]
+        for ax, idx in ((axes[0], 1), (axes[1], 2)):
+            ys = np.stack([r[idx][:n] for r in runs])
+            m, sd = ys.mean(0), ys.std(0)
+            ax.plot(steps, m, label=f"{label} (n={len(runs)})")
+            ax.fill_between(steps, m - sd, m + sd, alpha=0.25)
+        convs = [c for c in (convergence_step(r[0], r[2]) for r in runs) if c is not None]
+        if convs:
+            print(
+                f"{label}: steps to convergence {np.mean(convs):.0f} +- {np.std(convs):.0f} "
+                f"({len(convs)}/{len(runs)} runs converged)"
+            )
+    axes[0].set(xlabel="environment steps", ylabel="mean episodic return (last 100 episodes)")
+    axes[1].set(xlabel="environment steps", ylabel="success rate (last 100 episodes)", ylim=(0, 1))
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(loc="lower right", fontsize=8)
+    fig.suptitle("Training curves (mean +- SD over seeds); * = reward variant, see docs/design.md")
+    fig.tight_layout()
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(args.out, dpi=110)
+    print(f"[plot] {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
