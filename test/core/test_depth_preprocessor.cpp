@@ -76,9 +76,7 @@ TEST(DepthPreprocessor, StackIsOldestFirstAndFirstFrameRepeats) {
 
 TEST(DepthPreprocessor, ResizeAveragesAreas) {
   DepthPreprocessorConfig c;
-  c.out_width = 2;
-  c.out_height = 8;  // minimum height is 8
-  c.out_width = 8;
+  c.out_width = c.out_height = 8;  // 16 x 16 -> 8 x 8: each output pixel averages a 2 x 2 block
   DepthPreprocessor p(c);
   cv::Mat m(16, 16, CV_32FC1);
   for (int v = 0; v < 16; ++v)
