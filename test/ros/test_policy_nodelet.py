@@ -1,0 +1,139 @@
+#!/usr/bin/python3
+"""rostest: the policy nodelet decides once per input set, stops on stale inputs, drops bad ones."""
+
+import json
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import torch
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
+from uav_fusion_nav.msg import DecisionStats, DepthFeatures
+
+
+class PolicyNodeletTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.clock = rospy.Publisher("/clock", Clock, queue_size=10)
+        cls.set_time(1.0)
+        cls.cmds, cls.stats = [], []
+        cls.cv = threading.Condition()
+        rospy.Subscriber("cmd_vel_raw", Twist, cls.on, callback_args=cls.cmds)
+        rospy.Subscriber(
+            "decision_stats", DecisionStats, cls.on, callback_args=cls.stats
+        )
+        cls.scan = rospy.Publisher("scan_128", LaserScan, queue_size=5)
+        cls.feat = rospy.Publisher("depth_features", DepthFeatures, queue_size=5)
+        cls.odom = rospy.Publisher("odom", Odometry, queue_size=5)
+        cls.goal = rospy.Publisher("goal", PoseStamped, queue_size=1, latch=True)
+        deadline = time.monotonic() + 30
+        pubs = (cls.scan, cls.feat, cls.odom, cls.goal)
+        while (
+            any(p.get_num_connections() == 0 for p in pubs)
+            and time.monotonic() < deadline
+        ):
+            cls.set_time(1.0)
+            time.sleep(0.1)
+        model_dir = rospy.get_param("~model_dir")
+        cls.model_id = json.loads(open(f"{model_dir}/manifest.json").read())["model_id"]
+        cls.actor = torch.jit.load(f"{model_dir}/actor.pt")
+        goal = PoseStamped()
+        goal.header.frame_id = "odom"
+        goal.pose.position.x, goal.pose.position.y = 10.0, 0.0
+        goal.pose.orientation.w = 1.0
+        cls.goal.publish(goal)
+        time.sleep(0.5)
+
+    @classmethod
+    def set_time(cls, t):
+        cls.clock.publish(Clock(clock=rospy.Time.from_sec(t)))
+
+    @classmethod
+    def on(cls, msg, store):
+        with cls.cv:
+            store.append(msg)
+            cls.cv.notify_all()
+
+    def inputs(self, t, bins=128, model_id=None):
+        stamp = rospy.Time.from_sec(t)
+        scan = LaserScan(ranges=[5.0] * bins, range_max=10.0)
+        scan.header.stamp, scan.header.frame_id = stamp, "base_link"
+        feat = DepthFeatures(
+            model_id=model_id or self.model_id, features=[0.1] * 128, frames_valid=4
+        )
+        feat.header.stamp = stamp
+        odom = Odometry()
+        odom.header.stamp, odom.header.frame_id = stamp, "odom"
+        odom.pose.pose.orientation.w = 1.0
+        return scan, feat, odom
+
+    def send(self, t, **kw):
+        self.set_time(t)
+        for msg, pub in zip(
+            self.inputs(t, **kw), (self.scan, self.feat, self.odom), strict=True
+        ):
+            pub.publish(msg)
+
+    def wait_n(self, store, n, timeout=5.0):
+        with self.cv:
+            return self.cv.wait_for(lambda: len(store) >= n, timeout=timeout)
+
+    def test_1_one_decision_per_input_set_equal_to_the_model(self):
+        self.send(1.0)
+        self.assertTrue(self.wait_n(self.stats, 1), "no decision")
+        time.sleep(0.3)
+        self.assertEqual(len(self.stats), 1)  # one decision for one stamp
+        s = self.stats[0]
+        self.assertFalse(s.stale)
+        # state: d = 10 / 30, theta 0 -> sin 0.5, cos 1.0; v = w = 0 -> 0.5
+        state = torch.tensor([[10 / 30, 0.5, 1.0, 0.5, 0.5]])
+        with torch.no_grad():
+            a = self.actor(torch.full((1, 128), 0.5), torch.full((1, 128), 0.1), state)[
+                0
+            ].numpy()
+        np.testing.assert_allclose(
+            [s.command.linear.x, s.command.angular.z], a, atol=1e-5
+        )
+
+    def test_2_inputs_of_the_wrong_size_or_model_are_dropped(self):
+        def decisions():  # the watchdog's stale (zero) commands do not count
+            with self.cv:
+                return [s for s in self.stats if not s.stale]
+
+        n = len(decisions())
+        self.send(2.0, bins=64)
+        time.sleep(0.5)
+        self.send(2.4, model_id="another_model")
+        time.sleep(0.5)
+        self.assertEqual(len(decisions()), n, "decided on bad inputs")
+        self.send(2.8)
+        deadline = time.monotonic() + 5
+        while len(decisions()) == n and time.monotonic() < deadline:
+            time.sleep(0.05)
+        self.assertEqual(len(decisions()), n + 1)
+
+    def test_3_stale_inputs_send_zero_velocity(self):
+        self.send(3.0)
+        self.assertTrue(self.wait_n(self.stats, len(self.stats)))
+        n = len(self.stats)
+        for k in range(1, 11):  # the clock runs on, the inputs do not
+            self.set_time(3.0 + 0.2 * k)
+            time.sleep(0.1)
+        self.assertTrue(self.wait_n(self.stats, n + 1), "no watchdog decision")
+        stale = [s for s in self.stats[n:] if s.stale]
+        self.assertTrue(stale, "no stale decision")
+        self.assertEqual(
+            (stale[-1].command.linear.x, stale[-1].command.angular.z), (0.0, 0.0)
+        )
+        self.assertEqual((self.cmds[-1].linear.x, self.cmds[-1].angular.z), (0.0, 0.0))
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_policy_nodelet")
+    rostest.rosrun("uav_fusion_nav", "policy_nodelet", PolicyNodeletTest)
