@@ -195,6 +195,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         if enc_path.exists():
             encoder.load_state_dict(torch.load(enc_path))
             print(f"[train] depth encoder: loaded {enc_path}")
+            if enc_path.resolve() != (out / "encoder.pt").resolve():  # keep the run self-contained
+                torch.save(encoder.state_dict(), out / "encoder.pt")
         else:
             encoder, m = pretrain_encoder(enc_cfg, args.seed, out, show_progress=not args.quiet)
             print(
