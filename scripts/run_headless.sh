@@ -23,11 +23,4 @@ rm -f "$log_dir/episodes.jsonl"  # this run's log only
 roslaunch uav_fusion_nav sim_navigation.launch log_dir:="$log_dir" "$@"
 echo
 echo "==> [run] episodes logged to $log_dir/episodes.jsonl:"
-/usr/bin/python3 -c '
-import json, sys
-rows = [json.loads(l) for l in sys.stdin if l.strip()]
-for r in rows:
-    print(f"    {r[\"scenario\"]} episode {r[\"episode_index\"]}: {r[\"outcome\"]} after {r[\"steps\"]} steps, return {r[\"return\"]:.1f}")
-ok = sum(r["outcome"] == "success" for r in rows)
-print(f"    {ok}/{len(rows)} successful")' < "$log_dir/episodes.jsonl"
-
+/usr/bin/python3 "$REPO/scripts/summarize_episodes.py" "$log_dir/episodes.jsonl"
