@@ -13,7 +13,7 @@ source "$WS/devel/setup.bash"
 
 model="$REPO/models/sacp_fusion"
 if [ ! -f "$model/manifest.json" ]; then
-  echo "!!! [run] no shipped policy at $model (train and export one: docs/trainer.md)" >&2
+  echo "!!! [run] no shipped policy at $model (train and export one: docs/training.md)" >&2
   exit 1
 fi
 echo "==> [run] headless sim + navigation stack, policy $(grep -o '"model_id": "[^"]*"' "$model/manifest.json" | cut -d'"' -f4)"
