@@ -149,6 +149,7 @@ if(CATKIN_ENABLE_TESTING)
 
   add_rostest(test/ros/lidar_downsample_nodelet.test)
   add_rostest(test/ros/sim.test)
+  add_rostest(test/ros/safety_filter_nodelet.test)
   add_rostest(test/ros/navigation.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
               DEPENDENCIES uav_fusion_nav_test_models)
   add_rostest(test/ros/depth_encoder_nodelet.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
