@@ -1,5 +1,5 @@
 # SAC (the paper's baseline: SAC-P without prioritisation; paper Table 4 where the text gives values; the rest chosen for a 2-core CPU, see
-# docs/trainer.md). Every key maps to a dataclass field in uav_fusion_nav_trainer.
+# docs/training.md). Every key maps to a dataclass field in uav_fusion_nav_trainer.
 algo: sac
 sac:
   gamma: 0.99
@@ -27,7 +27,7 @@ encoder:                 # self-supervised pre-training of the depth CNN, then f
 train:
   scenario: training
   num_envs: 8
-  total_steps: 120000    # environment transitions (all envs together)
+  total_steps: 100000    # environment transitions (all envs together)
   learning_starts: 4000  # uniform random actions before the first update
   updates_per_step: 0.25 # gradient updates per environment transition (60 ms each at batch 128)
   eval_every: 10000      # transitions between evaluations
@@ -35,3 +35,4 @@ train:
   checkpoint_every: 20000
   log_every: 2000
   warmup_forward: true   # warm-up flies forward, so early episodes reach the obstacles and the goal
+  sim_overrides: {reward: {heading_gated_by_speed: true}}  # the reward SAC-P trains on

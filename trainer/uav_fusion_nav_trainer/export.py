@@ -27,6 +27,7 @@ import yaml
 from .networks import (
     Actor,
     DepthEncoder,
+    DeterministicActor,
     ExportableActor,
     ExportableDepthEncoder,
     to_torchscript,
@@ -90,7 +91,9 @@ def _actor_state(run: Path, from_checkpoint: bool) -> dict[str, Any]:
         import pickle
 
         with (run / "checkpoint.pkl").open("rb") as f:
-            return pickle.load(f)["agent"]["actor"]
+            ck = pickle.load(f)
+        agent = ck["learner"]["agent"] if "learner" in ck else ck["agent"]  # older format
+        return agent["actor"]
     return torch.load(run / "actor.pt")
 
 
@@ -102,8 +105,10 @@ def export_models(
     cfg_text = (run / "config.json").read_text()
     cfg = json.loads(cfg_text)
     sensors = cfg["sensors"]
-    hidden = tuple(cfg["sac"]["hidden"])
-    actor = Actor(sensors, depth_features=True, hidden=hidden)
+    hidden = tuple(cfg.get("agent", cfg.get("sac"))["hidden"])
+    # TD3 and DDPG have a deterministic actor; SAC-P, SAC and PPO the squashed Gaussian.
+    actor_cls = DeterministicActor if cfg["algo"] in ("td3", "ddpg") else Actor
+    actor = actor_cls(sensors, depth_features=True, hidden=hidden)
     actor.load_state_dict(_actor_state(run, from_checkpoint))
     out.mkdir(parents=True, exist_ok=True)
     b = 2

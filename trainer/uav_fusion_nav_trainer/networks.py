@@ -42,6 +42,7 @@ __all__ = [
     "FusionEncoder",
     "LidarEncoder",
     "StateEncoder",
+    "ValueFunction",
     "count_parameters",
     "mlp",
     "tanh_gaussian_log_prob",
@@ -337,6 +338,25 @@ class Critic(nn.Module):
     def q1(self, obs: dict[str, torch.Tensor], action: torch.Tensor) -> torch.Tensor:
         """``q1 [B]`` only (TD3's actor loss)."""
         return self.q1_head(torch.cat([self.encoder(obs), action], dim=1)).squeeze(-1)
+
+
+class ValueFunction(nn.Module):
+    """PPO's state value ``V(s)``: its own encoder -> MLP 2 x 256 -> 1."""
+
+    def __init__(
+        self,
+        sensors: str = "fusion",
+        depth_features: bool = False,
+        hidden: tuple[int, ...] = (256, 256),
+    ) -> None:
+        """Build the encoder (see :class:`FusionEncoder`) and the value MLP."""
+        super().__init__()
+        self.encoder = FusionEncoder(sensors, depth_features)
+        self.head = mlp(self.encoder.out_dim, hidden, 1)
+
+    def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """``V [B]``."""
+        return self.head(self.encoder(obs)).squeeze(-1)
 
 
 class ExportableActor(nn.Module):

@@ -1,16 +1,19 @@
-"""``uav-fusion-train``: trains SAC-P (or the SAC baseline) on the C++ simulator.
+"""``uav-fusion-train``: trains SAC-P or a baseline (SAC, TD3, DDPG, PPO) on the C++ simulator.
 
     uav-fusion-train --algo sacp --config trainer/configs/sacp.yaml --seed 0 \\
         --steps 150000 --sensors fusion --out runs/sacp_s0
 
 Pipeline: (1) pre-train the depth CNN as an autoencoder on simulator frames and freeze it
 (skipped for ``--sensors lidar``, or reused from ``--encoder`` / an earlier run in ``--out``);
-(2) SAC-P on N vectorised C++ envs with the frozen 128-d depth features, LiDAR bins and state in
-a prioritized replay buffer; (3) periodic evaluation of the deterministic policy on held-out
-training-distribution episodes (a seed disjoint from training); (4) TensorBoard and CSV logs,
-checkpoints that ``--resume`` continues from, and a TorchScript export with manifest at the end.
+(2) the algorithm on N vectorised C++ envs with the frozen 128-d depth features, LiDAR bins and
+state: off-policy methods (SAC-P, SAC, TD3, DDPG) through one replay buffer (prioritized for
+SAC-P, uniform otherwise), PPO through on-policy rollouts; (3) periodic evaluation of the
+deterministic policy on held-out training-distribution episodes (a seed disjoint from
+training); (4) TensorBoard and CSV logs, checkpoints that ``--resume`` continues from, and a
+TorchScript export with manifest at the end.
 
-Resume restores networks, optimisers, temperature, replay buffer, counters and random states;
+Resume restores networks, optimisers, temperature, replay buffer, counters and random states
+(PPO: its rollout in progress restarts);
 the environments restart at fresh episodes (an episode in flight at the checkpoint is dropped).
 """
 
@@ -45,7 +48,9 @@ from .evaluate import run_episodes
 from .networks import DepthEncoder
 from .paths import default_sim_config
 from .per import PrioritizedReplayBuffer, default_obs_spec, linear_schedule
+from .ppo import PPO, PPOConfig, RolloutBuffer
 from .sac_p import SACP, SACPConfig
+from .td3 import TD3, TD3Config
 
 __all__ = ["TrainConfig", "evaluate", "main", "train"]
 
@@ -83,15 +88,51 @@ def _dataclass_from(cls: type, d: dict[str, Any] | None, section: str) -> Any:
     return cls(**d)
 
 
-def load_config(path: Path) -> tuple[str, SACPConfig, PretrainConfig, TrainConfig]:
-    """Reads a trainer config file (see trainer/configs/)."""
+#: algorithm -> (config section, hyper-parameter dataclass)
+ALGOS: dict[str, tuple[str, type]] = {
+    "sacp": ("sac", SACPConfig),
+    "sac": ("sac", SACPConfig),
+    "td3": ("td3", TD3Config),
+    "ddpg": ("td3", TD3Config),
+    "ppo": ("ppo", PPOConfig),
+}
+
+
+def default_config(algo: str) -> Path:
+    """The shipped config file of ``algo`` (trainer/configs/ALGO.yaml)."""
+    return Path(__file__).resolve().parents[1] / "configs" / f"{algo}.yaml"
+
+
+def load_config(
+    path: Path, algo: str | None = None
+) -> tuple[str, Any, PretrainConfig, TrainConfig]:
+    """Reads a trainer config file (see trainer/configs/); ``algo`` overrides the file's.
+
+    Returns ``(algo, agent config, encoder config, train config)``. SAC takes SAC-P's section
+    with uniform replay, DDPG TD3's section with one critic, no target smoothing and no delay.
+    """
     raw = yaml.safe_load(Path(path).read_text()) or {}
-    unknown = sorted(set(raw) - {"algo", "sac", "encoder", "train"})
+    sections = {name for name, _ in ALGOS.values()}
+    unknown = sorted(set(raw) - {"algo", "encoder", "train"} - sections)
     if unknown:
         raise ValueError(f"{path}: unknown sections {unknown}")
+    algo = algo or raw.get("algo", "sacp")
+    if algo not in ALGOS:
+        raise ValueError(f"{path}: algo {algo!r} is not one of {sorted(ALGOS)}")
+    section, cls = ALGOS[algo]
+    if section not in raw and raw.get("algo", algo) != algo:
+        raise ValueError(
+            f"{path} is a {raw.get('algo')} config without a '{section}' section for {algo}; "
+            f"use {default_config(algo)}"
+        )
+    agent_cfg = _dataclass_from(cls, raw.get(section), section)
+    if algo == "sac":
+        agent_cfg.prioritized = False
+    if algo == "ddpg":
+        agent_cfg.twin, agent_cfg.policy_delay, agent_cfg.target_noise = False, 1, 0.0
     return (
-        raw.get("algo", "sacp"),
-        _dataclass_from(SACPConfig, raw.get("sac"), "sac"),
+        algo,
+        agent_cfg,
         _dataclass_from(PretrainConfig, raw.get("encoder"), "encoder"),
         _dataclass_from(TrainConfig, raw.get("train"), "train"),
     )
@@ -121,7 +162,7 @@ def _tensors(obs: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
 
 
 def evaluate(
-    agent: SACP,
+    agent: SACP | TD3 | PPO,
     features: FeatureObs,
     scenario: str,
     sensors: str,
@@ -142,6 +183,111 @@ def evaluate(
     )
 
 
+class OffPolicyLearner:
+    """SAC-P, SAC, TD3, DDPG: replay buffer (prioritized or uniform) and updates-per-step."""
+
+    def __init__(
+        self, agent: SACP | TD3, buffer: PrioritizedReplayBuffer, tcfg: TrainConfig, beta0: float
+    ) -> None:
+        """``beta0``: initial PER exponent (annealed to 1; irrelevant for a uniform buffer)."""
+        self.agent, self.buffer, self.tcfg, self.beta0 = agent, buffer, tcfg, beta0
+        self.n_updates_due = 0.0
+
+    def act(self, fobs: dict[str, np.ndarray], step: int, rng: np.random.Generator) -> np.ndarray:
+        """Uniform random warm-up actions, then the agent's exploration policy."""
+        if step < self.tcfg.learning_starts:
+            actions = rng.uniform(-1, 1, (self.tcfg.num_envs, 2)).astype(np.float32)
+            if self.tcfg.warmup_forward:
+                actions[:, 0] = np.abs(actions[:, 0])
+            return actions
+        return self.agent.act(_tensors(fobs))
+
+    def observe(self, fobs, actions, reward, fnext, ffinal, terminated, truncated) -> None:
+        """Store the transitions (bootstrapping through truncations: ``done`` = terminated)."""
+        self.buffer.add(fobs, actions, reward, ffinal, terminated)
+
+    def learn(self, step: int, rng: np.random.Generator) -> tuple[int, dict[str, float]]:
+        """The updates due at ``step``; returns (count, last metrics)."""
+        if step < self.tcfg.learning_starts:
+            return 0, {}
+        self.n_updates_due += self.tcfg.updates_per_step * self.tcfg.num_envs
+        beta = linear_schedule(self.beta0, 1.0, self.tcfg.total_steps, step)
+        n, metrics = 0, {}
+        while self.n_updates_due >= 1.0:
+            batch, idx, weights = self.buffer.sample(self.agent.cfg.batch_size, beta)
+            td, metrics = self.agent.update(batch, weights)
+            self.buffer.update_priorities(idx, td)
+            self.n_updates_due -= 1.0
+            n += 1
+        return n, metrics
+
+    def state_dict(self) -> dict[str, Any]:
+        """Agent, buffer and the fractional update counter."""
+        return {
+            "agent": self.agent.state_dict(),
+            "buffer": dict(self.buffer.__dict__),
+            "n_updates_due": self.n_updates_due,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Inverse of :meth:`state_dict`."""
+        self.agent.load_state_dict(state["agent"])
+        self.buffer.__dict__.update(state["buffer"])
+        self.n_updates_due = state["n_updates_due"]
+
+
+class OnPolicyLearner:
+    """PPO: a rollout of ``n_steps`` per env, then the update."""
+
+    def __init__(self, agent: PPO, obs_shapes: dict[str, tuple[int, ...]], num_envs: int) -> None:
+        """Preallocate the rollout."""
+        self.agent = agent
+        self.rollout = RolloutBuffer(agent.cfg.n_steps, num_envs, obs_shapes)
+        self._pending: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._last_next: dict[str, np.ndarray] | None = None
+
+    def act(self, fobs: dict[str, np.ndarray], step: int, rng: np.random.Generator) -> np.ndarray:
+        """A sample of the current policy (its ``u``, log-prob and value kept for the rollout)."""
+        action, u, logp, value = self.agent.explore(_tensors(fobs))
+        self._pending = (u, logp, value)
+        return action
+
+    def observe(self, fobs, actions, reward, fnext, ffinal, terminated, truncated) -> None:
+        """Add the step; a truncated episode's reward gets ``gamma V(s_final)``."""
+        assert self._pending is not None, "observe() without act()"
+        cfg = self.agent.cfg
+        r = np.asarray(reward, np.float32) * cfg.reward_scale
+        cut = np.asarray(truncated, bool) & ~np.asarray(terminated, bool)
+        if cut.any():
+            final = {k: v[cut] for k, v in ffinal.items()}
+            r[cut] += cfg.gamma * self.agent.values(_tensors(final))
+        u, logp, value = self._pending
+        done = np.asarray(terminated, bool) | np.asarray(truncated, bool)
+        self.rollout.add(fobs, u, logp, value, r, np.zeros_like(r), done)
+        self._last_next = fnext
+        self._pending = None
+
+    def learn(self, step: int, rng: np.random.Generator) -> tuple[int, dict[str, float]]:
+        """The PPO update once the rollout is full (next values: the following step's)."""
+        ro = self.rollout
+        if not ro.full:
+            return 0, {}
+        ro.next_values[:-1] = ro.values[1:]
+        ro.next_values[-1] = self.agent.values(_tensors(self._last_next))
+        before = self.agent.updates
+        metrics = self.agent.update(ro, rng)
+        return self.agent.updates - before, metrics
+
+    def state_dict(self) -> dict[str, Any]:
+        """The agent (a rollout in progress is not saved; it restarts on resume)."""
+        return {"agent": self.agent.state_dict()}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Inverse of :meth:`state_dict`."""
+        self.agent.load_state_dict(state["agent"])
+        self.rollout.t = 0
+
+
 def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
     tmp = path.with_suffix(".tmp")
     with tmp.open("wb") as f:
@@ -151,14 +297,8 @@ def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
 
 def train(args: argparse.Namespace) -> dict[str, Any]:
     """Runs one training job (see the module docstring); returns the final summary."""
-    algo, sac_cfg, enc_cfg, tcfg = load_config(args.config)
-    algo = args.algo or algo
-    if algo not in ("sacp", "sac"):
-        raise SystemExit(
-            f"--algo {algo}: only sacp and sac are implemented so far (TD3, DDPG and "
-            "PPO are tracked in the Trainer issue)"
-        )
-    sac_cfg.prioritized = algo == "sacp" and sac_cfg.prioritized
+    config = args.config or default_config(args.algo or "sacp")
+    algo, agent_cfg, enc_cfg, tcfg = load_config(config, args.algo)
     if args.steps:
         tcfg.total_steps = args.steps
     out = Path(args.out)
@@ -172,10 +312,10 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                 "algo": algo,
                 "sensors": args.sensors,
                 "seed": args.seed,
-                "sac": sac_cfg.to_dict(),
+                "agent": agent_cfg.to_dict(),
                 "encoder": dataclasses.asdict(enc_cfg),
                 "train": dataclasses.asdict(tcfg),
-                "config_file": str(args.config),
+                "config_file": str(config),
             },
             indent=2,
         )
@@ -205,7 +345,6 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
             )
     features = FeatureObs(encoder, args.sensors)
 
-    agent = SACP(sac_cfg, args.sensors, depth_features=True)
     spec = {
         k: v
         for k, v in default_obs_spec(depth_features=True).items()
@@ -213,19 +352,35 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     }
     if args.sensors == "depth":
         spec.pop("lidar")
-    lam = sac_cfg.per_lambda if sac_cfg.prioritized else 0.0
-    buffer = PrioritizedReplayBuffer(
-        sac_cfg.buffer_size, spec, lam=lam, eps=sac_cfg.per_eps, seed=args.seed
-    )
-    step, n_updates_due, episodes = 0, 0.0, 0
+    learner: OffPolicyLearner | OnPolicyLearner
+    if algo == "ppo":
+        agent = PPO(agent_cfg, args.sensors, depth_features=True)
+        learner = OnPolicyLearner(agent, {k: v.shape for k, v in spec.items()}, tcfg.num_envs)
+    else:
+        if algo in ("sacp", "sac"):
+            agent = SACP(agent_cfg, args.sensors, depth_features=True)
+            prioritized = agent_cfg.prioritized
+        else:
+            agent = TD3(agent_cfg, args.sensors, depth_features=True)
+            prioritized = False
+        buffer = PrioritizedReplayBuffer(
+            agent_cfg.buffer_size,
+            spec,
+            lam=agent_cfg.per_lambda if prioritized else 0.0,
+            eps=agent_cfg.per_eps if prioritized else 1e-6,
+            seed=args.seed,
+        )
+        learner = OffPolicyLearner(agent, buffer, tcfg, agent_cfg.per_beta0 if prioritized else 1.0)
+    step, episodes = 0, 0
     history: deque[tuple[int, float]] = deque(maxlen=100)  # (success, return) of recent episodes
     ckpt_path = out / "checkpoint.pkl"
     if args.resume and ckpt_path.exists():
         with ckpt_path.open("rb") as f:
             ck = pickle.load(f)
-        agent.load_state_dict(ck["agent"])
-        buffer.__dict__.update(ck["buffer"])
-        step, n_updates_due, episodes = ck["step"], ck["n_updates_due"], ck["episodes"]
+        if "learner" not in ck:  # checkpoints written before the learners (SAC-P, SAC only)
+            ck["learner"] = {k: ck[k] for k in ("agent", "buffer", "n_updates_due")}
+        learner.load_state_dict(ck["learner"])
+        step, episodes = ck["step"], ck["episodes"]
         history = deque(ck["history"], maxlen=100)
         rng = ck["rng"]
         torch.set_rng_state(ck["torch_rng"])
@@ -287,12 +442,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     )
     while step < tcfg.total_steps:
         t0 = time.monotonic()
-        if step < tcfg.learning_starts:
-            actions = rng.uniform(-1, 1, (tcfg.num_envs, 2)).astype(np.float32)
-            if tcfg.warmup_forward:
-                actions[:, 0] = np.abs(actions[:, 0])
-        else:
-            actions = agent.act(_tensors(fobs))
+        actions = learner.act(fobs, step, rng)
         next_obs, reward, terminated, truncated, info = env.step(actions)
         fnext = features(next_obs)
         ffinal = {k: v.copy() for k, v in fnext.items()}
@@ -301,7 +451,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
             final = {k: v[done] for k, v in info["final_obs"].items()}
             for k, v in features(final).items():
                 ffinal[k][done] = v
-        buffer.add(fobs, actions, reward, ffinal, terminated)
+        learner.observe(fobs, actions, reward, fnext, ffinal, terminated, truncated)
         terms_sum += info["terms"].sum(axis=0)
         for i in np.flatnonzero(done):
             episodes += 1
@@ -316,15 +466,10 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         bar.update(tcfg.num_envs)
         t1 = time.monotonic()
         t_env += t1 - t0
-        if step >= tcfg.learning_starts:
-            n_updates_due += tcfg.updates_per_step * tcfg.num_envs
-            beta = linear_schedule(sac_cfg.per_beta0, 1.0, tcfg.total_steps, step)
-            while n_updates_due >= 1.0:
-                batch, idx, weights = buffer.sample(sac_cfg.batch_size, beta)
-                td, metrics = agent.update(batch, weights)
-                buffer.update_priorities(idx, td)
-                n_updates_due -= 1.0
-                upd_done += 1
+        n_upd, m = learner.learn(step, rng)
+        if n_upd:
+            metrics = m
+            upd_done += n_upd
             t_upd += time.monotonic() - t1
         if step >= next_eval or step >= tcfg.total_steps:
             eval_result = evaluate(
@@ -361,7 +506,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                 eval_result.get("CR", ""),
                 eval_result.get("return", ""),
                 eval_result.get("ATS", ""),
-                f"{agent.alpha:.5f}",
+                f"{agent.alpha:.5f}" if np.isfinite(agent.alpha) else "",
                 metrics.get("loss/critic", ""),
                 metrics.get("loss/actor", ""),
                 f"{step / max(t_env, 1e-9):.0f}",
@@ -377,7 +522,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                     tb.add_scalar(k, v, step)
                 for t, v in zip(REWARD_TERMS, terms_mean, strict=False):
                     tb.add_scalar(f"reward_terms/{t}", v, step)
-            bar.set_postfix(sr=f"{sr:.2f}", ret=f"{ret:.0f}", alpha=f"{agent.alpha:.3f}")
+            bar.set_postfix(sr=f"{sr:.2f}", ret=f"{ret:.0f}")
             terms_sum[:] = 0
             next_log += tcfg.log_every
             eval_result = {}
@@ -385,10 +530,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
             _save_checkpoint(
                 ckpt_path,
                 {
-                    "agent": agent.state_dict(),
-                    "buffer": dict(buffer.__dict__),
+                    "learner": learner.state_dict(),
                     "step": step,
-                    "n_updates_due": n_updates_due,
                     "episodes": episodes,
                     "history": list(history),
                     "rng": rng,
@@ -446,8 +589,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--config",
         type=Path,
-        default=Path(__file__).resolve().parents[1] / "configs" / "sacp.yaml",
-        help="hyper-parameter file (trainer/configs/*.yaml)",
+        default=None,
+        help="hyper-parameter file (default: trainer/configs/ALGO.yaml)",
     )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=0, help="environment transitions (0: config's)")
