@@ -51,12 +51,15 @@ add_custom_target(uav_fusion_nav_core_ros_free_check ALL
   VERBATIM)
 
 add_library(uav_fusion_nav_core
+  src/core/apf_planner.cpp
   src/core/batch_simulator.cpp
   src/core/config_error.cpp
   src/core/depth_preprocessor.cpp
+  src/core/dwa_planner.cpp
   src/core/geometry.cpp
   src/core/lidar_downsampler.cpp
   src/core/observation.cpp
+  src/core/planner.cpp
   src/core/ray_caster.cpp
   src/core/safety_checker.cpp
   src/core/reward.cpp
@@ -127,6 +130,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_config_error.cpp
     test/core/test_depth_preprocessor.cpp
     test/core/test_lidar_downsampler.cpp
+    test/core/test_planners.cpp
     test/core/test_ray_caster.cpp
     test/core/test_safety_checker.cpp
     test/core/test_simulator.cpp

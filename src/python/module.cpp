@@ -10,8 +10,10 @@
 
 #include "uav_fusion_nav/core/batch_simulator.h"
 #include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/planner.h"
 #include "uav_fusion_nav/core/scenario.h"
 #include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/core/yaml_reader.h"
 
 namespace py = pybind11;
 using namespace uav_fusion_nav;
@@ -119,6 +121,57 @@ class PyBatch {
   py::array_t<uint8_t> outcome;
   py::array_t<int32_t> steps;
   py::array_t<uint64_t> episode_index;
+};
+
+/// A classical planner on batches of the env's normalised observations (the same C++ planner the
+/// apf_planner / dwa_planner nodelets run): one instance per row, so stateful planners stay apart.
+class PyPlanner {
+ public:
+  PyPlanner(const std::string& kind, const std::string& config_path, const SimConfig& sim)
+      : kind_(kind), sim_(sim), ranges_(sim.lidar_bins.num_bins) {
+    const YAML::Node root = loadYamlFile(config_path);
+    if (!root[kind]) throw ConfigError(kind, config_path + ": no '" + kind + "' section");
+    node_ = root[kind];
+    source_ = config_path;
+    planners_.push_back(makePlanner(kind_, node_, source_, sim_.uav));
+  }
+
+  /// lidar [B, bins] and state [B, 5] (normalised, as the env returns them) -> actions [B, 2] in
+  /// [-1, 1] (command / (v_max, w_max)), the env's action convention.
+  py::array_t<float> act(py::array_t<float, py::array::c_style | py::array::forcecast> lidar,
+                         py::array_t<float, py::array::c_style | py::array::forcecast> state) {
+    const int bins = sim_.lidar_bins.num_bins;
+    if (lidar.ndim() != 2 || lidar.shape(1) != bins) {
+      throw std::invalid_argument("lidar must be [B, " + std::to_string(bins) + "]");
+    }
+    if (state.ndim() != 2 || state.shape(1) != kStateSize || state.shape(0) != lidar.shape(0)) {
+      throw std::invalid_argument("state must be [B, 5] with the lidar's B");
+    }
+    const py::ssize_t n = lidar.shape(0);
+    while (static_cast<py::ssize_t>(planners_.size()) < n) {
+      planners_.push_back(makePlanner(kind_, node_, source_, sim_.uav));
+    }
+    py::array_t<float> out({n, py::ssize_t{2}});
+    float* o = out.mutable_data();
+    const StateNormalization norm = sim_.stateNormalization();
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const PlannerInput in = plannerInputFromObservation(lidar.data(i, 0), state.data(i, 0),
+                                                          sim_.lidar_bins, norm, ranges_.data());
+      const VelocityCommand c = planners_[i]->plan(in);
+      o[2 * i] = static_cast<float>(c.v_mps / sim_.uav.v_max_mps);
+      o[2 * i + 1] = static_cast<float>(c.w_radps / sim_.uav.w_max_radps);
+    }
+    return out;
+  }
+
+  const std::string& kind() const { return kind_; }
+
+ private:
+  std::string kind_, source_;
+  SimConfig sim_;
+  YAML::Node node_;
+  std::vector<float> ranges_;
+  std::vector<std::unique_ptr<Planner>> planners_;
 };
 
 }  // namespace
@@ -260,4 +313,13 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
         if (i < 0 || i >= b.sim_.numEnvs()) throw py::index_error("env index out of range");
         return b.sim_.env(i);
       }, py::return_value_policy::reference_internal);
+
+  py::class_<PyPlanner>(m, "Planner", "A classical planner (APF or DWA) of the C++ core")
+      .def(py::init<const std::string&, const std::string&, const SimConfig&>(), py::arg("kind"),
+           py::arg("config"), py::arg("sim_config"),
+           "kind 'apf' or 'dwa'; config: a planners YAML file (config/planners.yaml); sim_config: "
+           "the SimConfig whose observation normalisation and UAV limits apply")
+      .def("act", &PyPlanner::act, py::arg("lidar"), py::arg("state"),
+           "Normalised observations [B, bins], [B, 5] -> actions [B, 2] in [-1, 1]")
+      .def_property_readonly("kind", &PyPlanner::kind);
 }

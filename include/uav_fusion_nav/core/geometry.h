@@ -6,6 +6,11 @@
 
 namespace uav_fusion_nav {
 
+/// Velocity command in physical units: forward speed (m/s) and yaw rate (rad/s, positive left).
+struct VelocityCommand {
+  double v_mps = 0.0, w_radps = 0.0;
+};
+
 enum class ObstacleShape { kCylinder, kBox };
 
 /// A vertical prism on the ground (z from 0 to height_m), world frame (ENU, metres, radians).

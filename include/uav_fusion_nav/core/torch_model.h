@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "uav_fusion_nav/core/depth_preprocessor.h"
+#include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/core/lidar_downsampler.h"
 #include "uav_fusion_nav/core/observation.h"
 
@@ -56,11 +57,6 @@ class TorchModel {
   std::unique_ptr<Impl> impl_;
   std::string file_;
   size_t output_size_ = 0;
-};
-
-/// Command in physical units.
-struct VelocityCommand {
-  double v_mps = 0.0, w_radps = 0.0;
 };
 
 /// The deployed SAC-P policy: depth CNN (optional) + actor, as the manifest describes them.
