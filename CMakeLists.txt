@@ -84,9 +84,11 @@ target_link_libraries(uav_fusion_nav_core PUBLIC
 # The ROS side: thin nodelets over the core.
 add_library(uav_fusion_nav_nodelets
   src/nodelets/conversions.cpp
+  src/nodelets/decision_nodelet.cpp
   src/nodelets/depth_encoder_nodelet.cpp
   src/nodelets/lidar_downsample_nodelet.cpp
   src/nodelets/params.cpp
+  src/nodelets/planner_nodelet.cpp
   src/nodelets/policy_nodelet.cpp
   src/nodelets/safety_filter_nodelet.cpp
   src/nodelets/sim_nodelet.cpp
@@ -153,6 +155,8 @@ if(CATKIN_ENABLE_TESTING)
 
   add_rostest(test/ros/lidar_downsample_nodelet.test)
   add_rostest(test/ros/sim.test)
+  add_rostest(test/ros/apf_planner_nodelet.test)
+  add_rostest(test/ros/dwa_planner_nodelet.test)
   add_rostest(test/ros/safety_filter_nodelet.test)
   add_rostest(test/ros/navigation.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
               DEPENDENCIES uav_fusion_nav_test_models)

@@ -21,4 +21,12 @@
     <description>cmd_vel_raw + velodyne_points (OctoMap) + odom -> cmd_vel and safety_status; nearest
       collision-free command over a rollout horizon, or stop; pass-through when disabled.</description>
   </class>
+  <class name="uav_fusion_nav/apf_planner" type="uav_fusion_nav::ApfPlannerNodelet" base_class_type="nodelet::Nodelet">
+    <description>scan_128 + odom + goal -> artificial potential field (with tangential escape) ->
+      cmd_vel_raw and decision_stats; the APF baseline. Parameters ~sim, ~apf.</description>
+  </class>
+  <class name="uav_fusion_nav/dwa_planner" type="uav_fusion_nav::DwaPlannerNodelet" base_class_type="nodelet::Nodelet">
+    <description>scan_128 + odom + goal -> dynamic window approach (Fox et al. 1997) -> cmd_vel_raw
+      and decision_stats; the DWA baseline. Parameters ~sim, ~dwa.</description>
+  </class>
 </library>

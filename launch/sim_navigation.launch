@@ -1,6 +1,6 @@
 <launch>
   <!-- The main job: the headless simulator in lockstep with the full navigation stack and the
-       shipped policy, no rviz. Logs one JSON line per episode to log_dir/episodes.jsonl and,
+       shipped policy (or, with planner:=apf|dwa, a classical baseline), no rviz. Logs one JSON line per episode to log_dir/episodes.jsonl and,
        with record:=true, a rosbag of the key topics. -->
   <arg name="scenario" default="mission_1"/>
   <arg name="seed" default="0"/>
@@ -12,6 +12,7 @@
   <arg name="record" default="false" doc="record a rosbag of the key topics"/>
   <arg name="ns" default="uav"/>
   <arg name="safety" default="true" doc="OctoMap safety filter (false: evaluate the raw policy)"/>
+  <arg name="planner" default="policy" doc="policy (the TorchScript model), apf or dwa"/>
 
   <include file="$(find uav_fusion_nav)/launch/sim.launch">
     <arg name="scenario" value="$(arg scenario)"/>
@@ -23,9 +24,15 @@
     <arg name="ns" value="$(arg ns)"/>
   </include>
   <!-- The sim's rays are distinct points: no voxel filter, so the bins equal the training ones. -->
-  <include file="$(find uav_fusion_nav)/launch/navigation.launch">
+  <include if="$(eval planner == 'policy')" file="$(find uav_fusion_nav)/launch/navigation.launch">
     <arg name="ns" value="$(arg ns)"/>
     <arg name="model_dir" value="$(arg model_dir)"/>
+    <arg name="voxel_leaf_m" value="0.0"/>
+    <arg name="safety" value="$(arg safety)"/>
+  </include>
+  <include unless="$(eval planner == 'policy')" file="$(find uav_fusion_nav)/launch/baselines.launch">
+    <arg name="planner" value="$(arg planner)"/>
+    <arg name="ns" value="$(arg ns)"/>
     <arg name="voxel_leaf_m" value="0.0"/>
     <arg name="safety" value="$(arg safety)"/>
   </include>

@@ -1,0 +1,84 @@
+// The ROS shell every decision maker shares (the TorchScript policy, APF, DWA): scan_128 (+
+// depth_features for models that use depth) + odom + goal -> cmd_vel_raw and decision_stats.
+// It decides once per set of inputs whose stamps agree within sync_tolerance_s, turns the goal into
+// the odom frame through tf2 (never blocking), sends zero velocity when inputs go stale
+// (stale_timeout_s) and never publishes a non-finite command. A subclass only loads its decider
+// (initDecider) and maps one decision's inputs to a command (decide).
+#pragma once
+
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/Odometry.h>
+#include <nodelet/nodelet.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "uav_fusion_nav/DepthFeatures.h"
+#include "uav_fusion_nav/core/geometry.h"
+
+namespace uav_fusion_nav {
+
+class DecisionNodelet : public nodelet::Nodelet {
+ protected:
+  /// What the subclass's decider needs; set by initDecider().
+  struct Inputs {
+    int num_bins = 128;    //!< beams a scan_128 message must have
+    bool lidar = true;     //!< subscribe to scan_128
+    bool depth = false;    //!< subscribe to depth_features
+    int feature_dim = 0;   //!< values a DepthFeatures message must have
+    std::string model_id;  //!< the DepthFeatures' model_id must match this
+    std::string planner;   //!< DecisionStats.planner
+  };
+  /// One decision's inputs: the latest scan (may be null if !lidar), features (null if !depth),
+  /// and the goal's distance (m) and bearing (rad) with the UAV's speeds (m/s, rad/s).
+  struct Decision {
+    const sensor_msgs::LaserScan* scan = nullptr;
+    const float* features = nullptr;
+    double goal_distance_m = 0, goal_bearing_rad = 0, v_mps = 0, w_radps = 0;
+  };
+
+  /// Loads the model or planner from the private parameters; throws (after NODELET_FATAL) to
+  /// refuse to start.
+  virtual Inputs initDecider(ros::NodeHandle& pnh) = 0;
+  /// The command for one decision; may throw std::exception (zero velocity is sent then).
+  virtual VelocityCommand decide(const Decision& d) = 0;
+  /// A line for the start-up log.
+  virtual std::string describe() const = 0;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  void onInit() override;
+  void onScan(const sensor_msgs::LaserScanConstPtr& msg);
+  void onFeatures(const DepthFeaturesConstPtr& msg);
+  void onOdom(const nav_msgs::OdometryConstPtr& msg);
+  void onGoal(const geometry_msgs::PoseStampedConstPtr& msg);
+  void tryDecide();
+  void onWatchdog(const ros::TimerEvent&);
+  void publish(const VelocityCommand& c, const ros::Time& stamp, bool stale, double age_s,
+               double pre_ms, double inf_ms, Clock::time_point t0);
+
+  Inputs inputs_;
+  bool have_goal_ = false;
+  double stale_timeout_s_ = 1.0, sync_tolerance_s_ = 0.05;
+  std::string odom_frame_ = "odom";
+  sensor_msgs::LaserScanConstPtr scan_;
+  DepthFeaturesConstPtr feat_;
+  nav_msgs::OdometryConstPtr odom_;
+  geometry_msgs::PoseStamped goal_;
+  ros::Time last_decision_stamp_;
+  uint64_t decisions_ = 0;
+  tf2_ros::Buffer tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Publisher cmd_pub_, stats_pub_;
+  ros::Subscriber scan_sub_, feat_sub_, odom_sub_, goal_sub_;
+  ros::Timer watchdog_;
+};
+
+}  // namespace uav_fusion_nav

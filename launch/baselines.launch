@@ -1,0 +1,38 @@
+<launch>
+  <!-- A classical baseline in place of the learned policy: lidar_downsample (PCL) -> apf_planner or
+       dwa_planner -> cmd_vel_raw -> safety_filter (OctoMap; safety:=false makes it a pass-through
+       for evaluation) -> cmd_topic. Same topics and nodelet manager layout as navigation.launch. -->
+  <arg name="planner" default="dwa" doc="apf or dwa"/>
+  <arg name="ns" default="uav" doc="namespace of the UAV's topics"/>
+  <arg name="planners_config" default="$(find uav_fusion_nav)/config/planners.yaml"
+       doc="planner parameters (sections apf, dwa; docs/baselines.md)"/>
+  <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml"
+       doc="UAV limits and scan layout (the sim config)"/>
+  <arg name="voxel_leaf_m" default="0.05" doc="PCL VoxelGrid leaf of lidar_downsample (0: off)"/>
+  <arg name="stale_timeout_s" default="1.0" doc="zero velocity when inputs are older (s)"/>
+  <arg name="safety" default="true" doc="OctoMap safety filter on (false: pass-through)"/>
+  <arg name="cmd_topic" default="cmd_vel" doc="the command the stack sends to the vehicle"/>
+  <arg name="manager" default="nav_manager"/>
+
+  <group ns="$(arg ns)">
+    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
+    <!-- lidar_downsample's defaults are sim.yaml's lidar_bins (128 bins from -pi, 0.1-10 m) -->
+    <node pkg="nodelet" type="nodelet" name="lidar_downsample"
+          args="load uav_fusion_nav/lidar_downsample $(arg manager)" output="screen" required="true">
+      <param name="voxel_leaf_m" value="$(arg voxel_leaf_m)"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="$(arg planner)_planner"
+          args="load uav_fusion_nav/$(arg planner)_planner $(arg manager)" output="screen" required="true">
+      <rosparam command="load" file="$(arg config)" ns="sim"/>
+      <rosparam command="load" file="$(arg planners_config)"/>
+      <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="safety_filter"
+          args="load uav_fusion_nav/safety_filter $(arg manager)" output="screen" required="true">
+      <rosparam command="load" file="$(arg config)" ns="sim"/>
+      <param name="enabled" value="$(arg safety)"/>
+      <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
+      <remap from="cmd_vel" to="$(arg cmd_topic)"/>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,157 @@
+#include "uav_fusion_nav/ros/decision_nodelet.h"
+
+#include <tf2/utils.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "uav_fusion_nav/DecisionStats.h"
+#include "uav_fusion_nav/core/observation.h"
+#include "uav_fusion_nav/ros/params.h"
+
+namespace uav_fusion_nav {
+
+namespace {
+double ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+}  // namespace
+
+void DecisionNodelet::onInit() {
+  ros::NodeHandle& nh = getNodeHandle();
+  ros::NodeHandle& pnh = getPrivateNodeHandle();
+  ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
+  ros_params::get(pnh, "sync_tolerance_s", sync_tolerance_s_);
+  ros_params::get(pnh, "odom_frame", odom_frame_);
+  if (!(stale_timeout_s_ > 0.0) || !(sync_tolerance_s_ >= 0.0)) {
+    NODELET_FATAL("%s refuses to start: '%s' must be > 0 and '%s' >= 0", getName().c_str(),
+                  pnh.resolveName("stale_timeout_s").c_str(),
+                  pnh.resolveName("sync_tolerance_s").c_str());
+    throw std::invalid_argument("invalid decision parameters");
+  }
+  inputs_ = initDecider(pnh);
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
+  cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel_raw", 1);
+  stats_pub_ = nh.advertise<DecisionStats>("decision_stats", 10);
+  if (inputs_.lidar) scan_sub_ = nh.subscribe("scan_128", 2, &DecisionNodelet::onScan, this);
+  if (inputs_.depth)
+    feat_sub_ = nh.subscribe("depth_features", 2, &DecisionNodelet::onFeatures, this);
+  odom_sub_ = nh.subscribe("odom", 10, &DecisionNodelet::onOdom, this);
+  goal_sub_ = nh.subscribe("goal", 1, &DecisionNodelet::onGoal, this);
+  watchdog_ =
+      nh.createTimer(ros::Duration(stale_timeout_s_ / 2), &DecisionNodelet::onWatchdog, this);
+  NODELET_INFO("%s: %s, stale after %.2f s", getName().c_str(), describe().c_str(),
+               stale_timeout_s_);
+}
+
+void DecisionNodelet::onScan(const sensor_msgs::LaserScanConstPtr& msg) {
+  if (static_cast<int>(msg->ranges.size()) != inputs_.num_bins) {
+    NODELET_ERROR_THROTTLE(5.0, "%s: dropped scan with %zu beams; expected %d", getName().c_str(),
+                           msg->ranges.size(), inputs_.num_bins);
+    return;
+  }
+  scan_ = msg;
+  tryDecide();
+}
+
+void DecisionNodelet::onFeatures(const DepthFeaturesConstPtr& msg) {
+  if (static_cast<int>(msg->features.size()) != inputs_.feature_dim ||
+      msg->model_id != inputs_.model_id) {
+    NODELET_ERROR_THROTTLE(
+        5.0, "%s: dropped depth features of model '%s' (%zu values); expected '%s' (%d)",
+        getName().c_str(), msg->model_id.c_str(), msg->features.size(), inputs_.model_id.c_str(),
+        inputs_.feature_dim);
+    return;
+  }
+  feat_ = msg;
+  tryDecide();
+}
+
+void DecisionNodelet::onOdom(const nav_msgs::OdometryConstPtr& msg) {
+  odom_ = msg;
+  tryDecide();
+}
+
+void DecisionNodelet::onGoal(const geometry_msgs::PoseStampedConstPtr& msg) {
+  geometry_msgs::PoseStamped g = *msg;
+  if (msg->header.frame_id != odom_frame_) {
+    try {
+      g = tf_buffer_.transform(*msg, odom_frame_);  // never block: sim time may stand still
+    } catch (const tf2::TransformException& e) {
+      NODELET_WARN_THROTTLE(5.0, "%s: cannot transform the goal into '%s': %s", getName().c_str(),
+                            odom_frame_.c_str(), e.what());
+      return;
+    }
+  }
+  goal_ = g;
+  have_goal_ = true;
+  tryDecide();
+}
+
+void DecisionNodelet::tryDecide() {
+  if (!odom_ || !have_goal_ || (inputs_.lidar && !scan_) || (inputs_.depth && !feat_)) return;
+  ros::Time newest = odom_->header.stamp, oldest = newest;
+  auto widen = [&](const ros::Time& t) {
+    newest = std::max(newest, t);
+    oldest = std::min(oldest, t);
+  };
+  if (inputs_.lidar) widen(scan_->header.stamp);
+  if (inputs_.depth) widen(feat_->header.stamp);
+  if ((newest - oldest).toSec() > sync_tolerance_s_ || newest <= last_decision_stamp_) return;
+  const auto t0 = Clock::now();
+  Decision d;
+  d.scan = inputs_.lidar ? scan_.get() : nullptr;
+  d.features = inputs_.depth ? feat_->features.data() : nullptr;
+  const auto& p = odom_->pose.pose;
+  goalGeometry(p.position.x, p.position.y, tf2::getYaw(p.orientation), goal_.pose.position.x,
+               goal_.pose.position.y, &d.goal_distance_m, &d.goal_bearing_rad);
+  d.v_mps = odom_->twist.twist.linear.x;
+  d.w_radps = odom_->twist.twist.angular.z;
+  const auto t1 = Clock::now();
+  VelocityCommand c;
+  try {
+    c = decide(d);
+    if (!std::isfinite(c.v_mps) || !std::isfinite(c.w_radps)) {
+      throw std::runtime_error("non-finite command (" + std::to_string(c.v_mps) + ", " +
+                               std::to_string(c.w_radps) + ")");
+    }
+  } catch (const std::exception& e) {
+    NODELET_ERROR_THROTTLE(2.0, "%s: %s; sending zero velocity", getName().c_str(), e.what());
+    c = VelocityCommand{};
+  }
+  const auto t2 = Clock::now();
+  last_decision_stamp_ = newest;
+  publish(c, newest, false, (ros::Time::now() - oldest).toSec(), ms(t0, t1), ms(t1, t2), t0);
+}
+
+void DecisionNodelet::onWatchdog(const ros::TimerEvent&) {
+  if (last_decision_stamp_.isZero()) return;
+  const double age = (ros::Time::now() - last_decision_stamp_).toSec();
+  if (age <= stale_timeout_s_) return;
+  NODELET_WARN_THROTTLE(5.0, "%s: inputs stale for %.2f s (> %.2f s); sending zero velocity",
+                        getName().c_str(), age, stale_timeout_s_);
+  publish({}, ros::Time::now(), true, age, 0.0, 0.0, Clock::now());
+}
+
+void DecisionNodelet::publish(const VelocityCommand& c, const ros::Time& stamp, bool stale,
+                              double age_s, double pre_ms, double inf_ms, Clock::time_point t0) {
+  geometry_msgs::Twist cmd;
+  cmd.linear.x = c.v_mps;
+  cmd.angular.z = c.w_radps;
+  cmd_pub_.publish(cmd);
+  DecisionStats s;
+  s.header.stamp = stamp;
+  s.planner = inputs_.planner;
+  s.decision_index = decisions_++;
+  s.preprocess_ms = static_cast<float>(pre_ms);
+  s.inference_ms = static_cast<float>(inf_ms);
+  s.total_ms = static_cast<float>(ms(t0, Clock::now()));
+  s.max_input_age_ms = static_cast<float>(1e3 * age_s);
+  s.stale = stale;
+  s.command = cmd;
+  stats_pub_.publish(s);
+}
+
+}  // namespace uav_fusion_nav
