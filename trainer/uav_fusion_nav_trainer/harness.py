@@ -1,0 +1,483 @@
+"""The evaluation harness (paper section 4.3): any exported model or classical planner on any
+scenario file, in-process or through the ROS stack, with the paper's metrics, tables and figures.
+
+Episodes are ``(scenario, seed, index)`` with ``index = 0 .. episodes-1``: the C++ simulator
+generates each from those three alone, so every method, and both execution paths, fly exactly the
+same episodes (start, goal, obstacle layout, sensor noise).
+
+- In-process: :class:`UavFusionNavEnv` instances (the C++ simulator through the bindings) stepped
+  together so the model runs batched; the deployment files themselves (``actor.pt``,
+  ``depth_encoder.pt``) or the C++ planners (``uav_fusion_nav_sim.Planner``) decide. Decision
+  time (ASDT) is measured separately at batch size 1, as a deployment decides.
+- ROS-in-the-loop: ``roslaunch uav_fusion_nav sim_navigation.launch`` (lockstep, the full nodelet
+  stack) per (method, scenario, seed); the sim's episode log gives the outcomes, a listener
+  counts safety-filter interventions and decision times (``decision_stats``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from .envs import UavFusionNavEnv
+from .evaluate import torchscript_policy
+from .paths import default_sim_config, repo_root
+
+__all__ = [
+    "EpisodeRecord",
+    "Method",
+    "aggregate",
+    "episode_metrics",
+    "parse_method",
+    "run_in_process",
+    "run_ros",
+]
+
+PLANNERS = ("apf", "dwa")
+
+
+@dataclass(frozen=True)
+class Method:
+    """A decision maker: an exported model directory or a classical planner."""
+
+    name: str  #: label in tables and figures
+    kind: str  #: "model" or "planner"
+    target: str  #: model directory, or "apf" / "dwa"
+
+    @property
+    def sensors(self) -> str:
+        """The observation keys the method reads."""
+        if self.kind == "planner":
+            return "lidar"
+        return json.loads((Path(self.target) / "manifest.json").read_text())["sensors"]
+
+
+def parse_method(spec: str) -> Method:
+    """``apf`` / ``dwa``, a model directory, or ``NAME=DIR`` (a model under another label)."""
+    if spec in PLANNERS:
+        return Method(spec.upper(), "planner", spec)
+    name, _, path = spec.rpartition("=")
+    p = Path(path)
+    if not (p / "manifest.json").exists():
+        raise FileNotFoundError(f"method {spec!r}: no {p / 'manifest.json'} (and not apf/dwa)")
+    if not name:
+        m = json.loads((p / "manifest.json").read_text())
+        name = {"sacp": "SAC-P", "sac": "SAC", "td3": "TD3", "ddpg": "DDPG", "ppo": "PPO"}.get(
+            m.get("algo", ""), p.name
+        )
+        if m.get("sensors", "fusion") != "fusion":
+            name += f" ({m['sensors']})"
+    return Method(name, "model", str(p))
+
+
+@dataclass
+class EpisodeRecord:
+    """One finished episode (what episodes.jsonl holds, one per line)."""
+
+    method: str
+    scenario: str
+    seed: int
+    episode: int
+    outcome: str
+    steps: int
+    path_length_m: float
+    episode_return: float
+    path: str = "in-process"  #: or "ros"
+    safety_interventions: int | None = None  #: steps the safety filter changed (ROS path)
+    decision_ms: list[float] | None = None  #: per-decision times where measured (ROS path)
+    trajectory: list[list[float]] | None = None  #: [[x, y], ...] world frame, if recorded
+    start: list[float] = field(default_factory=list)
+    goal: list[float] = field(default_factory=list)
+    obstacles: list[dict] | None = None  #: with the trajectory: the episode's layout
+
+    def to_json(self) -> str:
+        """One JSON line."""
+        return json.dumps({k: v for k, v in asdict(self).items() if v is not None})
+
+
+def make_policy(method: Method, sim_config: Any) -> Callable[[dict[str, np.ndarray]], np.ndarray]:
+    """Batch policy: env observation dict -> actions in [-1, 1]."""
+    if method.kind == "planner":
+        import uav_fusion_nav_sim as sim
+
+        planner = sim.Planner(method.target, str(repo_root() / "config/planners.yaml"), sim_config)
+        return lambda obs: planner.act(obs["lidar"], obs["state"])
+    return torchscript_policy(Path(method.target))
+
+
+def _stack(obs_list: Sequence[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    return {k: np.stack([o[k] for o in obs_list]) for k in obs_list[0]}
+
+
+def run_in_process(
+    method: Method,
+    scenario: str,
+    seed: int,
+    episodes: int,
+    num_envs: int = 8,
+    trajectories: int = 0,
+    sim_config: str | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> list[EpisodeRecord]:
+    """Episodes ``0..episodes-1`` of ``(scenario, seed)``; the first ``trajectories`` episodes
+    keep their path and obstacle layout. ``progress(n)`` is called as episodes finish."""
+    cfg_path = sim_config or str(default_sim_config())
+    envs = [
+        UavFusionNavEnv(scenario=scenario, config=cfg_path, sensors="fusion")
+        for _ in range(min(num_envs, episodes))
+    ]
+    policy = make_policy(method, envs[0].sim_config)
+    next_index = 0
+    slots: list[dict[str, Any]] = []
+    for env in envs:
+        obs, _ = env.reset(seed=seed, options={"episode_index": next_index})
+        slots.append({"index": next_index, "obs": obs, "traj": []})
+        next_index += 1
+    records: list[EpisodeRecord] = []
+    active = list(range(len(envs)))
+    while active:
+        actions = policy(_stack([slots[i]["obs"] for i in active]))
+        still = []
+        for row, i in enumerate(active):
+            env, slot = envs[i], slots[i]
+            sim = env.simulator
+            if slot["index"] < trajectories:
+                slot["traj"].append([round(v, 3) for v in sim.uav_state()[:2]])
+            obs, _, terminated, truncated, info = env.step(actions[row])
+            slot["obs"] = obs
+            if not (terminated or truncated):
+                still.append(i)
+                continue
+            ep = sim.episode()
+            rec = EpisodeRecord(
+                method=method.name,
+                scenario=Path(scenario).stem,
+                seed=seed,
+                episode=slot["index"],
+                outcome=info["outcome"],
+                steps=sim.step_count,
+                path_length_m=float(sim.path_length_m),
+                episode_return=float(sim.episode_return),
+                start=list(ep["start"]),
+                goal=list(ep["goal"]),
+            )
+            if slot["index"] < trajectories:
+                rec.trajectory = slot["traj"] + [[round(v, 3) for v in sim.uav_state()[:2]]]
+                rec.obstacles = ep["obstacles"]
+            records.append(rec)
+            if progress:
+                progress(1)
+            if next_index < episodes:
+                slot.update(index=next_index, traj=[])
+                slot["obs"], _ = env.reset(options={"episode_index": next_index})
+                next_index += 1
+                still.append(i)
+        active = still
+    for env in envs:
+        env.close()
+    return sorted(records, key=lambda r: r.episode)
+
+
+def decision_times_ms(
+    method: Method, scenario: str, seed: int, decisions: int = 200, sim_config: str | None = None
+) -> np.ndarray:
+    """Wall time of single decisions (batch size 1, after 20 warm-up calls), in milliseconds,
+    on the observations of the method's own episodes."""
+    cfg_path = sim_config or str(default_sim_config())
+    env = UavFusionNavEnv(scenario=scenario, config=cfg_path, sensors="fusion")
+    policy = make_policy(method, env.sim_config)
+    obs, _ = env.reset(seed=seed, options={"episode_index": 0})
+    times = []
+    for k in range(decisions + 20):
+        batch = {key: v[None] for key, v in obs.items()}
+        t0 = time.perf_counter()
+        a = policy(batch)
+        dt = time.perf_counter() - t0
+        if k >= 20:
+            times.append(1e3 * dt)
+        obs, _, term, trunc, _ = env.step(a[0])
+        if term or trunc:
+            obs, _ = env.reset()
+    env.close()
+    return np.asarray(times)
+
+
+def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
+    """SR, CR, OR, TR (rates), ATS (mean steps of successes), path length (mean over
+    successes, m), return, safety share (interventions per step, where known), and n."""
+    recs = list(records)
+    nan = float("nan")
+    if not recs:
+        return {k: nan for k in ("SR", "CR", "OR", "TR", "ATS", "path_m", "return", "safety")} | {
+            "n": 0
+        }
+    out = np.array([r.outcome for r in recs])
+    ok = out == "success"
+    steps = np.array([r.steps for r in recs], float)
+    path = np.array([r.path_length_m for r in recs], float)
+    known = [r for r in recs if r.safety_interventions is not None]
+    safety = (
+        sum(r.safety_interventions for r in known) / max(1, sum(r.steps for r in known))
+        if known
+        else nan
+    )
+    return {
+        "SR": float(ok.mean()),
+        "CR": float((out == "collision").mean()),
+        "OR": float((out == "out_of_bounds").mean()),
+        "TR": float((out == "timeout").mean()),
+        "ATS": float(steps[ok].mean()) if ok.any() else nan,
+        "path_m": float(path[ok].mean()) if ok.any() else nan,
+        "return": float(np.mean([r.episode_return for r in recs])),
+        "safety": float(safety),
+        "n": len(recs),
+    }
+
+
+def aggregate(per_seed: Sequence[dict[str, float]]) -> dict[str, tuple[float, float]]:
+    """Mean and SD over seeds of each metric (NaN-aware; SD 0 for one seed)."""
+    keys = per_seed[0].keys() if per_seed else []
+    out = {}
+    for k in keys:
+        v = np.array([m[k] for m in per_seed], float)
+        v = v[np.isfinite(v)]
+        out[k] = (float(v.mean()), float(v.std())) if v.size else (float("nan"), float("nan"))
+    return out
+
+
+# -- ROS-in-the-loop --------------------------------------------------------------------------
+
+
+def run_ros(
+    method: Method,
+    scenario: str,
+    seed: int,
+    episodes: int,
+    safety: bool = True,
+    timeout_s: float = 1800.0,
+    log: Path | None = None,
+) -> list[EpisodeRecord]:
+    """Flies the episodes through ``sim_navigation.launch`` (lockstep, the nodelet stack) and
+    returns their records, with safety interventions and decision times per episode."""
+    if shutil.which("roslaunch") is None:
+        raise RuntimeError("roslaunch not found: source .catkin_ws/devel/setup.bash first")
+    tmp = Path(tempfile.mkdtemp(prefix="ufn_eval_ros_"))
+    port = 11311 + 1 + (os.getpid() % 2000)
+    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}")
+    args = [
+        "roslaunch",
+        "-p",
+        str(port),
+        "uav_fusion_nav",
+        "sim_navigation.launch",
+        f"scenario:={scenario}",
+        f"seed:={seed}",
+        f"episodes:={episodes}",
+        f"log_dir:={tmp}",
+        f"safety:={'true' if safety else 'false'}",
+    ]
+    if method.kind == "planner":
+        args.append(f"planner:={method.target}")
+    else:
+        args.append(f"model_dir:={Path(method.target).resolve()}")
+    listener = subprocess.Popen(
+        [sys.executable, "-m", "uav_fusion_nav_trainer.ros_listener", str(tmp / "steps.jsonl")],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    with (log or tmp / "roslaunch.log").open("w") as f:
+        proc = subprocess.run(args, env=env, stdout=f, stderr=subprocess.STDOUT, timeout=timeout_s)
+    listener.terminate()
+    listener.wait(timeout=10)
+    if proc.returncode != 0:
+        raise RuntimeError(f"roslaunch exited with {proc.returncode}; see {log or tmp}")
+    lines = (tmp / "episodes.jsonl").read_text().splitlines()
+    per_ep: dict[int, dict[str, list]] = {}
+    steps_file = tmp / "steps.jsonl"
+    if steps_file.exists():
+        for line in steps_file.read_text().splitlines():
+            s = json.loads(line)
+            d = per_ep.setdefault(s["episode"], {"modified": [], "ms": []})
+            if "modified" in s:
+                d["modified"].append(s["modified"])
+            if "ms" in s:
+                d["ms"].append(s["ms"])
+    records = []
+    for line in lines:
+        j = json.loads(line)
+        idx = int(j["episode_index"])
+        d = per_ep.get(idx, {"modified": [], "ms": []})
+        records.append(
+            EpisodeRecord(
+                method=method.name,
+                scenario=Path(scenario).stem,
+                seed=int(j["seed"]),
+                episode=idx,
+                outcome=j["outcome"],
+                steps=int(j["steps"]),
+                path_length_m=float(j["path_length_m"]),
+                episode_return=float(j["return"]),
+                path="ros",
+                safety_interventions=int(sum(d["modified"])) if safety else 0,
+                decision_ms=[round(x, 3) for x in d["ms"]] or None,
+            )
+        )
+    shutil.rmtree(tmp, ignore_errors=True)
+    return sorted(records, key=lambda r: r.episode)
+
+
+def set_threads() -> None:
+    """One LibTorch/BLAS thread: the harness measures what one core does."""
+    torch.set_num_threads(1)
+
+
+# -- command line ----------------------------------------------------------------------------
+
+
+def build_parser():
+    """The command line of ``uav-fusion-eval``."""
+    import argparse
+
+    p = argparse.ArgumentParser(
+        prog="uav-fusion-eval",
+        description="Evaluates exported models and classical planners on scenario files "
+        "(paper section 4.3): per-episode JSONL, summary CSV, Markdown tables and figures.",
+    )
+    p.add_argument(
+        "--methods",
+        "--models",
+        "--model",
+        nargs="+",
+        default=["models/sacp_fusion"],
+        help="model directories (NAME=DIR to relabel) and/or apf, dwa",
+    )
+    p.add_argument("--scenarios", nargs="+", default=["mission_1"], help="names or YAML paths")
+    p.add_argument("--seeds", nargs="+", type=int, default=[0])
+    p.add_argument("--episodes", type=int, default=100, help="episodes per (scenario, seed)")
+    p.add_argument("--out", type=Path, default=None, help="output directory (results/NAME)")
+    p.add_argument(
+        "--path",
+        choices=["in-process", "ros", "both"],
+        default="in-process",
+        help="execution path; both also writes paths_check.md",
+    )
+    p.add_argument("--no-safety", action="store_true", help="ROS path: safety filter off")
+    p.add_argument("--trajectories", type=int, default=3, help="episodes per group to trace")
+    p.add_argument("--num-envs", type=int, default=8, help="in-process episodes in flight")
+    p.add_argument(
+        "--timing-decisions", type=int, default=200, help="batch-1 decisions timed (0: skip)"
+    )
+    p.add_argument("--report-only", action="store_true", help="redraw from OUT/episodes.jsonl")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``uav-fusion-eval``."""
+    import shlex
+
+    from tqdm import tqdm
+
+    from .report import load_records, summarise, write_report
+
+    args = build_parser().parse_args(argv)
+    set_threads()
+    command = "uav-fusion-eval " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
+    if args.report_only:
+        if args.out is None:
+            raise SystemExit("--report-only needs --out")
+        write_report(args.out, load_records(args.out / "episodes.jsonl"), None, command)
+        print((args.out / "tables.md").read_text())
+        return 0
+    methods = [parse_method(m) for m in args.methods]
+    paths = ["in-process", "ros"] if args.path == "both" else [args.path]
+    if args.out:
+        args.out.mkdir(parents=True, exist_ok=True)
+        jsonl = (args.out / "episodes.jsonl").open("w")
+    records: list[EpisodeRecord] = []
+    timings: dict[tuple[str, str, str], list[float]] = {}
+    total = len(methods) * len(args.scenarios) * len(args.seeds) * args.episodes * len(paths)
+    bar = tqdm(total=total, unit="ep", desc="eval", smoothing=0.05)
+    for path in paths:
+        for method in methods:
+            for scenario in args.scenarios:
+                for seed in args.seeds:
+                    bar.set_postfix_str(f"{path} {method.name} {Path(scenario).stem} s{seed}")
+                    if path == "ros":
+                        recs = run_ros(method, scenario, seed, args.episodes, not args.no_safety)
+                        bar.update(len(recs))
+                    else:
+                        recs = run_in_process(
+                            method,
+                            scenario,
+                            seed,
+                            args.episodes,
+                            args.num_envs,
+                            args.trajectories,
+                            progress=bar.update,
+                        )
+                    records += recs
+                    if args.out:
+                        for r in recs:
+                            jsonl.write(r.to_json() + "\n")
+                        jsonl.flush()
+                    m = episode_metrics(recs)
+                    tqdm.write(
+                        f"[eval] {path} {method.name} {scenario} seed {seed}: SR {m['SR']:.1%} "
+                        f"CR {m['CR']:.1%} OR {m['OR']:.1%} TR {m['TR']:.1%} ATS {m['ATS']:.1f}"
+                    )
+                if path == "in-process" and args.timing_decisions > 0:
+                    timings[(path, method.name, Path(scenario).stem)] = decision_times_ms(
+                        method, scenario, args.seeds[0], args.timing_decisions
+                    ).tolist()
+    bar.close()
+    rows = summarise(records, timings)
+    if args.out:
+        jsonl.close()
+        write_report(args.out, records, timings, command)
+        (args.out / "timings.json").write_text(
+            json.dumps({"|".join(k): v for k, v in timings.items()})
+        )
+        if args.path == "both":
+            _paths_check(args.out, rows)
+        print((args.out / "tables.md").read_text())
+        print(f"[eval] wrote {args.out}/episodes.jsonl, summary.csv, tables.md and figures")
+    else:
+        from .report import tables_markdown
+
+        print(tables_markdown(rows, command))
+    return 0
+
+
+def _paths_check(out: Path, rows: list[dict[str, Any]]) -> None:
+    """paths_check.md: in-process vs ROS success rate per (method, scenario)."""
+    lines = [
+        "# In-process vs ROS-in-the-loop",
+        "",
+        "Same episodes (scenario, seed, index) on both paths; success rate in %.",
+        "",
+        "| method | scenario | in-process SR | ROS SR | gap (pp) | within 2 pp |",
+        "|---|---|---|---|---|---|",
+    ]
+    by = {(r["path"], r["method"], r["scenario"]): r for r in rows}
+    for (path, method, scenario), r in by.items():
+        if path != "in-process" or ("ros", method, scenario) not in by:
+            continue
+        a, b = 100 * r["SR_mean"], 100 * by[("ros", method, scenario)]["SR_mean"]
+        lines.append(
+            f"| {method} | {scenario} | {a:.1f} | {b:.1f} | {b - a:+.1f} | "
+            f"{'yes' if abs(b - a) <= 2 else 'no'} |"
+        )
+    (out / "paths_check.md").write_text("\n".join(lines) + "\n")

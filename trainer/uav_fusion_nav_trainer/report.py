@@ -1,0 +1,233 @@
+"""Tables and figures of an evaluation run (``uav-fusion-eval`` writes them; ``uav-fusion-eval
+--report-only OUT`` redraws them from ``OUT/episodes.jsonl``).
+
+- ``summary.csv``: one row per (path, method, scenario) with each metric's mean and SD over seeds;
+- ``tables.md``: the paper's Tables 5-8 layout (methods x metrics, one table per scenario);
+- ``sr_bars.png``: success rate per method per scenario, mean +- SD over seeds (Figures 10, 12);
+- ``trajectories_SCENARIO.png``: one episode per method over the obstacle layout (Figures 11, 13;
+  for generalization scenarios, several sample episodes each with its own layout, Figures 14, 15).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .harness import EpisodeRecord, aggregate, episode_metrics
+
+__all__ = ["load_records", "summarise", "write_report"]
+
+METRICS = ("SR", "CR", "OR", "TR", "ATS", "path_m", "return", "safety", "ASDT_ms", "ASDT_p99_ms")
+PERCENT = {"SR", "CR", "OR", "TR", "safety"}
+
+
+def load_records(path: Path) -> list[EpisodeRecord]:
+    """Reads episodes.jsonl."""
+    recs = []
+    for line in Path(path).read_text().splitlines():
+        if line.strip():
+            recs.append(EpisodeRecord(**json.loads(line)))
+    return recs
+
+
+def summarise(
+    records: list[EpisodeRecord], timings: dict[tuple[str, str, str], list[float]] | None = None
+) -> list[dict[str, Any]]:
+    """Rows (path, method, scenario, seeds, episodes, METRIC_mean, METRIC_sd).
+
+    ``timings[(path, method, scenario)]`` are per-decision times in ms (the in-process batch-1
+    measurement); on the ROS path the episodes' own ``decision_ms`` are used.
+    """
+    groups: dict[tuple[str, str, str], dict[int, list[EpisodeRecord]]] = defaultdict(
+        lambda: defaultdict(list)
+    )
+    order: list[tuple[str, str, str]] = []
+    for r in records:
+        key = (r.path, r.method, r.scenario)
+        if key not in groups:
+            order.append(key)
+        groups[key][r.seed].append(r)
+    rows = []
+    for key in order:
+        per_seed = [episode_metrics(v) for _, v in sorted(groups[key].items())]
+        agg = aggregate(per_seed)
+        ms = list((timings or {}).get(key, []))
+        if not ms:
+            ms = [t for v in groups[key].values() for r in v for t in (r.decision_ms or [])]
+        row: dict[str, Any] = {
+            "path": key[0],
+            "method": key[1],
+            "scenario": key[2],
+            "seeds": len(per_seed),
+            "episodes": sum(m["n"] for m in per_seed),
+        }
+        for m in METRICS[:-2]:
+            row[f"{m}_mean"], row[f"{m}_sd"] = agg[m]
+        arr = np.asarray(ms, float)
+        row["ASDT_ms_mean"] = float(arr.mean()) if arr.size else float("nan")
+        row["ASDT_ms_sd"] = float(arr.std()) if arr.size else float("nan")
+        row["ASDT_p99_ms_mean"] = float(np.percentile(arr, 99)) if arr.size else float("nan")
+        row["ASDT_p99_ms_sd"] = float("nan")
+        rows.append(row)
+    return rows
+
+
+def _cell(row: dict[str, Any], m: str) -> str:
+    mean, sd = row[f"{m}_mean"], row[f"{m}_sd"]
+    if not np.isfinite(mean):
+        return "n/a"
+    if m in PERCENT:
+        return f"{100 * mean:.1f} ± {100 * sd:.1f}"
+    if m in ("ASDT_ms", "ASDT_p99_ms"):
+        return f"{mean:.2f}"
+    return f"{mean:.1f} ± {sd:.1f}"
+
+
+def tables_markdown(rows: list[dict[str, Any]], command: str = "") -> str:
+    """One table per (path, scenario): methods x SR/CR/OR/TR/ATS/path/safety/ASDT."""
+    out = ["# Evaluation", ""]
+    if command:
+        out += [f"Command: `{command}`", ""]
+    out += [
+        "Rates in % (mean ± SD over seeds), ATS in decision steps over successful episodes,",
+        "path length in m over successful episodes, safety = share of steps the safety filter",
+        "changed the command (ROS path only), ASDT = mean and p99 time per decision in ms",
+        "(in-process: the exported files or the C++ planner at batch 1 through Python, one",
+        "thread; ROS: decision_stats total_ms of the decision nodelet, a model's CNN running",
+        "before it in depth_encoder).",
+        "",
+    ]
+    heads = ["SR %", "CR %", "OR %", "TR %", "ATS", "path m", "safety %", "ASDT ms", "p99 ms"]
+    keys = ["SR", "CR", "OR", "TR", "ATS", "path_m", "safety", "ASDT_ms", "ASDT_p99_ms"]
+    by: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    for r in rows:
+        by[(r["path"], r["scenario"])].append(r)
+    for (path, scenario), rs in by.items():
+        n = rs[0]["episodes"] // max(1, rs[0]["seeds"])
+        out += [f"## {scenario} ({path}, {rs[0]['seeds']} seeds x {n} episodes)", ""]
+        out.append("| method | " + " | ".join(heads) + " |")
+        out.append("|---" * (len(heads) + 1) + "|")
+        for r in rs:
+            out.append(f"| {r['method']} | " + " | ".join(_cell(r, k) for k in keys) + " |")
+        out.append("")
+    return "\n".join(out)
+
+
+def write_report(out: Path, records: list[EpisodeRecord], timings=None, command: str = "") -> None:
+    """summary.csv, tables.md and the figures into ``out``."""
+    out = Path(out)
+    rows = summarise(records, timings)
+    if rows:
+        with (out / "summary.csv").open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    (out / "tables.md").write_text(tables_markdown(rows, command) + "\n")
+    _figures(out, rows, records)
+
+
+def _figures(out: Path, rows: list[dict[str, Any]], records: list[EpisodeRecord]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Rectangle
+
+    in_proc = [r for r in rows if r["path"] == "in-process"] or rows
+    if in_proc:
+        scenarios = list(dict.fromkeys(r["scenario"] for r in in_proc))
+        methods = list(dict.fromkeys(r["method"] for r in in_proc))
+        fig, ax = plt.subplots(figsize=(max(6, 1.6 * len(scenarios) * len(methods) / 3), 3.6))
+        width = 0.8 / len(methods)
+        for j, m in enumerate(methods):
+            means, sds = [], []
+            for s in scenarios:
+                r = next((x for x in in_proc if x["method"] == m and x["scenario"] == s), None)
+                means.append(100 * r["SR_mean"] if r else np.nan)
+                sds.append(100 * r["SR_sd"] if r else 0)
+            ax.bar(
+                np.arange(len(scenarios)) + j * width, means, width, yerr=sds, label=m, capsize=2
+            )
+        ax.set_xticks(np.arange(len(scenarios)) + 0.4 - width / 2, scenarios)
+        ax.set_ylabel("success rate %")
+        ax.set_ylim(0, 105)
+        ax.legend(fontsize=7, ncol=min(4, len(methods)))
+        ax.set_title("Success rate per scenario (mean ± SD over seeds)")
+        fig.tight_layout()
+        fig.savefig(out / "sr_bars.png", dpi=120)
+        plt.close(fig)
+
+    def draw_obstacles(ax, obstacles):
+        for o in obstacles or []:
+            if o["shape"] == "cylinder":
+                ax.add_patch(Circle((o["x_m"], o["y_m"]), o["radius_m"], color="0.5"))
+            else:
+                sx, sy = o["size_x_m"], o["size_y_m"]
+                ax.add_patch(
+                    Rectangle(
+                        (o["x_m"] - sx / 2, o["y_m"] - sy / 2),
+                        sx,
+                        sy,
+                        angle=np.degrees(o["yaw_rad"]),
+                        rotation_point="center",
+                        color="0.5",
+                    )
+                )
+
+    with_traj = [r for r in records if r.trajectory]
+    colors = {
+        "success": "tab:green",
+        "collision": "tab:red",
+        "timeout": "tab:orange",
+        "out_of_bounds": "tab:purple",
+    }
+    for scenario in dict.fromkeys(r.scenario for r in with_traj):
+        recs = [r for r in with_traj if r.scenario == scenario and r.path == "in-process"]
+        methods = list(dict.fromkeys(r.method for r in recs))
+        fixed = len({json.dumps(r.obstacles, sort_keys=True) for r in recs}) == 1
+        if fixed:  # missions: one map, one episode per method overlaid
+            fig, ax = plt.subplots(figsize=(7, 4.2))
+            draw_obstacles(ax, recs[0].obstacles)
+            for m in methods:
+                r = min((x for x in recs if x.method == m), key=lambda x: (x.seed, x.episode))
+                t = np.array(r.trajectory)
+                ax.plot(t[:, 0], t[:, 1], label=f"{m} ({r.outcome})", lw=1.4)
+            r0 = recs[0]
+            ax.plot(*r0.start[:2], "k^", ms=8)
+            ax.plot(*r0.goal[:2], "k*", ms=12)
+            ax.set_title(f"{scenario}: one episode per method (seed {r0.seed}, episode 0)")
+            ax.legend(fontsize=7)
+            ax.set_aspect("equal")
+        else:  # generalization: sample episodes, each with its own layout, per method
+            samples = 3
+            fig, axes = plt.subplots(
+                len(methods), samples, figsize=(3.2 * samples, 2.8 * len(methods)), squeeze=False
+            )
+            for i, m in enumerate(methods):
+                mine = sorted((x for x in recs if x.method == m), key=lambda x: (x.seed, x.episode))
+                for k in range(samples):
+                    ax = axes[i][k]
+                    ax.set_aspect("equal")
+                    if k >= len(mine):
+                        ax.axis("off")
+                        continue
+                    r = mine[k]
+                    draw_obstacles(ax, r.obstacles)
+                    t = np.array(r.trajectory)
+                    ax.plot(t[:, 0], t[:, 1], color=colors.get(r.outcome, "k"), lw=1.4)
+                    ax.plot(*r.start[:2], "k^")
+                    ax.plot(*r.goal[:2], "k*", ms=10)
+                    ax.set_title(f"{m}: ep {r.episode} {r.outcome}", fontsize=8)
+                    ax.autoscale_view()
+            fig.suptitle(
+                f"{scenario}: sample episodes (green success, red collision, " "orange timeout)",
+                fontsize=9,
+            )
+        fig.tight_layout()
+        fig.savefig(out / f"trajectories_{scenario}.png", dpi=120)
+        plt.close(fig)
