@@ -1,0 +1,146 @@
+"""The evaluation harness: metrics on hand-made logs, reproducible episodes on both paths, and the
+report (tables, figures) from a tiny real run."""
+
+import json
+import math
+import shutil
+
+import numpy as np
+import pytest
+import uav_fusion_nav_sim as sim
+
+from uav_fusion_nav_trainer.harness import (
+    EpisodeRecord,
+    aggregate,
+    episode_metrics,
+    main,
+    parse_method,
+    run_in_process,
+    run_ros,
+)
+from uav_fusion_nav_trainer.paths import repo_root, resolve_scenario
+from uav_fusion_nav_trainer.report import load_records, summarise, tables_markdown
+
+
+def _rec(outcome, steps, path=10.0, ret=1.0, seed=0, safety=None, method="M"):
+    return EpisodeRecord(
+        method, "s", seed, 0, outcome, steps, path, ret, safety_interventions=safety
+    )
+
+
+def test_metrics_count_every_outcome_and_average_successes_only():
+    recs = [
+        _rec("success", 50, 20.0),
+        _rec("success", 60, 22.0),
+        _rec("collision", 10, 3.0),
+        _rec("out_of_bounds", 30, 9.0),
+        _rec("timeout", 70, 25.0),
+    ]
+    m = episode_metrics(recs)
+    assert (m["SR"], m["CR"], m["OR"], m["TR"]) == (0.4, 0.2, 0.2, 0.2)
+    assert m["ATS"] == 55.0 and m["path_m"] == 21.0 and m["n"] == 5
+    assert math.isnan(m["safety"])  # in-process: no safety filter
+    m = episode_metrics([_rec("success", 10, safety=2), _rec("collision", 30, safety=2)])
+    assert m["safety"] == pytest.approx(4 / 40)
+
+
+def test_metrics_of_empty_and_all_failed_logs():
+    m = episode_metrics([])
+    assert m["n"] == 0 and all(math.isnan(m[k]) for k in ("SR", "ATS", "path_m"))
+    m = episode_metrics([_rec("collision", 5), _rec("timeout", 70)])
+    assert m["SR"] == 0.0 and math.isnan(m["ATS"]) and math.isnan(m["path_m"])
+
+
+def test_aggregate_is_mean_and_sd_over_seeds_ignoring_nan():
+    agg = aggregate([{"SR": 0.5, "ATS": 40.0}, {"SR": 1.0, "ATS": float("nan")}])
+    assert agg["SR"] == (0.75, 0.25) and agg["ATS"] == (40.0, 0.0)
+
+
+def test_summary_rows_group_by_path_method_scenario_and_seed():
+    recs = [_rec("success", 50, seed=0), _rec("collision", 9, seed=0), _rec("success", 40, seed=1)]
+    recs.append(_rec("timeout", 70, seed=0, method="N"))
+    rows = summarise(recs, {("in-process", "M", "s"): [1.0, 3.0]})
+    m = next(r for r in rows if r["method"] == "M")
+    assert m["seeds"] == 2 and m["episodes"] == 3
+    assert m["SR_mean"] == pytest.approx(0.75) and m["SR_sd"] == pytest.approx(0.25)
+    assert m["ASDT_ms_mean"] == 2.0
+    md = tables_markdown(rows)
+    assert "| M | 75.0 ± 25.0 |" in md and "| N | 0.0 ± 0.0 |" in md
+
+
+def test_parse_method():
+    assert parse_method("dwa").kind == "planner"
+    m = parse_method(f"Mine={repo_root() / 'models/sacp_fusion'}")
+    assert m.name == "Mine" and m.kind == "model" and m.sensors == "fusion"
+    assert parse_method(str(repo_root() / "models/sacp_fusion")).name == "SAC-P"
+    with pytest.raises(FileNotFoundError, match="manifest"):
+        parse_method("/nonexistent/model")
+
+
+def test_episodes_are_the_same_whatever_the_batching():
+    apf = parse_method("apf")
+    a = run_in_process(apf, "mission_1", 5, 5, num_envs=1, trajectories=1)
+    b = run_in_process(apf, "mission_1", 5, 5, num_envs=3, trajectories=0)
+    key = [(r.episode, r.outcome, r.steps, round(r.path_length_m, 6)) for r in a]
+    assert key == [(r.episode, r.outcome, r.steps, round(r.path_length_m, 6)) for r in b]
+    scenario = sim.load_scenario(str(resolve_scenario("mission_1")))
+    for r in a:  # each record is episode (seed, index) of the C++ generator
+        ep = sim.generate_episode(scenario, 5, r.episode)
+        assert r.start == list(ep["start"]) and r.goal == list(ep["goal"])
+    assert a[0].trajectory and len(a[0].trajectory) == a[0].steps + 1
+    assert a[0].obstacles and a[1].trajectory is None
+
+
+def test_cli_writes_jsonl_tables_and_figures_and_redraws(tmp_path):
+    out = tmp_path / "run"
+    argv = [
+        "--methods",
+        "apf",
+        "dwa",
+        "--scenarios",
+        "mission_1",
+        "generalization_1",
+        "--seeds",
+        "0",
+        "1",
+        "--episodes",
+        "3",
+        "--out",
+        str(out),
+        "--timing-decisions",
+        "5",
+    ]
+    assert main(argv) == 0
+    for f in (
+        "episodes.jsonl",
+        "summary.csv",
+        "tables.md",
+        "sr_bars.png",
+        "trajectories_mission_1.png",
+        "trajectories_generalization_1.png",
+    ):
+        assert (out / f).stat().st_size > 0, f
+    recs = load_records(out / "episodes.jsonl")
+    assert len(recs) == 2 * 2 * 2 * 3
+    assert {r.method for r in recs} == {"APF", "DWA"}
+    tables = (out / "tables.md").read_text()
+    assert "## mission_1 (in-process, 2 seeds x 3 episodes)" in tables and "| DWA |" in tables
+    (out / "tables.md").unlink()
+    assert main(["--report-only", "--out", str(out)]) == 0
+    assert (out / "tables.md").read_text().count("| APF |") == 2
+
+
+@pytest.mark.skipif(shutil.which("roslaunch") is None, reason="needs the catkin workspace")
+def test_ros_path_flies_the_same_episodes_through_the_stack(tmp_path):
+    scenario = str(repo_root() / "test/data/easy.yaml")
+    apf = parse_method("apf")
+    # safety filter as a pass-through, so that the commands are the planner's own on both paths
+    ros = run_ros(apf, scenario, 3, 2, safety=False, timeout_s=120, log=tmp_path / "launch.log")
+    local = run_in_process(apf, scenario, 3, 2)
+    assert [r.episode for r in ros] == [0, 1] and all(r.path == "ros" for r in ros)
+    assert [r.outcome for r in ros] == [r.outcome for r in local] == ["success", "success"]
+    for r, q in zip(ros, local, strict=True):
+        assert r.safety_interventions == 0 and r.decision_ms
+        assert abs(r.steps - q.steps) <= 2  # same episode, same planner, same sensors
+    json.dumps([r.to_json() for r in ros])
+    assert np.isfinite([t for r in ros for t in r.decision_ms]).all()
