@@ -152,6 +152,7 @@ class SimNodelet : public nodelet::Nodelet {
       j["steps"] = sim_->stepCount();
       j["return"] = sim_->episodeReturn();
       j["path_length_m"] = sim_->pathLength();
+      j["final_distance_m"] = sim_->distanceToGoal();
       j["sim_time_s"] = sim_->simTime();
       j["wall_time_s"] = wall_s;
       for (int i = 0; i < RewardBreakdown::kCount; ++i) {

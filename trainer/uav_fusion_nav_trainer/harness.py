@@ -94,6 +94,7 @@ class EpisodeRecord:
     steps: int
     path_length_m: float
     episode_return: float
+    final_distance_m: float | None = None  #: distance to the goal when it ended (m)
     path: str = "in-process"  #: or "ros"
     safety_interventions: int | None = None  #: steps the safety filter changed (ROS path)
     decision_ms: list[float] | None = None  #: per-decision times where measured (ROS path)
@@ -170,6 +171,7 @@ def run_in_process(
                 steps=sim.step_count,
                 path_length_m=float(sim.path_length_m),
                 episode_return=float(sim.episode_return),
+                final_distance_m=round(float(info["distance_to_goal_m"]), 3),
                 start=list(ep["start"]),
                 goal=list(ep["goal"]),
             )
@@ -216,13 +218,13 @@ def decision_times_ms(
 
 def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
     """SR, CR, OR, TR (rates), ATS (mean steps of successes), path length (mean over
-    successes, m), return, safety share (interventions per step, where known), and n."""
+    successes, m), return, safety share (interventions per step, where known), d_timeout (mean
+    distance to the goal of the timed-out episodes, m) and n."""
     recs = list(records)
     nan = float("nan")
     if not recs:
-        return {k: nan for k in ("SR", "CR", "OR", "TR", "ATS", "path_m", "return", "safety")} | {
-            "n": 0
-        }
+        keys = ("SR", "CR", "OR", "TR", "ATS", "path_m", "return", "safety", "d_timeout")
+        return {k: nan for k in keys} | {"n": 0}
     out = np.array([r.outcome for r in recs])
     ok = out == "success"
     steps = np.array([r.steps for r in recs], float)
@@ -233,6 +235,8 @@ def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
         if known
         else nan
     )
+    timed_out = [r.final_distance_m for r in recs if r.outcome == "timeout"]
+    timed_out = [d for d in timed_out if d is not None]
     return {
         "SR": float(ok.mean()),
         "CR": float((out == "collision").mean()),
@@ -242,6 +246,7 @@ def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
         "path_m": float(path[ok].mean()) if ok.any() else nan,
         "return": float(np.mean([r.episode_return for r in recs])),
         "safety": float(safety),
+        "d_timeout": float(np.mean(timed_out)) if timed_out else nan,
         "n": len(recs),
     }
 
@@ -330,6 +335,7 @@ def run_ros(
                 steps=int(j["steps"]),
                 path_length_m=float(j["path_length_m"]),
                 episode_return=float(j["return"]),
+                final_distance_m=j.get("final_distance_m"),
                 path="ros",
                 safety_interventions=int(sum(d["modified"])) if safety else 0,
                 decision_ms=[round(x, 3) for x in d["ms"]] or None,
@@ -378,9 +384,22 @@ def build_parser():
     p.add_argument("--trajectories", type=int, default=3, help="episodes per group to trace")
     p.add_argument("--num-envs", type=int, default=8, help="in-process episodes in flight")
     p.add_argument(
+        "--sim-config",
+        type=Path,
+        default=None,
+        help="in-process: simulator config (default config/sim.yaml), e.g. a longer T_max",
+    )
+    p.add_argument(
         "--timing-decisions", type=int, default=200, help="batch-1 decisions timed (0: skip)"
     )
     p.add_argument("--report-only", action="store_true", help="redraw from OUT/episodes.jsonl")
+    p.add_argument(
+        "--merge",
+        nargs="+",
+        type=Path,
+        default=None,
+        help="with --report-only: combine these runs' episodes.jsonl and timings.json into OUT",
+    )
     return p
 
 
@@ -398,10 +417,25 @@ def main(argv: list[str] | None = None) -> int:
     if args.report_only:
         if args.out is None:
             raise SystemExit("--report-only needs --out")
-        write_report(args.out, load_records(args.out / "episodes.jsonl"), None, command)
+        records, timings = [], {}
+        for d in args.merge or [args.out]:
+            records += load_records(d / "episodes.jsonl")
+            if (d / "timings.json").exists():
+                for k, v in json.loads((d / "timings.json").read_text()).items():
+                    timings[tuple(k.split("|"))] = v
+        args.out.mkdir(parents=True, exist_ok=True)
+        if args.merge:
+            with (args.out / "episodes.jsonl").open("w") as f:
+                f.writelines(r.to_json() + "\n" for r in records)
+            (args.out / "timings.json").write_text(
+                json.dumps({"|".join(k): v for k, v in timings.items()})
+            )
+        write_report(args.out, records, timings, command)
         print((args.out / "tables.md").read_text())
         return 0
     methods = [parse_method(m) for m in args.methods]
+    if args.sim_config and args.path != "in-process":
+        raise SystemExit("--sim-config applies to the in-process path only")
     paths = ["in-process", "ros"] if args.path == "both" else [args.path]
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
@@ -426,6 +460,7 @@ def main(argv: list[str] | None = None) -> int:
                             args.episodes,
                             args.num_envs,
                             args.trajectories,
+                            sim_config=str(args.sim_config) if args.sim_config else None,
                             progress=bar.update,
                         )
                     records += recs
@@ -440,7 +475,11 @@ def main(argv: list[str] | None = None) -> int:
                     )
                 if path == "in-process" and args.timing_decisions > 0:
                     timings[(path, method.name, Path(scenario).stem)] = decision_times_ms(
-                        method, scenario, args.seeds[0], args.timing_decisions
+                        method,
+                        scenario,
+                        args.seeds[0],
+                        args.timing_decisions,
+                        str(args.sim_config) if args.sim_config else None,
                     ).tolist()
     bar.close()
     rows = summarise(records, timings)

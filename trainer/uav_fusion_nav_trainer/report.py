@@ -22,7 +22,19 @@ from .harness import EpisodeRecord, aggregate, episode_metrics
 
 __all__ = ["load_records", "summarise", "write_report"]
 
-METRICS = ("SR", "CR", "OR", "TR", "ATS", "path_m", "return", "safety", "ASDT_ms", "ASDT_p99_ms")
+METRICS = (
+    "SR",
+    "CR",
+    "OR",
+    "TR",
+    "ATS",
+    "path_m",
+    "return",
+    "safety",
+    "d_timeout",
+    "ASDT_ms",
+    "ASDT_p99_ms",
+)
 PERCENT = {"SR", "CR", "OR", "TR", "safety"}
 
 
@@ -95,15 +107,38 @@ def tables_markdown(rows: list[dict[str, Any]], command: str = "") -> str:
         out += [f"Command: `{command}`", ""]
     out += [
         "Rates in % (mean ± SD over seeds), ATS in decision steps over successful episodes,",
-        "path length in m over successful episodes, safety = share of steps the safety filter",
+        "path length in m over successful episodes, d@timeout = mean distance to the goal left",
+        "when an episode timed out (m), safety = share of steps the safety filter",
         "changed the command (ROS path only), ASDT = mean and p99 time per decision in ms",
         "(in-process: the exported files or the C++ planner at batch 1 through Python, one",
         "thread; ROS: decision_stats total_ms of the decision nodelet, a model's CNN running",
         "before it in depth_encoder).",
         "",
     ]
-    heads = ["SR %", "CR %", "OR %", "TR %", "ATS", "path m", "safety %", "ASDT ms", "p99 ms"]
-    keys = ["SR", "CR", "OR", "TR", "ATS", "path_m", "safety", "ASDT_ms", "ASDT_p99_ms"]
+    heads = [
+        "SR %",
+        "CR %",
+        "OR %",
+        "TR %",
+        "ATS",
+        "path m",
+        "d@timeout m",
+        "safety %",
+        "ASDT ms",
+        "p99 ms",
+    ]
+    keys = [
+        "SR",
+        "CR",
+        "OR",
+        "TR",
+        "ATS",
+        "path_m",
+        "d_timeout",
+        "safety",
+        "ASDT_ms",
+        "ASDT_p99_ms",
+    ]
     by: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
         by[(r["path"], r["scenario"])].append(r)
