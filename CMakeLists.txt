@@ -155,6 +155,7 @@ if(CATKIN_ENABLE_TESTING)
 
   add_rostest(test/ros/lidar_downsample_nodelet.test)
   add_rostest(test/ros/sim.test)
+  add_rostest(test/ros/invalid_parameters.test)
   add_rostest(test/ros/apf_planner_nodelet.test)
   add_rostest(test/ros/dwa_planner_nodelet.test)
   add_rostest(test/ros/safety_filter_nodelet.test)

@@ -41,7 +41,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       ros_params::get(pnh, "margin_m", c.margin_m);
       ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
       ros_params::get(pnh, "odom_frame", odom_frame_);
-      ros_params::validate(pnh, "", c);
+      ros_params::validate(pnh, "", c, "safety.");
       if (!(stale_timeout_s_ > 0)) throw std::invalid_argument("'" + pnh.resolveName("stale_timeout_s") + "' must be > 0");
       checker_ = std::make_unique<SafetyChecker>(c, uav);
     } catch (const ConfigError& e) {

@@ -33,13 +33,17 @@ YAML::Node getTree(const ros::NodeHandle& nh, const std::string& name);
 std::string paramName(const ros::NodeHandle& nh, const std::string& ns, const std::string& field);
 
 /// Runs config.validate(); on ConfigError rethrows with the fully resolved parameter name
-/// (`prefix` + field) so the user sees which parameter to fix.
+/// (`prefix` + field, with `strip` removed from the field's start, e.g. "safety." when the
+/// struct's fields are the nodelet's own private parameters) so the user sees which one to fix.
 template <typename Config>
-void validate(const ros::NodeHandle& nh, const std::string& prefix, const Config& config) {
+void validate(const ros::NodeHandle& nh, const std::string& prefix, const Config& config,
+              const std::string& strip = "") {
   try {
     config.validate();
   } catch (const ConfigError& e) {
-    throw std::invalid_argument("invalid parameter '" + paramName(nh, prefix, e.field()) +
+    std::string field = e.field();
+    if (!strip.empty() && field.rfind(strip, 0) == 0) field = field.substr(strip.size());
+    throw std::invalid_argument("invalid parameter '" + paramName(nh, prefix, field) +
                                 "': " + e.reason());
   }
 }
