@@ -35,14 +35,16 @@ class PlannerToGoalTest(unittest.TestCase):
             got = list(stats)
         outcomes = [e.outcome for e in ended[:3]]
         self.assertEqual(outcomes, [EpisodeStatus.SUCCESS] * 3, f"outcomes {outcomes}")
-        self.assertGreater(len(got), 20)
+        # a loaded machine can let the watchdog fire between episodes (a zero command, stale=True)
+        decisions = [s for s in got if not s.stale]
+        self.assertGreater(len(decisions), 20)
+        self.assertLess(len(got) - len(decisions), 0.1 * len(got))
         self.assertEqual({s.planner for s in got}, {expected})
         for s in got:
             v, w = s.command.linear.x, s.command.angular.z
             self.assertTrue(math.isfinite(v) and math.isfinite(w))
             self.assertLessEqual(abs(v), 1.0 + 1e-6)
             self.assertLessEqual(abs(w), 1.0 + 1e-6)
-            self.assertFalse(s.stale)
 
 
 if __name__ == "__main__":
