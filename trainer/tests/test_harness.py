@@ -128,6 +128,10 @@ def test_cli_writes_jsonl_tables_and_figures_and_redraws(tmp_path):
     (out / "tables.md").unlink()
     assert main(["--report-only", "--out", str(out)]) == 0
     assert (out / "tables.md").read_text().count("| APF |") == 2
+    merged = tmp_path / "merged"  # runs made separately combine into one report
+    assert main(["--report-only", "--merge", str(out), str(out), "--out", str(merged)]) == 0
+    assert len(load_records(merged / "episodes.jsonl")) == 2 * len(recs)
+    assert (merged / "sr_bars.png").exists() and (merged / "timings.json").exists()
 
 
 @pytest.mark.skipif(shutil.which("roslaunch") is None, reason="needs the catkin workspace")
