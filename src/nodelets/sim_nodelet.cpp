@@ -182,11 +182,15 @@ class SimNodelet : public nodelet::Nodelet {
   void stepOnce(double v, double w) {
     if (finished_ || sim_->outcome() != Outcome::kRunning) return;
     sim_->step(v, w);
-    publishAll();
-    if (sim_->outcome() != Outcome::kRunning) finishEpisode();
+    // An episode's last step goes out without sensor frames: in lockstep every command steps the
+    // sim, so a decision on the final observation would land as the next episode's first command.
+    const bool ended = sim_->outcome() != Outcome::kRunning;
+    publishAll(false, !ended);
+    if (ended) finishEpisode();
   }
 
-  void publishAll(bool republish = false) {
+  /// Clock, odom, tf and EpisodeStatus; with `sensors` also the cloud and the depth image.
+  void publishAll(bool republish = false, bool sensors = true) {
     const ros::Time t = stamp();
     rosgraph_msgs::Clock clock;
     clock.clock = t;
@@ -195,14 +199,16 @@ class SimNodelet : public nodelet::Nodelet {
                                                           odom_frame_, base_frame_, t);
     if (!republish) tf_.sendTransform(conversions::odomTransform(odom));  // tf rejects repeated stamps
     odom_pub_.publish(odom);
-    sensor_msgs::PointCloud2Ptr cloud(new sensor_msgs::PointCloud2);
-    conversions::toPointCloud2(sim_->lidarPoints(), lidar_frame_, t, cloud.get());
-    cloud_pub_.publish(cloud);
-    const DepthCameraConfig& cam = sim_->config().camera;
-    sensor_msgs::ImagePtr depth(new sensor_msgs::Image);
-    conversions::toDepthImage(sim_->depthImage(), cam.width, cam.height, camera_frame_, t, depth.get());
-    depth_pub_.publish(depth);
-    info_pub_.publish(conversions::cameraInfo(cam, camera_frame_, t));
+    if (sensors) {
+      sensor_msgs::PointCloud2Ptr cloud(new sensor_msgs::PointCloud2);
+      conversions::toPointCloud2(sim_->lidarPoints(), lidar_frame_, t, cloud.get());
+      cloud_pub_.publish(cloud);
+      const DepthCameraConfig& cam = sim_->config().camera;
+      sensor_msgs::ImagePtr depth(new sensor_msgs::Image);
+      conversions::toDepthImage(sim_->depthImage(), cam.width, cam.height, camera_frame_, t, depth.get());
+      depth_pub_.publish(depth);
+      info_pub_.publish(conversions::cameraInfo(cam, camera_frame_, t));
+    }
     episode_pub_.publish(conversions::episodeStatus(*sim_, odom_frame_, t));
     last_publish_ = ros::WallTime::now();
   }
