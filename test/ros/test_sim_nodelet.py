@@ -40,6 +40,7 @@ class SimNodeletTest(unittest.TestCase):
         cls.latest = {}
         cls.counts = {}
         cls.statuses = []  # every EpisodeStatus, in order
+        cls.cloud_stamps = []  # stamps of every velodyne_points message
         cls.cv = threading.Condition()
         cls.subs = [
             rospy.Subscriber(t, k, cls.on_msg, callback_args=t)
@@ -61,6 +62,8 @@ class SimNodeletTest(unittest.TestCase):
             cls.counts[topic] = cls.counts.get(topic, 0) + 1
             if topic == "episode":
                 cls.statuses.append(msg)
+            if topic == "velodyne_points":
+                cls.cloud_stamps.append(msg.header.stamp)
             cls.cv.notify_all()
 
     def wait_for(self, pred, timeout=10.0, what="condition"):
@@ -173,6 +176,31 @@ class SimNodeletTest(unittest.TestCase):
         self.assertAlmostEqual(
             status.header.stamp.to_sec() - clock0, 0.4 * (k + 1), places=6
         )
+
+    def test_3b_last_step_has_no_sensor_frames(self):
+        """In lockstep every command steps the sim: a decision on an episode's final observation
+        would become the next episode's first command, so that observation has no sensor frames."""
+        self.reset(seed=3, index=4)
+        for _ in range(70):  # straight on into mission 1's obstacle at (-3, 0.5)
+            status = self.step(1.0, 0.0)
+            if status.outcome != EpisodeStatus.RUNNING:
+                break
+        self.assertNotEqual(status.outcome, EpisodeStatus.RUNNING)
+        time.sleep(0.5)
+        with self.cv:
+            clouds = set(self.cloud_stamps)
+            running = [
+                s.header.stamp
+                for s in self.statuses
+                if s.episode_index == 4
+                and s.outcome == EpisodeStatus.RUNNING
+                and s.step > 0
+            ]
+        self.assertNotIn(status.header.stamp, clouds)
+        self.assertGreater(len(running), 5)
+        self.assertTrue(
+            all(t in clouds for t in running[-5:])
+        )  # running steps do have clouds
 
     def test_4_reset_service(self):
         res = self.reset(seed=5, index=7)
