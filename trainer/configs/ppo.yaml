@@ -5,7 +5,7 @@ algo: ppo
 ppo:
   gamma: 0.99
   gae_lambda: 0.95
-  lr: 1.0e-4             # 3e-4 (SB3 default) peaked at 58 % at 100k, then collapsed to 0 % (runs/ppo_s0)
+  lr: 3.0e-4             # SB3 default; 1e-4 with target_kl 0.02 (runs/ppo_v2_s0) did no better (docs/training.md)
   n_steps: 256           # decisions per env per rollout: 2048 transitions with 8 envs
   epochs: 10
   minibatch_size: 256
@@ -13,7 +13,7 @@ ppo:
   vf_coef: 0.5
   ent_coef: 0.0
   max_grad_norm: 0.5
-  target_kl: 0.02        # stop an update's epochs early beyond this approximate KL
+  target_kl: 0.05
   reward_scale: 0.05
   hidden: [256, 256]
 encoder: {samples: 20000, iterations: 800, batch_size: 64, lr: 1.0e-3, num_envs: 8, scenario: training}
