@@ -16,8 +16,13 @@ same episodes (start, goal, obstacle layout, sensor noise).
 
 from __future__ import annotations
 
-import json
 import os
+
+# One BLAS thread, set before torch is first imported (see train.py): ASDT is a one-core figure.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import json  # noqa: E402
 import shutil
 import subprocess
 import sys
