@@ -10,7 +10,7 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import json  # noqa: E402
-from collections.abc import Callable  # noqa: E402
+from collections.abc import Callable, Sequence  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -18,7 +18,30 @@ import torch  # noqa: E402
 
 from .envs import OUTCOMES, UavFusionNavVecEnv  # noqa: E402
 
-__all__ = ["run_episodes", "torchscript_policy"]
+__all__ = ["outcome_metrics", "run_episodes", "torchscript_policy"]
+
+
+def outcome_metrics(
+    outcomes: Sequence[str], steps: Sequence[int], returns: Sequence[float]
+) -> dict[str, float]:
+    """SR, CR, OR, TR (rates of each outcome name), ATS (mean steps of the successes) and the
+    mean return of a list of finished episodes (NaN where undefined, e.g. no episodes)."""
+    out = np.asarray(list(outcomes), dtype=str)
+    st = np.asarray(steps, float)
+    ok = out == "success"
+    nan = float("nan")
+
+    def rate(name: str) -> float:
+        return float((out == name).mean()) if out.size else nan
+
+    return {
+        "SR": rate("success"),
+        "CR": rate("collision"),
+        "OR": rate("out_of_bounds"),
+        "TR": rate("timeout"),
+        "ATS": float(st[ok].mean()) if ok.any() else nan,
+        "return": float(np.mean(returns)) if len(returns) else nan,
+    }
 
 
 def run_episodes(
@@ -47,17 +70,10 @@ def run_episodes(
                     float(info["episode_return"][i]),
                 )
     env.close()
-    out = np.array([results[i][0] for i in range(episodes)])
-    steps = np.array([results[i][1] for i in range(episodes)])
-    ok = out == OUTCOMES.index("success")
-    return {
-        "SR": float(ok.mean()),
-        "CR": float((out == OUTCOMES.index("collision")).mean()),
-        "OR": float((out == OUTCOMES.index("out_of_bounds")).mean()),
-        "TR": float((out == OUTCOMES.index("timeout")).mean()),
-        "ATS": float(steps[ok].mean()) if ok.any() else float("nan"),
-        "return": float(np.mean([results[i][2] for i in range(episodes)])),
-    }
+    eps = [results[i] for i in range(episodes)]
+    return outcome_metrics(
+        [OUTCOMES[o] for o, _, _ in eps], [s for _, s, _ in eps], [r for _, _, r in eps]
+    )
 
 
 def torchscript_policy(model_dir: Path) -> Callable[[dict[str, np.ndarray]], np.ndarray]:

@@ -37,7 +37,7 @@ import numpy as np
 import torch
 
 from .envs import UavFusionNavEnv
-from .evaluate import torchscript_policy
+from .evaluate import outcome_metrics, torchscript_policy
 from .paths import default_sim_config, repo_root
 
 __all__ = [
@@ -227,12 +227,7 @@ def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
     distance to the goal of the timed-out episodes, m) and n."""
     recs = list(records)
     nan = float("nan")
-    if not recs:
-        keys = ("SR", "CR", "OR", "TR", "ATS", "path_m", "return", "safety", "d_timeout")
-        return {k: nan for k in keys} | {"n": 0}
-    out = np.array([r.outcome for r in recs])
-    ok = out == "success"
-    steps = np.array([r.steps for r in recs], float)
+    ok = np.array([r.outcome == "success" for r in recs], bool)
     path = np.array([r.path_length_m for r in recs], float)
     known = [r for r in recs if r.safety_interventions is not None]
     safety = (
@@ -242,14 +237,13 @@ def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
     )
     timed_out = [r.final_distance_m for r in recs if r.outcome == "timeout"]
     timed_out = [d for d in timed_out if d is not None]
+    m = outcome_metrics(
+        [r.outcome for r in recs], [r.steps for r in recs], [r.episode_return for r in recs]
+    )
     return {
-        "SR": float(ok.mean()),
-        "CR": float((out == "collision").mean()),
-        "OR": float((out == "out_of_bounds").mean()),
-        "TR": float((out == "timeout").mean()),
-        "ATS": float(steps[ok].mean()) if ok.any() else nan,
+        **{k: m[k] for k in ("SR", "CR", "OR", "TR", "ATS")},
         "path_m": float(path[ok].mean()) if ok.any() else nan,
-        "return": float(np.mean([r.episode_return for r in recs])),
+        "return": m["return"],
         "safety": float(safety),
         "d_timeout": float(np.mean(timed_out)) if timed_out else nan,
         "n": len(recs),
@@ -350,6 +344,18 @@ def run_ros(
     return sorted(records, key=lambda r: r.episode)
 
 
+def save_timings(path: Path, timings: dict[tuple[str, str, str], list[float]]) -> None:
+    """timings.json: ``"path|method|scenario" -> [ms, ...]``."""
+    path.write_text(json.dumps({"|".join(k): v for k, v in timings.items()}))
+
+
+def load_timings(path: Path) -> dict[tuple[str, str, str], list[float]]:
+    """Inverse of :func:`save_timings` (empty if the file is missing)."""
+    if not path.exists():
+        return {}
+    return {tuple(k.split("|")): v for k, v in json.loads(path.read_text()).items()}
+
+
 def set_threads() -> None:
     """One LibTorch/BLAS thread: the harness measures what one core does."""
     torch.set_num_threads(1)
@@ -425,16 +431,12 @@ def main(argv: list[str] | None = None) -> int:
         records, timings = [], {}
         for d in args.merge or [args.out]:
             records += load_records(d / "episodes.jsonl")
-            if (d / "timings.json").exists():
-                for k, v in json.loads((d / "timings.json").read_text()).items():
-                    timings[tuple(k.split("|"))] = v
+            timings.update(load_timings(d / "timings.json"))
         args.out.mkdir(parents=True, exist_ok=True)
         if args.merge:
             with (args.out / "episodes.jsonl").open("w") as f:
                 f.writelines(r.to_json() + "\n" for r in records)
-            (args.out / "timings.json").write_text(
-                json.dumps({"|".join(k): v for k, v in timings.items()})
-            )
+            save_timings(args.out / "timings.json", timings)
         write_report(args.out, records, timings, command)
         print((args.out / "tables.md").read_text())
         return 0
@@ -491,9 +493,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.out:
         jsonl.close()
         write_report(args.out, records, timings, command)
-        (args.out / "timings.json").write_text(
-            json.dumps({"|".join(k): v for k, v in timings.items()})
-        )
+        save_timings(args.out / "timings.json", timings)
         if args.path == "both":
             _paths_check(args.out, rows)
         print((args.out / "tables.md").read_text())

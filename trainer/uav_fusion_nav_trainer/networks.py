@@ -45,6 +45,7 @@ __all__ = [
     "ValueFunction",
     "count_parameters",
     "mlp",
+    "soft_update",
     "tanh_gaussian_log_prob",
     "to_torchscript",
 ]
@@ -69,6 +70,13 @@ def mlp(in_dim: int, hidden: tuple[int, ...], out_dim: int | None = None) -> nn.
     if out_dim is not None:
         layers.append(nn.Linear(d, out_dim))
     return nn.Sequential(*layers)
+
+
+@torch.no_grad()
+def soft_update(net: nn.Module, target: nn.Module, tau: float) -> None:
+    """EMA target update ``theta' <- tau theta + (1 - tau) theta'`` (SAC-P, TD3, DDPG)."""
+    for p, pt in zip(net.parameters(), target.parameters(), strict=True):
+        pt.mul_(1.0 - tau).add_(p, alpha=tau)
 
 
 def count_parameters(module: nn.Module, trainable_only: bool = True) -> int:

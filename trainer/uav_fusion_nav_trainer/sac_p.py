@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from .networks import ACTION_DIM, Actor, Critic
+from .networks import ACTION_DIM, Actor, Critic, soft_update
 
 __all__ = ["SACP", "SACPConfig"]
 
@@ -131,11 +131,7 @@ class SACP:
         alpha_loss.backward()
         self.alpha_opt.step()
 
-        with torch.no_grad():
-            for p, pt in zip(
-                self.critic.parameters(), self.critic_target.parameters(), strict=False
-            ):
-                pt.mul_(1.0 - cfg.tau).add_(p, alpha=cfg.tau)
+        soft_update(self.critic, self.critic_target, cfg.tau)
         self.updates += 1
         td = (0.5 * (td1.abs() + td2.abs())).detach().numpy()
         metrics = {

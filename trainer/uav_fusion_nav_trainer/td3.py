@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from .networks import ACTION_DIM, Critic, DeterministicActor
+from .networks import ACTION_DIM, Critic, DeterministicActor, soft_update
 
 __all__ = ["TD3", "TD3Config"]
 
@@ -138,13 +138,8 @@ class TD3:
             self.actor_opt.step()
             self.critic.requires_grad_(True)
             self._actor_loss = float(actor_loss)
-            with torch.no_grad():
-                for net, target in (
-                    (self.critic, self.critic_target),
-                    (self.actor, self.actor_target),
-                ):
-                    for p, pt in zip(net.parameters(), target.parameters(), strict=True):
-                        pt.mul_(1.0 - cfg.tau).add_(p, alpha=cfg.tau)
+            soft_update(self.critic, self.critic_target, cfg.tau)
+            soft_update(self.actor, self.actor_target, cfg.tau)
         td_np = td.detach().numpy()
         return td_np, {
             "loss/critic": float(critic_loss),
