@@ -72,9 +72,12 @@ class SimNodeletTest(unittest.TestCase):
         self.assertTrue(ok, f"timed out waiting for {what}")
 
     def reset(self, scenario="", seed=3, index=0):
+        with self.cv:
+            n = len(self.statuses)
         res = self.reset_srv(scenario, seed, index)
+        # the reset's own status, not an earlier step-0 status of the same index
         self.wait_for(
-            lambda: "episode" in self.latest
+            lambda: len(self.statuses) > n
             and self.latest["episode"].step == 0
             and self.latest["episode"].episode_index == index,
             what="reset status",
@@ -120,9 +123,21 @@ class SimNodeletTest(unittest.TestCase):
         self.assertEqual(
             (odom.header.frame_id, odom.child_frame_id), ("odom", "base_link")
         )
-        # All data of one step carries the sim clock's stamp.
+        # All data of one step carries the sim clock's stamp (topics arrive on separate
+        # connections: wait until the reset's messages have all arrived, then compare).
+        step_topics = (
+            "velodyne_points",
+            "camera/depth/image_rect_raw",
+            "odom",
+            "episode",
+        )
+        self.wait_for(
+            lambda: len({self.latest[t].header.stamp for t in step_topics}) == 1,
+            timeout=5,
+            what="one step's messages",
+        )
         stamp = self.latest["/clock"].clock
-        for t in ("velodyne_points", "camera/depth/image_rect_raw", "odom", "episode"):
+        for t in step_topics:
             self.assertEqual(self.latest[t].header.stamp, stamp, t)
         self.assertEqual(self.latest["goal"].header.frame_id, "odom")
 
