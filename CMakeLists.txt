@@ -57,8 +57,10 @@ add_library(uav_fusion_nav_core
   src/core/depth_preprocessor.cpp
   src/core/dwa_planner.cpp
   src/core/geometry.cpp
+  src/core/grid_path.cpp
   src/core/lidar_downsampler.cpp
   src/core/observation.cpp
+  src/core/oracle_planner.cpp
   src/core/planner.cpp
   src/core/ray_caster.cpp
   src/core/safety_checker.cpp
@@ -132,6 +134,8 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_config_error.cpp
     test/core/test_depth_preprocessor.cpp
     test/core/test_lidar_downsampler.cpp
+    test/core/test_oracle.cpp
+    test/core/test_perception.cpp
     test/core/test_planners.cpp
     test/core/test_ray_caster.cpp
     test/core/test_safety_checker.cpp

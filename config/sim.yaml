@@ -15,7 +15,7 @@ lidar:                        # VLP-16-like
   rings: 16
   elevation_min_deg: -15.0
   elevation_max_deg: 15.0
-  azimuth_resolution_deg: 1.0 # VLP-16 does 0.1-0.4; 1.0 keeps training fast (bins are 2.8 deg)
+  azimuth_resolution_deg: 0.4 # VLP-16 does 0.1-0.4; 0.4 still hits a 0.05 m pole at 8 m (0.72 deg wide)
   range_min_m: 0.1
   range_max_m: 100.0
   noise_std_m: 0.03

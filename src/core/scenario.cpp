@@ -1,9 +1,12 @@
 #include "uav_fusion_nav/core/scenario.h"
 
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
+#include <utility>
 
 #include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/grid_path.h"
 #include "uav_fusion_nav/core/rng.h"
 #include "uav_fusion_nav/core/yaml_reader.h"
 
@@ -83,6 +86,43 @@ RandomShape parseRandomShape(YamlReader r) {
   return s;
 }
 
+Structures parseStructures(YamlReader r, Structures::Kind kind) {
+  Structures st;
+  st.kind = kind;
+  std::vector<int> count;
+  r.require("count", count);
+  if (count.size() != 2) r.fail("count", "must be [min, max]");
+  st.count_min = count[0];
+  st.count_max = count[1];
+  std::string orientation = "across";
+  r.get("orientation", orientation);
+  if (orientation != "across" && orientation != "any") {
+    r.fail("orientation", "value '" + orientation + "' is not one of: across, any");
+  }
+  st.across = orientation == "across";
+  getInterval(r, "position", st.position);
+  getInterval(r, "angle_jitter_rad", st.angle_jitter_rad);
+  getInterval(r, "length_m", st.length_m);
+  getInterval(r, "height_m", st.height_m);
+  if (kind == Structures::Kind::kWall) {
+    getInterval(r, "thickness_m", st.thickness_m);
+    std::vector<int> openings;
+    r.get("openings", openings);
+    if (!openings.empty()) {
+      if (openings.size() != 2) r.fail("openings", "must be [min, max]");
+      st.openings_min = openings[0];
+      st.openings_max = openings[1];
+    }
+    getInterval(r, "opening_m", st.opening_m);
+  } else {
+    getInterval(r, "gap_m", st.gap_m);
+    getInterval(r, "radius_m", st.radius_m);
+  }
+  r.get("max_attempts", st.max_attempts);
+  r.finish();
+  return st;
+}
+
 void requireObstacle(const Obstacle& o, const std::string& field) {
   requireInRange(field + ".height_m", o.height_m, 0.01, 100.0);
   if (o.shape == ObstacleShape::kCylinder) {
@@ -123,7 +163,45 @@ Scenario loadScenario(const std::string& path) {
     ro.get("min_gap_m", s.random.min_gap_m);
     ro.get("clearance_m", s.random.clearance_m);
     ro.get("max_attempts", s.random.max_attempts);
+    ro.get("on_path_fraction", s.random.on_path_fraction);
+    getInterval(ro, "on_path_offset_m", s.random.on_path_offset_m);
     ro.finish();
+  }
+  for (auto& w : r.sequence("walls")) s.structures.push_back(parseStructures(w, Structures::Kind::kWall));
+  for (auto& w : r.sequence("rows")) s.structures.push_back(parseStructures(w, Structures::Kind::kRow));
+  if (r.has("arena_walls")) {
+    YamlReader aw = r.child("arena_walls");
+    s.arena_walls.enabled = true;
+    aw.get("enabled", s.arena_walls.enabled);
+    aw.get("thickness_m", s.arena_walls.thickness_m);
+    aw.get("height_m", s.arena_walls.height_m);
+    aw.finish();
+  }
+  if (r.has("feasibility")) {
+    YamlReader fr = r.child("feasibility");
+    s.feasibility.require = true;
+    fr.get("require", s.feasibility.require);
+    fr.get("clearance_m", s.feasibility.clearance_m);
+    fr.get("max_path_m", s.feasibility.max_path_m);
+    fr.get("max_tries", s.feasibility.max_tries);
+    fr.finish();
+  }
+  for (auto& c : r.sequence("mixture")) {
+    std::string file;
+    double weight = 1.0;
+    c.require("file", file);
+    c.get("weight", weight);
+    c.finish();
+    std::filesystem::path fp(file);
+    if (fp.is_relative()) fp = std::filesystem::path(path).parent_path() / fp;
+    if (!std::filesystem::exists(fp)) c.fail("file", "no scenario file " + fp.string());
+    s.components.push_back(loadScenario(fp.string()));
+    s.component_weights.push_back(weight);
+  }
+  if (!s.components.empty()) {  // a mixture: its components say how episodes are drawn
+    r.finish();
+    s.validate();
+    return s;
   }
   YamlReader sg = r.child("start_goal");
   for (auto& p : sg.sequence("pairs")) {
@@ -137,8 +215,16 @@ Scenario loadScenario(const std::string& path) {
   }
   if (sg.has("start_region")) s.start_region = parseRegion(sg.child("start_region"));
   if (sg.has("goal_region")) s.goal_region = parseRegion(sg.child("goal_region"));
-  if (s.pairs.empty() && !(sg.has("start_region") && sg.has("goal_region"))) {
-    sg.fail("pairs", "is required unless both start_region and goal_region are given");
+  if (sg.has("anywhere")) {
+    YamlReader an = sg.child("anywhere");
+    s.anywhere.enabled = true;
+    an.get("margin_m", s.anywhere.margin_m);
+    getInterval(an, "distance_m", s.anywhere.distance_m);
+    an.finish();
+  }
+  if (s.pairs.empty() && !s.anywhere.enabled &&
+      !(sg.has("start_region") && sg.has("goal_region"))) {
+    sg.fail("pairs", "is required unless start_region and goal_region, or anywhere, are given");
   }
   sg.get("start_jitter_m", s.start_jitter_m);
   sg.get("goal_jitter_m", s.goal_jitter_m);
@@ -189,78 +275,321 @@ void Scenario::validate() const {
     requireInRange("start_goal.start_jitter_m", start_jitter_m, 0.0, 10.0);
     requireInRange("start_goal.goal_jitter_m", goal_jitter_m, 0.0, 10.0);
     requireInRange("start_goal.yaw_noise_rad", yaw_noise_rad, 0.0, 3.15);
+    requireInRange("random_obstacles.on_path_fraction", random.on_path_fraction, 0.0, 1.0);
+    requireInRange("random_obstacles.on_path_offset_m", random.on_path_offset_m.lo, 0.0, 50.0);
+    if (anywhere.enabled) {
+      requireInRange("start_goal.anywhere.margin_m", anywhere.margin_m, 0.0, 50.0);
+      requireInRange("start_goal.anywhere.distance_m", anywhere.distance_m.lo, 0.0, 1000.0);
+      const double w = arena.x_max - arena.x_min - 2 * anywhere.margin_m;
+      const double h = arena.y_max - arena.y_min - 2 * anywhere.margin_m;
+      if (w <= 0 || h <= 0 || anywhere.distance_m.lo > std::hypot(w, h)) {
+        throw ConfigError("start_goal.anywhere", "no start-goal pair fits the arena with margin " +
+                                                     std::to_string(anywhere.margin_m) +
+                                                     " m and distance " +
+                                                     std::to_string(anywhere.distance_m.lo) + " m");
+      }
+    }
+    for (size_t i = 0; i < structures.size(); ++i) {
+      const Structures& st = structures[i];
+      const std::string f =
+          std::string(st.kind == Structures::Kind::kWall ? "walls[" : "rows[") + std::to_string(i) + "]";
+      requireInRange(f + ".count[0]", st.count_min, 0, 100);
+      requireInRange(f + ".count[1]", st.count_max, st.count_min, 100);
+      requireInRange(f + ".position", st.position.lo, 0.0, 1.0);
+      requireInRange(f + ".position", st.position.hi, 0.0, 1.0);
+      requireInRange(f + ".length_m", st.length_m.lo, 0.1, 1000.0);
+      requireInRange(f + ".height_m", st.height_m.lo, 0.01, 100.0);
+      requireInRange(f + ".thickness_m", st.thickness_m.lo, 0.01, 10.0);
+      requireInRange(f + ".openings[0]", st.openings_min, 0, 20);
+      requireInRange(f + ".openings[1]", st.openings_max, st.openings_min, 20);
+      requireInRange(f + ".opening_m", st.opening_m.lo, 0.1, 100.0);
+      requireInRange(f + ".gap_m", st.gap_m.lo, 0.1, 100.0);
+      requireInRange(f + ".radius_m", st.radius_m.lo, 0.01, 20.0);
+      requireInRange(f + ".max_attempts", st.max_attempts, 1, 100000);
+    }
+    requireInRange("arena_walls.thickness_m", arena_walls.thickness_m, 0.01, 10.0);
+    requireInRange("arena_walls.height_m", arena_walls.height_m, 0.01, 100.0);
+    requireInRange("feasibility.clearance_m", feasibility.clearance_m, 0.0, 10.0);
+    requireInRange("feasibility.max_path_m", feasibility.max_path_m, 0.1, 10000.0);
+    requireInRange("feasibility.max_tries", feasibility.max_tries, 1, 100000);
+    for (size_t i = 0; i < components.size(); ++i) {
+      requireGreater("mixture[" + std::to_string(i) + "].weight", component_weights[i], 0.0);
+    }
   } catch (const ConfigError& e) {
     throw ConfigError(e.field(), source + ": " + e.reason());
   }
 }
 
-Episode generateEpisode(const Scenario& s, uint64_t seed, uint64_t index) {
-  Rng rng(seed, index);
-  Episode ep;
-  ep.seed = seed;
-  ep.index = index;
-  if (!s.pairs.empty()) {
+namespace {
+
+/// The gap between two obstacles' bounding circles (exact for two cylinders, a lower bound else).
+double circleGap(const Obstacle& o, const Obstacle& q) {
+  return std::hypot(o.x_m - q.x_m, o.y_m - q.y_m) - o.boundingRadius() - q.boundingRadius();
+}
+
+/// A lower bound on the gap between a compact obstacle `o` and any obstacle `q` (walls: long
+/// boxes, whose bounding circle says nothing): the larger of the circle gap and the footprint
+/// distance from each centre less the other's bounding radius.
+double footprintGap(const Obstacle& o, const Obstacle& q) {
+  return std::max({circleGap(o, q), q.signedDistance(o.x_m, o.y_m) - o.boundingRadius(),
+                   o.signedDistance(q.x_m, q.y_m) - q.boundingRadius()});
+}
+
+bool clearOfStartGoal(const Obstacle& o, const Episode& ep, double clearance) {
+  return o.signedDistance(ep.start_x_m, ep.start_y_m) >= clearance &&
+         o.signedDistance(ep.goal_x_m, ep.goal_y_m) >= clearance;
+}
+
+/// A box along the segment (ax, ay) -> (bx, by).
+Obstacle segmentBox(double ax, double ay, double bx, double by, double thickness, double height) {
+  Obstacle o;
+  o.shape = ObstacleShape::kBox;
+  o.x_m = 0.5 * (ax + bx);
+  o.y_m = 0.5 * (ay + by);
+  o.size_x_m = std::hypot(bx - ax, by - ay);
+  o.size_y_m = thickness;
+  o.yaw_rad = std::atan2(by - ay, bx - ax);
+  o.height_m = height;
+  return o;
+}
+
+/// Clips the line p + t d (|d| = 1), t in [t0, t1], to the region; false if it misses.
+bool clipToRegion(const Region& r, double px, double py, double dx, double dy, double* t0, double* t1) {
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {px - r.x_min, r.x_max - px, py - r.y_min, r.y_max - py};
+  for (int k = 0; k < 4; ++k) {
+    if (std::abs(p[k]) < 1e-12) {
+      if (q[k] < 0) return false;
+      continue;
+    }
+    const double t = q[k] / p[k];
+    if (p[k] < 0) *t0 = std::max(*t0, t);
+    else *t1 = std::min(*t1, t);
+  }
+  return *t0 < *t1;
+}
+
+void drawStartGoal(const Scenario& s, Rng& rng, uint64_t index, Episode* ep) {
+  if (s.anywhere.enabled) {
+    const AnywhereStartGoal& a = s.anywhere;
+    const Region in{s.arena.x_min + a.margin_m, s.arena.x_max - a.margin_m,
+                    s.arena.y_min + a.margin_m, s.arena.y_max - a.margin_m};
+    // Rejection sampling of the pair; the distance interval is checked against the arena at load.
+    for (int k = 0; k < 1000; ++k) {
+      ep->start_x_m = rng.uniform(in.x_min, in.x_max);
+      ep->start_y_m = rng.uniform(in.y_min, in.y_max);
+      ep->goal_x_m = rng.uniform(in.x_min, in.x_max);
+      ep->goal_y_m = rng.uniform(in.y_min, in.y_max);
+      const double d = std::hypot(ep->goal_x_m - ep->start_x_m, ep->goal_y_m - ep->start_y_m);
+      if (d >= a.distance_m.lo && d <= a.distance_m.hi) break;
+    }
+  } else if (!s.pairs.empty()) {
     const StartGoalPair& p = s.pairs[index % s.pairs.size()];
-    ep.start_x_m = p.start_x_m;
-    ep.start_y_m = p.start_y_m;
-    ep.goal_x_m = p.goal_x_m;
-    ep.goal_y_m = p.goal_y_m;
+    ep->start_x_m = p.start_x_m;
+    ep->start_y_m = p.start_y_m;
+    ep->goal_x_m = p.goal_x_m;
+    ep->goal_y_m = p.goal_y_m;
   } else {
-    ep.start_x_m = rng.uniform(s.start_region.x_min, s.start_region.x_max);
-    ep.start_y_m = rng.uniform(s.start_region.y_min, s.start_region.y_max);
-    ep.goal_x_m = rng.uniform(s.goal_region.x_min, s.goal_region.x_max);
-    ep.goal_y_m = rng.uniform(s.goal_region.y_min, s.goal_region.y_max);
+    ep->start_x_m = rng.uniform(s.start_region.x_min, s.start_region.x_max);
+    ep->start_y_m = rng.uniform(s.start_region.y_min, s.start_region.y_max);
+    ep->goal_x_m = rng.uniform(s.goal_region.x_min, s.goal_region.x_max);
+    ep->goal_y_m = rng.uniform(s.goal_region.y_min, s.goal_region.y_max);
   }
   if (s.start_jitter_m > 0) {
-    ep.start_x_m += rng.uniform(-s.start_jitter_m, s.start_jitter_m);
-    ep.start_y_m += rng.uniform(-s.start_jitter_m, s.start_jitter_m);
+    ep->start_x_m += rng.uniform(-s.start_jitter_m, s.start_jitter_m);
+    ep->start_y_m += rng.uniform(-s.start_jitter_m, s.start_jitter_m);
   }
   if (s.goal_jitter_m > 0) {
-    ep.goal_x_m += rng.uniform(-s.goal_jitter_m, s.goal_jitter_m);
-    ep.goal_y_m += rng.uniform(-s.goal_jitter_m, s.goal_jitter_m);
+    ep->goal_x_m += rng.uniform(-s.goal_jitter_m, s.goal_jitter_m);
+    ep->goal_y_m += rng.uniform(-s.goal_jitter_m, s.goal_jitter_m);
   }
-  ep.start_yaw_rad = std::atan2(ep.goal_y_m - ep.start_y_m, ep.goal_x_m - ep.start_x_m);
-  if (s.yaw_noise_rad > 0) ep.start_yaw_rad += rng.uniform(-s.yaw_noise_rad, s.yaw_noise_rad);
-  ep.start_yaw_rad = wrapAngle(ep.start_yaw_rad);
+  ep->start_yaw_rad = std::atan2(ep->goal_y_m - ep->start_y_m, ep->goal_x_m - ep->start_x_m);
+  if (s.yaw_noise_rad > 0) ep->start_yaw_rad += rng.uniform(-s.yaw_noise_rad, s.yaw_noise_rad);
+  ep->start_yaw_rad = wrapAngle(ep->start_yaw_rad);
+}
 
-  ep.obstacles = s.obstacles;
+void addArenaWalls(const Scenario& s, Episode* ep) {
+  if (!s.arena_walls.enabled) return;
+  const Region& a = s.arena;
+  const double t = s.arena_walls.thickness_m, h = s.arena_walls.height_m;
+  // Inner faces on the boundary; the corners are covered by the longer x walls.
+  ep->obstacles.push_back(segmentBox(a.x_min - t, a.y_min - 0.5 * t, a.x_max + t, a.y_min - 0.5 * t, t, h));
+  ep->obstacles.push_back(segmentBox(a.x_min - t, a.y_max + 0.5 * t, a.x_max + t, a.y_max + 0.5 * t, t, h));
+  ep->obstacles.push_back(segmentBox(a.x_min - 0.5 * t, a.y_min, a.x_min - 0.5 * t, a.y_max, t, h));
+  ep->obstacles.push_back(segmentBox(a.x_max + 0.5 * t, a.y_min, a.x_max + 0.5 * t, a.y_max, t, h));
+}
+
+/// One wall (with openings) or row of pillars; all or nothing: false if a part would come within
+/// the clearance of the start or goal.
+bool addStructure(const Scenario& s, const Structures& st, Rng& rng, Episode* ep) {
+  const double sgx = ep->goal_x_m - ep->start_x_m, sgy = ep->goal_y_m - ep->start_y_m;
+  const double f = sample(rng, st.position);
+  const double cx = ep->start_x_m + f * sgx, cy = ep->start_y_m + f * sgy;
+  double angle = st.across ? std::atan2(sgy, sgx) + 0.5 * 3.14159265358979323846
+                           : rng.uniform(-3.14159265358979323846, 3.14159265358979323846);
+  if (st.angle_jitter_rad.hi > 0) angle += rng.uniform(-st.angle_jitter_rad.hi, st.angle_jitter_rad.hi);
+  const double dx = std::cos(angle), dy = std::sin(angle);
+  const double half = 0.5 * sample(rng, st.length_m);
+  double t0 = -half, t1 = half;
+  if (!clipToRegion(s.arena, cx, cy, dx, dy, &t0, &t1)) return false;
+  const double height = sample(rng, st.height_m);
+  std::vector<Obstacle> parts;
+  if (st.kind == Structures::Kind::kWall) {
+    // Openings: centres uniform along the wall, sorted; overlapping ones merge.
+    const int n = static_cast<int>(rng.integer(st.openings_min, st.openings_max));
+    std::vector<std::pair<double, double>> gaps;
+    for (int k = 0; k < n; ++k) {
+      const double w = sample(rng, st.opening_m);
+      const double c = rng.uniform(t0 + 0.5 * w, std::max(t0 + 0.5 * w, t1 - 0.5 * w));
+      gaps.push_back({c - 0.5 * w, c + 0.5 * w});
+    }
+    std::sort(gaps.begin(), gaps.end());
+    const double thickness = sample(rng, st.thickness_m);
+    double from = t0;
+    for (const auto& [g0, g1] : gaps) {
+      if (g0 > from + 0.05) {
+        parts.push_back(segmentBox(cx + from * dx, cy + from * dy, cx + g0 * dx, cy + g0 * dy,
+                                   thickness, height));
+      }
+      from = std::max(from, g1);
+    }
+    if (t1 > from + 0.05) {
+      parts.push_back(segmentBox(cx + from * dx, cy + from * dy, cx + t1 * dx, cy + t1 * dy,
+                                 thickness, height));
+    }
+  } else {
+    double t = t0 + rng.uniform(0.0, sample(rng, st.gap_m));
+    while (true) {
+      Obstacle o;
+      o.shape = ObstacleShape::kCylinder;
+      o.radius_m = sample(rng, st.radius_m);
+      t += o.radius_m;
+      if (t + o.radius_m > t1) break;
+      o.x_m = cx + t * dx;
+      o.y_m = cy + t * dy;
+      o.height_m = height;
+      parts.push_back(o);
+      t += o.radius_m + sample(rng, st.gap_m);
+    }
+  }
+  for (const Obstacle& o : parts) {
+    if (!clearOfStartGoal(o, *ep, s.random.clearance_m)) return false;
+  }
+  ep->obstacles.insert(ep->obstacles.end(), parts.begin(), parts.end());
+  return true;
+}
+
+/// Random obstacles keep min_gap_m from each other and from the fixed obstacles by bounding
+/// circles (the rule the paper's scenarios were generated with), and from arena walls and
+/// structures, obstacles [first_structure, end), by footprint.
+void addRandomObstacles(const Scenario& s, Rng& rng, size_t first_structure, Episode* ep) {
   const RandomObstacles& ro = s.random;
-  if (ro.count_max > 0) {
-    const int n = static_cast<int>(rng.integer(ro.count_min, ro.count_max));
-    double total_weight = 0;
-    for (const auto& sh : ro.shapes) total_weight += sh.weight;
-    for (int i = 0; i < n; ++i) {
-      for (int attempt = 0; attempt < ro.max_attempts; ++attempt) {
-        double pick = rng.uniform() * total_weight;
-        size_t k = 0;
-        while (k + 1 < ro.shapes.size() && pick >= ro.shapes[k].weight) pick -= ro.shapes[k++].weight;
-        const RandomShape& sh = ro.shapes[k];
-        Obstacle o;
-        o.shape = sh.shape;
+  if (ro.count_max <= 0) return;
+  const int n = static_cast<int>(rng.integer(ro.count_min, ro.count_max));
+  double total_weight = 0;
+  for (const auto& sh : ro.shapes) total_weight += sh.weight;
+  const double sgx = ep->goal_x_m - ep->start_x_m, sgy = ep->goal_y_m - ep->start_y_m;
+  const double sg = std::max(1e-9, std::hypot(sgx, sgy));
+  const size_t structures_end = ep->obstacles.size();
+  for (int i = 0; i < n; ++i) {
+    const bool on_path = ro.on_path_fraction > 0 && rng.uniform() < ro.on_path_fraction;
+    for (int attempt = 0; attempt < ro.max_attempts; ++attempt) {
+      double pick = rng.uniform() * total_weight;
+      size_t k = 0;
+      while (k + 1 < ro.shapes.size() && pick >= ro.shapes[k].weight) pick -= ro.shapes[k++].weight;
+      const RandomShape& sh = ro.shapes[k];
+      Obstacle o;
+      o.shape = sh.shape;
+      if (on_path) {
+        const double f = rng.uniform();
+        const double off = sample(rng, ro.on_path_offset_m) * (rng.uniform() < 0.5 ? -1.0 : 1.0);
+        o.x_m = ep->start_x_m + f * sgx - off * sgy / sg;
+        o.y_m = ep->start_y_m + f * sgy + off * sgx / sg;
+      } else {
         o.x_m = rng.uniform(ro.region.x_min, ro.region.x_max);
         o.y_m = rng.uniform(ro.region.y_min, ro.region.y_max);
-        o.height_m = sample(rng, sh.height_m);
-        if (sh.shape == ObstacleShape::kCylinder) {
-          o.radius_m = sample(rng, sh.radius_m);
-        } else {
-          o.size_x_m = sample(rng, sh.size_x_m);
-          o.size_y_m = sh.square ? o.size_x_m : sample(rng, sh.size_y_m);
-          o.yaw_rad = sample(rng, sh.yaw_rad);
-        }
-        bool ok = o.signedDistance(ep.start_x_m, ep.start_y_m) >= ro.clearance_m &&
-                  o.signedDistance(ep.goal_x_m, ep.goal_y_m) >= ro.clearance_m;
-        for (size_t j = 0; ok && j < ep.obstacles.size(); ++j) {
-          const Obstacle& q = ep.obstacles[j];
-          ok = std::hypot(o.x_m - q.x_m, o.y_m - q.y_m) >=
-               o.boundingRadius() + q.boundingRadius() + ro.min_gap_m;
-        }
-        if (ok) {
-          ep.obstacles.push_back(o);
-          break;
-        }
+      }
+      o.height_m = sample(rng, sh.height_m);
+      if (sh.shape == ObstacleShape::kCylinder) {
+        o.radius_m = sample(rng, sh.radius_m);
+      } else {
+        o.size_x_m = sample(rng, sh.size_x_m);
+        o.size_y_m = sh.square ? o.size_x_m : sample(rng, sh.size_y_m);
+        o.yaw_rad = sample(rng, sh.yaw_rad);
+      }
+      bool ok = s.arena.contains(o.x_m, o.y_m) && clearOfStartGoal(o, *ep, ro.clearance_m);
+      for (size_t j = 0; ok && j < ep->obstacles.size(); ++j) {
+        const bool structure = j >= first_structure && j < structures_end;
+        ok = (structure ? footprintGap(o, ep->obstacles[j]) : circleGap(o, ep->obstacles[j])) >=
+             ro.min_gap_m;
+      }
+      if (ok) {
+        ep->obstacles.push_back(o);
+        break;
       }
     }
   }
+}
+
+Episode drawLayout(const Scenario& s, Rng& rng, uint64_t index) {
+  Episode ep;
+  ep.arena = s.arena;
+  drawStartGoal(s, rng, index, &ep);
+  ep.obstacles = s.obstacles;
+  const size_t first_structure = ep.obstacles.size();
+  addArenaWalls(s, &ep);
+  for (const Structures& st : s.structures) {
+    const int n = static_cast<int>(rng.integer(st.count_min, st.count_max));
+    for (int k = 0; k < n; ++k) {
+      for (int attempt = 0; attempt < st.max_attempts && !addStructure(s, st, rng, &ep); ++attempt) {
+      }
+    }
+  }
+  addRandomObstacles(s, rng, first_structure, &ep);
+  return ep;
+}
+
+}  // namespace
+
+Episode generateEpisode(const Scenario& s, uint64_t seed, uint64_t index) {
+  if (!s.components.empty()) {
+    // The family is drawn from a stream of its own, so the component's episode is exactly the
+    // one that the component file alone generates for (seed, index).
+    Rng pick_rng(seed ^ 0xFA311E5ull, index);
+    double total = 0;
+    for (double w : s.component_weights) total += w;
+    double pick = pick_rng.uniform() * total;
+    size_t k = 0;
+    while (k + 1 < s.components.size() && pick >= s.component_weights[k]) pick -= s.component_weights[k++];
+    return generateEpisode(s.components[k], seed, index);
+  }
+  Rng rng(seed, index);
+  const FeasibilityRule& fr = s.feasibility;
+  if (!fr.require) {
+    Episode ep = drawLayout(s, rng, index);
+    ep.seed = seed;
+    ep.index = index;
+    ep.family = s.name;
+    return ep;
+  }
+  GridPathConfig gc;
+  gc.clearance_m = fr.clearance_m;
+  gc.resolution_m = 0.1;
+  thread_local GridPathPlanner planner(gc);
+  if (planner.config().clearance_m != fr.clearance_m) planner = GridPathPlanner(gc);
+  Episode ep;
+  for (int tries = 1; tries <= fr.max_tries; ++tries) {
+    ep = drawLayout(s, rng, index);
+    const GridPath p =
+        planner.plan(ep.obstacles, ep.arena, ep.start_x_m, ep.start_y_m, ep.goal_x_m, ep.goal_y_m);
+    ep.tries = tries;
+    ep.planned_path_m = p.found ? p.length_m : -1.0;
+    ep.feasible = p.found && p.length_m <= fr.max_path_m;
+    if (ep.feasible) break;
+  }
+  ep.seed = seed;
+  ep.index = index;
+  ep.family = s.name;
   return ep;
 }
 

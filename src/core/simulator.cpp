@@ -217,7 +217,7 @@ StepResult Simulator::step(double v_mps, double w_radps) {
     sim_time_s_ += u.dt_s;
     const UavState after = world_.state();
     path_length_m_ += std::hypot(after.x_m - before.x_m, after.y_m - before.y_m);
-    out = !scenario_.arena.contains(after.x_m, after.y_m);
+    out = !episode_.arena.contains(after.x_m, after.y_m);
     reached = std::hypot(episode_.goal_x_m - after.x_m, episode_.goal_y_m - after.y_m) <=
               config_.episode.goal_radius_m;
   }

@@ -10,6 +10,7 @@
 
 #include "uav_fusion_nav/core/batch_simulator.h"
 #include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/oracle_planner.h"
 #include "uav_fusion_nav/core/planner.h"
 #include "uav_fusion_nav/core/scenario.h"
 #include "uav_fusion_nav/core/simulator.h"
@@ -49,6 +50,11 @@ py::dict episodeDict(const Episode& e) {
   d["goal"] = py::make_tuple(e.goal_x_m, e.goal_y_m);
   d["seed"] = e.seed;
   d["index"] = e.index;
+  d["arena"] = py::make_tuple(e.arena.x_min, e.arena.x_max, e.arena.y_min, e.arena.y_max);
+  d["family"] = e.family;
+  d["tries"] = e.tries;
+  d["feasible"] = e.feasible;
+  d["planned_path_m"] = e.planned_path_m;
   return d;
 }
 
@@ -322,4 +328,56 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
       .def("act", &PyPlanner::act, py::arg("lidar"), py::arg("state"),
            "Normalised observations [B, bins], [B, 5] -> actions [B, 2] in [-1, 1]")
       .def_property_readonly("kind", &PyPlanner::kind);
+
+  py::class_<OraclePlanner>(m, "Oracle",
+                            "The feasibility oracle: plans on the true layout, tracks the path")
+      .def(py::init([](const SimConfig& c, const py::dict& params) {
+        OracleConfig oc;
+        for (const auto& [key, value] : params) {
+          const std::string k = py::str(key);
+          const double v = value.cast<double>();
+          if (k == "margin_m") oc.margin_m = v;
+          else if (k == "preferred_clearance_m") oc.preferred_clearance_m = v;
+          else if (k == "clearance_weight") oc.clearance_weight = v;
+          else if (k == "resolution_m") oc.resolution_m = v;
+          else if (k == "boundary_margin_m") oc.boundary_margin_m = v;
+          else if (k == "lookahead_m") oc.lookahead_m = v;
+          else if (k == "heading_gain") oc.heading_gain = v;
+          else if (k == "stop_heading_rad") oc.stop_heading_rad = v;
+          else throw ConfigError("oracle." + k, "unknown oracle parameter");
+        }
+        return OraclePlanner(c, oc);
+      }), py::arg("sim_config"), py::arg("params") = py::dict(),
+           "params: OracleConfig fields by name (oracle_planner.h), e.g. {'lookahead_m': 1.0}")
+      .def("reset", [](OraclePlanner& o, const Simulator& sim) {
+        return o.reset(sim.episode());
+      }, py::arg("simulator"), "Plans the simulator's current episode; False if no path exists")
+      .def("act", [](OraclePlanner& o, const Simulator& sim) {
+        const VelocityCommand c = o.command(sim.uavState());
+        const UavConfig& u = sim.config().uav;
+        return py::make_tuple(c.v_mps / u.v_max_mps, c.w_radps / u.w_max_radps);
+      }, py::arg("simulator"), "The action in [-1, 1] for the simulator's current state")
+      .def_property_readonly("found", [](const OraclePlanner& o) { return o.path().found; })
+      .def_property_readonly("path_length_m", [](const OraclePlanner& o) { return o.path().length_m; })
+      .def_property_readonly("min_clearance_m", [](const OraclePlanner& o) {
+        return o.path().min_clearance_m;
+      })
+      .def_property_readonly("waypoints", [](const OraclePlanner& o) {
+        py::list l;
+        for (const auto& p : o.path().waypoints) l.append(py::make_tuple(p.x, p.y));
+        return l;
+      });
+  m.def("plan_feasible_path", [](const Scenario& s, const SimConfig& c, uint64_t seed,
+                                 uint64_t index) {
+    const Episode ep = generateEpisode(s, seed, index);
+    GridPathPlanner planner(feasibilityGrid(c));
+    const GridPath p = planner.plan(ep.obstacles, ep.arena, ep.start_x_m, ep.start_y_m, ep.goal_x_m,
+                                    ep.goal_y_m);
+    py::dict d;
+    d["found"] = p.found;
+    d["length_m"] = p.length_m;
+    d["min_clearance_m"] = p.min_clearance_m;
+    return d;
+  }, py::arg("scenario"), py::arg("sim_config"), py::arg("seed"), py::arg("index"),
+     "The shortest path keeping d_coll + margin from obstacles in episode (seed, index)");
 }

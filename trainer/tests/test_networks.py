@@ -1,10 +1,17 @@
-"""Networks of paper section 3.3: shapes, squashed-Gaussian log-prob, TorchScript export."""
+"""Networks of paper section 3.3: shapes, squashed-Gaussian log-prob and action gain, depth-feature
+standardisation, TorchScript export."""
 
 import math
+import warnings
 
 import pytest
 import torch
-from torch.distributions import Normal, TanhTransform, TransformedDistribution
+from torch.distributions import (
+    AffineTransform,
+    Normal,
+    TanhTransform,
+    TransformedDistribution,
+)
 
 from uav_fusion_nav_trainer.networks import (
     LOG_STD_MAX,
@@ -18,6 +25,7 @@ from uav_fusion_nav_trainer.networks import (
     ExportableDepthEncoder,
     FusionEncoder,
     count_parameters,
+    squash_action,
     tanh_gaussian_log_prob,
     to_torchscript,
 )
@@ -49,7 +57,11 @@ def test_depth_encoder_feature_maps_and_fc_size():
     assert c.shape == (2, 64, 8, 8)
     assert enc.fc.in_features == enc.flat_dim == 64 * 8 * 8
     y = enc(x)
-    assert y.shape == (2, 128) and bool((y >= 0).all())
+    assert y.shape == (2, 128)
+    # linear output (no final ReLU); default buffers (mean 0, std 1) leave it unchanged, bit for bit
+    assert torch.equal(y, enc.fc(torch.flatten(c, 1)))
+    assert torch.equal(y, enc.raw_features(x))
+    assert bool((y < 0).any()) and bool((y > 0).any())
     # the residual block adds its input back: zero convs make it relu(x)
     blk = enc.res
     for conv in (blk.conv1, blk.conv2):
@@ -305,3 +317,182 @@ def test_parameter_counts_are_reported(capsys):
     assert counts["Critic(lidar)"] == counts["Critic(lidar, depth_features)"]
     # lidar FC 16,512 + state FC 768 + trunk (384*256+256 + 256*256+256) + 2 heads 2 x 514
     assert counts["Actor(fusion, depth_features)"] == 16_512 + 768 + 98_560 + 65_792 + 1_028
+
+
+def test_depth_encoder_standardises_with_its_buffers_and_exports_them(tmp_path):
+    torch.manual_seed(11)
+    enc = DepthEncoder().eval()
+    assert torch.equal(enc.feature_mean, torch.zeros(128))
+    assert torch.equal(enc.feature_std, torch.ones(128))
+    x = torch.rand(5, 4, 64, 64)
+    with torch.no_grad():
+        raw = enc.raw_features(x)
+    mean = torch.linspace(-1.0, 1.0, 128)
+    std = torch.linspace(0.5, 2.0, 128)
+    std[3] = 1e-6  # a (near-)constant unit: floored at 1e-3
+    assert enc.set_feature_stats(mean, std) == 1
+    assert float(enc.feature_std[3]) == pytest.approx(1e-3)
+    std[3] = 1e-3
+    with torch.no_grad():
+        y = enc(x)
+    torch.testing.assert_close(y, (raw - mean) / std)
+    # buffers: in the state dict, not parameters (the parameter count is the paper's CNN's)
+    sd = enc.state_dict()
+    assert torch.equal(sd["feature_mean"], mean) and torch.equal(sd["feature_std"], std)
+    assert count_parameters(enc, trainable_only=False) == 624_480
+    fresh = DepthEncoder()
+    fresh.load_state_dict(sd)
+    with torch.no_grad():
+        assert torch.equal(fresh.eval()(x), y)
+    # the exported TorchScript CNN bakes the statistics in: same output as the Python module
+    path = tmp_path / "depth_encoder.pt"
+    to_torchscript(ExportableDepthEncoder(enc)).save(str(path))
+    loaded = torch.jit.load(str(path))
+    with torch.no_grad():
+        got = loaded(x)
+    torch.testing.assert_close(got, y, atol=1e-5, rtol=1e-5)
+    assert not torch.allclose(got, raw, atol=1e-2)
+    # and so does the actor's depth branch (end-to-end actor, buffers copied with the CNN)
+    with torch.no_grad():
+        scripted = torch.jit.script(enc)
+        assert torch.equal(scripted(x), y) and torch.equal(scripted.raw_features(x), raw)
+    with pytest.raises(ValueError):
+        enc.set_feature_stats(torch.full((128,), float("nan")), std)
+
+
+def test_depth_encoder_state_dict_without_statistics_is_refused_or_loaded_with_a_warning():
+    torch.manual_seed(12)
+    old = {k: v for k, v in DepthEncoder().state_dict().items() if not k.startswith("feature_")}
+    enc = DepthEncoder()
+    with pytest.raises(RuntimeError, match="before the depth features were standardised"):
+        enc.load_state_dict(old)
+    with pytest.warns(UserWarning, match="feature_mean"):
+        result = enc.load_state_dict(old, strict=False)
+    assert sorted(result.missing_keys) == ["feature_mean", "feature_std"]
+    assert torch.equal(enc.fc.weight, old["fc.weight"])
+    assert torch.equal(enc.feature_mean, torch.zeros(128))
+    assert torch.equal(enc.feature_std, torch.ones(128))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a current state dict loads silently
+        enc.load_state_dict(DepthEncoder().state_dict())
+
+
+def _old_forward(actor, obs):
+    """The squashed-Gaussian sample before the action gain existed (plain tanh)."""
+    mean, log_std = actor.dist_params(obs)
+    u = mean + torch.exp(log_std) * torch.randn_like(mean)
+    return torch.tanh(u), tanh_gaussian_log_prob(u, mean, log_std), torch.tanh(mean)
+
+
+def test_action_gain_one_reproduces_plain_tanh_bit_for_bit():
+    torch.manual_seed(13)
+    actor = Actor("fusion", depth_features=True)
+    assert actor.action_gain == 1.0
+    obs = make_obs(64, depth_features=True)
+    with torch.no_grad():
+        # dim 0 saturates float32 tanh to exactly 1 (u > 9), where a clamp could matter
+        actor.mean_head.bias.copy_(torch.tensor([12.0, 0.0]))
+    torch.manual_seed(14)
+    got = actor(obs)
+    (got[1].sum() + got[0].sum()).backward()
+    grads = [p.grad.clone() for p in actor.parameters()]
+    actor.zero_grad(set_to_none=True)
+    torch.manual_seed(14)
+    want = _old_forward(actor, obs)
+    (want[1].sum() + want[0].sum()).backward()
+    for g, w in zip(got, want, strict=True):
+        assert torch.equal(g, w)
+    assert bool((got[0].abs() == 1).any())  # float32 tanh saturated: still the same bits
+    for g, p in zip(grads, actor.parameters(), strict=True):
+        assert torch.equal(g, p.grad)
+    with torch.no_grad():
+        det = actor.deterministic(obs)
+        assert torch.equal(det, torch.tanh(actor.mean_head(actor.trunk(actor.encoder(obs)))))
+        exported = ExportableActor(actor, "depth_features")
+        args = (obs["lidar"], obs["depth_features"], obs["state"])
+        assert torch.equal(exported(*args), det)
+    u = torch.linspace(-30, 30, 1001)
+    assert torch.equal(squash_action(u, 1.0), torch.tanh(u))
+
+
+def test_action_gain_widens_clamps_and_shifts_the_log_prob():
+    torch.manual_seed(15)
+    gain = 1.2
+    plain = Actor("fusion", depth_features=True).double()
+    wide = Actor("fusion", depth_features=True, action_gain=gain).double()
+    wide.load_state_dict(plain.state_dict())
+    with torch.no_grad():  # means near +-1 in action units, std near 0.6
+        for a in (plain, wide):
+            a.mean_head.weight.mul_(0.01)
+            a.mean_head.bias.copy_(torch.tensor([1.2, -0.3], dtype=torch.float64))
+            a.log_std_head.bias.fill_(-0.5)
+    obs = {k: v.double() for k, v in make_obs(256, depth_features=True).items()}
+    with torch.no_grad():
+        torch.manual_seed(16)
+        a1, lp1, m1 = plain(obs)
+        torch.manual_seed(16)
+        a, lp, m = wide(obs)
+        mean, log_std = wide.dist_params(obs)
+        torch.manual_seed(16)
+        u = mean + log_std.exp() * torch.randn_like(mean)
+    # env action = clamp(g tanh(u), -1, 1): reaches exactly +-1, some strictly inside
+    assert torch.equal(a, torch.clamp(gain * torch.tanh(u), -1.0, 1.0))
+    assert bool((a.abs() <= 1).all())
+    assert bool((a == 1).any()) and bool((a == -1).any())
+    assert bool((a.abs() < 1).any())
+    # mean action and deterministic action: clamp(g tanh(mean)); dim 0 clamped, dim 1 inside
+    det = wide.deterministic(obs)
+    assert torch.equal(det, m) and torch.equal(m, torch.clamp(gain * m1, -1.0, 1.0))
+    assert bool((det[:, 0] == 1).all()) and bool((det[:, 1].abs() < 1).all())
+    # log-prob: that of g tanh(u) before the clamp = plain tanh log-prob - log(g) per dimension
+    torch.testing.assert_close(lp, lp1 - 2 * math.log(gain), atol=1e-12, rtol=0)
+    ref = TransformedDistribution(
+        Normal(mean, log_std.exp()), [TanhTransform(cache_size=1), AffineTransform(0.0, gain)]
+    )
+    torch.testing.assert_close(lp, ref.log_prob(gain * torch.tanh(u)).sum(-1), atol=1e-6, rtol=0)
+    with pytest.raises(ValueError):
+        Actor(action_gain=0.9)
+
+
+def test_gained_log_prob_is_a_density_on_the_wider_square():
+    # exp(log pi(x)) integrates to 1 over x in [-g, g]^2, x = g tanh(u): a wrong shift would not
+    gain = 1.2
+    actor = Actor("lidar", depth_features=True, action_gain=gain).double()
+    mean = torch.tensor([[0.3, -0.6]], dtype=torch.float64)
+    log_std = torch.tensor([[math.log(0.5), math.log(0.8)]], dtype=torch.float64)
+    n = 800
+    edges = torch.linspace(-0.9999 * gain, 0.9999 * gain, n + 1, dtype=torch.float64)
+    x = 0.5 * (edges[1:] + edges[:-1])
+    dx = edges[1:] - edges[:-1]
+    xx, yy = torch.meshgrid(x, x, indexing="ij")
+    pts = torch.stack([xx.reshape(-1), yy.reshape(-1)], dim=1)
+    lp = tanh_gaussian_log_prob(torch.atanh(pts / gain), mean, log_std) + actor.log_prob_shift
+    mass = (lp.exp().reshape(n, n) * dx[:, None] * dx[None, :]).sum()
+    assert abs(float(mass) - 1.0) < 2e-3
+
+
+@pytest.mark.parametrize("cls_gain", [(Actor, 1.2), (Actor, 1.0), (DeterministicActor, None)])
+def test_export_round_trip_with_action_gain(tmp_path, cls_gain):
+    cls, gain = cls_gain
+    torch.manual_seed(17)
+    actor = cls("fusion", True) if gain is None else cls("fusion", True, action_gain=gain)
+    with torch.no_grad():
+        out = actor.mean_head if gain is not None else actor.out
+        out.bias.copy_(torch.tensor([2.0, -0.1]))  # dim 0 beyond 1/g, dim 1 inside
+    exported = ExportableActor(actor.eval(), depth_input="depth_features")
+    assert exported.action_gain == (gain or 1.0)
+    obs = make_obs(6, depth_features=True)
+    args = (obs["lidar"], obs["depth_features"], obs["state"])
+    path = tmp_path / "actor.pt"
+    to_torchscript(exported).save(str(path))
+    loaded = torch.jit.load(str(path))
+    with torch.no_grad():
+        want = actor.deterministic(obs)
+        pre = actor.policy_head()(actor.encoder(obs))
+        got = loaded(*args)
+    torch.testing.assert_close(got, want, atol=1e-6, rtol=0)
+    torch.testing.assert_close(
+        got, torch.clamp((gain or 1.0) * torch.tanh(pre), -1.0, 1.0), atol=1e-6, rtol=0
+    )
+    if gain == 1.2:
+        assert bool((got[:, 0] == 1).all()) and bool((got[:, 1].abs() < 1).all())

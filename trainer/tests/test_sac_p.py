@@ -1,6 +1,8 @@
-"""SAC-P update, the training CLI end to end on a tiny budget, and the TorchScript export."""
+"""SAC-P update (and its action gain), encoder pre-training and feature standardisation, the
+training CLI end to end on a tiny budget, and the TorchScript export."""
 
 import json
+import math
 import subprocess
 import sys
 
@@ -8,6 +10,7 @@ import numpy as np
 import pytest
 import torch
 
+from uav_fusion_nav_trainer.networks import Actor, DepthEncoder, tanh_gaussian_log_prob
 from uav_fusion_nav_trainer.per import PrioritizedReplayBuffer, default_obs_spec
 from uav_fusion_nav_trainer.sac_p import SACP, SACPConfig
 
@@ -79,6 +82,138 @@ def test_temperature_falls_when_entropy_exceeds_target():
     for _ in range(20):
         agent.update(_batch(), torch.ones(64))
     assert agent.alpha < a0
+
+
+def _plain_tanh_forward(actor):
+    """The actor's sample as it was before the action gain (plain tanh)."""
+
+    def forward(obs):
+        mean, log_std = actor.dist_params(obs)
+        u = mean + torch.exp(log_std) * torch.randn_like(mean)
+        return torch.tanh(u), tanh_gaussian_log_prob(u, mean, log_std), torch.tanh(mean)
+
+    return forward
+
+
+def test_action_gain_one_is_the_plain_tanh_update_bit_for_bit():
+    cfg = SACPConfig(hidden=(32, 32))
+    assert cfg.action_gain == 1.0 and cfg.to_dict()["action_gain"] == 1.0
+    torch.manual_seed(6)
+    a = SACP(cfg, "fusion", depth_features=True)
+    b = SACP(cfg, "fusion", depth_features=True)
+    b.load_state_dict(a.state_dict())
+    b.actor.forward = _plain_tanh_forward(b.actor)
+    for i in range(3):
+        batch = _batch(seed=10 + i)
+        torch.manual_seed(20 + i)
+        td_a, m_a = a.update(batch, torch.ones(64))
+        torch.manual_seed(20 + i)
+        td_b, m_b = b.update(batch, torch.ones(64))
+        assert np.array_equal(td_a, td_b) and m_a == m_b
+    for net in ("actor", "critic", "critic_target"):
+        for pa, pb in zip(getattr(a, net).parameters(), getattr(b, net).parameters(), strict=True):
+            assert torch.equal(pa, pb), net
+    assert torch.equal(a.log_alpha, b.log_alpha)
+
+
+def test_action_gain_critics_only_see_clamped_actions():
+    gain = 1.2
+    torch.manual_seed(7)
+    agent = SACP(SACPConfig(hidden=(32, 32), action_gain=gain), "fusion", depth_features=True)
+    assert agent.actor.action_gain == gain
+    with torch.no_grad():  # push the pre-clamp actions beyond +-1 for many samples
+        agent.actor.mean_head.bias.copy_(torch.tensor([1.5, -1.5]))
+    batch = _batch(seed=4)
+    acted = agent.act(batch["obs"])
+    assert np.all(np.abs(acted) <= 1) and np.any(acted == 1) and np.any(acted == -1)
+    det = agent.act(batch["obs"], deterministic=True)
+    assert np.all(det[:, 0] == 1) and np.all(det[:, 1] == -1)
+    seen = []
+    for critic in (agent.critic, agent.critic_target):
+        critic.register_forward_hook(lambda m, args, out: seen.append(args[1].detach().clone()))
+    torch.manual_seed(8)
+    agent.update(batch, torch.ones(64))
+    # target(a' ~ pi(s')), critic(stored action), critic(a ~ pi(s)) in the actor loss
+    assert len(seen) == 3
+    assert torch.equal(seen[1], batch["action"])
+    for acts in seen:
+        assert bool((acts.abs() <= 1).all())
+    for acts in (seen[0], seen[2]):  # the actor's samples: clamped, many exactly at the bounds
+        assert bool((acts.abs() == 1).any()) and bool((acts.abs() < 1).any())
+    # the actor loss's log-prob is that of g tanh(u): -log(g) per dimension vs plain tanh
+    plain = Actor("fusion", True, hidden=(32, 32))
+    plain.load_state_dict(agent.actor.state_dict())
+    torch.manual_seed(9)
+    _, lp_gain, _ = agent.actor(batch["obs"])
+    torch.manual_seed(9)
+    _, lp_plain, _ = plain(batch["obs"])
+    torch.testing.assert_close(lp_gain, lp_plain - 2 * math.log(gain), atol=1e-5, rtol=0)
+
+
+def test_export_uses_the_runs_action_gain(tmp_path):
+    from uav_fusion_nav_trainer.export import export_models
+
+    gain = 1.2
+    torch.manual_seed(10)
+    cfg = SACPConfig(hidden=(32, 32), action_gain=gain)
+    agent = SACP(cfg, "lidar", depth_features=True)
+    with torch.no_grad():
+        agent.actor.mean_head.bias.copy_(torch.tensor([1.5, 0.1]))  # dim 0 clamped, dim 1 not
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.json").write_text(
+        json.dumps({"algo": "sacp", "sensors": "lidar", "seed": 0, "agent": cfg.to_dict()})
+    )
+    torch.save(agent.actor.state_dict(), run / "actor.pt")
+    m = export_models(run, tmp_path / "model")
+    assert set(m["files"]) == {"actor"}
+    loaded = torch.jit.load(str(tmp_path / "model" / "actor.pt"))
+    obs = {"lidar": torch.rand(5, 128), "state": torch.rand(5, 5)}
+    with torch.no_grad():
+        got = loaded(obs["lidar"], torch.zeros(5, 128), obs["state"])
+        want = agent.actor.deterministic(obs)
+        pre = agent.actor.policy_head()(agent.actor.encoder(obs))
+    torch.testing.assert_close(got, want, atol=1e-6, rtol=0)
+    torch.testing.assert_close(got, torch.clamp(gain * torch.tanh(pre), -1, 1), atol=1e-6, rtol=0)
+    assert bool((got[:, 0] == 1).all()) and bool((got[:, 1].abs() < 1).all())
+
+
+def test_pretrained_encoder_features_are_standardised(tmp_path):
+    from uav_fusion_nav_trainer.encoder_pretrain import (
+        PretrainConfig,
+        collect_depth,
+        pretrain_encoder,
+    )
+    from uav_fusion_nav_trainer.networks import ExportableDepthEncoder, to_torchscript
+
+    cfg = PretrainConfig(samples=64, iterations=3, batch_size=8, num_envs=4)  # as TINY's
+    data = collect_depth(cfg.samples, 5, cfg.num_envs, cfg.scenario)
+    enc, metrics = pretrain_encoder(cfg, 5, tmp_path, show_progress=False, data=data)
+    x = torch.from_numpy(data.astype(np.float32) / 255.0)
+    with torch.no_grad():
+        feats = enc(x).double()
+        raw = enc.raw_features(x)
+    assert metrics["feature_std_floored_units"] == 0
+    assert metrics["feature_samples"] == 64 and metrics["val_mse"] > 0
+    # per unit over the pre-training samples: mean 0, std 1
+    np.testing.assert_allclose(feats.mean(0).numpy(), 0.0, atol=1e-4)
+    np.testing.assert_allclose(feats.std(0, unbiased=False).numpy(), 1.0, atol=1e-3)
+    # no ReLU at the output: the raw features take both signs, no unit is always zero
+    assert bool((raw < 0).any()) and not bool((raw == 0).all(dim=0).any())
+    # encoder.pt holds the statistics; the TorchScript export computes the same features
+    again = DepthEncoder()
+    again.load_state_dict(torch.load(tmp_path / "encoder.pt"))
+    assert torch.equal(again.feature_mean, enc.feature_mean)
+    assert torch.equal(again.feature_std, enc.feature_std)
+    assert not torch.equal(again.feature_std, torch.ones(128))
+    path = tmp_path / "depth_encoder.pt"
+    to_torchscript(ExportableDepthEncoder(again)).save(str(path))
+    with torch.no_grad():
+        torch.testing.assert_close(
+            torch.jit.load(str(path))(x).double(), feats, atol=1e-5, rtol=1e-5
+        )
+    stored = json.loads((tmp_path / "encoder_metrics.json").read_text())
+    assert stored["feature_raw_std_min"] > 0
 
 
 def test_uniform_buffer_when_not_prioritized():
@@ -167,9 +302,13 @@ def test_export_roundtrip_and_manifest(tiny_run, tmp_path):
     depth = torch.rand(3, 4, 64, 64)
     a = actor(torch.rand(3, 128), enc(depth), torch.rand(3, 5))
     assert a.shape == (3, 2) and bool((a.abs() <= 1).all())
+    # The exported depth CNN is the run's encoder.pt, standardisation included.
+    py_enc = DepthEncoder()
+    py_enc.load_state_dict(torch.load(d / "run" / "encoder.pt"))
+    assert not torch.equal(py_enc.feature_std, torch.ones(128))
+    with torch.no_grad():
+        torch.testing.assert_close(enc(depth), py_enc.eval()(depth), atol=1e-5, rtol=1e-5)
     # The exported actor is the trained one: same output as the Python actor's tanh(mean).
-    from uav_fusion_nav_trainer.networks import Actor
-
     py = Actor("fusion", depth_features=True, hidden=(32, 32))
     py.load_state_dict(torch.load(d / "run" / "actor.pt"))
     obs = {"lidar": torch.rand(3, 128), "depth_features": enc(depth), "state": torch.rand(3, 5)}

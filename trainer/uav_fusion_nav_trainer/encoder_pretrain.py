@@ -10,6 +10,22 @@ depth_encoder nodelet runs this CNN and the policy nodelet reads its features.
 Data: depth stacks from the training scenario under a smooth random policy (forward speed in
 [0.3, 1] m/s, a random-walk yaw rate), so the frames show obstacles at all ranges and bearings.
 Objective: reconstruct all four frames from the 128-d code (MSE), reported on a held-out 10 %.
+
+Feature standardisation: the encoder's FC output is linear (no ReLU). After training,
+:func:`fit_feature_stats` runs the frozen encoder over *all* collected stacks (training and
+held-out split: the statistics describe the encoder on the simulator's depth distribution and
+are not fitted by gradient, so nothing leaks into the held-out MSE) and stores each unit's mean
+and std (population std, floored at ``MIN_FEATURE_STD`` = 1e-3 raw-feature units) in the
+encoder's ``feature_mean``/``feature_std`` buffers: the features that SAC-P reads, that
+``encoder.pt`` holds and that the exported TorchScript ``depth_encoder.pt`` computes then have
+mean 0 and std 1 per unit on those stacks (the earlier ReLU features had 74 of 128 units always
+zero and an L2 norm near 66, against near 11 for the LiDAR bins and 1.5 for the state).
+
+The decoder reads the **raw** (pre-standardisation) code, ``encoder.raw_features``: the
+statistics exist only once the encoder is trained, so the decoder can only have learned on the
+raw code (during training the buffers are the identity anyway, so this changes nothing there),
+and the held-out MSE after the statistics are stored must still evaluate that same mapping.
+The decoder is discarded after pre-training.
 """
 
 from __future__ import annotations
@@ -28,7 +44,16 @@ from tqdm import tqdm
 from .envs import UavFusionNavVecEnv
 from .networks import DEPTH_SHAPE, FEATURE_DIM, DepthEncoder
 
-__all__ = ["DepthDecoder", "PretrainConfig", "collect_depth", "pretrain_encoder"]
+__all__ = [
+    "MIN_FEATURE_STD",
+    "DepthDecoder",
+    "PretrainConfig",
+    "collect_depth",
+    "fit_feature_stats",
+    "pretrain_encoder",
+]
+
+MIN_FEATURE_STD = 1e-3  #: floor of the stored per-unit std (raw-feature units)
 
 
 @dataclass
@@ -83,13 +108,61 @@ def collect_depth(
     return out
 
 
+@torch.no_grad()
+def fit_feature_stats(
+    encoder: DepthEncoder,
+    stacks: np.ndarray,
+    batch_size: int = 256,
+    min_std: float = MIN_FEATURE_STD,
+) -> dict[str, float]:
+    """Standardise ``encoder``'s features on ``stacks``; returns a summary of the statistics.
+
+    ``stacks``: uint8 depth stacks ``[N, 4, 64, 64]`` (value * 255, as :func:`collect_depth`
+    returns them). Runs ``encoder.raw_features`` in eval mode, computes the per-unit mean and
+    population std in float64 and stores them (std floored at ``min_std``) in the encoder's
+    ``feature_mean``/``feature_std`` buffers, so that ``encoder(stacks / 255)`` has mean 0 and
+    std 1 per unit (units whose std was floored: std below 1).
+    """
+    if len(stacks) < 2:
+        raise ValueError("feature statistics need at least 2 depth stacks")
+    was_training = encoder.training
+    encoder.eval()
+    chunks = [
+        encoder.raw_features(torch.from_numpy(stacks[i : i + batch_size].astype(np.float32) / 255))
+        for i in range(0, len(stacks), batch_size)
+    ]
+    raw = torch.cat(chunks).double()
+    encoder.train(was_training)
+    mean, std = raw.mean(0), raw.std(0, unbiased=False)
+    floored = encoder.set_feature_stats(mean.float(), std.float(), min_std)
+    norm = raw.norm(dim=1)
+    return {
+        "feature_samples": float(len(stacks)),
+        "feature_raw_l2_norm_mean": float(norm.mean()),  # before standardisation
+        "feature_raw_std_min": float(std.min()),
+        "feature_raw_std_max": float(std.max()),
+        "feature_raw_abs_mean_max": float(mean.abs().max()),
+        "feature_std_floored_units": float(floored),
+    }
+
+
 def pretrain_encoder(
-    cfg: PretrainConfig, seed: int, out_dir: Path, show_progress: bool = True
+    cfg: PretrainConfig,
+    seed: int,
+    out_dir: Path,
+    show_progress: bool = True,
+    data: np.ndarray | None = None,
 ) -> tuple[DepthEncoder, dict[str, float]]:
-    """Collects data, trains the autoencoder, saves ``encoder.pt`` (state dict) and metrics."""
+    """Collects data, trains the autoencoder, standardises the features, saves ``encoder.pt``.
+
+    ``data``: uint8 depth stacks to use instead of collecting ``cfg.samples`` new ones (tests).
+    Writes ``encoder.pt`` (the state dict, with ``feature_mean``/``feature_std``) and
+    ``encoder_metrics.json``.
+    """
     torch.manual_seed(seed)
     t0 = time.monotonic()
-    data = collect_depth(cfg.samples, seed, cfg.num_envs, cfg.scenario)
+    if data is None:
+        data = collect_depth(cfg.samples, seed, cfg.num_envs, cfg.scenario)
     t_collect = time.monotonic() - t0
     rng = np.random.default_rng(seed)
     perm = rng.permutation(len(data))
@@ -104,7 +177,7 @@ def pretrain_encoder(
     for _ in bar:
         idx = rng.integers(0, len(train), cfg.batch_size)
         x = torch.from_numpy(train[idx].astype(np.float32) / 255.0)
-        loss = F.mse_loss(decoder(encoder(x)), x)
+        loss = F.mse_loss(decoder(encoder.raw_features(x)), x)  # raw code: see module docs
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
@@ -113,13 +186,20 @@ def pretrain_encoder(
     encoder.eval()
     with torch.no_grad():
         val_mse = float(
-            np.mean([F.mse_loss(decoder(encoder(b)), b).item() for b in torch.split(val, 256)])
+            np.mean(
+                [
+                    F.mse_loss(decoder(encoder.raw_features(b)), b).item()
+                    for b in torch.split(val, 256)
+                ]
+            )
         )
+    feature_stats = fit_feature_stats(encoder, data)
     baseline = float(((val - val.mean(0, keepdim=True)) ** 2).mean())  # predict the mean stack
     metrics = {
         "val_mse": val_mse,
         "val_mse_mean_predictor": baseline,
-        "samples": float(cfg.samples),
+        "samples": float(len(data)),
+        **feature_stats,
         "collect_s": t_collect,
         "total_s": time.monotonic() - t0,
     }

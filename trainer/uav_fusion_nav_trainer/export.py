@@ -3,8 +3,10 @@
     uav-fusion-export --run runs/sacp_s0 --out models/sacp_fusion
 
 Writes ``actor.pt`` (``forward(lidar [B,128], depth_features [B,128], state [B,5]) -> action
-[B,2]`` in [-1, 1]; scale by ``action_scaling``), ``depth_encoder.pt`` (``forward(depth
-[B,4,64,64]) -> [B,128]``, for fusion and depth-only models) and ``manifest.json``: model kind,
+[B,2]`` in [-1, 1], ``clamp(g tanh(mean), -1, 1)`` with the run's ``agent.action_gain`` g, 1 if
+absent; scale by ``action_scaling``), ``depth_encoder.pt`` (``forward(depth [B,4,64,64]) ->
+[B,128]`` standardised features, the encoder's ``feature_mean``/``feature_std`` baked in, for
+fusion and depth-only models) and ``manifest.json``: model kind,
 inputs and outputs with shapes, the observation layout and normalisation ranges (from the sim
 config the run trained with), action scaling, versions and the hash of the training config.
 Each file is scripted, frozen, saved, loaded back and compared with the eager module before the
@@ -105,10 +107,15 @@ def export_models(
     cfg_text = (run / "config.json").read_text()
     cfg = json.loads(cfg_text)
     sensors = cfg["sensors"]
-    hidden = tuple(cfg.get("agent", cfg.get("sac"))["hidden"])
-    # TD3 and DDPG have a deterministic actor; SAC-P, SAC and PPO the squashed Gaussian.
-    actor_cls = DeterministicActor if cfg["algo"] in ("td3", "ddpg") else Actor
-    actor = actor_cls(sensors, depth_features=True, hidden=hidden)
+    agent_cfg = cfg.get("agent", cfg.get("sac"))
+    hidden = tuple(agent_cfg["hidden"])
+    # TD3 and DDPG have a deterministic actor; SAC-P, SAC and PPO the squashed Gaussian (with
+    # SAC-P's action gain; runs from before it, and PPO, have none: gain 1, plain tanh).
+    if cfg["algo"] in ("td3", "ddpg"):
+        actor = DeterministicActor(sensors, depth_features=True, hidden=hidden)
+    else:
+        gain = float(agent_cfg.get("action_gain", 1.0))
+        actor = Actor(sensors, depth_features=True, hidden=hidden, action_gain=gain)
     actor.load_state_dict(_actor_state(run, from_checkpoint))
     out.mkdir(parents=True, exist_ok=True)
     b = 2

@@ -3,7 +3,8 @@
 Observation (a dict of float32 tensors, batch first):
 
 - ``"depth"``: ``[B, 4, 64, 64]``, four consecutive normalised depth frames, or
-  ``"depth_features"``: ``[B, 128]``, the output of a frozen :class:`DepthEncoder`;
+  ``"depth_features"``: ``[B, 128]``, the output of a frozen :class:`DepthEncoder` (linear
+  features standardised per unit by the encoder's ``feature_mean``/``feature_std`` buffers);
 - ``"lidar"``: ``[B, 128]`` down-sampled, normalised ranges;
 - ``"state"``: ``[B, 5]`` = ``[d, sin(theta_diff), cos(theta_diff), v, w]``.
 
@@ -13,12 +14,16 @@ sensor ablation). Actors and critics each own an encoder (no sharing between act
 as Stable-Baselines3's SAC does by default; the two Q heads of a :class:`Critic` share its one
 encoder, as SB3's ``ContinuousCritic`` does).
 
-Actions are in ``[-1, 1]^2`` (normalised ``[v, w]``; the paper's ``v_max = w_max = 1``).
+Actions are in ``[-1, 1]^2`` (normalised ``[v, w]``; the paper's ``v_max = w_max = 1``); the
+squashed-Gaussian :class:`Actor` maps its Gaussian sample ``u`` to ``clamp(g tanh(u), -1, 1)``
+with an action gain ``g >= 1`` (``g = 1``: the paper's plain ``tanh(u)``).
 Every module here compiles with ``torch.jit.script``; :class:`ExportableActor` and
 :class:`ExportableDepthEncoder` are the plain-tensor entry points the LibTorch nodelets load.
 """
 
 import copy
+import math
+import warnings
 
 import torch
 import torch.nn.functional as F
@@ -46,6 +51,7 @@ __all__ = [
     "count_parameters",
     "mlp",
     "soft_update",
+    "squash_action",
     "tanh_gaussian_log_prob",
     "to_torchscript",
 ]
@@ -97,7 +103,7 @@ class _ResidualBlock(nn.Module):
 
 
 class DepthEncoder(nn.Module):
-    """The paper's CNN: a 4 x 64 x 64 depth stack -> 128 features.
+    """The paper's CNN: a 4 x 64 x 64 depth stack -> 128 standardised, linear features.
 
     The paper's "4 x 3 kernels, stride 2, padding (2, 1)" is read as ``kernel_size=(4, 3)``
     (height 4, width 3) with ``padding=(2, 1)`` (height 2, width 1). Feature maps (C x H x W)::
@@ -107,13 +113,26 @@ class DepthEncoder(nn.Module):
         conv (4,3)/2 pad (2,1)  64 x 17 x 16   + ReLU
         avg pool 2x2            64 x  8 x  8   (floor: the 17th row is dropped)
         residual block (3x3 x2) 64 x  8 x  8   relu(x + conv(relu(conv(x))))
-        flatten -> FC -> ReLU   128
+        flatten -> FC (linear)  128            raw features, see raw_features()
+        (f - feature_mean) / feature_std       128  what forward() returns
 
     The paper states 16 x 16 after the second convolution; a (4, 3) kernel with padding (2, 1)
     gives 17 x 16, and the 2x2 pooling brings both readings to the stated 8 x 8. The FC input
-    size is taken from a dummy forward, not hard-coded. The output goes through a ReLU like the
-    LiDAR and state branches, so the fused vector is uniformly non-negative.
+    size is taken from a dummy forward, not hard-coded.
+
+    Output: unlike the LiDAR and state branches, the FC output has **no ReLU** (a final ReLU left
+    74 of 128 units of the pre-trained encoder always zero) and is standardised per unit by the
+    registered buffers ``feature_mean`` and ``feature_std`` (shape ``[out_dim]``, in units of the
+    raw features; defaults 0 and 1, so an untrained encoder's output is its raw FC output). The
+    pre-training (:mod:`.encoder_pretrain`) fits them on its depth stacks so each feature has mean
+    0 and std 1 there. Being buffers they are in the state dict (``encoder.pt``) and are baked
+    into the TorchScript export, so training and the C++ depth_encoder nodelet compute the same
+    features. Loading a state dict without them (an ``encoder.pt`` from before this change,
+    trained with the output ReLU) raises unless ``strict=False``; see :meth:`load_state_dict`.
     """
+
+    #: buffers every state dict of this module holds since the features are standardised
+    _STAT_BUFFERS = ("feature_mean", "feature_std")
 
     def __init__(self, in_shape: tuple[int, int, int] = DEPTH_SHAPE, out_dim: int = FEATURE_DIM):
         """Build the CNN for inputs of ``in_shape`` (C, H, W) and ``out_dim`` output features."""
@@ -126,6 +145,9 @@ class DepthEncoder(nn.Module):
         with torch.no_grad():
             n_flat = self._conv_features(torch.zeros(1, *in_shape)).shape[1]
         self.fc = nn.Linear(n_flat, out_dim)
+        # per-unit standardisation of the raw FC output (raw-feature units); identity by default
+        self.register_buffer("feature_mean", torch.zeros(out_dim))
+        self.register_buffer("feature_std", torch.ones(out_dim))
         self.in_shape = tuple(in_shape)
         self.flat_dim = int(n_flat)
         self.out_dim = int(out_dim)
@@ -136,9 +158,59 @@ class DepthEncoder(nn.Module):
         x = self.res(self.pool(x))
         return torch.flatten(x, 1)
 
+    @torch.jit.export
+    def raw_features(self, depth: torch.Tensor) -> torch.Tensor:
+        """``[B, 4, 64, 64]`` -> ``[B, 128]`` linear FC output, before standardisation."""
+        return self.fc(self._conv_features(depth))
+
     def forward(self, depth: torch.Tensor) -> torch.Tensor:
-        """``[B, 4, 64, 64]`` -> ``[B, 128]``."""
-        return F.relu(self.fc(self._conv_features(depth)))
+        """``[B, 4, 64, 64]`` -> ``[B, 128]`` = ``(raw_features - feature_mean) / feature_std``."""
+        return (self.raw_features(depth) - self.feature_mean) / self.feature_std
+
+    @torch.no_grad()
+    def set_feature_stats(
+        self, mean: torch.Tensor, std: torch.Tensor, min_std: float = 1e-3
+    ) -> int:
+        """Store per-unit ``mean`` and ``std`` (raw-feature units) of the raw features.
+
+        ``std`` is floored at ``min_std`` so a (near-)constant unit is not blown up into noise.
+        Returns the number of units whose std was floored.
+        """
+        mean = torch.as_tensor(mean, dtype=self.feature_mean.dtype).reshape(self.out_dim)
+        std = torch.as_tensor(std, dtype=self.feature_std.dtype).reshape(self.out_dim)
+        if not (bool(torch.isfinite(mean).all()) and bool(torch.isfinite(std).all())):
+            raise ValueError("feature statistics must be finite")
+        self.feature_mean.copy_(mean)
+        self.feature_std.copy_(torch.clamp(std, min=min_std))
+        return int((std < min_std).sum())
+
+    def load_state_dict(self, state_dict, strict: bool = True):
+        """``nn.Module.load_state_dict``, with an explicit answer for pre-standardisation files.
+
+        A state dict without ``feature_mean``/``feature_std`` is an ``encoder.pt`` from before
+        the features were standardised; it was trained with a ReLU on the FC output, which this
+        module no longer has, so its features would not be the ones that run's actor saw.
+        ``strict=True`` (the default; train.py and export.py load ``encoder.pt`` this way) raises
+        a ``RuntimeError`` saying so. ``strict=False`` loads the weights, keeps the buffers as
+        they are (defaults: mean 0, std 1, i.e. raw linear features) and warns. (Nested in an
+        end-to-end :class:`Actor`, such a state dict fails with PyTorch's plain "Missing key(s)"
+        error instead.)
+        """
+        missing = [n for n in self._STAT_BUFFERS if n not in state_dict]
+        if missing:
+            msg = (
+                f"DepthEncoder state dict lacks {missing}: it is an encoder.pt from before the "
+                "depth features were standardised, trained with a ReLU on the FC output, which "
+                "DepthEncoder no longer has, so its features would not be the ones that run's "
+                "actor was trained on. Pre-train a new encoder (uav-fusion-train without "
+                "--encoder, or encoder_pretrain.pretrain_encoder), or load with strict=False to "
+                "keep feature_mean = 0 / feature_std = 1 (raw linear features; "
+                "encoder_pretrain.fit_feature_stats can then standardise them)."
+            )
+            if strict:
+                raise RuntimeError(msg)
+            warnings.warn(msg, stacklevel=2)
+        return super().load_state_dict(state_dict, strict=strict)
 
 
 class LidarEncoder(nn.Module):
@@ -222,6 +294,18 @@ class FusionEncoder(nn.Module):
         return torch.cat(feats, dim=1)
 
 
+def squash_action(u: torch.Tensor, gain: float) -> torch.Tensor:
+    """Environment action ``clamp(gain * tanh(u), -1, 1)`` of a pre-tanh value ``u``.
+
+    ``gain = 1`` returns ``tanh(u)`` itself: the autograd graph of plain tanh, so gain-1 training
+    is bit-identical to the paper's SAC-P by construction, not by the luck of autograd's
+    summation order (multiplying by 1.0 and clamping a tanh output change no value).
+    """
+    if gain == 1.0:
+        return torch.tanh(u)
+    return torch.clamp(gain * torch.tanh(u), -1.0, 1.0)
+
+
 def tanh_gaussian_log_prob(
     u: torch.Tensor, mean: torch.Tensor, log_std: torch.Tensor
 ) -> torch.Tensor:
@@ -240,9 +324,24 @@ def tanh_gaussian_log_prob(
 class Actor(nn.Module):
     """SAC's squashed-Gaussian policy: encoder -> MLP 2 x 256 -> mean and log-std heads.
 
-    ``log_std`` is clamped to ``[LOG_STD_MIN, LOG_STD_MAX] = [-20, 2]``; the action is
-    ``tanh(mean + std * xi)``, ``xi ~ N(0, I)`` (reparameterised), with the tanh log-prob
-    correction. Log-probs have shape ``[B]``.
+    ``log_std`` is clamped to ``[LOG_STD_MIN, LOG_STD_MAX] = [-20, 2]``; ``u = mean + std * xi``,
+    ``xi ~ N(0, I)`` (reparameterised). Log-probs have shape ``[B]``.
+
+    **Action gain** ``g = action_gain >= 1`` (dimensionless; 1 = the paper's SAC-P exactly): the
+    environment action is ``a = clamp(g tanh(u), -1, 1)`` (sampled, mean and deterministic
+    actions alike) and the log-prob is that of ``x = g tanh(u)`` *before* the clamp,
+    ``log pi(x) = tanh_gaussian_log_prob(u) - A log g`` (A = action dimensions). Why: with plain
+    tanh the entropy bonus charges ``alpha * -log(1 - a^2)`` per dimension and step for flying
+    at ``|a|`` near 1 (3.9 nats at 0.99, unbounded towards 1), which caps SAC's deterministic
+    speed near 0.9 v_max. With ``g > 1``, ``|a| = 1`` is reached at ``|tanh u| = 1/g`` at a
+    finite cost (``g = 1.2``: ``-log(1 - 1/g^2) - log g = 1.0`` nats of the log-density's
+    squashing term), and the clamp makes the region beyond +-1 free of entropy cost: every
+    ``x`` in ``[1, g)`` is executed as 1 (likewise -1) at a moderate density, while the log-prob
+    ignores the point mass the clamp puts at +-1 (it scores samples with the smooth density of
+    ``x``), so flying at full speed no longer means squeezing ``u`` towards the tanh asymptote.
+    The critic only sees executed, clamped actions (replay buffer and actor update alike), so
+    Q is never evaluated beyond [-1, 1]; the clamp's zero gradient there leaves the entropy term
+    alone to pull ``u`` back.
     """
 
     def __init__(
@@ -251,9 +350,15 @@ class Actor(nn.Module):
         depth_features: bool = False,
         action_dim: int = ACTION_DIM,
         hidden: tuple[int, ...] = (256, 256),
+        action_gain: float = 1.0,
     ) -> None:
-        """Build the encoder (see :class:`FusionEncoder`) and the policy MLP."""
+        """Build the encoder (see :class:`FusionEncoder`) and the policy MLP.
+
+        ``action_gain``: the gain ``g >= 1`` of the class docstring (1.0: plain tanh).
+        """
         super().__init__()
+        if not (math.isfinite(action_gain) and action_gain >= 1.0):
+            raise ValueError(f"action_gain must be finite and >= 1, got {action_gain!r}")
         self.encoder = FusionEncoder(sensors, depth_features)
         self.trunk = mlp(self.encoder.out_dim, hidden)
         self.mean_head = nn.Linear(hidden[-1], action_dim)
@@ -261,6 +366,9 @@ class Actor(nn.Module):
         self.action_dim = action_dim
         self.log_std_min = LOG_STD_MIN
         self.log_std_max = LOG_STD_MAX
+        self.action_gain = float(action_gain)
+        #: log-density shift of x = g tanh(u): -A log g (exactly 0.0 for g = 1)
+        self.log_prob_shift = -action_dim * math.log(self.action_gain)
 
     @torch.jit.export
     def dist_params(self, obs: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
@@ -272,18 +380,28 @@ class Actor(nn.Module):
     def forward(
         self, obs: dict[str, torch.Tensor]
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Sample: ``(action [B, A], log_prob [B], mean_action [B, A] = tanh(mean))``."""
+        """Sample: ``(action [B, A], log_prob [B], mean_action [B, A])``.
+
+        ``action = clamp(g tanh(u), -1, 1)``, ``log_prob`` = log-density of ``g tanh(u)``
+        (before the clamp), ``mean_action = clamp(g tanh(mean), -1, 1)``.
+        """
         mean, log_std = self.dist_params(obs)
         u = mean + torch.exp(log_std) * torch.randn_like(mean)
-        return torch.tanh(u), tanh_gaussian_log_prob(u, mean, log_std), torch.tanh(mean)
+        # action first, then the log-prob, as before the gain existed: the other order changes
+        # the order in which autograd sums u's gradients (last bits of an update; tested)
+        action = squash_action(u, self.action_gain)
+        log_prob = tanh_gaussian_log_prob(u, mean, log_std)
+        if self.action_gain != 1.0:
+            log_prob = log_prob + self.log_prob_shift
+        return action, log_prob, squash_action(mean, self.action_gain)
 
     @torch.jit.export
     def deterministic(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
-        """The evaluation action ``tanh(mean)``."""
-        return torch.tanh(self.mean_head(self.trunk(self.encoder(obs))))
+        """The evaluation action ``clamp(g tanh(mean), -1, 1)``."""
+        return squash_action(self.mean_head(self.trunk(self.encoder(obs))), self.action_gain)
 
     def policy_head(self) -> nn.Sequential:
-        """Fused features -> pre-tanh mean (shares this actor's parameters)."""
+        """Fused features -> pre-tanh mean (shares this actor's parameters; no gain, no clamp)."""
         return nn.Sequential(self.trunk, self.mean_head)
 
 
@@ -370,6 +488,10 @@ class ValueFunction(nn.Module):
 class ExportableActor(nn.Module):
     """Deployment policy: plain tensors in, deterministic action in [-1, 1] out.
 
+    The output is ``clamp(g tanh(head), -1, 1)`` with the actor's ``action_gain`` g (1 for a
+    :class:`DeterministicActor` or a gain-1 :class:`Actor`: plain tanh), i.e. exactly
+    ``actor.deterministic``; the gain is a constant of the frozen TorchScript graph.
+
     ``forward(lidar [B, 128], depth, state [B, 5]) -> [B, 2]``. ``depth`` is the stack
     ``[B, 4, 64, 64]`` when ``depth_input == "depth"``, or ``[B, 128]`` depth features when
     ``depth_input == "depth_features"``. Exporting an end-to-end actor with
@@ -396,6 +518,7 @@ class ExportableActor(nn.Module):
             self.depth = copy.deepcopy(enc.depth) if depth_input == "depth" else nn.Identity()
         self.state = copy.deepcopy(enc.state)
         self.head = copy.deepcopy(actor.policy_head())
+        self.action_gain: float = float(getattr(actor, "action_gain", 1.0))
 
     def forward(
         self, lidar: torch.Tensor, depth: torch.Tensor, state: torch.Tensor
@@ -407,11 +530,15 @@ class ExportableActor(nn.Module):
         if self.depth is not None:
             feats.append(self.depth(depth))
         feats.append(self.state(state))
-        return torch.tanh(self.head(torch.cat(feats, dim=1)))
+        return squash_action(self.head(torch.cat(feats, dim=1)), self.action_gain)
 
 
 class ExportableDepthEncoder(nn.Module):
-    """Deployment CNN: depth stack ``[B, 4, 64, 64]`` -> ``[B, 128]`` features (a deep copy)."""
+    """Deployment CNN: depth stack ``[B, 4, 64, 64]`` -> ``[B, 128]`` features (a deep copy).
+
+    The features are the encoder's standardised ones: ``feature_mean``/``feature_std`` are
+    copied with it and become constants of the frozen TorchScript graph.
+    """
 
     def __init__(self, encoder: DepthEncoder) -> None:
         """Wrap a :class:`DepthEncoder` (e.g. ``actor.encoder.depth``)."""

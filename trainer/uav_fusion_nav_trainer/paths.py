@@ -112,7 +112,7 @@ def resolve_scenario(scenario: str | os.PathLike[str]) -> Path:
 
     A value that names an existing file (absolute, or relative to the working directory) is used
     as is. Otherwise a bare name such as ``"mission_1"`` (or ``"mission_1.yaml"``) is looked up in
-    ``<root>/scenarios``.
+    ``<root>/scenarios``, as is a name under one of its folders (``"validation/forest"``).
 
     Args:
         scenario: Scenario name (``"training"``, ``"mission_1"``, ...) or path to a scenario file.
@@ -127,12 +127,11 @@ def resolve_scenario(scenario: str | os.PathLike[str]) -> Path:
     if path.is_file():
         return path.resolve()
     text = os.fspath(scenario)
-    is_name = bool(text) and os.sep not in text and (os.altsep is None or os.altsep not in text)
-    if is_name:
-        directory = scenarios_dir()
-        stem = path.stem if path.suffix in SCENARIO_SUFFIXES else text
+    if text and not path.is_absolute():
+        # A name, or a name under a family folder ("validation/forest"), in <root>/scenarios.
+        stem = path.with_suffix("") if path.suffix in SCENARIO_SUFFIXES else path
         for suffix in SCENARIO_SUFFIXES:
-            candidate = directory / f"{stem}{suffix}"
+            candidate = scenarios_dir() / f"{stem}{suffix}"
             if candidate.is_file():
                 return candidate.resolve()
     names = ", ".join(available_scenarios()) or "(none)"

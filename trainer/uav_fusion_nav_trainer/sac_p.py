@@ -12,6 +12,13 @@ One update, as Algorithm 1 reads:
 5. temperature loss ``-mean(log_alpha * (log pi + H_target))`` (learned alpha);
 6. EMA target update ``theta' <- tau theta + (1 - tau) theta'``;
 7. new priorities ``|delta| + eps`` with ``delta`` the mean of the two critics' TD errors.
+
+Action gain (``SACPConfig.action_gain`` = g, default 1 = the paper's SAC-P): the actor's
+actions are ``clamp(g tanh(u), -1, 1)`` and ``log pi`` is the density of ``g tanh(u)`` before the
+clamp (see :class:`~uav_fusion_nav_trainer.networks.Actor`). Every action a critic sees is a
+clamped one: the replay buffer stores the actions the environment executed (``act`` returns
+them clamped), and ``a'`` in step 2 and ``a`` in step 4 are the actor's clamped samples (a
+``torch.clamp``, whose zero gradient beyond +-1 means Q is never extrapolated outside [-1, 1]).
 """
 
 from __future__ import annotations
@@ -48,6 +55,9 @@ class SACPConfig:
     reward_scale: float = 0.05  #: rewards are O(100) at episode ends; SAC likes O(1)
     hidden: tuple[int, ...] = field(default_factory=lambda: (256, 256))
     grad_clip: float = 10.0  #: max gradient norm, 0 disables
+    #: g >= 1 (dimensionless): actions clamp(g tanh(u), -1, 1), log-prob of g tanh(u); 1 = plain
+    #: tanh (the paper). g > 1 lets the policy fly at |a| = 1 at a finite entropy cost.
+    action_gain: float = 1.0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for logs and the model manifest)."""
@@ -67,7 +77,7 @@ class SACP:
         self.sensors = sensors
         self.depth_features = depth_features
         hidden = tuple(cfg.hidden)
-        self.actor = Actor(sensors, depth_features, ACTION_DIM, hidden)
+        self.actor = Actor(sensors, depth_features, ACTION_DIM, hidden, cfg.action_gain)
         self.critic = Critic(sensors, depth_features, ACTION_DIM, hidden)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = torch.tensor(float(np.log(cfg.init_alpha)), requires_grad=True)
@@ -86,7 +96,7 @@ class SACP:
 
     @torch.no_grad()
     def act(self, obs: dict[str, torch.Tensor], deterministic: bool = False) -> np.ndarray:
-        """Actions in [-1, 1] for a batch of observations (float32 numpy ``[B, 2]``)."""
+        """Actions in [-1, 1] (clamped) for a batch of observations (float32 numpy ``[B, 2]``)."""
         if deterministic:
             return self.actor.deterministic(obs).numpy()
         action, _, _ = self.actor(obs)
@@ -103,6 +113,7 @@ class SACP:
         alpha = self.log_alpha.exp().detach()
 
         with torch.no_grad():
+            # actor samples are clamp(g tanh(u), -1, 1): the critics only see actions in [-1, 1]
             next_action, next_logp, _ = self.actor(next_obs)
             q1_t, q2_t = self.critic_target(next_obs, next_action)
             y = reward + cfg.gamma * (1.0 - done) * (torch.min(q1_t, q2_t) - alpha * next_logp)
@@ -116,7 +127,7 @@ class SACP:
         self.critic_opt.step()
 
         self.critic.requires_grad_(False)
-        new_action, logp, _ = self.actor(obs)
+        new_action, logp, _ = self.actor(obs)  # clamped; logp of g tanh(u) before the clamp
         q1_pi, q2_pi = self.critic(obs, new_action)
         actor_loss = (alpha * logp - torch.min(q1_pi, q2_pi)).mean()
         self.actor_opt.zero_grad(set_to_none=True)

@@ -73,6 +73,10 @@ class TrainConfig:
     warmup_forward: bool = False  #: warm-up actions draw v in [0, 1] (forward) instead of [-1, 1]
     sim_config: str | None = None  #: simulator config file (None: the repo's config/sim.yaml)
     sim_overrides: dict | None = None  #: merged onto sim_config, e.g. {reward: {c_d: 10}}
+    #: held-out scenarios (families training never sees) evaluated beside ``scenario`` at each
+    #: evaluation; their mean success rate selects ``actor_best.pt`` (model selection)
+    validation: list[str] | None = None
+    validation_episodes: int = 48  #: episodes per validation scenario and evaluation
 
 
 def _dataclass_from(cls: type, d: dict[str, Any] | None, section: str) -> Any:
@@ -372,6 +376,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         )
         learner = OffPolicyLearner(agent, buffer, tcfg, agent_cfg.per_beta0 if prioritized else 1.0)
     step, episodes = 0, 0
+    best_val_sr = -1.0  # mean validation success of actor_best.pt
     history: deque[tuple[int, float]] = deque(maxlen=100)  # (success, return) of recent episodes
     ckpt_path = out / "checkpoint.pkl"
     if args.resume and ckpt_path.exists():
@@ -384,6 +389,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         history = deque(ck["history"], maxlen=100)
         rng = ck["rng"]
         torch.set_rng_state(ck["torch_rng"])
+        best_val_sr = ck.get("best_val_sr", -1.0)
         print(f"[train] resumed from {ckpt_path} at step {step}")
 
     env = UavFusionNavVecEnv(
@@ -483,14 +489,38 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                 tcfg.sim_config,
             )
             next_eval += tcfg.eval_every
+            val = {
+                name: evaluate(
+                    agent,
+                    features,
+                    name,
+                    args.sensors,
+                    args.seed + EVAL_SEED_OFFSET,
+                    tcfg.validation_episodes,
+                    tcfg.num_envs,
+                    tcfg.sim_config,
+                )
+                for name in tcfg.validation or []
+            }
+            val_sr = float(np.mean([m["SR"] for m in val.values()])) if val else eval_result["SR"]
+            if val_sr >= best_val_sr:
+                best_val_sr = val_sr
+                torch.save(agent.actor.state_dict(), out / "actor_best.pt")
+            with (out / "eval.jsonl").open("a") as f:
+                f.write(
+                    json.dumps({"step": step, "train": eval_result, "validation": val}) + "\n"
+                )
             tqdm.write(
                 f"[eval] step {step}: success {eval_result['SR']:.2f} "
                 f"collision {eval_result['CR']:.2f} "
                 f"return {eval_result['return']:.1f} ATS {eval_result['ATS']:.1f}"
+                + "".join(f" | {n} {m['SR']:.2f}" for n, m in val.items())
             )
             if tb:
                 for k, v in eval_result.items():
                     tb.add_scalar(f"eval/{k}", v, step)
+                for n, m in val.items():
+                    tb.add_scalar(f"validation/{n}/SR", m["SR"], step)
         if step >= next_log or step >= tcfg.total_steps:
             wall = time.monotonic() - t_start
             sr = float(np.mean([h[0] for h in history])) if history else float("nan")
@@ -536,6 +566,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                     "history": list(history),
                     "rng": rng,
                     "torch_rng": torch.get_rng_state(),
+                    "best_val_sr": best_val_sr,
                 },
             )
             next_ckpt += tcfg.checkpoint_every

@@ -39,9 +39,57 @@ struct RandomObstacles {
   int count_min = 0, count_max = 0;  //!< obstacles per episode, uniform in [min, max]
   Region region;                     //!< centres are drawn here
   std::vector<RandomShape> shapes;
-  double min_gap_m = 1.0;            //!< metres between bounding circles of any two obstacles
+  double min_gap_m = 1.0;            //!< metres between any two obstacles (a lower bound on the gap)
   double clearance_m = 2.0;          //!< metres from start and goal to any obstacle surface
   int max_attempts = 200;            //!< per obstacle, before giving up on placing it
+  /// Share of the obstacles whose centre is drawn near the straight start-goal segment instead of
+  /// in `region`: at a uniform fraction of the segment, offset sideways by on_path_offset_m.
+  double on_path_fraction = 0.0;
+  Interval on_path_offset_m{0.0, 1.0};  //!< metres, absolute sideways offset (random side)
+};
+
+/// Straight walls with openings, or rows of pillars, placed across the start-goal line (or at any
+/// orientation), as used to build corridors, rooms and fences. Each wall is clipped to the arena.
+struct Structures {
+  enum class Kind { kWall, kRow };
+  Kind kind = Kind::kWall;
+  int count_min = 0, count_max = 0;   //!< structures per episode
+  bool across = true;                 //!< perpendicular to the start-goal line (else any angle)
+  Interval position{0.3, 0.7};        //!< where it crosses the start-goal segment (fraction)
+  Interval angle_jitter_rad{0.0, 0.0};//!< added to the orientation (signed, uniform)
+  Interval length_m{30.0, 30.0};      //!< metres before clipping to the arena
+  Interval thickness_m{0.2, 0.4};     //!< metres, walls
+  Interval height_m{3.0, 6.0};        //!< metres
+  int openings_min = 1, openings_max = 1;  //!< walls: gaps per wall
+  Interval opening_m{2.4, 4.0};       //!< metres, walls: width of each gap
+  Interval gap_m{2.3, 3.5};           //!< metres, rows: free space between neighbouring pillars
+  Interval radius_m{0.1, 0.4};        //!< metres, rows: pillar radius
+  int max_attempts = 50;              //!< per structure
+};
+
+/// Walls along the arena boundary (inner faces on it) that every sensor sees: a geofence the
+/// policy can perceive, so leaving the arena is a visible collision rather than a silent exit.
+struct ArenaWalls {
+  bool enabled = false;
+  double thickness_m = 0.2;  //!< metres
+  double height_m = 5.0;     //!< metres
+};
+
+/// Start and goal drawn anywhere in the arena (any direction), instead of regions or pairs.
+struct AnywhereStartGoal {
+  bool enabled = false;
+  double margin_m = 1.5;         //!< metres from the arena boundary
+  Interval distance_m{8.0, 22.0};//!< metres, straight-line start-goal distance
+};
+
+/// Rejection of layouts the feasibility planner (grid_path.h) cannot fly: the episode is redrawn
+/// (deterministically, from the same random stream) until a path with the clearance exists and is
+/// no longer than max_path_m, up to max_tries times.
+struct FeasibilityRule {
+  bool require = false;
+  double clearance_m = 1.15;   //!< metres from obstacles (at least the simulator's d_coll)
+  double max_path_m = 26.0;    //!< metres: longer shortest paths are rejected
+  int max_tries = 50;
 };
 
 struct StartGoalPair {
@@ -62,6 +110,14 @@ struct Scenario {
   double start_jitter_m = 0.0;           //!< metres, uniform +- jitter on the start (x and y)
   double goal_jitter_m = 0.0;            //!< metres, uniform +- jitter on the goal
   double yaw_noise_rad = 0.0;            //!< radians, start yaw = bearing to goal + U(-n, n)
+  AnywhereStartGoal anywhere;            //!< if enabled: replaces pairs and regions
+  std::vector<Structures> structures;
+  ArenaWalls arena_walls;
+  FeasibilityRule feasibility;
+  /// A mixture of scenario files (families): each episode draws one by weight and is generated
+  /// by it, in that component's arena.
+  std::vector<Scenario> components;
+  std::vector<double> component_weights;
 
   /// Throws ConfigError naming the source file, the field and the value.
   void validate() const;
@@ -72,14 +128,20 @@ Scenario loadScenario(const std::string& path);
 
 /// A concrete episode drawn from a scenario.
 struct Episode {
+  Region arena;                  //!< the generating scenario's arena (leaving it: out of bounds)
   std::vector<Obstacle> obstacles;
   double start_x_m = 0, start_y_m = 0, start_yaw_rad = 0;
   double goal_x_m = 0, goal_y_m = 0;
   uint64_t seed = 0, index = 0;
+  std::string family;            //!< name of the scenario (mixture component) that generated it
+  int tries = 1;                 //!< layouts drawn (more than 1 when feasibility rejected some)
+  bool feasible = true;          //!< false only if the feasibility rule found none in max_tries
+  double planned_path_m = -1.0;  //!< the feasibility planner's shortest path (-1: not checked)
 };
 
 /// Draws episode `index` of `seed`. Deterministic and platform-independent. If random obstacles
-/// cannot all be placed within max_attempts, fewer are placed (Episode::obstacles tells).
+/// cannot all be placed within max_attempts, fewer are placed (Episode::obstacles tells). With a
+/// feasibility rule, infeasible layouts are redrawn (Episode::tries, feasible, planned_path_m).
 Episode generateEpisode(const Scenario& scenario, uint64_t seed, uint64_t index);
 
 }  // namespace uav_fusion_nav

@@ -1,0 +1,66 @@
+// Shortest collision-free paths on an occupancy grid of the true layout: the privileged planner
+// behind the feasibility oracle and the scenario generator's feasibility check. Obstacles are
+// inflated by a clearance (d_coll plus a margin), the arena boundary by its own margin; the search
+// is 8-connected A* with an optional cost for flying close to obstacles, and the grid path is
+// shortened by line-of-sight shortcuts that never narrow its tightest clearance.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "uav_fusion_nav/core/geometry.h"
+#include "uav_fusion_nav/core/planner.h"
+#include "uav_fusion_nav/core/scenario.h"
+
+namespace uav_fusion_nav {
+
+struct GridPathConfig {
+  double resolution_m = 0.1;         //!< metres per grid cell
+  double clearance_m = 1.1;          //!< metres: free cells are at least this far from obstacles
+  double boundary_margin_m = 0.3;    //!< metres: free cells are at least this far inside the arena
+  double min_height_m = 1.0;         //!< metres: obstacles lower than this are flown over
+  /// metres: below this clearance a cell costs extra (0 disables the cost: the pure shortest path)
+  double preferred_clearance_m = 0.0;
+  double clearance_weight = 3.0;     //!< extra cost per metre of path at zero excess clearance
+  void validate() const;             //!< throws ConfigError naming the field (prefix "grid.")
+};
+
+struct GridPath {
+  bool found = false;
+  std::vector<Point2> waypoints;  //!< world frame, start first, goal last (after shortcuts)
+  double length_m = 0.0;          //!< length of the waypoint polyline
+  double min_clearance_m = 0.0;   //!< smallest obstacle clearance along it (capped at the cap)
+  int expanded = 0;               //!< A* expansions (diagnostics)
+};
+
+/// Reusable planner: the grid buffers are kept between calls (no allocation once sized).
+class GridPathPlanner {
+ public:
+  explicit GridPathPlanner(const GridPathConfig& config = {});
+
+  /// Plans from (sx, sy) to (gx, gy) in `arena` among `obstacles`. The path is not found if
+  /// either end lies in an inflated obstacle or outside the arena margin, or if no free path joins
+  /// them.
+  GridPath plan(const std::vector<Obstacle>& obstacles, const Region& arena, double sx, double sy,
+                double gx, double gy);
+
+  const GridPathConfig& config() const { return config_; }
+  /// Clearance of a world point after the last plan() (metres, capped), for tests and tools.
+  double clearanceAt(double x, double y) const;
+
+ private:
+  void buildClearance(const std::vector<Obstacle>& obstacles, const Region& arena);
+  int cell(double x, double y) const;
+  bool lineClear(int a, int b, double min_clearance) const;
+
+  GridPathConfig config_;
+  Region arena_;
+  int nx_ = 0, ny_ = 0;
+  double cap_m_ = 0.0;
+  std::vector<float> clearance_;  // metres to the nearest obstacle surface, capped at cap_m_
+  std::vector<float> g_;
+  std::vector<int32_t> parent_;
+  std::vector<uint8_t> closed_;
+};
+
+}  // namespace uav_fusion_nav

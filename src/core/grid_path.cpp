@@ -1,0 +1,177 @@
+#include "uav_fusion_nav/core/grid_path.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <utility>
+
+#include "uav_fusion_nav/core/config_error.h"
+
+namespace uav_fusion_nav {
+
+void GridPathConfig::validate() const {
+  requireInRange("grid.resolution_m", resolution_m, 0.01, 1.0);
+  requireInRange("grid.clearance_m", clearance_m, 0.0, 10.0);
+  requireInRange("grid.boundary_margin_m", boundary_margin_m, 0.0, 10.0);
+  requireInRange("grid.min_height_m", min_height_m, 0.0, 100.0);
+  requireInRange("grid.preferred_clearance_m", preferred_clearance_m, 0.0, 20.0);
+  requireInRange("grid.clearance_weight", clearance_weight, 0.0, 1000.0);
+}
+
+GridPathPlanner::GridPathPlanner(const GridPathConfig& config) : config_(config) {
+  config_.validate();
+  cap_m_ = std::max(config_.clearance_m, config_.preferred_clearance_m) + 0.5;
+}
+
+int GridPathPlanner::cell(double x, double y) const {
+  const int i = static_cast<int>(std::floor((x - arena_.x_min) / config_.resolution_m));
+  const int j = static_cast<int>(std::floor((y - arena_.y_min) / config_.resolution_m));
+  if (i < 0 || j < 0 || i >= nx_ || j >= ny_) return -1;
+  return j * nx_ + i;
+}
+
+double GridPathPlanner::clearanceAt(double x, double y) const {
+  const int c = cell(x, y);
+  return c < 0 ? 0.0 : clearance_[c];
+}
+
+void GridPathPlanner::buildClearance(const std::vector<Obstacle>& obstacles, const Region& arena) {
+  const double res = config_.resolution_m;
+  arena_ = arena;
+  nx_ = std::max(1, static_cast<int>(std::ceil((arena.x_max - arena.x_min) / res)));
+  ny_ = std::max(1, static_cast<int>(std::ceil((arena.y_max - arena.y_min) / res)));
+  const size_t n = static_cast<size_t>(nx_) * ny_;
+  clearance_.assign(n, static_cast<float>(cap_m_));
+  // Cells outside the boundary margin are blocked (clearance 0): the centre must stay inside.
+  const double m = config_.boundary_margin_m;
+  for (int j = 0; j < ny_; ++j) {
+    const double y = arena.y_min + (j + 0.5) * res;
+    for (int i = 0; i < nx_; ++i) {
+      const double x = arena.x_min + (i + 0.5) * res;
+      if (x < arena.x_min + m || x > arena.x_max - m || y < arena.y_min + m || y > arena.y_max - m) {
+        clearance_[static_cast<size_t>(j) * nx_ + i] = 0.f;
+      }
+    }
+  }
+  // Each obstacle stamps the cells within its bounding circle plus the cap.
+  for (const Obstacle& o : obstacles) {
+    if (o.height_m < config_.min_height_m) continue;
+    const double reach = o.boundingRadius() + cap_m_;
+    const int i0 = std::max(0, static_cast<int>(std::floor((o.x_m - reach - arena.x_min) / res)));
+    const int i1 = std::min(nx_ - 1, static_cast<int>(std::floor((o.x_m + reach - arena.x_min) / res)));
+    const int j0 = std::max(0, static_cast<int>(std::floor((o.y_m - reach - arena.y_min) / res)));
+    const int j1 = std::min(ny_ - 1, static_cast<int>(std::floor((o.y_m + reach - arena.y_min) / res)));
+    for (int j = j0; j <= j1; ++j) {
+      const double y = arena.y_min + (j + 0.5) * res;
+      for (int i = i0; i <= i1; ++i) {
+        const double x = arena.x_min + (i + 0.5) * res;
+        float& c = clearance_[static_cast<size_t>(j) * nx_ + i];
+        const double d = std::max(0.0, o.signedDistance(x, y));
+        if (d < c) c = static_cast<float>(d);
+      }
+    }
+  }
+}
+
+bool GridPathPlanner::lineClear(int a, int b, double min_clearance) const {
+  const double ax = (a % nx_) + 0.5, ay = (a / nx_) + 0.5;
+  const double bx = (b % nx_) + 0.5, by = (b / nx_) + 0.5;
+  const int samples = static_cast<int>(std::ceil(2.0 * std::hypot(bx - ax, by - ay))) + 1;
+  for (int k = 0; k <= samples; ++k) {
+    const double t = static_cast<double>(k) / samples;
+    const int i = static_cast<int>(ax + t * (bx - ax));
+    const int j = static_cast<int>(ay + t * (by - ay));
+    if (clearance_[static_cast<size_t>(j) * nx_ + i] < min_clearance) return false;
+  }
+  return true;
+}
+
+GridPath GridPathPlanner::plan(const std::vector<Obstacle>& obstacles, const Region& arena,
+                               double sx, double sy, double gx, double gy) {
+  buildClearance(obstacles, arena);
+  GridPath out;
+  const int s = cell(sx, sy), g = cell(gx, gy);
+  const double need = config_.clearance_m;
+  if (s < 0 || g < 0 || clearance_[s] < need || clearance_[g] < need) return out;
+  const double res = config_.resolution_m;
+  const size_t n = clearance_.size();
+  g_.assign(n, std::numeric_limits<float>::infinity());
+  parent_.assign(n, -1);
+  closed_.assign(n, 0);
+  const double pref = config_.preferred_clearance_m;
+  // Cost of entering a cell per metre of path: 1, plus the weight times the clearance shortfall.
+  auto cellCost = [&](int c) {
+    if (pref <= 0.0) return 1.0;
+    return 1.0 + config_.clearance_weight * std::max(0.0, pref - clearance_[c]) / pref;
+  };
+  const int gi = g % nx_, gj = g / nx_;
+  auto h = [&](int c) { return res * std::hypot(c % nx_ - gi, c / nx_ - gj); };
+  using Item = std::pair<float, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  g_[s] = 0.f;
+  open.push({static_cast<float>(h(s)), s});
+  static constexpr int kDi[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static constexpr int kDj[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  while (!open.empty()) {
+    const int c = open.top().second;
+    open.pop();
+    if (closed_[c]) continue;
+    closed_[c] = 1;
+    ++out.expanded;
+    if (c == g) break;
+    const int ci = c % nx_, cj = c / nx_;
+    for (int k = 0; k < 8; ++k) {
+      const int ni = ci + kDi[k], nj = cj + kDj[k];
+      if (ni < 0 || nj < 0 || ni >= nx_ || nj >= ny_) continue;
+      const int nc = nj * nx_ + ni;
+      if (closed_[nc] || clearance_[nc] < need) continue;
+      const double step = (k < 4 ? 1.0 : std::sqrt(2.0)) * res;
+      const float cand = static_cast<float>(g_[c] + step * cellCost(nc));
+      if (cand < g_[nc]) {
+        g_[nc] = cand;
+        parent_[nc] = c;
+        open.push({static_cast<float>(cand + h(nc)), nc});
+      }
+    }
+  }
+  if (!closed_[g]) return out;
+  std::vector<int> cells;
+  for (int c = g; c != -1; c = parent_[c]) cells.push_back(c);
+  std::reverse(cells.begin(), cells.end());
+
+  // Line-of-sight shortcuts: from each kept cell, go as far along the grid path as a straight
+  // segment stays at least as clear as the grid path itself was over that stretch (for the pure
+  // shortest path: merely free).
+  std::vector<int> kept{cells.front()};
+  size_t i = 0;
+  while (i + 1 < cells.size()) {
+    size_t j = i + 1;
+    float path_min = clearance_[cells[j]];
+    while (j + 1 < cells.size()) {
+      const float next_min = std::min(path_min, clearance_[cells[j + 1]]);
+      const double thr = pref > 0.0 ? std::max(need, std::min<double>(pref, next_min)) : need;
+      if (!lineClear(cells[i], cells[j + 1], thr)) break;
+      path_min = next_min;
+      ++j;
+    }
+    kept.push_back(cells[j]);
+    i = j;
+  }
+  out.found = true;
+  out.min_clearance_m = cap_m_;
+  for (int c : cells) out.min_clearance_m = std::min<double>(out.min_clearance_m, clearance_[c]);
+  out.waypoints.push_back({sx, sy});
+  for (size_t k = 1; k + 1 < kept.size(); ++k) {
+    out.waypoints.push_back({arena.x_min + (kept[k] % nx_ + 0.5) * res,
+                             arena.y_min + (kept[k] / nx_ + 0.5) * res});
+  }
+  out.waypoints.push_back({gx, gy});
+  for (size_t k = 1; k < out.waypoints.size(); ++k) {
+    out.length_m += std::hypot(out.waypoints[k].x - out.waypoints[k - 1].x,
+                               out.waypoints[k].y - out.waypoints[k - 1].y);
+  }
+  return out;
+}
+
+}  // namespace uav_fusion_nav

@@ -1,0 +1,92 @@
+#include "uav_fusion_nav/core/oracle_planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "uav_fusion_nav/core/config_error.h"
+
+namespace uav_fusion_nav {
+
+void OracleConfig::validate() const {
+  requireInRange("oracle.margin_m", margin_m, 0.0, 5.0);
+  requireInRange("oracle.preferred_clearance_m", preferred_clearance_m, 0.0, 20.0);
+  requireInRange("oracle.clearance_weight", clearance_weight, 0.0, 1000.0);
+  requireInRange("oracle.resolution_m", resolution_m, 0.01, 1.0);
+  requireInRange("oracle.boundary_margin_m", boundary_margin_m, 0.0, 10.0);
+  requireInRange("oracle.lookahead_m", lookahead_m, 0.05, 10.0);
+  requireInRange("oracle.heading_gain", heading_gain, 0.01, 100.0);
+  requireInRange("oracle.stop_heading_rad", stop_heading_rad, 0.05, 3.15);
+}
+
+GridPathConfig feasibilityGrid(const SimConfig& sim, const OracleConfig& config) {
+  GridPathConfig g;
+  g.resolution_m = config.resolution_m;
+  g.clearance_m = sim.episode.d_coll_m + config.margin_m;
+  g.boundary_margin_m = config.boundary_margin_m;
+  // An obstacle matters if the LiDAR band at flight altitude sees it (a return there below d_coll
+  // is a collision) or the UAV's sphere can touch it.
+  g.min_height_m = std::max(0.0, std::min(sim.uav.altitude_m + sim.lidar_bins.z_min_m,
+                                          sim.uav.altitude_m - sim.uav.radius_m));
+  return g;
+}
+
+namespace {
+GridPathConfig trackingGrid(const SimConfig& sim, const OracleConfig& c) {
+  c.validate();
+  GridPathConfig g = feasibilityGrid(sim, c);
+  g.preferred_clearance_m = c.preferred_clearance_m;
+  g.clearance_weight = c.clearance_weight;
+  return g;
+}
+}  // namespace
+
+OraclePlanner::OraclePlanner(const SimConfig& sim, const OracleConfig& config)
+    : sim_(sim), config_(config), planner_(trackingGrid(sim, config)) {}
+
+bool OraclePlanner::reset(const Episode& ep) {
+  path_ = planner_.plan(ep.obstacles, ep.arena, ep.start_x_m, ep.start_y_m, ep.goal_x_m, ep.goal_y_m);
+  dense_.clear();
+  progress_ = 0;
+  if (!path_.found) return false;
+  const double step = config_.resolution_m;
+  for (size_t k = 0; k + 1 < path_.waypoints.size(); ++k) {
+    const Point2 a = path_.waypoints[k], b = path_.waypoints[k + 1];
+    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+    for (int i = 0; i < n; ++i) {
+      const double t = static_cast<double>(i) / n;
+      dense_.push_back({a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)});
+    }
+  }
+  dense_.push_back(path_.waypoints.back());
+  return true;
+}
+
+VelocityCommand OraclePlanner::command(const UavState& s) {
+  if (dense_.empty()) return {};
+  // Closest path point, searched forward from the progress so far (a few metres ahead), so the
+  // tracker never jumps to a later stretch of a path that folds back near itself.
+  const double step = config_.resolution_m;
+  const size_t window = static_cast<size_t>(std::ceil(3.0 / step));
+  size_t best = progress_;
+  double best_d = 1e18;
+  for (size_t i = progress_; i < dense_.size() && i <= progress_ + window; ++i) {
+    const double d = std::hypot(dense_[i].x - s.x_m, dense_[i].y - s.y_m);
+    if (d < best_d) {
+      best_d = d;
+      best = i;
+    }
+  }
+  progress_ = best;
+  const size_t ahead = std::min(dense_.size() - 1,
+                                best + static_cast<size_t>(std::ceil(config_.lookahead_m / step)));
+  const Point2 target = dense_[ahead];
+  const double err = wrapAngle(std::atan2(target.y - s.y_m, target.x - s.x_m) - s.yaw_rad);
+  const UavConfig& u = sim_.uav;
+  VelocityCommand cmd;
+  cmd.w_radps = std::clamp(config_.heading_gain * err, -u.w_max_radps, u.w_max_radps);
+  cmd.v_mps = u.v_max_mps * std::clamp(1.0 - std::abs(err) / config_.stop_heading_rad, 0.0, 1.0);
+  return cmd;
+}
+
+}  // namespace uav_fusion_nav
