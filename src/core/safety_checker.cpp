@@ -17,6 +17,7 @@ void SafetyConfig::validate() const {
   requireInRange("safety.prob_hit", prob_hit, 0.5, 1.0);
   requireInRange("safety.prob_miss", prob_miss, 0.0, 0.5);
   requireInRange("safety.horizon_s", horizon_s, 0.1, 10.0);
+  requireInRange("safety.min_clearance_m", min_clearance_m, 0.0, 10.0);
   requireInRange("safety.margin_m", margin_m, 0.0, 5.0);
   if (speed_scales.empty()) throw ConfigError("safety.speed_scales", "at least one scale is needed");
   for (double s : speed_scales) requireInRange("safety.speed_scales", s, 0.0, 1.0);
@@ -48,6 +49,12 @@ void SafetyChecker::insertCloud(const float* xyz, size_t n, double ox, double oy
   tree_->insertPointCloud(cloud, octomap::point3d(ox, oy, oz), config_.max_range_m, false, true);
 }
 
+void SafetyChecker::reset() { tree_->clear(); }
+
+double SafetyChecker::requiredClearance() const {
+  return std::max(config_.min_clearance_m, uav_.radius_m) + config_.margin_m;
+}
+
 size_t SafetyChecker::occupiedVoxels() const {
   size_t n = 0;
   for (auto it = tree_->begin_leafs(); it != tree_->end_leafs(); ++it) n += tree_->isNodeOccupied(*it);
@@ -72,12 +79,18 @@ double SafetyChecker::clearanceAt(double x, double y, double z, double radius) c
 
 double SafetyChecker::rolloutClearance(const UavState& state, double altitude_m,
                                        const VelocityCommand& cmd) const {
-  const double radius = uav_.radius_m + config_.margin_m;
+  const double radius = requiredClearance();
   UavState s = state;
   double best = clearanceAt(s.x_m, s.y_m, altitude_m, radius);
   const int steps = std::max(1, static_cast<int>(std::ceil(config_.horizon_s / uav_.dt_s)));
   for (int k = 0; k < steps; ++k) {
     s = predictStep(uav_, s, cmd.v_mps, cmd.w_radps);
+    best = std::min(best, clearanceAt(s.x_m, s.y_m, altitude_m, radius));
+  }
+  // The stop that must stay possible after it (the yaw rate is braked too).
+  const int max_brake = static_cast<int>(std::ceil(uav_.v_max_mps / (uav_.accel_max_mps2 * uav_.dt_s))) + 1;
+  for (int k = 0; k < max_brake && std::abs(s.v_mps) > 1e-9; ++k) {
+    s = predictStep(uav_, s, 0.0, 0.0);
     best = std::min(best, clearanceAt(s.x_m, s.y_m, altitude_m, radius));
   }
   return best;
@@ -91,7 +104,7 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
     r.action = SafetyAction::kBypass;
     return r;
   }
-  const double need = uav_.radius_m + config_.margin_m;
+  const double need = requiredClearance();
   r.min_clearance_m = rolloutClearance(state, altitude_m, requested);
   r.candidates_checked = 1;
   if (r.min_clearance_m >= need) return r;

@@ -17,6 +17,7 @@
 #include <memory>
 #include <vector>
 
+#include "uav_fusion_nav/EpisodeStatus.h"
 #include "uav_fusion_nav/SafetyStatus.h"
 #include "uav_fusion_nav/core/safety_checker.h"
 #include "uav_fusion_nav/core/simulator.h"
@@ -32,12 +33,15 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     SafetyConfig c;
     UavConfig uav;
     try {
-      uav = parseSimConfig(ros_params::getTree(pnh, "sim"), "ROS parameters").uav;
+      const SimConfig sim = parseSimConfig(ros_params::getTree(pnh, "sim"), "ROS parameters");
+      uav = sim.uav;
+      c.min_clearance_m = sim.episode.d_coll_m;  // what the simulator calls a collision
       ros_params::get(pnh, "enabled", c.enabled);
       ros_params::get(pnh, "resolution_m", c.resolution_m);
       ros_params::get(pnh, "max_range_m", c.max_range_m);
       ros_params::get(pnh, "band_m", c.band_m);
       ros_params::get(pnh, "horizon_s", c.horizon_s);
+      ros_params::get(pnh, "min_clearance_m", c.min_clearance_m);
       ros_params::get(pnh, "margin_m", c.margin_m);
       ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
       ros_params::get(pnh, "odom_frame", odom_frame_);
@@ -57,14 +61,32 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     status_pub_ = nh.advertise<SafetyStatus>("safety_status", 10);
     cmd_sub_ = nh.subscribe("cmd_vel_raw", 1, &SafetyFilterNodelet::onCmd, this);
     odom_sub_ = nh.subscribe("odom", 10, &SafetyFilterNodelet::onOdom, this);
-    if (c.enabled) cloud_sub_ = nh.subscribe("velodyne_points", 2, &SafetyFilterNodelet::onCloud, this);
-    NODELET_INFO("safety_filter: %s, OctoMap %.2f m, horizon %.1f s, margin %.2f m",
-                 c.enabled ? "enabled" : "pass-through", c.resolution_m, c.horizon_s, c.margin_m);
+    if (c.enabled) {
+      cloud_sub_ = nh.subscribe("velodyne_points", 2, &SafetyFilterNodelet::onCloud, this);
+      // A new episode of the sim is a new world: the map starts empty (as the depth stack does).
+      episode_sub_ = nh.subscribe("episode", 10, &SafetyFilterNodelet::onEpisode, this);
+    }
+    NODELET_INFO("safety_filter: %s, OctoMap %.2f m, horizon %.1f s, keeps %.2f m from mapped "
+                 "obstacles", c.enabled ? "enabled" : "pass-through", c.resolution_m, c.horizon_s,
+                 checker_->requiredClearance());
+  }
+
+  void onEpisode(const EpisodeStatusConstPtr& msg) {
+    if (msg->step != 0 || msg->header.stamp == episode_start_) return;
+    episode_start_ = msg->header.stamp;
+    checker_->reset();
+    cloud_stamp_ = ros::Time();
+    // The episode's first cloud may have been mapped before this status: map it again.
+    if (last_cloud_ && last_cloud_->header.stamp >= episode_start_ && !pending_cloud_) {
+      pending_cloud_ = last_cloud_;
+    }
+    insertPending();
   }
 
   void onOdom(const nav_msgs::OdometryConstPtr& msg) { odom_ = msg; }
 
   void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
+    if (msg->header.stamp < episode_start_) return;  // the previous episode's world
     pending_cloud_ = msg;
     insertPending();
   }
@@ -96,6 +118,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     const auto& o = t.transform.translation;
     checker_->insertCloud(xyz_.data(), xyz_.size() / 3, o.x, o.y, o.z);
     cloud_stamp_ = msg->header.stamp;
+    last_cloud_ = msg;
   }
 
   void onCmd(const geometry_msgs::TwistConstPtr& msg) {
@@ -146,12 +169,13 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   std::string odom_frame_ = "odom";
   nav_msgs::OdometryConstPtr odom_;
   ros::Time cloud_stamp_;
-  sensor_msgs::PointCloud2ConstPtr pending_cloud_;
+  sensor_msgs::PointCloud2ConstPtr pending_cloud_, last_cloud_;
+  ros::Time episode_start_;
   std::vector<float> xyz_;
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher cmd_pub_, status_pub_;
-  ros::Subscriber cmd_sub_, odom_sub_, cloud_sub_;
+  ros::Subscriber cmd_sub_, odom_sub_, cloud_sub_, episode_sub_;
 };
 
 }  // namespace uav_fusion_nav

@@ -5,6 +5,7 @@
 
 #include "test_helpers.h"
 #include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/rng.h"
 #include "uav_fusion_nav/core/safety_checker.h"
 
 namespace uav_fusion_nav {
@@ -34,16 +35,87 @@ TEST(SafetyChecker, FreeSpacePassesTheCommandUnchanged) {
 
 TEST(SafetyChecker, WallAheadChangesTheCommandAndTheResultIsFree) {
   SafetyChecker sc({}, UavConfig{});
-  const auto pts = wall(1.6, -0.6, 0.6);  // a short wall 1.6 m ahead
+  // A short wall 1.5 m ahead: holding 1 m/s for 0.4 s and then braking ends 0.6 m ahead, within
+  // d_coll = 1 m of it.
+  const auto pts = wall(1.5, -0.6, 0.6);
   sc.insertCloud(pts.data(), pts.size() / 3, 0, 0, 1.5);
   EXPECT_GT(sc.occupiedVoxels(), 5u);
   UavState s;
   s.v_mps = 1.0;
   const SafetyResult r = sc.check(s, 1.5, {1.0, 0.0});
   EXPECT_NE(r.action, SafetyAction::kPassed);
-  EXPECT_GE(r.min_clearance_m, 0.5 - 1e-9);  // body 0.3 + margin 0.2
-  EXPECT_GE(sc.rolloutClearance(s, 1.5, r.applied), 0.5 - 1e-9);
-  EXPECT_LT(sc.rolloutClearance(s, 1.5, {1.0, 0.0}), 0.5);
+  EXPECT_DOUBLE_EQ(sc.requiredClearance(), 1.0);  // the sim's d_coll
+  EXPECT_GE(r.min_clearance_m, 1.0 - 1e-9);
+  EXPECT_GE(sc.rolloutClearance(s, 1.5, r.applied), 1.0 - 1e-9);
+  EXPECT_LT(sc.rolloutClearance(s, 1.5, {1.0, 0.0}), 1.0);
+}
+
+TEST(SafetyChecker, FlyingPastAWallOutsideDcollIsLeftAlone) {
+  // A wall parallel to the flight, 1.35 m to the left: the command keeps d_coll, so it passes.
+  SafetyChecker sc({}, UavConfig{});
+  std::vector<float> side;
+  for (double x = -3; x <= 6; x += 0.05)
+    for (double z = 1.0; z <= 2.0; z += 0.1) side.insert(side.end(), {float(x), 1.35f, float(z)});
+  sc.insertCloud(side.data(), side.size() / 3, 0, 0, 1.5);
+  UavState s;
+  s.v_mps = 1.0;
+  const SafetyResult r = sc.check(s, 1.5, {1.0, 0.0});
+  EXPECT_EQ(r.action, SafetyAction::kPassed);
+  EXPECT_LT(r.min_clearance_m, 1.4);
+}
+
+TEST(SafetyChecker, ResetForgetsTheMap) {
+  SafetyChecker sc({}, UavConfig{});
+  const auto pts = wall(1.2);
+  sc.insertCloud(pts.data(), pts.size() / 3, 0, 0, 1.5);
+  ASSERT_GT(sc.occupiedVoxels(), 0u);
+  ASSERT_NE(sc.check(UavState{}, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);
+  sc.reset();
+  EXPECT_EQ(sc.occupiedVoxels(), 0u);
+  EXPECT_EQ(sc.check(UavState{}, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);
+}
+
+TEST(SafetyChecker, WithPerfectSensingNoCollisionGetsThrough) {
+  // A reckless decision maker (full speed, random yaw rates) behind the checker, which maps the
+  // simulator's own LiDAR clouds: over many cluttered episodes, not one collision.
+  SimConfig cfg = testing::noiselessConfig();
+  const Scenario scenario = loadScenario(testing::sourcePath("scenarios/broad/clutter.yaml"));
+  Simulator sim(cfg, scenario);
+  SafetyConfig sc_cfg;
+  sc_cfg.min_clearance_m = cfg.episode.d_coll_m;
+  SafetyChecker checker(sc_cfg, cfg.uav);
+  Rng rng(42);
+  std::vector<float> xyz;
+  int collisions = 0, modified = 0, decisions = 0;
+  for (uint64_t ep = 0; ep < 25; ++ep) {
+    sim.reset(7, ep);
+    checker.reset();
+    StepResult r;
+    do {
+      const UavState u = sim.uavState();
+      const SensorMount& m = cfg.lidar.mount;
+      const double c = std::cos(u.yaw_rad), sn = std::sin(u.yaw_rad);
+      const double ox = u.x_m + c * m.x_m - sn * m.y_m, oy = u.y_m + sn * m.x_m + c * m.y_m;
+      const double oz = cfg.uav.altitude_m + m.z_m;
+      xyz.clear();
+      const double cm = std::cos(m.yaw_rad), sm = std::sin(m.yaw_rad);
+      for (const LidarPoint& p : sim.lidarPoints()) {
+        const double bx = cm * p.x - sm * p.y, by = sm * p.x + cm * p.y;
+        xyz.insert(xyz.end(), {static_cast<float>(ox + c * bx - sn * by),
+                               static_cast<float>(oy + sn * bx + c * by),
+                               static_cast<float>(oz + p.z)});
+      }
+      checker.insertCloud(xyz.data(), xyz.size() / 3, ox, oy, oz);
+      const SafetyResult s = checker.check(u, cfg.uav.altitude_m, {1.0, rng.uniform(-1.0, 1.0)});
+      modified += s.action != SafetyAction::kPassed;
+      ++decisions;
+      r = sim.step(s.applied.v_mps, s.applied.w_radps);
+    } while (!r.terminated && !r.truncated);
+    collisions += r.outcome == Outcome::kCollision;
+  }
+  EXPECT_EQ(collisions, 0);
+  EXPECT_GT(modified, 0);          // it did have to act
+  EXPECT_LT(modified, decisions);  // and not on every decision
 }
 
 TEST(SafetyChecker, BoxedInStopsAndBypassPasses) {

@@ -77,6 +77,29 @@ def test_parse_method():
         parse_method("/nonexistent/model")
 
 
+def test_oracle_is_a_method_that_flies_every_feasible_episode():
+    oracle = parse_method("oracle")
+    assert oracle.kind == "oracle" and oracle.name == "Oracle"
+    recs = run_in_process(oracle, "validation/baffles", 0, 6, num_envs=3, trajectories=1)
+    assert [r.episode for r in recs] == list(range(6))
+    assert all(r.outcome == "success" for r in recs), [r.outcome for r in recs]
+    # it reaches the goal, so its path is at least the straight line
+    for r in recs:
+        assert r.path_length_m >= math.dist(r.start[:2], r.goal) - 0.5
+    with pytest.raises(ValueError, match="in-process only"):
+        run_ros(oracle, "mission_1", 0, 1)
+
+
+def test_oracle_stands_still_where_no_path_exists(tmp_path):
+    closed = tmp_path / "closed.yaml"
+    closed.write_text(
+        "obstacles: [{shape: box, x_m: 0, y_m: 0, size_x_m: 0.3, size_y_m: 20, height_m: 5}]\n"
+        "start_goal: {pairs: [{start: [-8, 0], goal: [8, 0]}]}\n"
+    )
+    (r,) = run_in_process(parse_method("oracle"), str(closed), 0, 1, num_envs=1)
+    assert r.outcome == "timeout" and r.path_length_m == 0.0
+
+
 def test_episodes_are_the_same_whatever_the_batching():
     apf = parse_method("apf")
     a = run_in_process(apf, "mission_1", 5, 5, num_envs=1, trajectories=1)

@@ -51,32 +51,40 @@ __all__ = [
 ]
 
 PLANNERS = ("apf", "dwa")
+#: The feasibility oracle (oracle_planner.h): plans on the true layout and tracks the path; its
+#: success rate is the ceiling of every results table. In-process only (it reads the world).
+ORACLE = "oracle"
 
 
 @dataclass(frozen=True)
 class Method:
-    """A decision maker: an exported model directory or a classical planner."""
+    """A decision maker: an exported model directory, a classical planner or the oracle."""
 
     name: str  #: label in tables and figures
-    kind: str  #: "model" or "planner"
-    target: str  #: model directory, or "apf" / "dwa"
+    kind: str  #: "model", "planner" or "oracle"
+    target: str  #: model directory, or "apf" / "dwa" / "oracle"
 
     @property
     def sensors(self) -> str:
         """The observation keys the method reads."""
-        if self.kind == "planner":
+        if self.kind in ("planner", "oracle"):
             return "lidar"
         return json.loads((Path(self.target) / "manifest.json").read_text())["sensors"]
 
 
 def parse_method(spec: str) -> Method:
-    """``apf`` / ``dwa``, a model directory, or ``NAME=DIR`` (a model under another label)."""
+    """``apf`` / ``dwa`` / ``oracle``, a model directory, or ``NAME=DIR`` (a model under another
+    label)."""
     if spec in PLANNERS:
         return Method(spec.upper(), "planner", spec)
+    if spec == ORACLE:
+        return Method("Oracle", "oracle", ORACLE)
     name, _, path = spec.rpartition("=")
     p = Path(path)
     if not (p / "manifest.json").exists():
-        raise FileNotFoundError(f"method {spec!r}: no {p / 'manifest.json'} (and not apf/dwa)")
+        raise FileNotFoundError(
+            f"method {spec!r}: no {p / 'manifest.json'} (and not apf, dwa or oracle)"
+        )
     if not name:
         m = json.loads((p / "manifest.json").read_text())
         name = {"sacp": "SAC-P", "sac": "SAC", "td3": "TD3", "ddpg": "DDPG", "ppo": "PPO"}.get(
@@ -144,11 +152,23 @@ def run_in_process(
         UavFusionNavEnv(scenario=scenario, config=cfg_path, sensors="fusion")
         for _ in range(min(num_envs, episodes))
     ]
-    policy = make_policy(method, envs[0].sim_config)
+    if method.kind == ORACLE:
+        import uav_fusion_nav_sim as sim
+
+        oracles = [sim.Oracle(envs[0].sim_config) for _ in envs]
+
+        def policy(_obs: dict[str, np.ndarray]) -> np.ndarray:
+            return np.array([oracles[i].act(envs[i].simulator) for i in active], np.float32)
+
+    else:
+        policy = make_policy(method, envs[0].sim_config)
+        oracles = []
     next_index = 0
     slots: list[dict[str, Any]] = []
-    for env in envs:
+    for i, env in enumerate(envs):
         obs, _ = env.reset(seed=seed, options={"episode_index": next_index})
+        if oracles:
+            oracles[i].reset(env.simulator)
         slots.append({"index": next_index, "obs": obs, "traj": []})
         next_index += 1
     records: list[EpisodeRecord] = []
@@ -189,6 +209,8 @@ def run_in_process(
             if next_index < episodes:
                 slot.update(index=next_index, traj=[])
                 slot["obs"], _ = env.reset(options={"episode_index": next_index})
+                if oracles:
+                    oracles[i].reset(env.simulator)
                 next_index += 1
                 still.append(i)
         active = still
@@ -275,6 +297,8 @@ def run_ros(
 ) -> list[EpisodeRecord]:
     """Flies the episodes through ``sim_navigation.launch`` (lockstep, the nodelet stack) and
     returns their records, with safety interventions and decision times per episode."""
+    if method.kind == ORACLE:
+        raise ValueError("the oracle reads the true layout: it runs in-process only")
     if shutil.which("roslaunch") is None:
         raise RuntimeError("roslaunch not found: source .catkin_ws/devel/setup.bash first")
     tmp = Path(tempfile.mkdtemp(prefix="ufn_eval_ros_"))
@@ -379,7 +403,8 @@ def build_parser():
         "--model",
         nargs="+",
         default=["models/sacp_fusion"],
-        help="model directories (NAME=DIR to relabel) and/or apf, dwa",
+        help="model directories (NAME=DIR to relabel) and/or apf, dwa, oracle (the feasibility "
+        "ceiling, in-process only)",
     )
     p.add_argument("--scenarios", nargs="+", default=["mission_1"], help="names or YAML paths")
     p.add_argument("--seeds", nargs="+", type=int, default=[0])
@@ -441,6 +466,8 @@ def main(argv: list[str] | None = None) -> int:
         print((args.out / "tables.md").read_text())
         return 0
     methods = [parse_method(m) for m in args.methods]
+    if args.path != "in-process" and any(m.kind == ORACLE for m in methods):
+        raise SystemExit("--methods oracle runs in-process only (it reads the true layout)")
     if args.sim_config and args.path != "in-process":
         raise SystemExit("--sim-config applies to the in-process path only")
     paths = ["in-process", "ros"] if args.path == "both" else [args.path]
@@ -480,7 +507,7 @@ def main(argv: list[str] | None = None) -> int:
                         f"[eval] {path} {method.name} {scenario} seed {seed}: SR {m['SR']:.1%} "
                         f"CR {m['CR']:.1%} OR {m['OR']:.1%} TR {m['TR']:.1%} ATS {m['ATS']:.1f}"
                     )
-                if path == "in-process" and args.timing_decisions > 0:
+                if path == "in-process" and args.timing_decisions > 0 and method.kind != ORACLE:
                     timings[(path, method.name, Path(scenario).stem)] = decision_times_ms(
                         method,
                         scenario,

@@ -1,7 +1,9 @@
 // Collision checking of velocity commands against an OctoMap built from LiDAR clouds: the command
-// is rolled out over a horizon with the simulator's own kinematic model (predictStep); if the
-// swept body (radius + margin) meets occupied space, the nearest free command of a small candidate
-// set is chosen, or the UAV stops.
+// is rolled out with the simulator's own kinematic model (predictStep), held for the horizon (one
+// decision period by default) and followed by a full stop under the acceleration limits. A command
+// is safe if that whole manoeuvre keeps d_coll from mapped obstacles: then, whatever comes next, a
+// safe continuation (stopping) exists. If the requested command is unsafe, the nearest safe one of
+// a small candidate set is chosen, or the UAV stops.
 #pragma once
 
 #include <memory>
@@ -18,13 +20,16 @@ namespace uav_fusion_nav {
 
 struct SafetyConfig {
   bool enabled = true;               //!< false: pass-through (evaluate the raw planner)
-  double resolution_m = 0.2;         //!< metres, OctoMap voxel size
-  double max_range_m = 8.0;          //!< metres, beams are inserted up to this range
+  double resolution_m = 0.1;         //!< metres, OctoMap voxel size (clearances err low by up to one)
+  double max_range_m = 5.0;          //!< metres, beams are inserted up to this range
   double band_m = 0.6;               //!< metres, only points within +-band of the flight altitude are mapped
   double prob_hit = 0.7, prob_miss = 0.4;
   double clamping_min = 0.12, clamping_max = 0.97;
-  double horizon_s = 1.2;            //!< seconds of rollout per command
-  double margin_m = 0.2;             //!< metres added to the body radius
+  double horizon_s = 0.4;            //!< seconds the command is held in the rollout (then: stop)
+  /// metres from the body centre to mapped obstacles that the rollout must keep: the simulator's
+  /// collision distance d_coll (a LiDAR return closer than that ends the episode as a collision)
+  double min_clearance_m = 1.0;
+  double margin_m = 0.0;             //!< metres added to min_clearance_m (and to the body radius)
   std::vector<double> speed_scales{1.0, 0.5, 0.25, 0.0};  //!< candidate v = scale * requested v
   std::vector<double> yaw_offsets_radps{0.0, 0.35, -0.35, 0.7, -0.7, 1.0, -1.0};  //!< w = requested + offset
   void validate() const;
@@ -44,11 +49,17 @@ class SafetyChecker {
   SafetyChecker(const SafetyConfig& config, const UavConfig& uav);
   ~SafetyChecker();
 
-  /// Inserts points (world/odom frame, xyz triples) seen from `origin` by ray casting.
+  /// Inserts points (world/odom frame, xyz triples) seen from `origin` by ray casting: voxels
+  /// along each beam are marked free, the end point occupied.
   void insertCloud(const float* xyz, size_t num_points, double ox, double oy, double oz);
+  /// Forgets the map (a new episode is a new world).
+  void reset();
+  /// Clearance a rollout must keep: max(min_clearance_m, UAV radius) + margin_m.
+  double requiredClearance() const;
   /// Checks `requested` from `state` at `altitude_m`.
   SafetyResult check(const UavState& state, double altitude_m, const VelocityCommand& requested) const;
-  /// Smallest horizontal clearance (surface distance minus nothing) from the rollout of `cmd`.
+  /// Smallest horizontal clearance (body centre to mapped surface) along the rollout of `cmd`:
+  /// held for horizon_s, then braking to rest.
   double rolloutClearance(const UavState& state, double altitude_m, const VelocityCommand& cmd) const;
   size_t occupiedVoxels() const;
   const SafetyConfig& config() const { return config_; }
