@@ -115,9 +115,13 @@ class SimNodelet : public nodelet::Nodelet {
     throw std::invalid_argument(why);
   }
 
+  /// A file path as given, else a name (or family/name, e.g. validation/forest) in scenarios/.
   std::string resolveScenario(const std::string& s) const {
-    if (s.find('/') != std::string::npos || (s.size() > 5 && s.substr(s.size() - 5) == ".yaml")) return s;
-    return ros::package::getPath("uav_fusion_nav") + "/scenarios/" + s + ".yaml";
+    if (std::filesystem::exists(s)) return s;
+    const bool has_suffix = s.size() > 5 && s.substr(s.size() - 5) == ".yaml";
+    const std::string in_package = ros::package::getPath("uav_fusion_nav") + "/scenarios/" + s +
+                                   (has_suffix ? "" : ".yaml");
+    return std::filesystem::exists(in_package) ? in_package : s;
   }
 
   ros::Time stamp() const { return ros::Time(kClockStartS + (sim_ ? sim_->simTime() : 0.0)); }
@@ -154,6 +158,8 @@ class SimNodelet : public nodelet::Nodelet {
       j["path_length_m"] = sim_->pathLength();
       j["final_distance_m"] = sim_->distanceToGoal();
       j["sim_time_s"] = sim_->simTime();
+      j["end_stamp_s"] = stamp().toSec();  // ROS stamp of the last step: stamps of this episode's
+                                           // decisions lie after the previous episode's
       j["wall_time_s"] = wall_s;
       for (int i = 0; i < RewardBreakdown::kCount; ++i) {
         j["terms"][RewardBreakdown::name(i)] = sim_->termsSum()[i];

@@ -22,7 +22,8 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import json  # noqa: E402
+import bisect  # noqa: E402
+import json
 import shutil
 import subprocess
 import sys
@@ -320,25 +321,45 @@ def run_ros(
         args.append(f"planner:={method.target}")
     else:
         args.append(f"model_dir:={Path(method.target).resolve()}")
+    # The master first, then the listener, then the stack: the listener is subscribed (known to
+    # the master) before any node publishes, so it connects to each publisher as it appears.
+    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], **quiet)
+    ready = tmp / "listener_ready"
     listener = subprocess.Popen(
-        [sys.executable, "-m", "uav_fusion_nav_trainer.ros_listener", str(tmp / "steps.jsonl")],
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
+        [sys.executable, "-m", "uav_fusion_nav_trainer.ros_listener", str(tmp / "steps.jsonl"),
+         str(ready)],
+        **quiet,
     )
-    with (log or tmp / "roslaunch.log").open("w") as f:
-        proc = subprocess.run(args, env=env, stdout=f, stderr=subprocess.STDOUT, timeout=timeout_s)
-    listener.terminate()
-    listener.wait(timeout=10)
+    try:
+        deadline = time.monotonic() + 60.0
+        while not ready.exists():
+            if listener.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"the ROS listener did not start (exit {listener.poll()})")
+            time.sleep(0.05)
+        with (log or tmp / "roslaunch.log").open("w") as f:
+            proc = subprocess.run(
+                args, env=env, stdout=f, stderr=subprocess.STDOUT, timeout=timeout_s
+            )
+        time.sleep(0.5)  # let the listener write what it has received
+    finally:
+        for p in (listener, master):
+            p.terminate()
+            p.wait(timeout=10)
     if proc.returncode != 0:
         raise RuntimeError(f"roslaunch exited with {proc.returncode}; see {log or tmp}")
     lines = (tmp / "episodes.jsonl").read_text().splitlines()
+    ends = sorted((float(j["end_stamp_s"]), int(j["episode_index"])) for j in map(json.loads, lines))
     per_ep: dict[int, dict[str, list]] = {}
     steps_file = tmp / "steps.jsonl"
     if steps_file.exists():
+        end_stamps = [e for e, _ in ends]
         for line in steps_file.read_text().splitlines():
             s = json.loads(line)
-            d = per_ep.setdefault(s["episode"], {"modified": [], "ms": []})
+            k = bisect.bisect_left(end_stamps, s["t"] - 1e-6)  # first episode ending at/after it
+            if k == len(ends):
+                continue  # after the last episode (nothing the sim logged)
+            d = per_ep.setdefault(ends[k][1], {"modified": [], "ms": []})
             if "modified" in s:
                 d["modified"].append(s["modified"])
             if "ms" in s:
