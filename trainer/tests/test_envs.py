@@ -33,12 +33,21 @@ from uav_fusion_nav_trainer.registration import register_envs
 
 TESTS_DIR = Path(__file__).resolve().parent
 SHIPPED_SCENARIOS = [
+    "broad/clutter",
+    "broad/left_right",
+    "broad/open",
+    "broad/rows",
+    "broad/walls",
     "generalization_1",
     "generalization_2",
     "mission_1",
     "mission_2",
     "mission_3",
     "training",
+    "training_broad",
+    "validation/baffles",
+    "validation/forest",
+    "validation/warehouse",
 ]
 INFO_KEYS = {
     "outcome",

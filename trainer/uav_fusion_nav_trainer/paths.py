@@ -98,12 +98,15 @@ def default_sim_config() -> Path:
 
 
 def available_scenarios() -> list[str]:
-    """Returns the names of the shipped scenarios (``scenarios/*.yaml`` without suffix), sorted."""
+    """Returns the names of the shipped scenarios, sorted: ``scenarios/*.yaml`` without suffix,
+    and ``FAMILY/NAME`` for the files in its folders (``broad/clutter``, ``validation/forest``)."""
     directory = scenarios_dir()
     if not directory.is_dir():
         return []
     return sorted(
-        p.stem for p in directory.iterdir() if p.is_file() and p.suffix in SCENARIO_SUFFIXES
+        p.relative_to(directory).with_suffix("").as_posix()
+        for p in directory.rglob("*")
+        if p.is_file() and p.suffix in SCENARIO_SUFFIXES
     )
 
 
