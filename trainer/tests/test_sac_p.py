@@ -318,3 +318,23 @@ def test_export_roundtrip_and_manifest(tiny_run, tmp_path):
         atol=1e-5,
         rtol=1e-5,
     )
+
+
+def test_oracle_warmup_demonstrates_successful_episodes():
+    from uav_fusion_nav_trainer.envs import OUTCOMES, UavFusionNavVecEnv
+    from uav_fusion_nav_trainer.train import OracleWarmup
+
+    env = UavFusionNavVecEnv(4, scenario="broad/clutter", sensors="lidar", seed=5)
+    env.reset(seed=5)
+    warm = OracleWarmup(env, noise=0.1)
+    rng = np.random.default_rng(0)
+    outcomes = []
+    while len(outcomes) < 12:
+        a = warm.act(rng)
+        assert a.shape == (4, 2) and np.all(np.abs(a) <= 1.0)
+        _, _, _, _, info = env.step(a)
+        outcomes += [OUTCOMES[o] for o in info["outcome"][info["done"]]]
+        warm.replan(info["done"])
+    # the noisy oracle still reaches the goal almost always (uniform random actions: ~never)
+    assert outcomes.count("success") >= 10, outcomes
+    env.close()

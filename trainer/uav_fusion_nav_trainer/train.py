@@ -71,6 +71,10 @@ class TrainConfig:
     checkpoint_every: int = 20_000
     log_every: int = 2_000
     warmup_forward: bool = False  #: warm-up actions draw v in [0, 1] (forward) instead of [-1, 1]
+    #: warm-up decision maker: "uniform" (random actions) or "oracle" (the feasibility oracle's
+    #: commands on the true layout plus Gaussian noise: demonstrations in the replay buffer)
+    warmup_policy: str = "uniform"
+    warmup_noise: float = 0.2  #: std of the noise added to oracle warm-up actions (action units)
     sim_config: str | None = None  #: simulator config file (None: the repo's config/sim.yaml)
     sim_overrides: dict | None = None  #: merged onto sim_config, e.g. {reward: {c_d: 10}}
     #: held-out scenarios (families training never sees) evaluated beside ``scenario`` at each
@@ -185,6 +189,31 @@ def evaluate(
         sensors,
         sim_config,
     )
+
+
+class OracleWarmup:
+    """Warm-up actions from the feasibility oracle (``uav_fusion_nav_sim.Oracle``): it plans each
+    env's episode on the true layout and tracks the path; Gaussian noise widens the demonstrated
+    states and actions. The transitions are ordinary replay entries (off-policy data)."""
+
+    def __init__(self, env: UavFusionNavVecEnv, noise: float) -> None:
+        """One oracle per env of the batch, planned on the episodes now in flight."""
+        import uav_fusion_nav_sim as sim
+
+        self.env, self.noise = env, noise
+        self.oracles = [sim.Oracle(env.sim_config) for _ in range(env.num_envs)]
+        self.replan(np.ones(env.num_envs, bool))
+
+    def replan(self, which: np.ndarray) -> None:
+        """Plans the new episodes of the envs flagged in ``which`` (after their autoreset)."""
+        for i in np.flatnonzero(which):
+            self.oracles[i].reset(self.env.batch.env(int(i)))
+
+    def act(self, rng: np.random.Generator) -> np.ndarray:
+        """Noisy oracle actions in [-1, 1], ``[num_envs, 2]``."""
+        a = np.array([o.act(self.env.batch.env(i)) for i, o in enumerate(self.oracles)], np.float32)
+        a += self.noise * rng.standard_normal(a.shape).astype(np.float32)
+        return np.clip(a, -1.0, 1.0)
 
 
 class OffPolicyLearner:
@@ -401,6 +430,13 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     )
     obs, _ = env.reset(seed=args.seed + 7919 * (step // max(1, tcfg.num_envs)))
     fobs = features(obs)
+    if tcfg.warmup_policy not in ("uniform", "oracle"):
+        raise ValueError(f"train.warmup_policy {tcfg.warmup_policy!r} is not uniform or oracle")
+    warmup = (
+        OracleWarmup(env, tcfg.warmup_noise)
+        if tcfg.warmup_policy == "oracle" and algo != "ppo" and step < tcfg.learning_starts
+        else None
+    )
     csv_file = (out / "progress.csv").open("a", newline="")
     writer = csv.writer(csv_file)
     if csv_file.tell() == 0:
@@ -448,8 +484,13 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     )
     while step < tcfg.total_steps:
         t0 = time.monotonic()
-        actions = learner.act(fobs, step, rng)
+        if warmup is not None and step < tcfg.learning_starts:
+            actions = warmup.act(rng)
+        else:
+            actions = learner.act(fobs, step, rng)
         next_obs, reward, terminated, truncated, info = env.step(actions)
+        if warmup is not None and info["done"].any():
+            warmup.replan(info["done"])
         fnext = features(next_obs)
         ffinal = {k: v.copy() for k, v in fnext.items()}
         done = info["done"]
