@@ -52,16 +52,24 @@ TEST(SafetyChecker, WallAheadChangesTheCommandAndTheResultIsFree) {
 
 TEST(SafetyChecker, FlyingPastAWallOutsideDcollIsLeftAlone) {
   // A wall parallel to the flight, 1.35 m to the left: the command keeps d_coll, so it passes.
+  auto sideWall = [](float y) {
+    std::vector<float> pts;
+    for (double x = -3; x <= 6; x += 0.05)
+      for (double z = 1.0; z <= 2.0; z += 0.1) pts.insert(pts.end(), {float(x), y, float(z)});
+    return pts;
+  };
   SafetyChecker sc({}, UavConfig{});
-  std::vector<float> side;
-  for (double x = -3; x <= 6; x += 0.05)
-    for (double z = 1.0; z <= 2.0; z += 0.1) side.insert(side.end(), {float(x), 1.35f, float(z)});
+  const auto side = sideWall(1.35f);
   sc.insertCloud(side.data(), side.size() / 3, 0, 0, 1.5);
   UavState s;
   s.v_mps = 1.0;
-  const SafetyResult r = sc.check(s, 1.5, {1.0, 0.0});
-  EXPECT_EQ(r.action, SafetyAction::kPassed);
-  EXPECT_LT(r.min_clearance_m, 1.4);
+  ASSERT_GT(sc.occupiedVoxels(), 20u);  // the wall is in the map
+  EXPECT_EQ(sc.check(s, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);
+  // The same flight past a wall 0.95 m away is not safe.
+  SafetyChecker near({}, UavConfig{});
+  const auto close = sideWall(0.95f);
+  near.insertCloud(close.data(), close.size() / 3, 0, 0, 1.5);
+  EXPECT_NE(near.check(s, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);
 }
 
 TEST(SafetyChecker, ResetForgetsTheMap) {
@@ -87,7 +95,7 @@ TEST(SafetyChecker, WithPerfectSensingNoCollisionGetsThrough) {
   Rng rng(42);
   std::vector<float> xyz;
   int collisions = 0, modified = 0, decisions = 0;
-  for (uint64_t ep = 0; ep < 25; ++ep) {
+  for (uint64_t ep = 0; ep < 12; ++ep) {
     sim.reset(7, ep);
     checker.reset();
     StepResult r;

@@ -8,7 +8,9 @@
 #     gated by forward speed (paper 2 and 5: per-step bonuses that pay for dawdling);
 #   action_gain 1.2: the action is clamp(1.2 tanh(u), -1, 1), so full speed costs no entropy;
 #   depth features standardised (baked into the exported encoder);
-#   500k-transition replay (paper-sized runs here were 200k).
+#   500k-transition replay (paper-sized runs here were 200k);
+#   the 30k warm-up transitions are the feasibility oracle's commands plus noise (demonstrations
+#   in the replay buffer) instead of uniform random actions.
 # The paper's SAC-P (its reward, its training distribution): sacp_paper_reward.yaml; the
 # previously shipped config (narrow distribution, speed-gated heading): sacp_narrow.yaml.
 algo: sacp
@@ -23,13 +25,14 @@ train:
   validation_episodes: 48
   num_envs: 8
   total_steps: 500000
-  learning_starts: 5000
+  learning_starts: 30000   # transitions of oracle demonstrations before the first update
   updates_per_step: 0.25
   eval_every: 25000
   eval_episodes: 96
   checkpoint_every: 25000
   log_every: 5000
-  warmup_forward: true
+  warmup_policy: oracle     # warm-up = the feasibility oracle + noise (uniform: random actions)
+  warmup_noise: 0.2
   sim_overrides:
     reward: {c_p: 0.5, c_diff: 1.0, heading_gated_by_speed: true, pre_collision_scale: 2.0,
              timeout_penalty: 0.0, c_time: 0.0}

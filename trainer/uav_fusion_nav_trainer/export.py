@@ -87,8 +87,13 @@ def observation_manifest(sim_config: Path) -> dict[str, Any]:
     }
 
 
-def _actor_state(run: Path, from_checkpoint: bool) -> dict[str, Any]:
-    """The final actor (``actor.pt``) or, mid-training, the latest checkpoint's."""
+def _actor_state(run: Path, from_checkpoint: bool, best: bool = False) -> dict[str, Any]:
+    """The final actor (``actor.pt``), the best by validation (``actor_best.pt``) or, mid-training,
+    the latest checkpoint's."""
+    if best:
+        if not (run / "actor_best.pt").exists():
+            raise FileNotFoundError(f"{run / 'actor_best.pt'}: the run has no validation-best actor")
+        return torch.load(run / "actor_best.pt")
     if from_checkpoint or not (run / "actor.pt").exists():
         import pickle
 
@@ -100,9 +105,14 @@ def _actor_state(run: Path, from_checkpoint: bool) -> dict[str, Any]:
 
 
 def export_models(
-    run: Path, out: Path, sim_config: Path | None = None, from_checkpoint: bool = False
+    run: Path,
+    out: Path,
+    sim_config: Path | None = None,
+    from_checkpoint: bool = False,
+    best: bool = False,
 ) -> dict[str, Any]:
-    """Exports the run's actor (and depth encoder) into ``out``; returns the manifest."""
+    """Exports the run's actor (``best``: the one with the best validation success) and depth
+    encoder into ``out``; returns the manifest."""
     run, out = Path(run), Path(out)
     cfg_text = (run / "config.json").read_text()
     cfg = json.loads(cfg_text)
@@ -116,7 +126,7 @@ def export_models(
     else:
         gain = float(agent_cfg.get("action_gain", 1.0))
         actor = Actor(sensors, depth_features=True, hidden=hidden, action_gain=gain)
-    actor.load_state_dict(_actor_state(run, from_checkpoint))
+    actor.load_state_dict(_actor_state(run, from_checkpoint, best))
     out.mkdir(parents=True, exist_ok=True)
     b = 2
     lidar, feats, state = torch.rand(b, 128), torch.rand(b, 128), torch.rand(b, 5)
@@ -187,8 +197,13 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="export the latest checkpoint's actor (a run still training)",
     )
+    p.add_argument(
+        "--best",
+        action="store_true",
+        help="export actor_best.pt (best mean success on train.validation) instead of actor.pt",
+    )
     args = p.parse_args(argv)
-    m = export_models(args.run, args.out, args.sim_config, args.from_checkpoint)
+    m = export_models(args.run, args.out, args.sim_config, args.from_checkpoint, args.best)
     print(
         f"[export] {m['model_id']} -> {args.out} ({', '.join(m['files'].values())}, manifest.json)"
     )
