@@ -8,6 +8,8 @@
 #     gated by forward speed (paper 2 and 5: per-step bonuses that pay for dawdling);
 #   action_gain 1.2: the action is clamp(1.2 tanh(u), -1, 1), so full speed costs no entropy;
 #   depth features standardised (baked into the exported encoder);
+#   lidar_proximity 0.1: the LiDAR branch also reads min(1, 0.1 / range) per bin (1 m -> 1), so
+#     the 1 m collision distance is not a 2 % difference of the linear input;
 #   500k-transition replay (paper-sized runs here were 200k);
 #   the 30k warm-up transitions are the feasibility oracle's commands plus noise (demonstrations
 #   in the replay buffer) instead of uniform random actions.
@@ -16,7 +18,8 @@
 algo: sacp
 sac: {gamma: 0.99, tau: 0.005, actor_lr: 3.0e-4, critic_lr: 3.0e-4, alpha_lr: 3.0e-4, init_alpha: 0.1,
       batch_size: 128, buffer_size: 500000, prioritized: true, per_lambda: 0.6, per_beta0: 0.4,
-      per_eps: 1.0e-6, reward_scale: 0.05, hidden: [256, 256], grad_clip: 10.0, action_gain: 1.2}
+      per_eps: 1.0e-6, reward_scale: 0.05, hidden: [256, 256], grad_clip: 10.0, action_gain: 1.2,
+      lidar_proximity: 0.1}
 encoder: {samples: 20000, iterations: 800, batch_size: 64, lr: 1.0e-3, num_envs: 8,
           scenario: training_broad}
 train:
@@ -24,7 +27,7 @@ train:
   validation: [validation/forest, validation/baffles, validation/warehouse]
   validation_episodes: 48
   num_envs: 8
-  total_steps: 500000
+  total_steps: 400000
   learning_starts: 30000   # transitions of oracle demonstrations before the first update
   updates_per_step: 0.25
   eval_every: 25000

@@ -496,3 +496,25 @@ def test_export_round_trip_with_action_gain(tmp_path, cls_gain):
     )
     if gain == 1.2:
         assert bool((got[:, 0] == 1).all()) and bool((got[:, 1].abs() < 1).all())
+
+
+def test_lidar_proximity_channel_resolves_near_ranges_and_exports():
+    from uav_fusion_nav_trainer.networks import LidarEncoder
+
+    enc = LidarEncoder(proximity=0.1)
+    assert enc.fc.in_features == 256
+    with torch.no_grad():
+        enc.fc.weight.zero_()
+        enc.fc.bias.zero_()
+        enc.fc.weight[0, 128] = 1.0  # unit 0 reads bin 0's proximity channel
+        r = torch.tensor([[0.1], [0.12], [1.0], [0.0]]).repeat(1, 128)
+        out = enc(r)[:, 0]
+    assert torch.allclose(out, torch.tensor([1.0, 0.1 / 0.12, 0.1, 1.0]))  # 1 m, 1.2 m, 10 m, 0
+    assert LidarEncoder().fc.in_features == 128  # the paper's branch by default
+    with pytest.raises(ValueError, match="proximity"):
+        LidarEncoder(proximity=-1.0)
+    actor = Actor("fusion", True, action_gain=1.2, lidar_proximity=0.1)
+    exp = to_torchscript(ExportableActor(actor, "depth_features"), freeze=True)
+    lidar, feats, state = torch.rand(4, 128), torch.randn(4, 128), torch.rand(4, 5)
+    want = actor.deterministic({"lidar": lidar, "depth_features": feats, "state": state})
+    assert torch.equal(exp(lidar, feats, state), want)

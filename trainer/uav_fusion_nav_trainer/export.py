@@ -124,8 +124,13 @@ def export_models(
     if cfg["algo"] in ("td3", "ddpg"):
         actor = DeterministicActor(sensors, depth_features=True, hidden=hidden)
     else:
-        gain = float(agent_cfg.get("action_gain", 1.0))
-        actor = Actor(sensors, depth_features=True, hidden=hidden, action_gain=gain)
+        actor = Actor(
+            sensors,
+            depth_features=True,
+            hidden=hidden,
+            action_gain=float(agent_cfg.get("action_gain", 1.0)),
+            lidar_proximity=float(agent_cfg.get("lidar_proximity", 0.0)),
+        )
     actor.load_state_dict(_actor_state(run, from_checkpoint, best))
     out.mkdir(parents=True, exist_ok=True)
     b = 2

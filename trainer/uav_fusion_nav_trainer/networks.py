@@ -214,15 +214,31 @@ class DepthEncoder(nn.Module):
 
 
 class LidarEncoder(nn.Module):
-    """FC 128 -> 128 + ReLU over the down-sampled LiDAR ranges."""
+    """FC 128 -> 128 + ReLU over the down-sampled LiDAR ranges (the paper's).
 
-    def __init__(self, in_dim: int = LIDAR_DIM, out_dim: int = FEATURE_DIM) -> None:
-        """One linear layer ``in_dim -> out_dim``."""
+    ``proximity > 0`` (ours, off by default) adds a fixed proximity channel per bin,
+    ``min(1, proximity / max(r, 1e-3))`` of the normalised range ``r``, so the FC reads
+    ``[r, proximity channel]`` (256 -> 128). With ranges normalised by 10 m, the linear bins put a
+    collision (1 m) at 0.10 and a safe pass (1.2 m) at 0.12: the decisions that matter differ by
+    2 % of the input range. ``proximity = 0.1`` maps 1 m to 1.0, 1.2 m to 0.83 and 10 m to 0.1. It
+    is part of the network (exported with it), so the C++ observation is unchanged.
+    """
+
+    def __init__(
+        self, in_dim: int = LIDAR_DIM, out_dim: int = FEATURE_DIM, proximity: float = 0.0
+    ) -> None:
+        """One linear layer ``in_dim (x 2 with the proximity channel) -> out_dim``."""
         super().__init__()
-        self.fc = nn.Linear(in_dim, out_dim)
+        if not (math.isfinite(proximity) and proximity >= 0.0):
+            raise ValueError(f"lidar proximity must be finite and >= 0, got {proximity!r}")
+        self.proximity = float(proximity)
+        self.fc = nn.Linear(in_dim * (2 if proximity > 0 else 1), out_dim)
 
     def forward(self, lidar: torch.Tensor) -> torch.Tensor:
         """``[B, 128]`` -> ``[B, 128]``."""
+        if self.proximity > 0:
+            near = torch.clamp(self.proximity / torch.clamp(lidar, min=1e-3), max=1.0)
+            lidar = torch.cat([lidar, near], dim=1)
         return F.relu(self.fc(lidar))
 
 
@@ -256,8 +272,10 @@ class FusionEncoder(nn.Module):
         state_dim: int = STATE_DIM,
         depth_shape: tuple[int, int, int] = DEPTH_SHAPE,
         feature_dim: int = FEATURE_DIM,
+        lidar_proximity: float = 0.0,
     ) -> None:
-        """Build the branches that ``sensors`` selects."""
+        """Build the branches that ``sensors`` selects (``lidar_proximity``: see
+        :class:`LidarEncoder`)."""
         super().__init__()
         if sensors not in SENSORS:
             raise ValueError(f"sensors must be one of {SENSORS}, got {sensors!r}")
@@ -265,7 +283,9 @@ class FusionEncoder(nn.Module):
         self.depth_features = bool(depth_features)
         self.depth_key = "depth_features" if depth_features else "depth"
         self.lidar: LidarEncoder | None = (
-            LidarEncoder(lidar_dim, feature_dim) if sensors in ("fusion", "lidar") else None
+            LidarEncoder(lidar_dim, feature_dim, lidar_proximity)
+            if sensors in ("fusion", "lidar")
+            else None
         )
         self.depth: nn.Module | None = None
         if sensors in ("fusion", "depth"):
@@ -351,15 +371,17 @@ class Actor(nn.Module):
         action_dim: int = ACTION_DIM,
         hidden: tuple[int, ...] = (256, 256),
         action_gain: float = 1.0,
+        lidar_proximity: float = 0.0,
     ) -> None:
         """Build the encoder (see :class:`FusionEncoder`) and the policy MLP.
 
         ``action_gain``: the gain ``g >= 1`` of the class docstring (1.0: plain tanh).
+        ``lidar_proximity``: see :class:`LidarEncoder` (0: the paper's LiDAR branch).
         """
         super().__init__()
         if not (math.isfinite(action_gain) and action_gain >= 1.0):
             raise ValueError(f"action_gain must be finite and >= 1, got {action_gain!r}")
-        self.encoder = FusionEncoder(sensors, depth_features)
+        self.encoder = FusionEncoder(sensors, depth_features, lidar_proximity=lidar_proximity)
         self.trunk = mlp(self.encoder.out_dim, hidden)
         self.mean_head = nn.Linear(hidden[-1], action_dim)
         self.log_std_head = nn.Linear(hidden[-1], action_dim)
@@ -445,10 +467,11 @@ class Critic(nn.Module):
         depth_features: bool = False,
         action_dim: int = ACTION_DIM,
         hidden: tuple[int, ...] = (256, 256),
+        lidar_proximity: float = 0.0,
     ) -> None:
         """Build the encoder (see :class:`FusionEncoder`) and the two Q heads."""
         super().__init__()
-        self.encoder = FusionEncoder(sensors, depth_features)
+        self.encoder = FusionEncoder(sensors, depth_features, lidar_proximity=lidar_proximity)
         in_dim = self.encoder.out_dim + action_dim
         self.q1_head = mlp(in_dim, hidden, 1)
         self.q2_head = mlp(in_dim, hidden, 1)

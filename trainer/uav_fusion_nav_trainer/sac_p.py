@@ -58,6 +58,9 @@ class SACPConfig:
     #: g >= 1 (dimensionless): actions clamp(g tanh(u), -1, 1), log-prob of g tanh(u); 1 = plain
     #: tanh (the paper). g > 1 lets the policy fly at |a| = 1 at a finite entropy cost.
     action_gain: float = 1.0
+    #: > 0: the LiDAR branch also reads a proximity channel min(1, p / range) of the normalised
+    #: bins (networks.LidarEncoder; 0.1 = 1 m at the 10 m range); 0: the paper's branch
+    lidar_proximity: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for logs and the model manifest)."""
@@ -77,8 +80,10 @@ class SACP:
         self.sensors = sensors
         self.depth_features = depth_features
         hidden = tuple(cfg.hidden)
-        self.actor = Actor(sensors, depth_features, ACTION_DIM, hidden, cfg.action_gain)
-        self.critic = Critic(sensors, depth_features, ACTION_DIM, hidden)
+        self.actor = Actor(
+            sensors, depth_features, ACTION_DIM, hidden, cfg.action_gain, cfg.lidar_proximity
+        )
+        self.critic = Critic(sensors, depth_features, ACTION_DIM, hidden, cfg.lidar_proximity)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = torch.tensor(float(np.log(cfg.init_alpha)), requires_grad=True)
         self.target_entropy = (
