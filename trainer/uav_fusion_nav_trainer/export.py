@@ -185,6 +185,18 @@ def export_models(
         "exported_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         "roundtrip_max_abs_diff": diffs,
     }
+    if best:  # which actor this is: the evaluation with the best mean validation success
+        evals = [json.loads(x) for x in (run / "eval.jsonl").read_text().splitlines()]
+        pick = max(
+            reversed(evals),
+            key=lambda e: sum(m["SR"] for m in e["validation"].values())
+            / max(1, len(e["validation"])),
+        )
+        manifest["training"]["actor"] = {
+            "file": "actor_best.pt",
+            "step": pick["step"],
+            "validation_SR": {k: m["SR"] for k, m in pick["validation"].items()},
+        }
     obs = manifest["observation"]["state"]
     manifest["action_scaling"] = {"v_max_mps": obs["v_max_mps"], "w_max_radps": obs["w_max_radps"]}
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
