@@ -46,7 +46,8 @@ void SafetyChecker::insertCloud(const float* xyz, size_t n, double ox, double oy
     if (std::abs(z - oz) > config_.band_m) continue;  // only what a constant-altitude flight can hit
     cloud.push_back(x, y, z);
   }
-  tree_->insertPointCloud(cloud, octomap::point3d(ox, oy, oz), config_.max_range_m, false, true);
+  // lazy_eval: inner nodes are not refreshed per voxel (the clearance query reads leaves only)
+  tree_->insertPointCloud(cloud, octomap::point3d(ox, oy, oz), config_.max_range_m, true, true);
 }
 
 void SafetyChecker::reset() { tree_->clear(); }
