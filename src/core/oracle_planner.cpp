@@ -18,22 +18,18 @@ void OracleConfig::validate() const {
   requireInRange("oracle.stop_heading_rad", stop_heading_rad, 0.05, 3.15);
 }
 
-GridPathConfig feasibilityGrid(const SimConfig& sim, const OracleConfig& config) {
-  GridPathConfig g;
-  g.resolution_m = config.resolution_m;
-  g.clearance_m = sim.episode.d_coll_m + config.margin_m;
-  g.boundary_margin_m = config.boundary_margin_m;
-  // An obstacle matters if the LiDAR band at flight altitude sees it (a return there below d_coll
-  // is a collision) or the UAV's sphere can touch it.
-  g.min_height_m = std::max(0.0, std::min(sim.uav.altitude_m + sim.lidar_bins.z_min_m,
-                                          sim.uav.altitude_m - sim.uav.radius_m));
-  return g;
-}
-
 namespace {
+/// The planner's settings under `sim`: clearance d_coll + margin, and obstacles lower than the
+/// LiDAR band's floor and the UAV's underside are flown over (a return in the band below d_coll
+/// is a collision, and so is touching the UAV's sphere).
 GridPathConfig trackingGrid(const SimConfig& sim, const OracleConfig& c) {
   c.validate();
-  GridPathConfig g = feasibilityGrid(sim, c);
+  GridPathConfig g;
+  g.resolution_m = c.resolution_m;
+  g.clearance_m = sim.episode.d_coll_m + c.margin_m;
+  g.boundary_margin_m = c.boundary_margin_m;
+  g.min_height_m = std::max(0.0, std::min(sim.uav.altitude_m + sim.lidar_bins.z_min_m,
+                                          sim.uav.altitude_m - sim.uav.radius_m));
   g.preferred_clearance_m = c.preferred_clearance_m;
   g.clearance_weight = c.clearance_weight;
   return g;
@@ -41,7 +37,7 @@ GridPathConfig trackingGrid(const SimConfig& sim, const OracleConfig& c) {
 }  // namespace
 
 OraclePlanner::OraclePlanner(const SimConfig& sim, const OracleConfig& config)
-    : sim_(sim), config_(config), planner_(trackingGrid(sim, config)) {}
+    : uav_(sim.uav), config_(config), planner_(trackingGrid(sim, config)) {}
 
 bool OraclePlanner::reset(const Episode& ep) {
   path_ = planner_.plan(ep.obstacles, ep.arena, ep.start_x_m, ep.start_y_m, ep.goal_x_m, ep.goal_y_m);
@@ -82,7 +78,7 @@ VelocityCommand OraclePlanner::command(const UavState& s) {
                                 best + static_cast<size_t>(std::ceil(config_.lookahead_m / step)));
   const Point2 target = dense_[ahead];
   const double err = wrapAngle(std::atan2(target.y - s.y_m, target.x - s.x_m) - s.yaw_rad);
-  const UavConfig& u = sim_.uav;
+  const UavConfig& u = uav_;
   VelocityCommand cmd;
   cmd.w_radps = std::clamp(config_.heading_gain * err, -u.w_max_radps, u.w_max_radps);
   cmd.v_mps = u.v_max_mps * std::clamp(1.0 - std::abs(err) / config_.stop_heading_rad, 0.0, 1.0);

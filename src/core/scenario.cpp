@@ -322,6 +322,18 @@ void Scenario::validate() const {
 
 namespace {
 
+/// An index in [0, n) drawn by weight: `u` (uniform in [0, 1)) times the total weight, walked
+/// through the weights in order.
+template <typename WeightOf>
+size_t pickByWeight(double u, size_t n, WeightOf weight) {
+  double total = 0;
+  for (size_t i = 0; i < n; ++i) total += weight(i);
+  double pick = u * total;
+  size_t k = 0;
+  while (k + 1 < n && pick >= weight(k)) pick -= weight(k++);
+  return k;
+}
+
 /// The gap between two obstacles' bounding circles (exact for two cylinders, a lower bound else).
 double circleGap(const Obstacle& o, const Obstacle& q) {
   return std::hypot(o.x_m - q.x_m, o.y_m - q.y_m) - o.boundingRadius() - q.boundingRadius();
@@ -486,18 +498,14 @@ void addRandomObstacles(const Scenario& s, Rng& rng, size_t first_structure, Epi
   const RandomObstacles& ro = s.random;
   if (ro.count_max <= 0) return;
   const int n = static_cast<int>(rng.integer(ro.count_min, ro.count_max));
-  double total_weight = 0;
-  for (const auto& sh : ro.shapes) total_weight += sh.weight;
   const double sgx = ep->goal_x_m - ep->start_x_m, sgy = ep->goal_y_m - ep->start_y_m;
   const double sg = std::max(1e-9, std::hypot(sgx, sgy));
   const size_t structures_end = ep->obstacles.size();
   for (int i = 0; i < n; ++i) {
     const bool on_path = ro.on_path_fraction > 0 && rng.uniform() < ro.on_path_fraction;
     for (int attempt = 0; attempt < ro.max_attempts; ++attempt) {
-      double pick = rng.uniform() * total_weight;
-      size_t k = 0;
-      while (k + 1 < ro.shapes.size() && pick >= ro.shapes[k].weight) pick -= ro.shapes[k++].weight;
-      const RandomShape& sh = ro.shapes[k];
+      const RandomShape& sh = ro.shapes[pickByWeight(
+          rng.uniform(), ro.shapes.size(), [&](size_t i) { return ro.shapes[i].weight; })];
       Obstacle o;
       o.shape = sh.shape;
       if (on_path) {
@@ -556,36 +564,29 @@ Episode generateEpisode(const Scenario& s, uint64_t seed, uint64_t index) {
     // The family is drawn from a stream of its own, so the component's episode is exactly the
     // one that the component file alone generates for (seed, index).
     Rng pick_rng(seed ^ 0xFA311E5ull, index);
-    double total = 0;
-    for (double w : s.component_weights) total += w;
-    double pick = pick_rng.uniform() * total;
-    size_t k = 0;
-    while (k + 1 < s.components.size() && pick >= s.component_weights[k]) pick -= s.component_weights[k++];
+    const size_t k = pickByWeight(pick_rng.uniform(), s.components.size(),
+                                  [&](size_t i) { return s.component_weights[i]; });
     return generateEpisode(s.components[k], seed, index);
   }
   Rng rng(seed, index);
   const FeasibilityRule& fr = s.feasibility;
-  if (!fr.require) {
-    Episode ep = drawLayout(s, rng, index);
-    ep.seed = seed;
-    ep.index = index;
-    ep.family = s.name;
-    return ep;
-  }
-  GridPathConfig gc;
-  gc.clearance_m = fr.clearance_m;
-  gc.resolution_m = 0.1;
-  thread_local GridPathPlanner planner(gc);
-  if (planner.config().clearance_m != fr.clearance_m) planner = GridPathPlanner(gc);
   Episode ep;
-  for (int tries = 1; tries <= fr.max_tries; ++tries) {
+  if (!fr.require) {
     ep = drawLayout(s, rng, index);
-    const GridPath p =
-        planner.plan(ep.obstacles, ep.arena, ep.start_x_m, ep.start_y_m, ep.goal_x_m, ep.goal_y_m);
-    ep.tries = tries;
-    ep.planned_path_m = p.found ? p.length_m : -1.0;
-    ep.feasible = p.found && p.length_m <= fr.max_path_m;
-    if (ep.feasible) break;
+  } else {
+    GridPathConfig gc;
+    gc.clearance_m = fr.clearance_m;
+    thread_local GridPathPlanner planner(gc);
+    if (planner.config().clearance_m != fr.clearance_m) planner = GridPathPlanner(gc);
+    for (int tries = 1; tries <= fr.max_tries; ++tries) {
+      ep = drawLayout(s, rng, index);
+      const GridPath p = planner.plan(ep.obstacles, ep.arena, ep.start_x_m, ep.start_y_m,
+                                      ep.goal_x_m, ep.goal_y_m);
+      ep.tries = tries;
+      ep.planned_path_m = p.found ? p.length_m : -1.0;
+      ep.feasible = p.found && p.length_m <= fr.max_path_m;
+      if (ep.feasible) break;
+    }
   }
   ep.seed = seed;
   ep.index = index;

@@ -367,17 +367,4 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
         for (const auto& p : o.path().waypoints) l.append(py::make_tuple(p.x, p.y));
         return l;
       });
-  m.def("plan_feasible_path", [](const Scenario& s, const SimConfig& c, uint64_t seed,
-                                 uint64_t index) {
-    const Episode ep = generateEpisode(s, seed, index);
-    GridPathPlanner planner(feasibilityGrid(c));
-    const GridPath p = planner.plan(ep.obstacles, ep.arena, ep.start_x_m, ep.start_y_m, ep.goal_x_m,
-                                    ep.goal_y_m);
-    py::dict d;
-    d["found"] = p.found;
-    d["length_m"] = p.length_m;
-    d["min_clearance_m"] = p.min_clearance_m;
-    return d;
-  }, py::arg("scenario"), py::arg("sim_config"), py::arg("seed"), py::arg("index"),
-     "The shortest path keeping d_coll + margin from obstacles in episode (seed, index)");
 }

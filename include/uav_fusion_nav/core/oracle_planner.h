@@ -38,16 +38,12 @@ class OraclePlanner {
   const OracleConfig& config() const { return config_; }
 
  private:
-  SimConfig sim_;
+  UavConfig uav_;               // the limits the commands respect
   OracleConfig config_;
   GridPathPlanner planner_;
   GridPath path_;
   std::vector<Point2> dense_;   // the path resampled every resolution_m
   size_t progress_ = 0;         // index into dense_ of the closest point so far
 };
-
-/// The grid-planner settings that decide feasibility under `sim`: clearance d_coll + margin,
-/// obstacles lower than the LiDAR band's floor (or the UAV's sphere) are flown over.
-GridPathConfig feasibilityGrid(const SimConfig& sim, const OracleConfig& config = {});
 
 }  // namespace uav_fusion_nav
