@@ -3,6 +3,7 @@ training CLI end to end on a tiny budget, and the TorchScript export."""
 
 import json
 import math
+import pickle
 import subprocess
 import sys
 
@@ -338,3 +339,40 @@ def test_oracle_warmup_demonstrates_successful_episodes():
     # the noisy oracle still reaches the goal almost always (uniform random actions: ~never)
     assert outcomes.count("success") >= 10, outcomes
     env.close()
+
+
+def test_demo_envs_keep_flying_the_oracle_after_the_warm_up(tmp_path):
+    """train.demo_envs: after the (uniform) warm-up, envs 0-1 of 4 are driven by the oracle, so
+    their replay rows hold successful episodes while the untrained learner's rows hold none."""
+    cfg = tmp_path / "demo.yaml"
+    cfg.write_text(
+        """
+algo: sacp
+sac: {batch_size: 16, buffer_size: 4000, hidden: [32, 32]}
+train: {scenario: broad/open, num_envs: 4, total_steps: 1600, learning_starts: 64,
+        updates_per_step: 0.05, eval_every: 100000, eval_episodes: 4, checkpoint_every: 1600,
+        log_every: 800, warmup_noise: 0.0, demo_envs: 2}
+"""
+    )
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "uav_fusion_nav_trainer.train", "--config", str(cfg)]
+    cmd += ["--out", str(out), "--seed", "1", "--sensors", "lidar", "--quiet"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    with (out / "checkpoint.pkl").open("rb") as f:
+        buf = pickle.load(f)["learner"]["buffer"]
+    rows = np.arange(64, 1600)  # after the warm-up; row r was written by env r % 4
+    successes = buf["reward"][rows] > 100.0  # the +200 completion reward
+    demo = successes[rows % 4 < 2].sum()
+    learner = successes[rows % 4 >= 2].sum()
+    assert demo >= 4 and learner < demo, (demo, learner)
+
+
+
+def test_demo_envs_must_leave_the_learner_an_env(tmp_path):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text("algo: sacp\ntrain: {num_envs: 4, demo_envs: 4, total_steps: 8}\n")
+    cmd = [sys.executable, "-m", "uav_fusion_nav_trainer.train", "--config", str(cfg)]
+    cmd += ["--out", str(tmp_path / "run"), "--sensors", "lidar", "--quiet"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode != 0 and "train.demo_envs 4" in proc.stderr, proc.stderr

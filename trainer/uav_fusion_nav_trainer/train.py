@@ -74,7 +74,10 @@ class TrainConfig:
     #: warm-up decision maker: "uniform" (random actions) or "oracle" (the feasibility oracle's
     #: commands on the true layout plus Gaussian noise: demonstrations in the replay buffer)
     warmup_policy: str = "uniform"
-    warmup_noise: float = 0.2  #: std of the noise added to oracle warm-up actions (action units)
+    warmup_noise: float = 0.2  #: std of the noise added to oracle actions (action units)
+    #: envs of the batch (the first N) that the noisy oracle keeps flying after the warm-up, so
+    #: demonstrations stay a steady share (N / num_envs) of the replay (0: warm-up only)
+    demo_envs: int = 0
     sim_config: str | None = None  #: simulator config file (None: the repo's config/sim.yaml)
     sim_overrides: dict | None = None  #: merged onto sim_config, e.g. {reward: {c_d: 10}}
     #: held-out scenarios (families training never sees) evaluated beside ``scenario`` at each
@@ -192,9 +195,10 @@ def evaluate(
 
 
 class OracleWarmup:
-    """Warm-up actions from the feasibility oracle (``uav_fusion_nav_sim.Oracle``): it plans each
+    """Demonstrations from the feasibility oracle (``uav_fusion_nav_sim.Oracle``): it plans each
     env's episode on the true layout and tracks the path; Gaussian noise widens the demonstrated
-    states and actions. The transitions are ordinary replay entries (off-policy data)."""
+    states and actions. The transitions are ordinary replay entries (off-policy data): the whole
+    batch during the warm-up (``warmup_policy: oracle``), the first ``demo_envs`` envs after it."""
 
     def __init__(self, env: UavFusionNavVecEnv, noise: float) -> None:
         """One oracle per env of the batch, planned on the episodes now in flight."""
@@ -209,9 +213,10 @@ class OracleWarmup:
         for i in np.flatnonzero(which):
             self.oracles[i].reset(self.env.batch.env(int(i)))
 
-    def act(self, rng: np.random.Generator) -> np.ndarray:
-        """Noisy oracle actions in [-1, 1], ``[num_envs, 2]``."""
-        a = np.array([o.act(self.env.batch.env(i)) for i, o in enumerate(self.oracles)], np.float32)
+    def act(self, rng: np.random.Generator, n: int | None = None) -> np.ndarray:
+        """Noisy oracle actions in [-1, 1] for the first ``n`` envs (all: None), ``[n, 2]``."""
+        oracles = self.oracles[: self.env.num_envs if n is None else n]
+        a = np.array([o.act(self.env.batch.env(i)) for i, o in enumerate(oracles)], np.float32)
         a += self.noise * rng.standard_normal(a.shape).astype(np.float32)
         return np.clip(a, -1.0, 1.0)
 
@@ -432,9 +437,14 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     fobs = features(obs)
     if tcfg.warmup_policy not in ("uniform", "oracle"):
         raise ValueError(f"train.warmup_policy {tcfg.warmup_policy!r} is not uniform or oracle")
+    if not 0 <= tcfg.demo_envs < tcfg.num_envs or (tcfg.demo_envs and algo == "ppo"):
+        raise ValueError(
+            f"train.demo_envs {tcfg.demo_envs} must be in [0, num_envs) and 0 for ppo (on-policy)"
+        )
+    oracle_warmup = tcfg.warmup_policy == "oracle" and algo != "ppo"
     warmup = (
         OracleWarmup(env, tcfg.warmup_noise)
-        if tcfg.warmup_policy == "oracle" and algo != "ppo" and step < tcfg.learning_starts
+        if (oracle_warmup and step < tcfg.learning_starts) or tcfg.demo_envs
         else None
     )
     csv_file = (out / "progress.csv").open("a", newline="")
@@ -484,10 +494,12 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     )
     while step < tcfg.total_steps:
         t0 = time.monotonic()
-        if warmup is not None and step < tcfg.learning_starts:
+        if oracle_warmup and step < tcfg.learning_starts:
             actions = warmup.act(rng)
         else:
             actions = learner.act(fobs, step, rng)
+            if tcfg.demo_envs:
+                actions[: tcfg.demo_envs] = warmup.act(rng, tcfg.demo_envs)
         next_obs, reward, terminated, truncated, info = env.step(actions)
         if warmup is not None and info["done"].any():
             warmup.replan(info["done"])
@@ -502,6 +514,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         terms_sum += info["terms"].sum(axis=0)
         for i in np.flatnonzero(done):
             episodes += 1
+            if i < tcfg.demo_envs:  # demonstrations: not the learner's success
+                continue
             history.append(
                 (
                     int(info["outcome"][i] == OUTCOMES.index("success")),
