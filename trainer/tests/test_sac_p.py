@@ -376,3 +376,36 @@ def test_demo_envs_must_leave_the_learner_an_env(tmp_path):
     cmd += ["--out", str(tmp_path / "run"), "--sensors", "lidar", "--quiet"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert proc.returncode != 0 and "train.demo_envs 4" in proc.stderr, proc.stderr
+
+
+def test_lidar_clearance_run_caches_free_travel_in_the_replay_and_exports(tmp_path):
+    from uav_fusion_nav_trainer.export import export_models
+    from uav_fusion_nav_trainer.networks import free_travel
+
+    cfg = tmp_path / "clear.yaml"
+    cfg.write_text(
+        """
+algo: sacp
+sac: {batch_size: 16, buffer_size: 1000, hidden: [32, 32], lidar_proximity: 0.1,
+      lidar_clearance: 0.1}
+train: {scenario: broad/clutter, num_envs: 4, total_steps: 240, learning_starts: 64,
+        updates_per_step: 0.25, eval_every: 100000, eval_episodes: 4, checkpoint_every: 240,
+        log_every: 120}
+"""
+    )
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "uav_fusion_nav_trainer.train", "--config", str(cfg)]
+    cmd += ["--out", str(out), "--seed", "2", "--sensors", "lidar", "--quiet"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    with (out / "checkpoint.pkl").open("rb") as f:
+        buf = pickle.load(f)["learner"]["buffer"]
+    for key in ("obs", "next_obs"):
+        lidar = torch.from_numpy(buf[key]["lidar"][:240])
+        cached = torch.from_numpy(buf[key]["lidar_free"][:240])
+        assert (cached < 1.0).any()  # clutter: some rays are closed
+        torch.testing.assert_close(cached, free_travel(lidar, 0.1))
+    m = export_models(out, tmp_path / "model")
+    actor = torch.jit.load(str(tmp_path / "model" / "actor.pt"))
+    lidar, state = torch.rand(1, 128), torch.rand(1, 5)
+    assert m["sensors"] == "lidar" and actor(lidar, torch.rand(1, 128), state).shape == (1, 2)

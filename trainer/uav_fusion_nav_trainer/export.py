@@ -130,6 +130,7 @@ def export_models(
             hidden=hidden,
             action_gain=float(agent_cfg.get("action_gain", 1.0)),
             lidar_proximity=float(agent_cfg.get("lidar_proximity", 0.0)),
+            lidar_clearance=float(agent_cfg.get("lidar_clearance", 0.0)),
         )
     actor.load_state_dict(_actor_state(run, from_checkpoint, best))
     out.mkdir(parents=True, exist_ok=True)

@@ -24,6 +24,7 @@ Every module here compiles with ``torch.jit.script``; :class:`ExportableActor` a
 import copy
 import math
 import warnings
+from typing import Optional
 
 import torch
 import torch.nn.functional as F
@@ -213,33 +214,68 @@ class DepthEncoder(nn.Module):
         return super().load_state_dict(state_dict, strict=strict)
 
 
+def free_travel(lidar: torch.Tensor, clearance: float) -> torch.Tensor:
+    """``[B, N]`` normalised ranges (bins uniform over 360 deg) -> ``[B, N]``: how far a disc of
+    radius ``clearance`` flies along each bin's centre ray before it touches a return, each bin's
+    return placed at its centre angle; capped at 1 (the maximum range, also "no return")."""
+    n = lidar.shape[1]
+    idx = torch.arange(n, dtype=lidar.dtype, device=lidar.device)
+    delta = (2.0 * math.pi / n) * (idx[None, :] - idx[:, None])  # [i, j]: ray j from return i
+    r = lidar[:, :, None]
+    along = r * torch.cos(delta)  # return i's distance along ray j
+    across2 = (r * torch.sin(delta)) ** 2  # its squared distance from ray j
+    half = torch.sqrt(torch.clamp(clearance * clearance - across2, min=0.0))
+    # touched: within the disc's reach of the ray, not behind it, and a real return (< max range)
+    hit = (across2 < clearance * clearance) & (along + half > 0.0) & (r < 0.999)
+    travel = torch.where(hit, torch.clamp(along - half, min=0.0), torch.ones_like(along))
+    return torch.clamp(travel.min(dim=1).values, max=1.0)
+
+
 class LidarEncoder(nn.Module):
     """FC 128 -> 128 + ReLU over the down-sampled LiDAR ranges (the paper's).
 
-    ``proximity > 0`` (ours, off by default) adds a fixed proximity channel per bin,
-    ``min(1, proximity / max(r, 1e-3))`` of the normalised range ``r``, so the FC reads
-    ``[r, proximity channel]`` (256 -> 128). With ranges normalised by 10 m, the linear bins put a
-    collision (1 m) at 0.10 and a safe pass (1.2 m) at 0.12: the decisions that matter differ by
-    2 % of the input range. ``proximity = 0.1`` maps 1 m to 1.0, 1.2 m to 0.83 and 10 m to 0.1. It
-    is part of the network (exported with it), so the C++ observation is unchanged.
+    Two fixed (not learned) input channels of ours, off by default, are part of the network
+    (exported with it), so the C++ observation is unchanged:
+
+    - ``proximity > 0`` adds ``min(1, proximity / max(r, 1e-3))`` of the normalised range ``r``
+      per bin. With ranges normalised by 10 m, the linear bins put a collision (1 m) at 0.10 and a
+      safe pass (1.2 m) at 0.12: the decisions that matter differ by 2 % of the input range.
+      ``proximity = 0.1`` maps 1 m to 1.0, 1.2 m to 0.83 and 10 m to 0.1.
+    - ``clearance > 0`` adds the *free travel* per bin: how far a disc of radius ``clearance``
+      (normalised like the ranges; 0.1 = the 1 m collision distance) flies along the bin's centre
+      ray before it touches any bin's return (placed at that bin's centre angle). A thin pole is
+      a one-bin dip in the ranges but closes every ray that passes within the clearance of it
+      (asin(1 / 3) = 19.5 deg either side at 3 m), and a gap narrower than twice the clearance
+      closes; with ``proximity`` the free travel gets its proximity channel too. The returns are
+      a min per bin, so this is exact up to the bin width (2.8 deg).
     """
 
     def __init__(
-        self, in_dim: int = LIDAR_DIM, out_dim: int = FEATURE_DIM, proximity: float = 0.0
+        self,
+        in_dim: int = LIDAR_DIM,
+        out_dim: int = FEATURE_DIM,
+        proximity: float = 0.0,
+        clearance: float = 0.0,
     ) -> None:
-        """One linear layer ``in_dim (x 2 with the proximity channel) -> out_dim``."""
+        """One linear layer ``in_dim x channels -> out_dim``."""
         super().__init__()
-        if not (math.isfinite(proximity) and proximity >= 0.0):
-            raise ValueError(f"lidar proximity must be finite and >= 0, got {proximity!r}")
+        for name, v in (("proximity", proximity), ("clearance", clearance)):
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"lidar {name} must be finite and >= 0, got {v!r}")
         self.proximity = float(proximity)
-        self.fc = nn.Linear(in_dim * (2 if proximity > 0 else 1), out_dim)
+        self.clearance = float(clearance)
+        per_range = 2 if proximity > 0 else 1
+        self.fc = nn.Linear(in_dim * per_range * (2 if clearance > 0 else 1), out_dim)
 
-    def forward(self, lidar: torch.Tensor) -> torch.Tensor:
-        """``[B, 128]`` -> ``[B, 128]``."""
+    def forward(self, lidar: torch.Tensor, free: Optional[torch.Tensor] = None) -> torch.Tensor:
+        """``[B, 128]`` -> ``[B, 128]``; ``free``: :func:`free_travel` of ``lidar`` if already
+        computed (the trainer caches it in the replay buffer), else computed here."""
+        channels = [lidar]
+        if self.clearance > 0:
+            channels.append(free_travel(lidar, self.clearance) if free is None else free)
         if self.proximity > 0:
-            near = torch.clamp(self.proximity / torch.clamp(lidar, min=1e-3), max=1.0)
-            lidar = torch.cat([lidar, near], dim=1)
-        return F.relu(self.fc(lidar))
+            channels += [torch.clamp(self.proximity / torch.clamp(c, min=1e-3), max=1.0) for c in channels]
+        return F.relu(self.fc(torch.cat(channels, dim=1)))
 
 
 class StateEncoder(nn.Module):
@@ -273,9 +309,10 @@ class FusionEncoder(nn.Module):
         depth_shape: tuple[int, int, int] = DEPTH_SHAPE,
         feature_dim: int = FEATURE_DIM,
         lidar_proximity: float = 0.0,
+        lidar_clearance: float = 0.0,
     ) -> None:
-        """Build the branches that ``sensors`` selects (``lidar_proximity``: see
-        :class:`LidarEncoder`)."""
+        """Build the branches that ``sensors`` selects (``lidar_proximity``, ``lidar_clearance``:
+        see :class:`LidarEncoder`)."""
         super().__init__()
         if sensors not in SENSORS:
             raise ValueError(f"sensors must be one of {SENSORS}, got {sensors!r}")
@@ -283,7 +320,7 @@ class FusionEncoder(nn.Module):
         self.depth_features = bool(depth_features)
         self.depth_key = "depth_features" if depth_features else "depth"
         self.lidar: LidarEncoder | None = (
-            LidarEncoder(lidar_dim, feature_dim, lidar_proximity)
+            LidarEncoder(lidar_dim, feature_dim, lidar_proximity, lidar_clearance)
             if sensors in ("fusion", "lidar")
             else None
         )
@@ -307,7 +344,7 @@ class FusionEncoder(nn.Module):
         """Observation dict -> ``[B, out_dim]`` fused features."""
         feats: list[torch.Tensor] = []
         if self.lidar is not None:
-            feats.append(self.lidar(obs["lidar"]))
+            feats.append(self.lidar(obs["lidar"], obs.get("lidar_free")))
         if self.depth is not None:
             feats.append(self.depth(obs[self.depth_key]))
         feats.append(self.state(obs["state"]))
@@ -372,16 +409,19 @@ class Actor(nn.Module):
         hidden: tuple[int, ...] = (256, 256),
         action_gain: float = 1.0,
         lidar_proximity: float = 0.0,
+        lidar_clearance: float = 0.0,
     ) -> None:
         """Build the encoder (see :class:`FusionEncoder`) and the policy MLP.
 
         ``action_gain``: the gain ``g >= 1`` of the class docstring (1.0: plain tanh).
-        ``lidar_proximity``: see :class:`LidarEncoder` (0: the paper's LiDAR branch).
+        ``lidar_proximity``, ``lidar_clearance``: see :class:`LidarEncoder` (0: the paper's).
         """
         super().__init__()
         if not (math.isfinite(action_gain) and action_gain >= 1.0):
             raise ValueError(f"action_gain must be finite and >= 1, got {action_gain!r}")
-        self.encoder = FusionEncoder(sensors, depth_features, lidar_proximity=lidar_proximity)
+        self.encoder = FusionEncoder(
+            sensors, depth_features, lidar_proximity=lidar_proximity, lidar_clearance=lidar_clearance
+        )
         self.trunk = mlp(self.encoder.out_dim, hidden)
         self.mean_head = nn.Linear(hidden[-1], action_dim)
         self.log_std_head = nn.Linear(hidden[-1], action_dim)
@@ -468,10 +508,13 @@ class Critic(nn.Module):
         action_dim: int = ACTION_DIM,
         hidden: tuple[int, ...] = (256, 256),
         lidar_proximity: float = 0.0,
+        lidar_clearance: float = 0.0,
     ) -> None:
         """Build the encoder (see :class:`FusionEncoder`) and the two Q heads."""
         super().__init__()
-        self.encoder = FusionEncoder(sensors, depth_features, lidar_proximity=lidar_proximity)
+        self.encoder = FusionEncoder(
+            sensors, depth_features, lidar_proximity=lidar_proximity, lidar_clearance=lidar_clearance
+        )
         in_dim = self.encoder.out_dim + action_dim
         self.q1_head = mlp(in_dim, hidden, 1)
         self.q2_head = mlp(in_dim, hidden, 1)

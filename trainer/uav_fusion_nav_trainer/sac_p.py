@@ -61,6 +61,9 @@ class SACPConfig:
     #: > 0: the LiDAR branch also reads a proximity channel min(1, p / range) of the normalised
     #: bins (networks.LidarEncoder; 0.1 = 1 m at the 10 m range); 0: the paper's branch
     lidar_proximity: float = 0.0
+    #: > 0: the LiDAR branch also reads each bin's free travel for a disc of this radius
+    #: (normalised like the bins; 0.1 = the 1 m collision distance; networks.LidarEncoder)
+    lidar_clearance: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for logs and the model manifest)."""
@@ -81,9 +84,17 @@ class SACP:
         self.depth_features = depth_features
         hidden = tuple(cfg.hidden)
         self.actor = Actor(
-            sensors, depth_features, ACTION_DIM, hidden, cfg.action_gain, cfg.lidar_proximity
+            sensors,
+            depth_features,
+            ACTION_DIM,
+            hidden,
+            cfg.action_gain,
+            cfg.lidar_proximity,
+            cfg.lidar_clearance,
         )
-        self.critic = Critic(sensors, depth_features, ACTION_DIM, hidden, cfg.lidar_proximity)
+        self.critic = Critic(
+            sensors, depth_features, ACTION_DIM, hidden, cfg.lidar_proximity, cfg.lidar_clearance
+        )
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = torch.tensor(float(np.log(cfg.init_alpha)), requires_grad=True)
         self.target_entropy = (

@@ -45,7 +45,7 @@ from tqdm import tqdm
 from .encoder_pretrain import PretrainConfig, pretrain_encoder
 from .envs import OUTCOMES, REWARD_TERMS, UavFusionNavVecEnv
 from .evaluate import run_episodes
-from .networks import DepthEncoder
+from .networks import DepthEncoder, free_travel
 from .paths import default_sim_config
 from .per import PrioritizedReplayBuffer, default_obs_spec, linear_schedule
 from .ppo import PPO, PPOConfig, RolloutBuffer
@@ -150,11 +150,16 @@ def load_config(
 
 
 class FeatureObs:
-    """Env observation -> the agent's observation (depth stack replaced by frozen CNN features)."""
+    """Env observation -> the agent's observation (depth stack replaced by frozen CNN features;
+    with a LiDAR clearance, the bins' free travel computed once here and cached in the replay
+    buffer as ``lidar_free`` instead of in every forward pass of an update)."""
 
-    def __init__(self, encoder: DepthEncoder | None, sensors: str) -> None:
+    def __init__(
+        self, encoder: DepthEncoder | None, sensors: str, lidar_clearance: float = 0.0
+    ) -> None:
         """``encoder`` is None for LiDAR-only agents."""
         self.sensors = sensors
+        self.lidar_clearance = lidar_clearance if sensors in ("fusion", "lidar") else 0.0
         self.encoder = None
         if encoder is not None and sensors in ("fusion", "depth"):
             self.encoder = torch.jit.freeze(torch.jit.script(encoder.eval()))
@@ -165,6 +170,9 @@ class FeatureObs:
         out = {k: v for k, v in obs.items() if k != "depth"}
         if self.encoder is not None:
             out["depth_features"] = self.encoder(torch.from_numpy(obs["depth"])).numpy()
+        if self.lidar_clearance > 0:
+            lidar = torch.from_numpy(obs["lidar"])
+            out["lidar_free"] = free_travel(lidar, self.lidar_clearance).numpy()
         return out
 
 
@@ -381,7 +389,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                 f"[train] depth encoder pre-trained: val MSE {m['val_mse']:.5f} "
                 f"(mean predictor {m['val_mse_mean_predictor']:.5f}) in {m['total_s']:.0f} s"
             )
-    features = FeatureObs(encoder, args.sensors)
+    lidar_clearance = float(getattr(agent_cfg, "lidar_clearance", 0.0))
+    features = FeatureObs(encoder, args.sensors, lidar_clearance)
 
     spec = {
         k: v
@@ -390,6 +399,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     }
     if args.sensors == "depth":
         spec.pop("lidar")
+    elif features.lidar_clearance > 0:
+        spec["lidar_free"] = spec["lidar"]
     learner: OffPolicyLearner | OnPolicyLearner
     if algo == "ppo":
         agent = PPO(agent_cfg, args.sensors, depth_features=True)
