@@ -1,7 +1,7 @@
 # SAC-P navigator config plus the LiDAR clearance channel (ablation of sac.lidar_clearance): the
 # LiDAR branch also reads each bin's free travel for the 1 m collision disc (networks.free_travel),
 # so a thin pole closes every ray passing within 1 m of it and a gap under 2 m closes. Chosen
-# because 12 of the 13 collisions of the shipped model on 60 validation/forest episodes were with
+# because all 12 collisions of the shipped model in 60 validation/forest episodes were with
 # poles of radius 0.05-0.15 m (docs/training.md). Everything else is sacp.yaml.
 algo: sacp
 sac: {gamma: 0.99, tau: 0.005, actor_lr: 3.0e-4, critic_lr: 3.0e-4, alpha_lr: 3.0e-4, init_alpha: 0.1,
