@@ -217,16 +217,33 @@ def test_pretrained_encoder_features_are_standardised(tmp_path):
     assert stored["feature_raw_std_min"] > 0
 
 
-def test_uniform_buffer_when_not_prioritized():
-    buf = PrioritizedReplayBuffer(100, default_obs_spec(depth_features=True), lam=0.0)
-    obs = {
-        "lidar": np.zeros((10, 128), np.float32),
-        "depth_features": np.zeros((10, 128), np.float32),
-        "state": np.zeros((10, 5), np.float32),
-    }
-    buf.add(obs, np.zeros((10, 2)), np.zeros(10), obs, np.zeros(10, bool))
-    buf.update_priorities(np.arange(10), np.arange(10) * 5.0)
-    np.testing.assert_allclose(buf.probabilities(), 0.1)
+def test_sac_baseline_trains_from_a_uniform_buffer(tmp_path):
+    """``--algo sac`` on SAC-P's config: the run's buffer samples uniformly (lambda 0) and its
+    priorities stay equal through the updates, where SAC-P's become unequal."""
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text(
+        """
+algo: sacp
+sac: {batch_size: 16, buffer_size: 1000, hidden: [32, 32]}
+train: {num_envs: 4, total_steps: 200, learning_starts: 64, updates_per_step: 0.5,
+        eval_every: 100000, eval_episodes: 4, checkpoint_every: 200, log_every: 100}
+"""
+    )
+    probs = {}
+    for algo in ("sac", "sacp"):
+        out = tmp_path / algo
+        cmd = [sys.executable, "-m", "uav_fusion_nav_trainer.train", "--config", str(cfg)]
+        cmd += ["--algo", algo, "--out", str(out), "--sensors", "lidar", "--quiet"]
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        buf = PrioritizedReplayBuffer(1000, default_obs_spec())
+        with (out / "checkpoint.pkl").open("rb") as f:
+            buf.__dict__.update(pickle.load(f)["learner"]["buffer"])
+        assert len(buf) == 200
+        probs[algo] = buf.probabilities()
+    assert buf.lam > 0  # SAC-P
+    np.testing.assert_allclose(probs["sac"], 1 / 200)
+    assert probs["sacp"].std() > 1e-4
 
 
 TINY = """
@@ -277,7 +294,9 @@ def test_train_cli_writes_logs_checkpoint_and_summary(tiny_run):
     assert rows[0].startswith("step,wall_s,episodes") and len(rows) >= 4
     assert "term_collision" in rows[0]
     summary = json.loads((run / "summary.json").read_text())
-    assert summary["steps"] == 160 and 0.0 <= summary["final_eval"]["SR"] <= 1.0
+    final = summary["final_eval"]  # every held-out episode ends in exactly one outcome
+    assert summary["steps"] == 160
+    assert final["SR"] + final["CR"] + final["OR"] + final["TR"] == pytest.approx(1.0)
 
 
 def test_resume_continues_from_the_checkpoint(tiny_run):
