@@ -9,6 +9,7 @@ set -eo pipefail
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 WS="${UFN_WS:-$REPO/.catkin_ws}"
 export UFN_WS="$WS"
+export UFN_REQUIRE_ROS=1  # tests of the ROS path fail, not skip, when ROS is missing
 
 bash "$REPO/catkin_ws_setup.sh"
 

@@ -3,6 +3,7 @@ report (tables, figures) from a tiny real run."""
 
 import json
 import math
+import os
 import shutil
 
 import numpy as np
@@ -157,8 +158,13 @@ def test_cli_writes_jsonl_tables_and_figures_and_redraws(tmp_path):
     assert (merged / "sr_bars.png").exists() and (merged / "timings.json").exists()
 
 
-@pytest.mark.skipif(shutil.which("roslaunch") is None, reason="needs the catkin workspace")
+@pytest.mark.skipif(
+    shutil.which("roslaunch") is None and os.environ.get("UFN_REQUIRE_ROS") != "1",
+    reason="needs the catkin workspace",
+)
 def test_ros_path_flies_the_same_episodes_through_the_stack(tmp_path):
+    # the suite (scripts/run_tests.sh) sets UFN_REQUIRE_ROS=1: there a missing ROS is a failure
+    assert shutil.which("roslaunch"), "roslaunch is not on PATH: source the catkin workspace"
     scenario = str(repo_root() / "test/data/easy.yaml")
     apf = parse_method("apf")
     # safety filter as a pass-through, so that the commands are the planner's own on both paths
@@ -167,7 +173,11 @@ def test_ros_path_flies_the_same_episodes_through_the_stack(tmp_path):
     assert [r.episode for r in ros] == [0, 1] and all(r.path == "ros" for r in ros)
     assert [r.outcome for r in ros] == [r.outcome for r in local] == ["success", "success"]
     for r, q in zip(ros, local, strict=True):
-        assert r.safety_interventions == 0 and r.decision_ms
-        assert abs(r.steps - q.steps) <= 2  # same episode, same planner, same sensors
+        # the pass-through filter's statuses are counted, not assumed: it changed nothing
+        assert r.safety_interventions == 0
+        # lockstep: the same episode, planner and sensors give the same decisions
+        assert r.steps == q.steps and len(r.decision_ms) == r.steps
+        assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)  # logs' rounding
+        assert r.episode_return == pytest.approx(q.episode_return, abs=1e-3)
     json.dumps([r.to_json() for r in ros])
     assert np.isfinite([t for r in ros for t in r.decision_ms]).all()

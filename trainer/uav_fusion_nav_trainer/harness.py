@@ -381,7 +381,7 @@ def run_ros(
                 episode_return=float(j["return"]),
                 final_distance_m=j.get("final_distance_m"),
                 path="ros",
-                safety_interventions=int(sum(d["modified"])) if safety else 0,
+                safety_interventions=int(sum(d["modified"])),  # pass-through: measured too
                 decision_ms=[round(x, 3) for x in d["ms"]] or None,
             )
         )
