@@ -77,7 +77,10 @@ PIP_NO_DEPS=(
   "stable-baselines3==2.4.1"
 )
 # These resolve their own dependencies (none of which is torch); numpy stays Debian's 1.24.
-PIP_WITH_DEPS=("tensorboard==2.18.0" "ruff==0.8.4" "numpy<2")
+# ray: Ray core for uav-fusion-sweep (not ray[default], whose extras serve the dashboard UI and
+# cluster launcher); it brings click, filelock, jsonschema, msgpack and a newer packaging, never
+# torch or numpy.
+PIP_WITH_DEPS=("tensorboard==2.18.0" "ruff==0.8.4" "numpy<2" "ray==2.60.0")
 
 # ---------------------------------------------------------------------------------------------------
 if [ "$DO_APT" = 1 ]; then
@@ -111,7 +114,7 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   if [ -f "$REPO/trainer/pyproject.toml" ]; then
     "${pip[@]}" --no-deps --no-build-isolation -e "$REPO/trainer"
   fi
-  "$VENV/bin/python" -c "import torch, gymnasium, stable_baselines3; print('torch', torch.__version__, '| gymnasium', gymnasium.__version__, '| sb3', stable_baselines3.__version__)"
+  "$VENV/bin/python" -c "import torch, gymnasium, stable_baselines3, ray; print('torch', torch.__version__, '| gymnasium', gymnasium.__version__, '| sb3', stable_baselines3.__version__, '| ray', ray.__version__)"
   echo "$want" > "$stamp"
 else
   echo "up to date"
