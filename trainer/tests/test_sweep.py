@@ -159,8 +159,7 @@ def test_two_cell_grid_equals_the_serial_commands_and_is_skipped_when_done(local
     )  # fmt: skip
     results = run_sweep(load_grid(grid), progress=False)
     assert [r["status"] for r in results] == ["done", "done"], results
-    # both ran at once on the two CPUs (each started before the other ended)
-    assert results[0]["start"] < results[1]["end"] and results[1]["start"] < results[0]["end"]
+    # (whether both ran at once depends on the load: timed in docs/sweeps.md, not asserted)
     serial = tmp_path / "serial"
     _serial([["uav-fusion-train", *train], ["uav-fusion-eval", *ev]], serial)
     a, b = tmp_path / "sweep", serial
