@@ -106,7 +106,8 @@ void LidarDownsampler::binFiltered(float* ranges_m) {
 void LidarDownsampler::normalize(const float* ranges_m, float* out) const {
   const float inv = static_cast<float>(1.0 / config_.max_range_m);
   for (int i = 0; i < config_.num_bins; ++i) {
-    out[i] = std::clamp(ranges_m[i] * inv, 0.0f, 1.0f);
+    // std::clamp passes NaN through; a NaN range is no return, which reads max range (1).
+    out[i] = std::isnan(ranges_m[i]) ? 1.0f : std::clamp(ranges_m[i] * inv, 0.0f, 1.0f);
   }
 }
 

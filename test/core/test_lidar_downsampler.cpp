@@ -115,6 +115,33 @@ TEST(LidarDownsampler, NormalizeMapsToUnitInterval) {
   EXPECT_FLOAT_EQ(n[2], 0.5f);
 }
 
+TEST(LidarDownsampler, NormalizeReadsNanAsNoReturn) {
+  // std::clamp passes NaN through: a NaN range must not become a NaN network input.
+  LidarDownsampler ds(noVoxel());
+  std::vector<float> r(128, 5.f), n(128);
+  r[0] = std::numeric_limits<float>::quiet_NaN();
+  r[1] = std::numeric_limits<float>::infinity();
+  r[2] = -std::numeric_limits<float>::infinity();
+  ds.normalize(r.data(), n.data());
+  EXPECT_FLOAT_EQ(n[0], 1.f);
+  EXPECT_FLOAT_EQ(n[1], 1.f);
+  EXPECT_FLOAT_EQ(n[2], 0.f);
+  for (float v : n) EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST(LidarDownsampler, NanPointsDoNotReachTheVoxelGridOrTheBins) {
+  LidarDownsamplerConfig c;
+  c.voxel_leaf_m = 0.05;
+  LidarDownsampler ds(c);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> r(128);
+  const auto& stats =
+      ds.compute(cloudOf({{nan, nan, nan}, {3.f, 0.01f, 0.f}, {nan, 1.f, 0.f}}), r.data());
+  EXPECT_EQ(stats.non_finite, 2u);
+  EXPECT_NEAR(r[64], 3.f, 0.05);
+  for (float v : r) EXPECT_TRUE(std::isfinite(v));
+}
+
 TEST(LidarDownsampler, InvalidConfigNamesTheField) {
   LidarDownsamplerConfig c;
   c.max_range_m = 0.05;  // below min_range_m

@@ -49,7 +49,8 @@ class LidarDownsampler {
   /// Bin index of the direction (x, y), in [0, num_bins).
   int binOf(float x, float y) const;
 
-  /// Maps ranges in metres to [0, 1] with the fixed range [0, max_range_m].
+  /// Maps ranges in metres to [0, 1] with the fixed range [0, max_range_m]; NaN (no return) reads
+  /// 1, +Inf 1 and -Inf 0.
   void normalize(const float* ranges_m, float* out) const;
 
   const LidarDownsamplerConfig& config() const { return config_; }
