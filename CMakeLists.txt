@@ -38,7 +38,7 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES uav_fusion_nav_core uav_fusion_nav_nodelets
+  LIBRARIES uav_fusion_nav_core uav_fusion_nav_ros uav_fusion_nav_nodelets
   CATKIN_DEPENDS roscpp nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
                  rosgraph_msgs tf2 tf2_ros message_filters message_runtime
   DEPENDS OCTOMAP)
@@ -83,13 +83,24 @@ target_link_libraries(uav_fusion_nav_core PUBLIC
   yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 
 # ---------------------------------------------------------------------------------------------------
-# The ROS side: thin nodelets over the core.
-add_library(uav_fusion_nav_nodelets
+# The ROS side: what the nodelets share (message conversions and validation, the input guard,
+# parameters), then the thin nodelets over the core. The shared part is its own library so that its
+# gtest links it without the nodelet plugins.
+add_library(uav_fusion_nav_ros
   src/nodelets/conversions.cpp
+  src/nodelets/input_guard.cpp
+  src/nodelets/params.cpp
+  src/nodelets/validation.cpp
+)
+add_dependencies(uav_fusion_nav_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+target_include_directories(uav_fusion_nav_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+target_compile_options(uav_fusion_nav_ros PRIVATE ${UFN_WARNINGS})
+target_link_libraries(uav_fusion_nav_ros PUBLIC uav_fusion_nav_core ${catkin_LIBRARIES})
+
+add_library(uav_fusion_nav_nodelets
   src/nodelets/decision_nodelet.cpp
   src/nodelets/depth_encoder_nodelet.cpp
   src/nodelets/lidar_downsample_nodelet.cpp
-  src/nodelets/params.cpp
   src/nodelets/planner_nodelet.cpp
   src/nodelets/policy_nodelet.cpp
   src/nodelets/safety_filter_nodelet.cpp
@@ -98,7 +109,7 @@ add_library(uav_fusion_nav_nodelets
 add_dependencies(uav_fusion_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 target_include_directories(uav_fusion_nav_nodelets SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_compile_options(uav_fusion_nav_nodelets PRIVATE ${UFN_WARNINGS})
-target_link_libraries(uav_fusion_nav_nodelets PUBLIC uav_fusion_nav_core ${catkin_LIBRARIES})
+target_link_libraries(uav_fusion_nav_nodelets PUBLIC uav_fusion_nav_ros)
 
 # ---------------------------------------------------------------------------------------------------
 # Python bindings: `import uav_fusion_nav_sim` once the workspace is sourced.
@@ -119,7 +130,7 @@ add_executable(bench_decision_latency bench/decision_latency.cpp)
 target_compile_options(bench_decision_latency PRIVATE ${UFN_WARNINGS})
 target_link_libraries(bench_decision_latency uav_fusion_nav_core)
 
-install(TARGETS uav_fusion_nav_core uav_fusion_nav_nodelets
+install(TARGETS uav_fusion_nav_core uav_fusion_nav_ros uav_fusion_nav_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -156,6 +167,11 @@ if(CATKIN_ENABLE_TESTING)
   add_custom_target(uav_fusion_nav_test_models DEPENDS ${UFN_TEST_MODELS}/stamp)
   add_dependencies(test_core uav_fusion_nav_test_models)
   target_compile_definitions(test_core PRIVATE UFN_TEST_MODELS="${UFN_TEST_MODELS}")
+
+  # The ROS side's unit tests (validators, input guard): gtest, no roscore.
+  catkin_add_gtest(test_ros_conversions test/ros/test_conversions.cpp)
+  target_compile_options(test_ros_conversions PRIVATE ${UFN_WARNINGS})
+  target_link_libraries(test_ros_conversions uav_fusion_nav_ros gtest_main)
 
   add_rostest(test/ros/lidar_downsample_nodelet.test)
   add_rostest(test/ros/sim.test)

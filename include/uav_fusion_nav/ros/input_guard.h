@@ -1,0 +1,165 @@
+// What every subscriber of every nodelet shares: each message is validated by its type's validator
+// (validation.h) and handed on, or dropped with a throttled error that names the topic and the
+// defect, and counted per topic and cause (DropCounter, for /diagnostics). Whatever still throws
+// inside a callback is caught, logged and counted the same way, so no exception reaches the nodelet
+// manager. TimeJumpDetector tells a nodelet when ROS time has run backwards (a looping bag).
+#pragma once
+
+#include <ros/node_handle.h>
+#include <ros/subscriber.h>
+#include <ros/time.h>
+
+#include <boost/function.hpp>
+#include <boost/shared_ptr.hpp>
+#include <chrono>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <utility>
+
+#include "uav_fusion_nav/ros/validation.h"
+
+namespace uav_fusion_nav {
+
+namespace detail {
+/// Keeps a parameter out of template argument deduction (std::type_identity in C++20).
+template <typename T>
+struct NonDeduced {
+  using type = T;
+};
+}  // namespace detail
+
+/// Messages dropped, per topic and per cause. Thread-safe.
+class DropCounter {
+ public:
+  using Counts = std::map<std::string, std::map<std::string, uint64_t>>;  //!< topic -> cause -> n
+
+  void add(const std::string& topic, const std::string& cause);
+  uint64_t count(const std::string& topic, const std::string& cause) const;
+  /// All causes of one topic.
+  uint64_t total(const std::string& topic) const;
+  Counts snapshot() const;
+
+ private:
+  mutable std::mutex mu_;
+  Counts counts_;
+};
+
+class InputGuard {
+ public:
+  template <typename M>
+  using Check = std::function<validation::Result(const M&)>;
+  template <typename M>
+  using Callback = std::function<void(const boost::shared_ptr<const M>&)>;
+
+  /// `owner` prefixes the log lines (the nodelet's name); one report per topic and cause at most
+  /// every `log_period_s` (wall time: sim time may stand still), saying how many were suppressed.
+  explicit InputGuard(std::string owner = "", double log_period_s = 5.0)
+      : owner_(std::move(owner)),
+        log_period_(std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(log_period_s))) {}
+  void setOwner(std::string owner) { owner_ = std::move(owner); }
+
+  /// Subscribes `topic`: each message goes through `check`; a usable one to `on_valid`, a refused
+  /// one is logged, counted and passed to `on_refused` if given (e.g. to send a zero command).
+  template <typename M>
+  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic, uint32_t queue_size,
+                            Check<M> check, Callback<M> on_valid,
+                            Callback<M> on_refused = nullptr) {
+    const std::string name = nh.resolveName(topic);
+    boost::function<void(const boost::shared_ptr<const M>&)> cb =
+        [this, name, check = std::move(check), on_valid = std::move(on_valid),
+         on_refused = std::move(on_refused)](const boost::shared_ptr<const M>& msg) {
+          run(name, [&] {
+            if (const validation::Result d = check(*msg)) {
+              reject(name, *d);
+              if (on_refused) on_refused(msg);
+            } else {
+              on_valid(msg);
+            }
+          });
+        };
+    return nh.subscribe<M>(topic, queue_size, cb);
+  }
+
+  /// The same with member functions: subscribe(nh, "odom", 10, check, &Nodelet::onOdom, this).
+  template <typename M, typename T>
+  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic, uint32_t queue_size,
+                            typename detail::NonDeduced<Check<M>>::type check,
+                            void (T::*on_valid)(const boost::shared_ptr<const M>&), T* obj,
+                            void (T::*on_refused)(const boost::shared_ptr<const M>&) = nullptr) {
+    Callback<M> refused;
+    if (on_refused) refused = [obj, on_refused](const auto& msg) { (obj->*on_refused)(msg); };
+    return subscribe<M>(
+        nh, topic, queue_size, std::move(check),
+        [obj, on_valid](const boost::shared_ptr<const M>& msg) { (obj->*on_valid)(msg); },
+        std::move(refused));
+  }
+
+  /// Runs `f`; an exception escaping it is logged and counted as a drop on `topic` (cause
+  /// "exception", the detail its what()).
+  template <typename F>
+  void run(const std::string& topic, F&& f) noexcept {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      reject(topic, {validation::kException, e.what()});
+    } catch (...) {
+      reject(topic, {validation::kException, "unknown exception"});
+    }
+  }
+
+  /// Logs (ERROR, or WARN with `error` false; throttled per topic and cause) and counts one
+  /// message dropped from `topic`. Never throws.
+  void reject(const std::string& topic, const validation::Defect& d, bool error = true) noexcept;
+
+  const DropCounter& drops() const { return drops_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct LogState {
+    Clock::time_point last;
+    uint64_t suppressed = 0;
+  };
+
+  std::string owner_;
+  Clock::duration log_period_;
+  DropCounter drops_;
+  std::mutex log_mu_;
+  std::map<std::pair<std::string, std::string>, LogState> log_;
+};
+
+/// Time running backwards: a stamp more than `reset_after_s` before the newest one seen (a bag
+/// played with --loop, a restarted simulator). Smaller steps back are reordering between topics and
+/// are not reported; the nodelets treat such messages as out of date.
+class TimeJumpDetector {
+ public:
+  /// The default is 1 s: well above the reordering of one sensor step, well below a bag's length.
+  explicit TimeJumpDetector(double reset_after_s = 1.0) : reset_after_s_(reset_after_s) {}
+
+  /// Records `stamp`. True when it lies more than reset_after_s before the newest stamp seen; then
+  /// `stamp` becomes the newest, `back_s` (if given) is how far time went back, and the caller
+  /// resets its state.
+  bool jumpedBack(const ros::Time& stamp, double* back_s = nullptr);
+  /// True when `now` lies more than reset_after_s before the newest stamp seen (the clock went back
+  /// while no message came); does not record `now`.
+  bool clockBehind(const ros::Time& now) const;
+  void reset() { newest_ = ros::Time(); }
+  double resetAfter() const { return reset_after_s_; }
+
+ private:
+  double reset_after_s_;
+  ros::Time newest_;
+};
+
+/// True when `stamp` is more than `timeout_s` older, or newer, than `now`: a message from the
+/// future (time went backwards since) is no fresher than an old one.
+inline bool isStale(const ros::Time& now, const ros::Time& stamp, double timeout_s) {
+  const double age = (now - stamp).toSec();
+  return age > timeout_s || age < -timeout_s;
+}
+
+}  // namespace uav_fusion_nav
