@@ -35,11 +35,25 @@ void DecisionNodelet::onInit() {
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
   cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel_raw", 1);
   stats_pub_ = nh.advertise<DecisionStats>("decision_stats", 10);
-  if (inputs_.lidar) scan_sub_ = nh.subscribe("scan_128", 2, &DecisionNodelet::onScan, this);
-  if (inputs_.depth)
-    feat_sub_ = nh.subscribe("depth_features", 2, &DecisionNodelet::onFeatures, this);
-  odom_sub_ = nh.subscribe("odom", 10, &DecisionNodelet::onOdom, this);
-  goal_sub_ = nh.subscribe("goal", 1, &DecisionNodelet::onGoal, this);
+  guard_.setOwner(getName());
+  using namespace validation;
+  if (inputs_.lidar) {
+    scan_sub_ = guard_.subscribe(
+        nh, "scan_128", 2, [this](const auto& m) { return checkScan(m, inputs_.num_bins); },
+        &DecisionNodelet::onScan, this);
+  }
+  if (inputs_.depth) {
+    feat_sub_ = guard_.subscribe(
+        nh, "depth_features", 2,
+        [this](const auto& m) {
+          return checkDepthFeatures(m, inputs_.model_id, static_cast<size_t>(inputs_.feature_dim));
+        },
+        &DecisionNodelet::onFeatures, this);
+  }
+  odom_sub_ = guard_.subscribe(
+      nh, "odom", 10, [this](const auto& m) { return checkOdometry(m, odom_frame_); },
+      &DecisionNodelet::onOdom, this);
+  goal_sub_ = guard_.subscribe(nh, "goal", 1, checkGoal, &DecisionNodelet::onGoal, this);
   watchdog_ =
       nh.createTimer(ros::Duration(stale_timeout_s_ / 2), &DecisionNodelet::onWatchdog, this);
   NODELET_INFO("%s: %s, stale after %.2f s", getName().c_str(), describe().c_str(),
@@ -47,29 +61,19 @@ void DecisionNodelet::onInit() {
 }
 
 void DecisionNodelet::onScan(const sensor_msgs::LaserScanConstPtr& msg) {
-  if (static_cast<int>(msg->ranges.size()) != inputs_.num_bins) {
-    NODELET_ERROR_THROTTLE(5.0, "%s: dropped scan with %zu beams; expected %d", getName().c_str(),
-                           msg->ranges.size(), inputs_.num_bins);
-    return;
-  }
+  noteStamp(msg->header.stamp);
   scan_ = msg;
   tryDecide();
 }
 
 void DecisionNodelet::onFeatures(const DepthFeaturesConstPtr& msg) {
-  if (static_cast<int>(msg->features.size()) != inputs_.feature_dim ||
-      msg->model_id != inputs_.model_id) {
-    NODELET_ERROR_THROTTLE(
-        5.0, "%s: dropped depth features of model '%s' (%zu values); expected '%s' (%d)",
-        getName().c_str(), msg->model_id.c_str(), msg->features.size(), inputs_.model_id.c_str(),
-        inputs_.feature_dim);
-    return;
-  }
+  noteStamp(msg->header.stamp);
   feat_ = msg;
   tryDecide();
 }
 
 void DecisionNodelet::onOdom(const nav_msgs::OdometryConstPtr& msg) {
+  noteStamp(msg->header.stamp);
   odom_ = msg;
   tryDecide();
 }
@@ -80,14 +84,32 @@ void DecisionNodelet::onGoal(const geometry_msgs::PoseStampedConstPtr& msg) {
     try {
       g = tf_buffer_.transform(*msg, odom_frame_);  // never block: sim time may stand still
     } catch (const tf2::TransformException& e) {
-      NODELET_WARN_THROTTLE(5.0, "%s: cannot transform the goal into '%s': %s", getName().c_str(),
-                            odom_frame_.c_str(), e.what());
+      guard_.reject(goal_sub_.getTopic(),
+                    {validation::kNoTransform, "cannot transform the goal into '" + odom_frame_ +
+                                                   "' (the previous goal stays): " + e.what()},
+                    false);
       return;
     }
   }
   goal_ = g;
   have_goal_ = true;
   tryDecide();
+}
+
+void DecisionNodelet::noteStamp(const ros::Time& stamp) {
+  double back_s = 0;
+  if (time_.jumpedBack(stamp, &back_s)) resetInputs(back_s);
+}
+
+void DecisionNodelet::resetInputs(double back_s) {
+  NODELET_WARN("%s: time went back by %.2f s; inputs reset, sending zero velocity",
+               getName().c_str(), back_s);
+  scan_.reset();
+  feat_.reset();
+  odom_.reset();
+  tf_buffer_.clear();  // static transforms stay
+  last_decision_stamp_ = ros::Time();
+  publish({}, ros::Time::now(), true, 0.0, 0.0, 0.0, Clock::now());
 }
 
 void DecisionNodelet::tryDecide() {
@@ -127,12 +149,18 @@ void DecisionNodelet::tryDecide() {
 }
 
 void DecisionNodelet::onWatchdog(const ros::TimerEvent&) {
+  const ros::Time now = ros::Time::now();
+  if (time_.clockBehind(now)) {  // the clock went back and no input came since
+    time_.jumpedBack(now);
+    resetInputs((last_decision_stamp_ - now).toSec());
+    return;
+  }
   if (last_decision_stamp_.isZero()) return;
-  const double age = (ros::Time::now() - last_decision_stamp_).toSec();
+  const double age = (now - last_decision_stamp_).toSec();
   if (age <= stale_timeout_s_) return;
   NODELET_WARN_THROTTLE(5.0, "%s: inputs stale for %.2f s (> %.2f s); sending zero velocity",
                         getName().c_str(), age, stale_timeout_s_);
-  publish({}, ros::Time::now(), true, age, 0.0, 0.0, Clock::now());
+  publish({}, now, true, age, 0.0, 0.0, Clock::now());
 }
 
 void DecisionNodelet::publish(const VelocityCommand& c, const ros::Time& stamp, bool stale,

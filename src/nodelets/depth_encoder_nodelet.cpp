@@ -1,5 +1,6 @@
 // depth image -> depth_features: a thin shell over core::DepthPreprocessor (the 4-frame stack the
-// simulator's observation also uses) and the TorchScript depth CNN of the model's manifest.
+// simulator's observation also uses) and the TorchScript depth CNN of the model's manifest. An
+// image that fails validation::checkDepthImage is dropped (InputGuard).
 #include <cv_bridge/cv_bridge.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -14,6 +15,7 @@
 #include "uav_fusion_nav/DepthFeatures.h"
 #include "uav_fusion_nav/EpisodeStatus.h"
 #include "uav_fusion_nav/core/torch_model.h"
+#include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/params.h"
 
 namespace uav_fusion_nav {
@@ -33,15 +35,19 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
     buffer_.resize(stack_->stackSize());
     features_.resize(policy_->manifest().feature_dim);
     pub_ = nh.advertise<DepthFeatures>("depth_features", 2);
-    image_sub_ = nh.subscribe("camera/depth/image_rect_raw", 2, &DepthEncoderNodelet::onImage, this);
+    guard_.setOwner(getName());
+    image_sub_ = guard_.subscribe(nh, "camera/depth/image_rect_raw", 2, validation::checkDepthImage,
+                                  &DepthEncoderNodelet::onImage, this);
     // A new episode (sim) starts a new stack, as the simulator's observation does.
-    episode_sub_ = nh.subscribe("episode", 10, &DepthEncoderNodelet::onEpisode, this);
+    episode_sub_ = guard_.subscribe(nh, "episode", 10, validation::checkEpisode,
+                                    &DepthEncoderNodelet::onEpisode, this);
     NODELET_INFO("depth_encoder: model '%s' (%s), stack %d x %d x %d", policy_->manifest().model_id.c_str(),
                  policy_->manifest().depth_encoder_file.c_str(), policy_->manifest().depth.frames,
                  policy_->manifest().depth.out_height, policy_->manifest().depth.out_width);
   }
 
   void onEpisode(const EpisodeStatusConstPtr& msg) {
+    noteStamp(msg->header.stamp);
     if (msg->step != 0) return;
     // The first image of the episode may have arrived before this status: redo it on a new stack.
     stack_->reset();
@@ -49,30 +55,16 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
     else reset_pending_ = true;
   }
 
+  /// `msg` has passed validation::checkDepthImage (32FC1 or 16UC1, consistent size); NaN and 0
+  /// pixels are no return, which the preprocessor reads as max range.
   void onImage(const sensor_msgs::ImageConstPtr& msg) {
-    cv_bridge::CvImageConstPtr cv;
-    try {
-      cv = cv_bridge::toCvShare(msg);
-    } catch (const cv_bridge::Exception& e) {
-      NODELET_ERROR_THROTTLE(5.0, "depth_encoder: dropped image: %s", e.what());
-      return;
-    }
-    if (msg->encoding != sensor_msgs::image_encodings::TYPE_32FC1 &&
-        msg->encoding != sensor_msgs::image_encodings::TYPE_16UC1) {
-      NODELET_ERROR_THROTTLE(5.0, "depth_encoder: dropped image with encoding '%s'; expected 32FC1 "
-                             "(metres) or 16UC1 (millimetres)", msg->encoding.c_str());
-      return;
-    }
+    noteStamp(msg->header.stamp);
+    const cv_bridge::CvImageConstPtr cv = cv_bridge::toCvShare(msg);
     if (reset_pending_) {
       stack_->reset();
       reset_pending_ = false;
     }
-    try {
-      stack_->push(cv->image);
-    } catch (const std::invalid_argument& e) {
-      NODELET_ERROR_THROTTLE(5.0, "depth_encoder: dropped image: %s", e.what());
-      return;
-    }
+    stack_->push(cv->image);
     last_ = msg;
     stack_->stack(buffer_.data());
     policy_->encodeDepth(buffer_.data(), features_.data());
@@ -84,6 +76,18 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
     pub_.publish(out);
   }
 
+  /// Time went back by more than 1 s (a looping bag): the stack starts over, as at an episode.
+  void noteStamp(const ros::Time& stamp) {
+    double back_s = 0;
+    if (!time_.jumpedBack(stamp, &back_s)) return;
+    NODELET_WARN("depth_encoder: time went back by %.2f s; depth stack reset", back_s);
+    stack_->reset();
+    last_.reset();
+    reset_pending_ = false;
+  }
+
+  InputGuard guard_;  // before the subscribers, which call into it
+  TimeJumpDetector time_;
   std::unique_ptr<Policy> policy_;
   std::unique_ptr<DepthPreprocessor> stack_;
   std::vector<float> buffer_, features_;

@@ -1,6 +1,7 @@
 // velodyne_points (PointCloud2) -> scan_128 (LaserScan): a thin shell over core::LidarDownsampler.
 // The cloud is first transformed into target_frame (base_link) with tf2: the LiDAR sits off the
-// body centre, and the bins (and the collision distance) are measured from the body centre.
+// body centre, and the bins (and the collision distance) are measured from the body centre. A cloud
+// that fails validation::checkPointCloud is dropped (InputGuard); NaN points are no return.
 #include <nodelet/nodelet.h>
 #include <pcl_conversions/pcl_conversions.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -15,6 +16,7 @@
 
 #include "uav_fusion_nav/core/lidar_downsampler.h"
 #include "uav_fusion_nav/core/torch_model.h"
+#include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/params.h"
 
 namespace uav_fusion_nav {
@@ -58,38 +60,33 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
 
     scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan_128", 1);
-    cloud_sub_ = nh.subscribe("velodyne_points", 1, &LidarDownsampleNodelet::onCloud, this);
+    guard_.setOwner(getName());
+    cloud_sub_ = guard_.subscribe(nh, "velodyne_points", 1, validation::checkPointCloud,
+                                  &LidarDownsampleNodelet::onCloud, this);
     NODELET_INFO("lidar_downsample: %d bins, range %.2f..%.2f m, band z %.2f..%.2f m, leaf %.3f m",
                  config.num_bins, config.min_range_m, config.max_range_m, config.z_min_m,
                  config.z_max_m, config.voxel_leaf_m);
   }
 
+  /// `msg` has passed validation::checkPointCloud (float32 x, y, z inside a consistent layout).
   void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
-    if (!hasXyz(*msg)) {
-      NODELET_ERROR_THROTTLE(5.0, "lidar_downsample: dropped cloud: expected float32 x, y, z fields");
-      return;
-    }
-    if (msg->data.size() < static_cast<size_t>(msg->row_step) * msg->height ||
-        msg->row_step < static_cast<size_t>(msg->point_step) * msg->width) {
-      NODELET_ERROR_THROTTLE(5.0, "lidar_downsample: dropped cloud: data size %zu does not match "
-                             "%u x %u points of %u bytes", msg->data.size(), msg->width, msg->height,
-                             msg->point_step);
-      return;
-    }
     const sensor_msgs::PointCloud2* in = msg.get();
     if (!target_frame_.empty() && msg->header.frame_id != target_frame_) {
+      geometry_msgs::TransformStamped t;
       try {
         // The mount is static: the latest transform serves. Never wait on tf (lockstep sim time
         // stands still until the stack answers).
-        const auto t = tf_buffer_.lookupTransform(target_frame_, msg->header.frame_id, ros::Time(0));
-        tf2::doTransform(*msg, transformed_, t);
-        transformed_.header.stamp = msg->header.stamp;  // doTransform stamps it with t's (latest) time
-        in = &transformed_;
+        t = tf_buffer_.lookupTransform(target_frame_, msg->header.frame_id, ros::Time(0));
       } catch (const tf2::TransformException& e) {
-        NODELET_WARN_THROTTLE(5.0, "lidar_downsample: dropped cloud: no transform %s -> %s: %s",
-                              msg->header.frame_id.c_str(), target_frame_.c_str(), e.what());
+        guard_.reject(cloud_sub_.getTopic(),
+                      {validation::kNoTransform, "no transform " + msg->header.frame_id + " -> " +
+                                                     target_frame_ + ": " + e.what()},
+                      false);
         return;
       }
+      tf2::doTransform(*msg, transformed_, t);
+      transformed_.header.stamp = msg->header.stamp;  // doTransform stamps it with t's time
+      in = &transformed_;
     }
     pcl::fromROSMsg(*in, cloud_);
     downsampler_->compute(cloud_, ranges_.data());
@@ -107,17 +104,7 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
     scan_pub_.publish(scan);
   }
 
-  static bool hasXyz(const sensor_msgs::PointCloud2& msg) {
-    int found = 0;
-    for (const auto& f : msg.fields) {
-      if ((f.name == "x" || f.name == "y" || f.name == "z") &&
-          f.datatype == sensor_msgs::PointField::FLOAT32) {
-        ++found;
-      }
-    }
-    return found == 3;
-  }
-
+  InputGuard guard_;  // before the subscriber, which calls into it
   std::unique_ptr<LidarDownsampler> downsampler_;
   std::string target_frame_ = "base_link";
   tf2_ros::Buffer tf_buffer_;

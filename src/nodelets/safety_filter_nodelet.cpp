@@ -1,6 +1,8 @@
 // cmd_vel_raw + velodyne_points + odom -> cmd_vel: a thin shell over core::SafetyChecker (OctoMap
 // built from the clouds, rollouts with the simulator's kinematic model). `enabled: false` makes it
-// a pass-through so the raw planner can be evaluated; stale inputs stop the UAV.
+// a pass-through so the raw planner can be evaluated; stale inputs stop the UAV. Every input goes
+// through its validator (InputGuard): a bad cloud or odom is dropped (and goes stale), a bad
+// command is answered with zero. Time running back by more than 1 s resets map and inputs.
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <nodelet/nodelet.h>
@@ -21,6 +23,7 @@
 #include "uav_fusion_nav/SafetyStatus.h"
 #include "uav_fusion_nav/core/safety_checker.h"
 #include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/params.h"
 
 namespace uav_fusion_nav {
@@ -59,12 +62,18 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
     status_pub_ = nh.advertise<SafetyStatus>("safety_status", 10);
-    cmd_sub_ = nh.subscribe("cmd_vel_raw", 1, &SafetyFilterNodelet::onCmd, this);
-    odom_sub_ = nh.subscribe("odom", 10, &SafetyFilterNodelet::onOdom, this);
+    guard_.setOwner(getName());
+    cmd_sub_ = guard_.subscribe(nh, "cmd_vel_raw", 1, validation::checkTwist,
+                                &SafetyFilterNodelet::onCmd, this, &SafetyFilterNodelet::onBadCmd);
+    odom_sub_ = guard_.subscribe(
+        nh, "odom", 10, [this](const auto& m) { return validation::checkOdometry(m, odom_frame_); },
+        &SafetyFilterNodelet::onOdom, this);
     if (c.enabled) {
-      cloud_sub_ = nh.subscribe("velodyne_points", 2, &SafetyFilterNodelet::onCloud, this);
+      cloud_sub_ = guard_.subscribe(nh, "velodyne_points", 2, validation::checkPointCloud,
+                                    &SafetyFilterNodelet::onCloud, this);
       // A new episode of the sim is a new world: the map starts empty (as the depth stack does).
-      episode_sub_ = nh.subscribe("episode", 10, &SafetyFilterNodelet::onEpisode, this);
+      episode_sub_ = guard_.subscribe(nh, "episode", 10, validation::checkEpisode,
+                                      &SafetyFilterNodelet::onEpisode, this);
     }
     NODELET_INFO("safety_filter: %s, OctoMap %.2f m, horizon %.1f s, keeps %.2f m from mapped "
                  "obstacles", c.enabled ? "enabled" : "pass-through", c.resolution_m, c.horizon_s,
@@ -72,6 +81,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   }
 
   void onEpisode(const EpisodeStatusConstPtr& msg) {
+    noteStamp(msg->header.stamp);
     if (msg->step != 0 || msg->header.stamp == episode_start_) return;
     episode_start_ = msg->header.stamp;
     checker_->reset();
@@ -83,16 +93,35 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     insertPending();
   }
 
-  void onOdom(const nav_msgs::OdometryConstPtr& msg) { odom_ = msg; }
+  void onOdom(const nav_msgs::OdometryConstPtr& msg) {
+    noteStamp(msg->header.stamp);
+    odom_ = msg;
+  }
 
   void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
+    noteStamp(msg->header.stamp);
     if (msg->header.stamp < episode_start_) return;  // the previous episode's world
     pending_cloud_ = msg;
     insertPending();
   }
 
+  /// Time went back by more than the detector's threshold (a looping bag): what was mapped and
+  /// received belongs to another timeline. Start over as at start-up.
+  void noteStamp(const ros::Time& stamp) {
+    double back_s = 0;
+    if (!time_.jumpedBack(stamp, &back_s)) return;
+    NODELET_WARN("safety_filter: time went back by %.2f s; map and inputs reset", back_s);
+    checker_->reset();
+    tf_buffer_.clear();  // static transforms stay
+    odom_.reset();
+    pending_cloud_.reset();
+    last_cloud_.reset();
+    cloud_stamp_ = episode_start_ = ros::Time();
+  }
+
   /// Maps the latest cloud once tf can place it. Never waits on tf: in lockstep the sim clock
-  /// stands still until a command goes out, so a blocking lookup would deadlock the loop.
+  /// stands still until a command goes out, so a blocking lookup would deadlock the loop. The
+  /// cloud has passed validation::checkPointCloud, so doTransform finds float32 x, y, z.
   void insertPending() {
     if (!pending_cloud_) return;
     const sensor_msgs::PointCloud2ConstPtr msg = pending_cloud_;
@@ -107,13 +136,8 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     tf2::doTransform(*msg, world, t);
     xyz_.clear();
     xyz_.reserve(3 * static_cast<size_t>(world.width) * world.height);
-    try {
-      for (sensor_msgs::PointCloud2ConstIterator<float> it(world, "x"); it != it.end(); ++it) {
-        xyz_.insert(xyz_.end(), {it[0], it[1], it[2]});
-      }
-    } catch (const std::runtime_error& e) {
-      NODELET_ERROR_THROTTLE(5.0, "safety_filter: dropped cloud without x/y/z: %s", e.what());
-      return;
+    for (sensor_msgs::PointCloud2ConstIterator<float> it(world, "x"); it != it.end(); ++it) {
+      xyz_.insert(xyz_.end(), {it[0], it[1], it[2]});  // NaN points (no return) are skipped there
     }
     const auto& o = t.transform.translation;
     checker_->insertCloud(xyz_.data(), xyz_.size() / 3, o.x, o.y, o.z);
@@ -121,28 +145,31 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     last_cloud_ = msg;
   }
 
+  /// A command that failed validation::checkTwist: answered with zero (the UAV stops).
+  void onBadCmd(const geometry_msgs::TwistConstPtr& msg) {
+    SafetyResult r;
+    r.action = SafetyAction::kStopped;
+    respond(*msg, r, std::chrono::steady_clock::now());
+  }
+
   void onCmd(const geometry_msgs::TwistConstPtr& msg) {
     const auto t0 = std::chrono::steady_clock::now();
-    insertPending();
-    SafetyStatus status;
-    status.header.stamp = ros::Time::now();
-    status.requested = *msg;
+    // A failure to map the cloud is the cloud's (counted there); the command is still answered.
+    guard_.run(cloud_sub_.getTopic(), [this] { insertPending(); });
     SafetyResult r;
-    const bool finite = std::isfinite(msg->linear.x) && std::isfinite(msg->angular.z);
     const ros::Time now = ros::Time::now();
-    const bool stale = !odom_ || (now - odom_->header.stamp).toSec() > stale_timeout_s_ ||
-                       (checker_->config().enabled && (cloud_stamp_.isZero() ||
-                        (now - cloud_stamp_).toSec() > stale_timeout_s_));
-    if (!finite) {
-      NODELET_ERROR_THROTTLE(2.0, "safety_filter: non-finite command replaced by zero");
-      r.action = SafetyAction::kStopped;
-    } else if (stale) {
-      NODELET_WARN_THROTTLE(5.0, "safety_filter: odom or cloud older than %.2f s; stopping", stale_timeout_s_);
+    if (time_.clockBehind(now)) noteStamp(now);  // the clock went back and no message came yet
+    const bool stale = !odom_ || isStale(now, odom_->header.stamp, stale_timeout_s_) ||
+                       (checker_->config().enabled &&
+                        (cloud_stamp_.isZero() || isStale(now, cloud_stamp_, stale_timeout_s_)));
+    if (stale) {
+      NODELET_WARN_THROTTLE(5.0, "safety_filter: odom or cloud older than %.2f s; stopping",
+                            stale_timeout_s_);
       r.action = SafetyAction::kStale;
     } else {
       const auto& p = odom_->pose.pose;
-      UavState s{p.position.x, p.position.y, tf2::getYaw(p.orientation), odom_->twist.twist.linear.x,
-                 odom_->twist.twist.angular.z};
+      UavState s{p.position.x, p.position.y, tf2::getYaw(p.orientation),
+                 odom_->twist.twist.linear.x, odom_->twist.twist.angular.z};
       r = checker_->check(s, p.position.z, {msg->linear.x, msg->angular.z});
       if (r.action == SafetyAction::kModified || r.action == SafetyAction::kStopped) {
         NODELET_DEBUG("safety_filter: %s (%.2f, %.2f) -> (%.2f, %.2f), clearance %.2f m",
@@ -150,11 +177,21 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
                       msg->angular.z, r.applied.v_mps, r.applied.w_radps, r.min_clearance_m);
       }
     }
+    respond(*msg, r, t0);
+  }
+
+  /// Publishes cmd_vel (zero unless the check passed or changed it) and its SafetyStatus.
+  void respond(const geometry_msgs::Twist& requested, const SafetyResult& r,
+               std::chrono::steady_clock::time_point t0) {
     geometry_msgs::Twist out;
-    out.linear.x = r.applied.v_mps;
-    out.angular.z = r.applied.w_radps;
-    if (!finite || stale) out = geometry_msgs::Twist();
+    if (r.action != SafetyAction::kStale) {
+      out.linear.x = r.applied.v_mps;
+      out.angular.z = r.applied.w_radps;
+    }
     cmd_pub_.publish(out);
+    SafetyStatus status;
+    status.header.stamp = ros::Time::now();
+    status.requested = requested;
     status.action = static_cast<uint8_t>(r.action);
     status.applied = out;
     status.min_clearance_m = static_cast<float>(r.min_clearance_m);
@@ -164,6 +201,8 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     status_pub_.publish(status);
   }
 
+  InputGuard guard_;  // before the subscribers, which call into it
+  TimeJumpDetector time_;
   std::unique_ptr<SafetyChecker> checker_;
   double stale_timeout_s_ = 1.0;
   std::string odom_frame_ = "odom";

@@ -22,6 +22,7 @@
 #include "uav_fusion_nav/ResetEpisode.h"
 #include "uav_fusion_nav/core/simulator.h"
 #include "uav_fusion_nav/ros/conversions.h"
+#include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/params.h"
 
 namespace uav_fusion_nav {
@@ -92,7 +93,9 @@ class SimNodelet : public nodelet::Nodelet {
     static_tf_.sendTransform(
         {conversions::mountTransform(config.lidar.mount, base_frame_, lidar_frame_, false, stamp()),
          conversions::mountTransform(config.camera.mount, base_frame_, camera_frame_, true, stamp())});
-    cmd_sub_ = nh.subscribe("cmd_vel", 1, &SimNodelet::onCmd, this);
+    guard_.setOwner(getName());
+    cmd_sub_ = guard_.subscribe(nh, "cmd_vel", 1, validation::checkTwist, &SimNodelet::onCmd, this,
+                                &SimNodelet::onBadCmd);
     reset_srv_ = nh.advertiseService("reset_episode", &SimNodelet::onReset, this);
 
     seed_ = static_cast<uint64_t>(seed);
@@ -220,13 +223,14 @@ class SimNodelet : public nodelet::Nodelet {
   }
 
   // ---- callbacks -----------------------------------------------------------------------------
-  void onCmd(const geometry_msgs::TwistConstPtr& msg) {
+  void onCmd(const geometry_msgs::TwistConstPtr& msg) { applyCmd(msg->linear.x, msg->angular.z); }
+
+  /// A command that failed validation::checkTwist counts as zero: the UAV stops, and in lockstep
+  /// the sim still steps (the stack would otherwise wait for a state that never comes).
+  void onBadCmd(const geometry_msgs::TwistConstPtr&) { applyCmd(0.0, 0.0); }
+
+  void applyCmd(double v, double w) {
     std::lock_guard<std::mutex> lock(mu_);
-    double v = msg->linear.x, w = msg->angular.z;
-    if (!std::isfinite(v) || !std::isfinite(w)) {
-      NODELET_ERROR_THROTTLE(2.0, "sim: non-finite cmd_vel (v=%f, w=%f) replaced by zero", v, w);
-      v = w = 0.0;
-    }
     if (lockstep_) {
       // The stack's response time: our publication of the state to its command arriving.
       if (!last_publish_.isZero()) response_ms_.push_back(1e3 * (ros::WallTime::now() - last_publish_).toSec());
@@ -270,6 +274,7 @@ class SimNodelet : public nodelet::Nodelet {
     return true;
   }
 
+  InputGuard guard_;  // before the subscriber, which calls into it
   std::unique_ptr<Simulator> sim_;
   std::mutex mu_;
   bool lockstep_ = true, auto_reset_ = true, finished_ = false, have_cmd_ = false;

@@ -2,8 +2,10 @@
 // depth_features for models that use depth) + odom + goal -> cmd_vel_raw and decision_stats.
 // It decides once per set of inputs whose stamps agree within sync_tolerance_s, turns the goal into
 // the odom frame through tf2 (never blocking), sends zero velocity when inputs go stale
-// (stale_timeout_s) and never publishes a non-finite command. A subclass only loads its decider
-// (initDecider) and maps one decision's inputs to a command (decide).
+// (stale_timeout_s) and never publishes a non-finite command. Every input passes its validator
+// (InputGuard) or is dropped; time running backwards by more than 1 s (a looping bag) resets the
+// inputs, as at start-up. A subclass only loads its decider (initDecider) and maps one decision's
+// inputs to a command (decide).
 #pragma once
 
 #include <geometry_msgs/PoseStamped.h>
@@ -21,6 +23,7 @@
 
 #include "uav_fusion_nav/DepthFeatures.h"
 #include "uav_fusion_nav/core/geometry.h"
+#include "uav_fusion_nav/ros/input_guard.h"
 
 namespace uav_fusion_nav {
 
@@ -59,11 +62,16 @@ class DecisionNodelet : public nodelet::Nodelet {
   void onFeatures(const DepthFeaturesConstPtr& msg);
   void onOdom(const nav_msgs::OdometryConstPtr& msg);
   void onGoal(const geometry_msgs::PoseStampedConstPtr& msg);
+  /// Resets the inputs when `stamp` shows time went backwards.
+  void noteStamp(const ros::Time& stamp);
+  void resetInputs(double back_s);
   void tryDecide();
   void onWatchdog(const ros::TimerEvent&);
   void publish(const VelocityCommand& c, const ros::Time& stamp, bool stale, double age_s,
                double pre_ms, double inf_ms, Clock::time_point t0);
 
+  InputGuard guard_;  // before the subscribers, which call into it
+  TimeJumpDetector time_;
   Inputs inputs_;
   bool have_goal_ = false;
   double stale_timeout_s_ = 1.0, sync_tolerance_s_ = 0.05;
