@@ -16,8 +16,13 @@ from pathlib import Path
 
 
 def count(path: Path):
-    """(passed, failed, skipped, failed test names) of one JUnit XML file."""
-    root = ET.parse(path).getroot()
+    """(passed, failed, skipped, failed test names) of one JUnit XML file. An unreadable file is
+    one failure: a test node killed mid-run (e.g. when a required node died and roslaunch shut
+    down) leaves its rosunit-*.xml empty, which rostest itself reports as a success."""
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as e:
+        return 0, 1, 0, [f"unreadable results ({e}): the test node did not finish"]
     cases = root.iter("testcase")
     passed = failed = skipped = 0
     names = []
