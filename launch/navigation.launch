@@ -12,6 +12,8 @@
   <arg name="cmd_topic" default="cmd_vel" doc="the command the stack sends to the vehicle"/>
   <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml" doc="UAV kinematics for the safety rollouts"/>
   <arg name="manager" default="nav_manager"/>
+  <arg name="episode_sync" default="false"
+       doc="depth_encoder waits for the EpisodeStatus of each image's stamp (the simulator publishes one per frame)"/>
 
   <group ns="$(arg ns)">
     <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
@@ -24,6 +26,7 @@
           args="load uav_fusion_nav/depth_encoder $(arg manager)" output="screen" required="true">
       <param name="model_dir" value="$(arg model_dir)"/>
       <param name="num_threads" value="$(arg num_threads)"/>
+      <param name="episode_sync" value="$(arg episode_sync)"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="policy"
           args="load uav_fusion_nav/policy $(arg manager)" output="screen" required="true">

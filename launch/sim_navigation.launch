@@ -27,6 +27,7 @@
   <include if="$(eval planner == 'policy')" file="$(find uav_fusion_nav)/launch/navigation.launch">
     <arg name="ns" value="$(arg ns)"/>
     <arg name="model_dir" value="$(arg model_dir)"/>
+    <arg name="episode_sync" value="true"/>
     <arg name="voxel_leaf_m" value="0.0"/>
     <arg name="safety" value="$(arg safety)"/>
   </include>

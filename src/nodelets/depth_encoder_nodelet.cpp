@@ -34,6 +34,7 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
     stack_ = std::make_unique<DepthPreprocessor>(policy_->manifest().depth);
     buffer_.resize(stack_->stackSize());
     features_.resize(policy_->manifest().feature_dim);
+    ros_params::get(pnh, "episode_sync", episode_sync_);
     pub_ = nh.advertise<DepthFeatures>("depth_features", 2);
     guard_.setOwner(getName());
     image_sub_ = guard_.subscribe(nh, "camera/depth/image_rect_raw", 2, validation::checkDepthImage,
@@ -48,6 +49,17 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
 
   void onEpisode(const EpisodeStatusConstPtr& msg) {
     noteStamp(msg->header.stamp);
+    if (episode_sync_) {
+      // The status of this stamp says whether its image starts an episode: encode it now.
+      status_stamp_ = msg->header.stamp;
+      status_starts_episode_ = msg->step == 0;
+      if (pending_ && pending_->header.stamp == status_stamp_) {
+        const sensor_msgs::ImageConstPtr img = pending_;
+        pending_.reset();
+        onImage(img);
+      }
+      return;
+    }
     if (msg->step != 0) return;
     // The first image of the episode may have arrived before this status: redo it on a new stack.
     stack_->reset();
@@ -59,6 +71,13 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
   /// pixels are no return, which the preprocessor reads as max range.
   void onImage(const sensor_msgs::ImageConstPtr& msg) {
     noteStamp(msg->header.stamp);
+    if (episode_sync_) {
+      if (msg->header.stamp != status_stamp_) {  // its status has not arrived yet: wait for it
+        pending_ = msg;
+        return;
+      }
+      reset_pending_ = status_starts_episode_;
+    }
     const cv_bridge::CvImageConstPtr cv = cv_bridge::toCvShare(msg);
     if (reset_pending_) {
       stack_->reset();
@@ -83,6 +102,7 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
     NODELET_WARN("depth_encoder: time went back by %.2f s; depth stack reset", back_s);
     stack_->reset();
     last_.reset();
+    pending_.reset();
     reset_pending_ = false;
   }
 
@@ -93,6 +113,13 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
   std::vector<float> buffer_, features_;
   sensor_msgs::ImageConstPtr last_;
   bool reset_pending_ = false;
+  // episode_sync (the simulator, which stamps an EpisodeStatus with every sensor frame): each
+  // image is encoded once the status of its stamp has arrived, so the first image of an episode
+  // always starts a new stack, whatever order the two topics arrive in.
+  bool episode_sync_ = false;
+  ros::Time status_stamp_;
+  bool status_starts_episode_ = false;
+  sensor_msgs::ImageConstPtr pending_;
   ros::Publisher pub_;
   ros::Subscriber image_sub_, episode_sub_;
 };
