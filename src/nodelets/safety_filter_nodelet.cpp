@@ -11,6 +11,7 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2/utils.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 #include <tf2_sensor_msgs/tf2_sensor_msgs.h>
@@ -126,11 +127,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     if (!pending_cloud_) return;
     const sensor_msgs::PointCloud2ConstPtr msg = pending_cloud_;
     geometry_msgs::TransformStamped t;
-    try {
-      t = tf_buffer_.lookupTransform(odom_frame_, msg->header.frame_id, msg->header.stamp);
-    } catch (const tf2::TransformException& e) {
-      return;  // odom -> base_link of this stamp has not arrived yet; retried on the next command
-    }
+    if (!cloudTransform(msg->header, &t)) return;  // retried on the next command
     pending_cloud_.reset();
     sensor_msgs::PointCloud2 world;
     tf2::doTransform(*msg, world, t);
@@ -143,6 +140,35 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     checker_->insertCloud(xyz_.data(), xyz_.size() / 3, o.x, o.y, o.z);
     cloud_stamp_ = msg->header.stamp;
     last_cloud_ = msg;
+  }
+
+  /// odom <- cloud frame at the cloud's stamp: from tf, or else from the odometry of the same stamp
+  /// (its pose is odom -> base_link) and the static base_link -> sensor mount. The fallback matters
+  /// at start-up: the sim's first odom -> base_link goes out once, before this listener may have
+  /// connected, and /tf is not latched, so tf alone left the first command without a map (stale:
+  /// the UAV stood still for one decision, and the first episode differed from in-process).
+  bool cloudTransform(const std_msgs::Header& h, geometry_msgs::TransformStamped* t) {
+    try {
+      *t = tf_buffer_.lookupTransform(odom_frame_, h.frame_id, h.stamp);
+      return true;
+    } catch (const tf2::TransformException&) {
+    }
+    if (!odom_ || odom_->header.stamp != h.stamp || odom_->header.frame_id != odom_frame_) {
+      return false;  // odom of this stamp has not arrived yet
+    }
+    try {
+      const auto mount = tf_buffer_.lookupTransform(odom_->child_frame_id, h.frame_id, ros::Time(0));
+      tf2::Transform body, sensor;
+      tf2::fromMsg(odom_->pose.pose, body);
+      tf2::fromMsg(mount.transform, sensor);
+      t->header.stamp = h.stamp;
+      t->header.frame_id = odom_frame_;
+      t->child_frame_id = h.frame_id;
+      t->transform = tf2::toMsg(body * sensor);
+      return true;
+    } catch (const tf2::TransformException&) {
+      return false;
+    }
   }
 
   /// A command that failed validation::checkTwist: answered with zero (the UAV stops).
