@@ -181,3 +181,21 @@ def test_ros_path_flies_the_same_episodes_through_the_stack(tmp_path):
         assert r.episode_return == pytest.approx(q.episode_return, abs=1e-3)
     json.dumps([r.to_json() for r in ros])
     assert np.isfinite([t for r in ros for t in r.decision_ms]).all()
+
+
+@pytest.mark.skipif(
+    shutil.which("roslaunch") is None and os.environ.get("UFN_REQUIRE_ROS") != "1",
+    reason="needs the catkin workspace",
+)
+def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(tmp_path):
+    """The shipped policy (depth stack, TorchScript) through the whole stack with the safety
+    filter on: the same episodes as in-process, from the first (the filter's first map) to the
+    later ones (each episode's first depth image on a new stack, episode_sync)."""
+    assert shutil.which("roslaunch"), "roslaunch is not on PATH: source the catkin workspace"
+    policy = parse_method(str(repo_root() / "models/sacp_fusion"))
+    ros = run_ros(policy, "mission_3", 0, 3, safety=True, timeout_s=180, log=tmp_path / "l.log")
+    local = run_in_process(policy, "mission_3", 0, 3)
+    for r, q in zip(ros, local, strict=True):
+        assert r.safety_interventions == 0, r  # nothing near enough to intervene on mission_3
+        assert (r.outcome, r.steps) == (q.outcome, q.steps), (r, q)
+        assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)
