@@ -15,11 +15,16 @@
 #   in the replay buffer) instead of uniform random actions.
 # The paper's SAC-P (its reward, its training distribution): sacp_paper_reward.yaml; the
 # previously shipped config (narrow distribution, speed-gated heading): sacp_narrow.yaml.
+# And the LiDAR free-travel channel (sac.lidar_clearance 0.1): the LiDAR branch also reads each
+# bin's free travel for the 1 m collision disc (networks.free_travel), so a thin pole closes every
+# ray passing within 1 m of it and a gap under 2 m closes. Chosen because all 12 collisions of the
+# previous model in 60 validation/forest episodes were with poles of radius 0.05-0.15 m; without
+# it: sacp_prox.yaml.
 algo: sacp
 sac: {gamma: 0.99, tau: 0.005, actor_lr: 3.0e-4, critic_lr: 3.0e-4, alpha_lr: 3.0e-4, init_alpha: 0.1,
       batch_size: 128, buffer_size: 500000, prioritized: true, per_lambda: 0.6, per_beta0: 0.4,
       per_eps: 1.0e-6, reward_scale: 0.05, hidden: [256, 256], grad_clip: 10.0, action_gain: 1.2,
-      lidar_proximity: 0.1}
+      lidar_proximity: 0.1, lidar_clearance: 0.1}
 encoder: {samples: 20000, iterations: 800, batch_size: 64, lr: 1.0e-3, num_envs: 8,
           scenario: training_broad}
 train:

@@ -1,6 +1,6 @@
 # SAC-P navigator config plus demonstrations throughout training (ablation of train.demo_envs):
 # after the oracle warm-up, 2 of the 8 envs keep flying the feasibility oracle + noise, so a
-# quarter of the replay stays demonstrations (docs/training.md). Everything else is sacp.yaml.
+# quarter of the replay stays demonstrations (docs/training.md). Everything else is sacp_prox.yaml.
 algo: sacp
 sac: {gamma: 0.99, tau: 0.005, actor_lr: 3.0e-4, critic_lr: 3.0e-4, alpha_lr: 3.0e-4, init_alpha: 0.1,
       batch_size: 128, buffer_size: 500000, prioritized: true, per_lambda: 0.6, per_beta0: 0.4,
