@@ -217,28 +217,37 @@ def test_pretrained_encoder_features_are_standardised(tmp_path):
     assert stored["feature_raw_std_min"] > 0
 
 
+def _train_lidar(tmp_path, config: str, *args: str, name: str = "run"):
+    """Runs the trainer CLI on ``config`` (YAML text), LiDAR-only; returns (process, run dir)."""
+    cfg = tmp_path / f"{name}.yaml"
+    cfg.write_text(config)
+    out = tmp_path / name
+    cmd = [sys.executable, "-m", "uav_fusion_nav_trainer.train", "--config", str(cfg)]
+    cmd += ["--out", str(out), "--sensors", "lidar", "--quiet", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300), out
+
+
+def _replay(run) -> dict:
+    """The replay buffer's fields from a run's checkpoint."""
+    with (run / "checkpoint.pkl").open("rb") as f:
+        return pickle.load(f)["learner"]["buffer"]
+
+
 def test_sac_baseline_trains_from_a_uniform_buffer(tmp_path):
     """``--algo sac`` on SAC-P's config: the run's buffer samples uniformly (lambda 0) and its
     priorities stay equal through the updates, where SAC-P's become unequal."""
-    cfg = tmp_path / "tiny.yaml"
-    cfg.write_text(
-        """
+    config = """
 algo: sacp
 sac: {batch_size: 16, buffer_size: 1000, hidden: [32, 32]}
 train: {num_envs: 4, total_steps: 200, learning_starts: 64, updates_per_step: 0.5,
         eval_every: 100000, eval_episodes: 4, checkpoint_every: 200, log_every: 100}
 """
-    )
     probs = {}
     for algo in ("sac", "sacp"):
-        out = tmp_path / algo
-        cmd = [sys.executable, "-m", "uav_fusion_nav_trainer.train", "--config", str(cfg)]
-        cmd += ["--algo", algo, "--out", str(out), "--sensors", "lidar", "--quiet"]
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        proc, out = _train_lidar(tmp_path, config, "--algo", algo, name=algo)
         assert proc.returncode == 0, proc.stdout + proc.stderr
         buf = PrioritizedReplayBuffer(1000, default_obs_spec())
-        with (out / "checkpoint.pkl").open("rb") as f:
-            buf.__dict__.update(pickle.load(f)["learner"]["buffer"])
+        buf.__dict__.update(_replay(out))
         assert len(buf) == 200
         probs[algo] = buf.probabilities()
     assert buf.lam > 0  # SAC-P
@@ -363,23 +372,20 @@ def test_oracle_warmup_demonstrates_successful_episodes():
 def test_demo_envs_keep_flying_the_oracle_after_the_warm_up(tmp_path):
     """train.demo_envs: after the (uniform) warm-up, envs 0-1 of 4 are driven by the oracle, so
     their replay rows hold successful episodes while the untrained learner's rows hold none."""
-    cfg = tmp_path / "demo.yaml"
-    cfg.write_text(
+    proc, out = _train_lidar(
+        tmp_path,
         """
 algo: sacp
 sac: {batch_size: 16, buffer_size: 4000, hidden: [32, 32]}
 train: {scenario: broad/open, num_envs: 4, total_steps: 1600, learning_starts: 64,
         updates_per_step: 0.05, eval_every: 100000, eval_episodes: 4, checkpoint_every: 1600,
         log_every: 800, warmup_noise: 0.0, demo_envs: 2}
-"""
+""",
+        "--seed",
+        "1",
     )
-    out = tmp_path / "run"
-    cmd = [sys.executable, "-m", "uav_fusion_nav_trainer.train", "--config", str(cfg)]
-    cmd += ["--out", str(out), "--seed", "1", "--sensors", "lidar", "--quiet"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    with (out / "checkpoint.pkl").open("rb") as f:
-        buf = pickle.load(f)["learner"]["buffer"]
+    buf = _replay(out)
     rows = np.arange(64, 1600)  # after the warm-up; row r was written by env r % 4
     successes = buf["reward"][rows] > 100.0  # the +200 completion reward
     demo = successes[rows % 4 < 2].sum()
@@ -387,13 +393,9 @@ train: {scenario: broad/open, num_envs: 4, total_steps: 1600, learning_starts: 6
     assert demo >= 4 and learner < demo, (demo, learner)
 
 
-
 def test_demo_envs_must_leave_the_learner_an_env(tmp_path):
-    cfg = tmp_path / "bad.yaml"
-    cfg.write_text("algo: sacp\ntrain: {num_envs: 4, demo_envs: 4, total_steps: 8}\n")
-    cmd = [sys.executable, "-m", "uav_fusion_nav_trainer.train", "--config", str(cfg)]
-    cmd += ["--out", str(tmp_path / "run"), "--sensors", "lidar", "--quiet"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    config = "algo: sacp\ntrain: {num_envs: 4, demo_envs: 4, total_steps: 8}\n"
+    proc, _ = _train_lidar(tmp_path, config)
     assert proc.returncode != 0 and "train.demo_envs 4" in proc.stderr, proc.stderr
 
 
@@ -401,8 +403,8 @@ def test_lidar_clearance_run_caches_free_travel_in_the_replay_and_exports(tmp_pa
     from uav_fusion_nav_trainer.export import export_models
     from uav_fusion_nav_trainer.networks import free_travel
 
-    cfg = tmp_path / "clear.yaml"
-    cfg.write_text(
+    proc, out = _train_lidar(
+        tmp_path,
         """
 algo: sacp
 sac: {batch_size: 16, buffer_size: 1000, hidden: [32, 32], lidar_proximity: 0.1,
@@ -410,15 +412,12 @@ sac: {batch_size: 16, buffer_size: 1000, hidden: [32, 32], lidar_proximity: 0.1,
 train: {scenario: broad/clutter, num_envs: 4, total_steps: 240, learning_starts: 64,
         updates_per_step: 0.25, eval_every: 100000, eval_episodes: 4, checkpoint_every: 240,
         log_every: 120}
-"""
+""",
+        "--seed",
+        "2",
     )
-    out = tmp_path / "run"
-    cmd = [sys.executable, "-m", "uav_fusion_nav_trainer.train", "--config", str(cfg)]
-    cmd += ["--out", str(out), "--seed", "2", "--sensors", "lidar", "--quiet"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    with (out / "checkpoint.pkl").open("rb") as f:
-        buf = pickle.load(f)["learner"]["buffer"]
+    buf = _replay(out)
     for key in ("obs", "next_obs"):
         lidar = torch.from_numpy(buf[key]["lidar"][:240])
         cached = torch.from_numpy(buf[key]["lidar_free"][:240])
