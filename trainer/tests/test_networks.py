@@ -521,12 +521,12 @@ def test_lidar_proximity_channel_resolves_near_ranges_and_exports():
 
 
 def test_free_travel_closes_the_rays_a_thin_pole_blocks_for_the_clearance_disc():
-    from uav_fusion_nav_trainer.networks import free_travel
+    from uav_fusion_nav_trainer.networks import bin_offsets, free_travel
 
     step = 2 * math.pi / 128
     r = torch.ones(1, 128)
     r[0, 64] = 0.3  # one return at 3 m (normalised by 10 m): a thin pole
-    got = free_travel(r, 0.1)[0]
+    got = free_travel(r, 0.1, *bin_offsets(128))[0]
     for j in range(128):
         d = (j - 64) * step
         across, along = 0.3 * abs(math.sin(d)), 0.3 * math.cos(d)
@@ -534,11 +534,12 @@ def test_free_travel_closes_the_rays_a_thin_pole_blocks_for_the_clearance_disc()
         assert got[j].item() == pytest.approx(want, abs=1e-5), j
     # the pole blocks the rays within asin(1 / 3) = 19.5 deg: 6 bins of 2.8 deg either side
     assert int((got < 1.0).sum()) == 13
-    assert free_travel(torch.ones(2, 128), 0.1).eq(1.0).all()  # no return blocks nothing
+    no_return = free_travel(torch.ones(2, 128), 0.1, *bin_offsets(128))
+    assert no_return.eq(1.0).all()  # no return blocks nothing
 
 
 def test_free_travel_closes_a_gap_narrower_than_the_disc_and_not_a_wider_one():
-    from uav_fusion_nav_trainer.networks import free_travel
+    from uav_fusion_nav_trainer.networks import bin_offsets, free_travel
 
     step = 2 * math.pi / 128
 
@@ -547,14 +548,14 @@ def test_free_travel_closes_a_gap_narrower_than_the_disc_and_not_a_wider_one():
         for side in (-1, 1):
             k = 64 + side * round(math.atan2(width / 2, 0.4) / step)
             r[0, k] = math.hypot(0.4, width / 2)
-        return free_travel(r, 0.1)[0, 64].item()
+        return free_travel(r, 0.1, *bin_offsets(128))[0, 64].item()
 
     assert gap(0.16) < 0.4  # a 1.6 m gap: the 1 m disc touches a pole before it
     assert gap(0.30) == 1.0  # a 3 m gap: the middle ray is free
 
 
 def test_lidar_clearance_channel_cached_or_computed_gives_the_same_action_and_exports():
-    from uav_fusion_nav_trainer.networks import LidarEncoder, free_travel
+    from uav_fusion_nav_trainer.networks import LidarEncoder, bin_offsets, free_travel
 
     assert LidarEncoder(clearance=0.1).fc.in_features == 256
     assert LidarEncoder(proximity=0.1, clearance=0.1).fc.in_features == 512
@@ -564,7 +565,8 @@ def test_lidar_clearance_channel_cached_or_computed_gives_the_same_action_and_ex
     lidar, feats, state = 0.3 + 0.7 * torch.rand(4, 128), torch.randn(4, 128), torch.rand(4, 5)
     obs = {"lidar": lidar, "depth_features": feats, "state": state}
     want = actor.deterministic(obs)
-    cached = actor.deterministic({**obs, "lidar_free": free_travel(lidar, 0.1)})
+    free = free_travel(lidar, 0.1, *bin_offsets(128))
+    cached = actor.deterministic({**obs, "lidar_free": free})
     assert torch.equal(cached, want)
     # a wrong cache changes the action: the channel is read
     assert not torch.equal(actor.deterministic({**obs, "lidar_free": torch.zeros(4, 128)}), want)

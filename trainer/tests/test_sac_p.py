@@ -401,7 +401,7 @@ def test_demo_envs_must_leave_the_learner_an_env(tmp_path):
 
 def test_lidar_clearance_run_caches_free_travel_in_the_replay_and_exports(tmp_path):
     from uav_fusion_nav_trainer.export import export_models
-    from uav_fusion_nav_trainer.networks import free_travel
+    from uav_fusion_nav_trainer.networks import bin_offsets, free_travel
 
     proc, out = _train_lidar(
         tmp_path,
@@ -422,7 +422,7 @@ train: {scenario: broad/clutter, num_envs: 4, total_steps: 240, learning_starts:
         lidar = torch.from_numpy(buf[key]["lidar"][:240])
         cached = torch.from_numpy(buf[key]["lidar_free"][:240])
         assert (cached < 1.0).any()  # clutter: some rays are closed
-        torch.testing.assert_close(cached, free_travel(lidar, 0.1))
+        torch.testing.assert_close(cached, free_travel(lidar, 0.1, *bin_offsets(128)))
     m = export_models(out, tmp_path / "model")
     actor = torch.jit.load(str(tmp_path / "model" / "actor.pt"))
     lidar, state = torch.rand(1, 128), torch.rand(1, 5)

@@ -22,6 +22,7 @@ Every module here compiles with ``torch.jit.script``; :class:`ExportableActor` a
 """
 
 import copy
+import functools
 import math
 import warnings
 from typing import Optional
@@ -214,16 +215,25 @@ class DepthEncoder(nn.Module):
         return super().load_state_dict(state_dict, strict=strict)
 
 
-def free_travel(lidar: torch.Tensor, clearance: float) -> torch.Tensor:
+@functools.lru_cache(maxsize=4)
+def bin_offsets(n: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(cos, sin)`` of the angle from bin ``i`` to bin ``j`` of ``n`` uniform bins, ``[n, n]``:
+    the fixed table :func:`free_travel` reads (computed once per ``n``; shared, never modified)."""
+    idx = torch.arange(n, dtype=torch.float32)
+    delta = (2.0 * math.pi / n) * (idx[None, :] - idx[:, None])  # [i, j]: ray j from return i
+    return torch.cos(delta), torch.sin(delta)
+
+
+def free_travel(
+    lidar: torch.Tensor, clearance: float, cos_delta: torch.Tensor, sin_delta: torch.Tensor
+) -> torch.Tensor:
     """``[B, N]`` normalised ranges (bins uniform over 360 deg) -> ``[B, N]``: how far a disc of
     radius ``clearance`` flies along each bin's centre ray before it touches a return, each bin's
-    return placed at its centre angle; capped at 1 (the maximum range, also "no return")."""
-    n = lidar.shape[1]
-    idx = torch.arange(n, dtype=lidar.dtype, device=lidar.device)
-    delta = (2.0 * math.pi / n) * (idx[None, :] - idx[:, None])  # [i, j]: ray j from return i
+    return placed at its centre angle; capped at 1 (the maximum range, also "no return").
+    ``cos_delta``, ``sin_delta``: :func:`bin_offsets` of N."""
     r = lidar[:, :, None]
-    along = r * torch.cos(delta)  # return i's distance along ray j
-    across2 = (r * torch.sin(delta)) ** 2  # its squared distance from ray j
+    along = r * cos_delta  # return i's distance along ray j
+    across2 = (r * sin_delta) ** 2  # its squared distance from ray j
     half = torch.sqrt(torch.clamp(clearance * clearance - across2, min=0.0))
     # touched: within the disc's reach of the ray, not behind it, and a real return (< max range)
     hit = (across2 < clearance * clearance) & (along + half > 0.0) & (r < 0.999)
@@ -264,17 +274,27 @@ class LidarEncoder(nn.Module):
                 raise ValueError(f"lidar {name} must be finite and >= 0, got {v!r}")
         self.proximity = float(proximity)
         self.clearance = float(clearance)
+        cos_delta, sin_delta = bin_offsets(in_dim)
+        self.register_buffer("cos_delta", cos_delta, persistent=False)  # not in the state dict
+        self.register_buffer("sin_delta", sin_delta, persistent=False)
         per_range = 2 if proximity > 0 else 1
         self.fc = nn.Linear(in_dim * per_range * (2 if clearance > 0 else 1), out_dim)
 
-    def forward(self, lidar: torch.Tensor, free: Optional[torch.Tensor] = None) -> torch.Tensor:
+    def forward(
+        self,
+        lidar: torch.Tensor,
+        free: Optional[torch.Tensor] = None,  # noqa: UP007 (TorchScript reads no X | None)
+    ) -> torch.Tensor:
         """``[B, 128]`` -> ``[B, 128]``; ``free``: :func:`free_travel` of ``lidar`` if already
         computed (the trainer caches it in the replay buffer), else computed here."""
         channels = [lidar]
         if self.clearance > 0:
-            channels.append(free_travel(lidar, self.clearance) if free is None else free)
+            if free is None:
+                free = free_travel(lidar, self.clearance, self.cos_delta, self.sin_delta)
+            channels.append(free)
         if self.proximity > 0:
-            channels += [torch.clamp(self.proximity / torch.clamp(c, min=1e-3), max=1.0) for c in channels]
+            p = self.proximity
+            channels += [torch.clamp(p / torch.clamp(c, min=1e-3), max=1.0) for c in channels]
         return F.relu(self.fc(torch.cat(channels, dim=1)))
 
 
@@ -420,7 +440,10 @@ class Actor(nn.Module):
         if not (math.isfinite(action_gain) and action_gain >= 1.0):
             raise ValueError(f"action_gain must be finite and >= 1, got {action_gain!r}")
         self.encoder = FusionEncoder(
-            sensors, depth_features, lidar_proximity=lidar_proximity, lidar_clearance=lidar_clearance
+            sensors,
+            depth_features,
+            lidar_proximity=lidar_proximity,
+            lidar_clearance=lidar_clearance,
         )
         self.trunk = mlp(self.encoder.out_dim, hidden)
         self.mean_head = nn.Linear(hidden[-1], action_dim)
@@ -513,7 +536,10 @@ class Critic(nn.Module):
         """Build the encoder (see :class:`FusionEncoder`) and the two Q heads."""
         super().__init__()
         self.encoder = FusionEncoder(
-            sensors, depth_features, lidar_proximity=lidar_proximity, lidar_clearance=lidar_clearance
+            sensors,
+            depth_features,
+            lidar_proximity=lidar_proximity,
+            lidar_clearance=lidar_clearance,
         )
         in_dim = self.encoder.out_dim + action_dim
         self.q1_head = mlp(in_dim, hidden, 1)

@@ -45,7 +45,7 @@ from tqdm import tqdm
 from .encoder_pretrain import PretrainConfig, pretrain_encoder
 from .envs import OUTCOMES, REWARD_TERMS, UavFusionNavVecEnv
 from .evaluate import run_episodes
-from .networks import DepthEncoder, free_travel
+from .networks import DepthEncoder, bin_offsets, free_travel
 from .paths import default_sim_config
 from .per import PrioritizedReplayBuffer, default_obs_spec, linear_schedule
 from .ppo import PPO, PPOConfig, RolloutBuffer
@@ -172,7 +172,8 @@ class FeatureObs:
             out["depth_features"] = self.encoder(torch.from_numpy(obs["depth"])).numpy()
         if self.lidar_clearance > 0:
             lidar = torch.from_numpy(obs["lidar"])
-            out["lidar_free"] = free_travel(lidar, self.lidar_clearance).numpy()
+            tables = bin_offsets(lidar.shape[1])
+            out["lidar_free"] = free_travel(lidar, self.lidar_clearance, *tables).numpy()
         return out
 
 
