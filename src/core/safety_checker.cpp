@@ -105,7 +105,13 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
     r.action = SafetyAction::kBypass;
     return r;
   }
-  const double need = requiredClearance();
+  // Inside the required clearance already (a map update can reveal an obstacle closer than the
+  // last rollout saw, and the measured clearance errs low by up to a voxel): a command is then
+  // safe if its rollout never comes closer than the UAV is now. Requiring the full clearance there
+  // would reject every command, stopping included, and hold the UAV on the spot for the rest of
+  // the episode.
+  const double need = std::min(requiredClearance(), clearanceAt(state.x_m, state.y_m, altitude_m,
+                                                                requiredClearance()));
   r.min_clearance_m = rolloutClearance(state, altitude_m, requested);
   r.candidates_checked = 1;
   if (r.min_clearance_m >= need) return r;
@@ -128,7 +134,8 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
     }
   }
   if (std::isfinite(best_cost)) {
-    r.action = SafetyAction::kModified;
+    const bool zero = r.applied.v_mps == 0.0 && r.applied.w_radps == 0.0;
+    r.action = zero ? SafetyAction::kStopped : SafetyAction::kModified;
   } else {
     r.action = SafetyAction::kStopped;
     r.applied = VelocityCommand{};

@@ -52,9 +52,9 @@ TEST(SafetyChecker, WallAheadChangesTheCommandAndTheResultIsFree) {
 
 TEST(SafetyChecker, FlyingPastAWallOutsideDcollIsLeftAlone) {
   // A wall parallel to the flight, 1.35 m to the left: the command keeps d_coll, so it passes.
-  auto sideWall = [](float y) {
+  auto sideWall = [](float y, double x_from = -3.0) {
     std::vector<float> pts;
-    for (double x = -3; x <= 6; x += 0.05)
+    for (double x = x_from; x <= 6; x += 0.05)
       for (double z = 1.0; z <= 2.0; z += 0.1) pts.insert(pts.end(), {float(x), y, float(z)});
     return pts;
   };
@@ -65,9 +65,10 @@ TEST(SafetyChecker, FlyingPastAWallOutsideDcollIsLeftAlone) {
   s.v_mps = 1.0;
   ASSERT_GT(sc.occupiedVoxels(), 20u);  // the wall is in the map
   EXPECT_EQ(sc.check(s, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);
-  // The same flight past a wall 0.95 m away is not safe.
+  // A wall 0.95 m to the side that begins 1 m ahead (1.3 m away now): holding 1 m/s for 0.4 s and
+  // braking ends 0.35 m short of its end, 0.97 m from it, so the command is not safe.
   SafetyChecker near({}, UavConfig{});
-  const auto close = sideWall(0.95f);
+  const auto close = sideWall(0.95f, 1.0);
   near.insertCloud(close.data(), close.size() / 3, 0, 0, 1.5);
   EXPECT_NE(near.check(s, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);
 }
@@ -124,6 +125,28 @@ TEST(SafetyChecker, WithPerfectSensingNoCollisionGetsThrough) {
   EXPECT_EQ(collisions, 0);
   EXPECT_GT(modified, 0);          // it did have to act
   EXPECT_LT(modified, decisions);  // and not on every decision
+}
+
+TEST(SafetyChecker, InsideTheClearanceItMayLeaveButNotCloseIn) {
+  // A wall 0.95 m to the left (measured nearer still, up to a voxel): the UAV hovers inside the
+  // 1 m it must keep, as after a map update. Flying along or away from the wall is allowed;
+  // turning into it is not. Before this rule every command, stopping included, was unsafe here
+  // and the UAV stood still for the rest of the episode (validation/forest, ROS path).
+  std::vector<float> side;
+  for (double x = -3; x <= 6; x += 0.05)
+    for (double z = 1.0; z <= 2.0; z += 0.1) side.insert(side.end(), {float(x), 0.95f, float(z)});
+  SafetyChecker sc({}, UavConfig{});
+  sc.insertCloud(side.data(), side.size() / 3, 0, 0, 1.5);
+  const UavState at_rest;
+  const double now = sc.rolloutClearance(at_rest, 1.5, {0.0, 0.0});
+  ASSERT_LT(now, sc.requiredClearance());
+  EXPECT_EQ(sc.check(at_rest, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);   // along it
+  EXPECT_EQ(sc.check(at_rest, 1.5, {1.0, -1.0}).action, SafetyAction::kPassed);  // away
+  const SafetyResult into = sc.check(at_rest, 1.5, {1.0, 1.0});
+  EXPECT_EQ(into.action, SafetyAction::kModified);
+  EXPECT_GT(into.applied.v_mps, 0.0);  // it still moves
+  EXPECT_GE(sc.rolloutClearance(at_rest, 1.5, into.applied), now);
+  EXPECT_LT(sc.rolloutClearance(at_rest, 1.5, {1.0, 1.0}), now);
 }
 
 TEST(SafetyChecker, BoxedInStopsAndBypassPasses) {

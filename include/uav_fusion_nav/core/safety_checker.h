@@ -3,7 +3,9 @@
 // decision period by default) and followed by a full stop under the acceleration limits. A command
 // is safe if that whole manoeuvre keeps d_coll from mapped obstacles: then, whatever comes next, a
 // safe continuation (stopping) exists. If the requested command is unsafe, the nearest safe one of
-// a small candidate set is chosen, or the UAV stops.
+// a small candidate set is chosen, or the UAV stops. Where the UAV is already closer than that
+// (the map grew since the last check), a command is safe if its rollout comes no closer than the
+// UAV is now: it may leave, turn or stay, but not close in.
 #pragma once
 
 #include <memory>
