@@ -285,7 +285,7 @@ def test_partially_filled_buffer_never_samples_empty_slots():
 
 def test_default_spec_storage_batch_types_and_memory():
     buf = PrioritizedReplayBuffer(8, default_obs_spec(), seed=0)
-    assert buf.nbytes_per_transition == 33_845
+    assert buf.nbytes_per_transition == 33_846
     assert buf.obs["depth"].dtype == np.uint8
     rng = np.random.default_rng(0)
     n = 3
@@ -308,10 +308,10 @@ def test_default_spec_storage_batch_types_and_memory():
     np.testing.assert_array_equal(batch["next_obs"]["state"].numpy(), nxt["state"][idx])
     np.testing.assert_array_equal(batch["done"].numpy(), np.array([0, 1, 0], np.float32)[idx])
     f16 = PrioritizedReplayBuffer(2, default_obs_spec(depth_dtype=np.float16))
-    assert f16.nbytes_per_transition == 66_613
+    assert f16.nbytes_per_transition == 66_614
     feats = PrioritizedReplayBuffer(2, default_obs_spec(depth_features=True))
     assert set(feats.obs) == {"lidar", "depth_features", "state"}
-    assert feats.nbytes_per_transition == 2_101
+    assert feats.nbytes_per_transition == 2_102
     with pytest.raises(ValueError):
         buf.add({**obs, "lidar": obs["lidar"][:, :64]}, np.zeros((n, 2)), np.zeros(n), nxt, [0] * n)
     with pytest.raises(KeyError):

@@ -427,3 +427,24 @@ train: {scenario: broad/clutter, num_envs: 4, total_steps: 240, learning_starts:
     actor = torch.jit.load(str(tmp_path / "model" / "actor.pt"))
     lidar, state = torch.rand(1, 128), torch.rand(1, 5)
     assert m["sensors"] == "lidar" and actor(lidar, torch.rand(1, 128), state).shape == (1, 2)
+
+
+def test_n_step_run_stores_n_step_transitions_and_resumes_with_the_waiting_ones(tmp_path):
+    """``sac.n_step: 3``: the replay holds 3-step transitions (shorter only at episode ends),
+    every collected step is in it once or still waiting (at most 2 per env), and the waiting
+    steps are in the checkpoint."""
+    config = """
+algo: sacp
+sac: {batch_size: 16, buffer_size: 1000, hidden: [32, 32], n_step: 3}
+train: {num_envs: 4, total_steps: 200, learning_starts: 64, updates_per_step: 0.5,
+        eval_every: 100000, eval_episodes: 4, checkpoint_every: 200, log_every: 100}
+"""
+    proc, out = _train_lidar(tmp_path, config)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    with (out / "checkpoint.pkl").open("rb") as f:
+        learner = pickle.load(f)["learner"]
+    buf, waiting = learner["buffer"], learner["nstep"]["_count"]
+    size = buf["_size"]
+    assert size + waiting.sum() == 200 and waiting.max() <= 2
+    k = buf["nsteps"][:size]
+    assert set(np.unique(k)) <= {1, 2, 3} and (k == 3).mean() > 0.8

@@ -208,14 +208,16 @@ class PrioritizedReplayBuffer:
     """Ring buffer of transitions with proportional prioritized sampling.
 
     Fields: ``obs`` and ``next_obs`` (dicts laid out by ``obs_spec``), ``action`` (float32),
-    ``reward`` (float32) and ``done`` (bool: *terminated* only — a time-limit truncation is not
-    terminal, so its transition still bootstraps from ``next_obs``).
+    ``reward`` (float32), ``done`` (bool: *terminated* only — a time-limit truncation is not
+    terminal, so its transition still bootstraps from ``next_obs``) and ``nsteps`` (uint8: the
+    steps from ``obs`` to ``next_obs``, 1 unless n-step returns are on, :mod:`.nstep`; the target
+    discounts by ``gamma**nsteps``).
 
     Memory, default spec (uint8 depth stack, float32 lidar and state, 2-d action): obs 16,916 B
     (16,384 depth + 512 lidar + 20 state), next_obs 16,916 B, action 8 B, reward 4 B, done 1 B,
-    i.e. 33,845 B per transition plus 32-64 B of sum/max tree: about 3.4 GB for 10**5
-    transitions (float16 depth: 66,613 B, 6.7 GB). With ``default_obs_spec(depth_features=True)``
-    a transition takes 2,101 B (0.21 GB per 10**5). :attr:`nbytes_per_transition` computes it.
+    nsteps 1 B, i.e. 33,846 B per transition plus 32-64 B of sum/max tree: about 3.4 GB for 10**5
+    transitions (float16 depth: 66,614 B, 6.7 GB). With ``default_obs_spec(depth_features=True)``
+    a transition takes 2,102 B (0.21 GB per 10**5). :attr:`nbytes_per_transition` computes it.
     ``next_obs`` is stored in full rather than as an index into the ring: with several envs
     writing interleaved and the terminal observation differing from the reset observation,
     sharing storage would need per-env bookkeeping; the stack's 3-of-4 shared frames are not
@@ -266,6 +268,7 @@ class PrioritizedReplayBuffer:
         self.action = np.zeros((n, self.action_dim), np.float32)
         self.reward = np.zeros(n, np.float32)
         self.done = np.zeros(n, np.bool_)
+        self.nsteps = np.ones(n, np.uint8)
         self.tree = SumTree(n)
         self._pos = 0
         self._size = 0
@@ -279,7 +282,7 @@ class PrioritizedReplayBuffer:
     def nbytes_per_transition(self) -> int:
         """Storage bytes of one transition (fields only, without the trees)."""
         obs = sum(s.nbytes for s in self.obs_spec.values())
-        return 2 * obs + self.action_dim * 4 + 4 + 1
+        return 2 * obs + self.action_dim * 4 + 4 + 1 + 1
 
     def add(
         self,
@@ -288,16 +291,21 @@ class PrioritizedReplayBuffer:
         reward: np.ndarray,
         next_obs: Mapping[str, np.ndarray],
         done: np.ndarray,
+        nsteps: np.ndarray | None = None,
     ) -> np.ndarray:
         """Store a batch of N transitions (one per env, leading axis N) at max priority.
 
-        ``done`` must be the *terminated* flag (not truncation). Returns the slots written.
+        ``done`` must be the *terminated* flag (not truncation); ``nsteps`` (default 1) the steps
+        from ``obs`` to ``next_obs``, in [1, 255]. Returns the slots written.
         When N exceeds the capacity only the last ``capacity`` transitions are kept.
         """
         action = np.asarray(action, np.float32).reshape(-1, self.action_dim)
         n = action.shape[0]
         reward = np.asarray(reward, np.float32).reshape(n)
         done = np.asarray(done, np.bool_).reshape(n)
+        ks = np.ones(n, np.int64) if nsteps is None else np.asarray(nsteps, np.int64).reshape(n)
+        if ks.size and (ks.min() < 1 or ks.max() > 255):
+            raise ValueError(f"nsteps must be in [1, 255], got {ks.min()}..{ks.max()}")
         self._check_obs(obs, n, "obs")
         self._check_obs(next_obs, n, "next_obs")
         keep = slice(max(0, n - self.capacity), n)
@@ -309,6 +317,7 @@ class PrioritizedReplayBuffer:
         self.action[slots] = action[keep]
         self.reward[slots] = reward[keep]
         self.done[slots] = done[keep]
+        self.nsteps[slots] = ks[keep]
         max_p = self.tree.max() if self._size > 0 else 1.0
         self.tree.update(slots, max_p)
         self._pos = int((self._pos + m) % self.capacity)
@@ -322,9 +331,10 @@ class PrioritizedReplayBuffer:
 
         Returns ``(batch, indices, weights)``: ``batch`` has ``obs`` / ``next_obs`` (dicts of
         float32, shape ``[B, *field_shape]``), ``action`` ``[B, A]``, ``reward`` ``[B]``,
-        ``done`` ``[B]`` (float32 0/1); torch tensors when ``as_tensors`` else numpy. ``indices``
-        (int64 numpy) go back to :meth:`update_priorities`. ``weights`` ``[B]`` float32 are the IS
-        weights ``(N * P(i))**-beta / max_j (N * P(j))**-beta``, computed in the equivalent,
+        ``done`` ``[B]`` (float32 0/1), ``nsteps`` ``[B]`` (float32); torch tensors when
+        ``as_tensors`` else numpy. ``indices`` (int64 numpy) go back to
+        :meth:`update_priorities`. ``weights`` ``[B]`` float32 are the IS weights
+        ``(N * P(i))**-beta / max_j (N * P(j))**-beta``, computed in the equivalent,
         rounding-free form ``(p_min / p_i)**beta`` over the batch's tree priorities ``p``.
         """
         if self._size == 0:
@@ -375,6 +385,7 @@ class PrioritizedReplayBuffer:
             "action": self.action[idx],
             "reward": self.reward[idx],
             "done": self.done[idx].astype(np.float32),
+            "nsteps": self.nsteps[idx].astype(np.float32),
         }
 
     def _check_obs(self, obs: Mapping[str, np.ndarray], n: int, name: str) -> None:

@@ -6,7 +6,8 @@ One update, as Algorithm 1 reads:
 
 1. sample a mini-batch by priority, with importance-sampling weights ``w`` (beta annealed to 1);
 2. soft target ``y = r + gamma (1 - done) (min_j Q'_j(s', a') - alpha log pi(a'|s'))``,
-   ``a' ~ pi(.|s')``;
+   ``a' ~ pi(.|s')``; with n-step returns (``n_step`` > 1, :mod:`.nstep`) ``r`` is the discounted
+   sum of up to n rewards and ``gamma`` becomes ``gamma**k`` (k the steps to ``s'``);
 3. critic loss ``mean(w * ((y - Q_1)^2 + (y - Q_2)^2)) / 2``;
 4. actor loss ``mean(alpha log pi(a|s) - min_j Q_j(s, a))``, ``a ~ pi(.|s)`` (reparameterised);
 5. temperature loss ``-mean(log_alpha * (log pi + H_target))`` (learned alpha);
@@ -64,6 +65,9 @@ class SACPConfig:
     #: > 0: the LiDAR branch also reads each bin's free travel for a disc of this radius
     #: (normalised like the bins; 0.1 = the 1 m collision distance; networks.LidarEncoder)
     lidar_clearance: float = 0.0
+    #: >= 1 steps per replay transition (the critic's target bootstraps after n rewards;
+    #: :mod:`.nstep`); 1 = the paper's one-step target
+    n_step: int = 1
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for logs and the model manifest)."""
@@ -118,6 +122,23 @@ class SACP:
         action, _, _ = self.actor(obs)
         return action.numpy()
 
+    @torch.no_grad()
+    def soft_target(
+        self,
+        next_obs: dict[str, torch.Tensor],
+        reward: torch.Tensor,
+        done: torch.Tensor,
+        nsteps: torch.Tensor | None,
+        alpha: torch.Tensor,
+    ) -> torch.Tensor:
+        """Step 2: ``r + gamma**k (1 - done) (min_j Q'_j(s', a') - alpha log pi(a'|s'))``,
+        ``a' ~ pi(.|s')``, with ``k`` = ``nsteps`` (1 if None) and ``r`` already scaled."""
+        # actor samples are clamp(g tanh(u), -1, 1): the critics only see actions in [-1, 1]
+        next_action, next_logp, _ = self.actor(next_obs)
+        q1_t, q2_t = self.critic_target(next_obs, next_action)
+        discount = self.cfg.gamma if nsteps is None else self.cfg.gamma**nsteps
+        return reward + discount * (1.0 - done) * (torch.min(q1_t, q2_t) - alpha * next_logp)
+
     def update(
         self, batch: dict[str, Any], weights: torch.Tensor
     ) -> tuple[np.ndarray, dict[str, float]]:
@@ -128,11 +149,7 @@ class SACP:
         reward = batch["reward"] * cfg.reward_scale
         alpha = self.log_alpha.exp().detach()
 
-        with torch.no_grad():
-            # actor samples are clamp(g tanh(u), -1, 1): the critics only see actions in [-1, 1]
-            next_action, next_logp, _ = self.actor(next_obs)
-            q1_t, q2_t = self.critic_target(next_obs, next_action)
-            y = reward + cfg.gamma * (1.0 - done) * (torch.min(q1_t, q2_t) - alpha * next_logp)
+        y = self.soft_target(next_obs, reward, done, batch.get("nsteps"), alpha)
         q1, q2 = self.critic(obs, action)
         td1, td2 = y - q1, y - q2
         critic_loss = 0.5 * (weights * (td1.pow(2) + td2.pow(2))).mean()

@@ -46,6 +46,7 @@ from .encoder_pretrain import PretrainConfig, pretrain_encoder
 from .envs import OUTCOMES, REWARD_TERMS, UavFusionNavVecEnv
 from .evaluate import run_episodes
 from .networks import DepthEncoder, bin_offsets, free_travel
+from .nstep import NStepAccumulator
 from .paths import default_sim_config
 from .per import PrioritizedReplayBuffer, default_obs_spec, linear_schedule
 from .ppo import PPO, PPOConfig, RolloutBuffer
@@ -239,6 +240,10 @@ class OffPolicyLearner:
         """``beta0``: initial PER exponent (annealed to 1; irrelevant for a uniform buffer)."""
         self.agent, self.buffer, self.tcfg, self.beta0 = agent, buffer, tcfg, beta0
         self.n_updates_due = 0.0
+        n_step = getattr(agent.cfg, "n_step", 1)  # SAC-P / SAC only (TD3's target is one-step)
+        self.nstep = (
+            NStepAccumulator(n_step, agent.cfg.gamma, tcfg.num_envs) if n_step > 1 else None
+        )
 
     def act(self, fobs: dict[str, np.ndarray], step: int, rng: np.random.Generator) -> np.ndarray:
         """Uniform random warm-up actions, then the agent's exploration policy."""
@@ -250,8 +255,12 @@ class OffPolicyLearner:
         return self.agent.act(_tensors(fobs))
 
     def observe(self, fobs, actions, reward, fnext, ffinal, terminated, truncated) -> None:
-        """Store the transitions (bootstrapping through truncations: ``done`` = terminated)."""
-        self.buffer.add(fobs, actions, reward, ffinal, terminated)
+        """Store the transitions (bootstrapping through truncations: ``done`` = terminated);
+        with ``n_step`` > 1 as n-step transitions, once their n steps (or episode end) are in."""
+        if self.nstep is None:
+            self.buffer.add(fobs, actions, reward, ffinal, terminated)
+        else:
+            self.nstep.push(fobs, actions, reward, ffinal, terminated, truncated, self.buffer.add)
 
     def learn(self, step: int, rng: np.random.Generator) -> tuple[int, dict[str, float]]:
         """The updates due at ``step``; returns (count, last metrics)."""
@@ -269,11 +278,12 @@ class OffPolicyLearner:
         return n, metrics
 
     def state_dict(self) -> dict[str, Any]:
-        """Agent, buffer and the fractional update counter."""
+        """Agent, buffer, the fractional update counter and the n-step transitions waiting."""
         return {
             "agent": self.agent.state_dict(),
             "buffer": dict(self.buffer.__dict__),
             "n_updates_due": self.n_updates_due,
+            "nstep": None if self.nstep is None else self.nstep.state_dict(),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -281,6 +291,8 @@ class OffPolicyLearner:
         self.agent.load_state_dict(state["agent"])
         self.buffer.__dict__.update(state["buffer"])
         self.n_updates_due = state["n_updates_due"]
+        if self.nstep is not None and state.get("nstep"):
+            self.nstep.load_state_dict(state["nstep"])
 
 
 class OnPolicyLearner:
