@@ -45,6 +45,7 @@ SHIPPED_SCENARIOS = [
     "mission_3",
     "training",
     "training_broad",
+    "training_structured",
     "validation/baffles",
     "validation/forest",
     "validation/warehouse",
