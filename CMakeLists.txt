@@ -17,7 +17,7 @@ set(UFN_VENV_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python that runs the trai
 find_package(catkin REQUIRED COMPONENTS
   roscpp nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs rosgraph_msgs
   tf2 tf2_ros tf2_eigen tf2_geometry_msgs tf2_sensor_msgs message_filters pcl_conversions cv_bridge
-  roslib message_generation)
+  roslib diagnostic_updater diagnostic_msgs message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(PCL REQUIRED COMPONENTS common filters)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
@@ -40,7 +40,8 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES uav_fusion_nav_core uav_fusion_nav_ros uav_fusion_nav_nodelets
   CATKIN_DEPENDS roscpp nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
-                 rosgraph_msgs tf2 tf2_ros message_filters message_runtime
+                 rosgraph_msgs tf2 tf2_ros message_filters diagnostic_updater diagnostic_msgs
+                 message_runtime
   DEPENDS OCTOMAP)
 
 # ---------------------------------------------------------------------------------------------------
@@ -84,10 +85,11 @@ target_link_libraries(uav_fusion_nav_core PUBLIC
 
 # ---------------------------------------------------------------------------------------------------
 # The ROS side: what the nodelets share (message conversions and validation, the input guard,
-# parameters), then the thin nodelets over the core. The shared part is its own library so that its
+# parameters, the /diagnostics status), then the thin nodelets over the core. The shared part is its own library so that its
 # gtest links it without the nodelet plugins.
 add_library(uav_fusion_nav_ros
   src/nodelets/conversions.cpp
+  src/nodelets/health.cpp
   src/nodelets/input_guard.cpp
   src/nodelets/params.cpp
   src/nodelets/validation.cpp
@@ -169,7 +171,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_core PRIVATE UFN_TEST_MODELS="${UFN_TEST_MODELS}")
 
   # The ROS side's unit tests (validators, input guard): gtest, no roscore.
-  catkin_add_gtest(test_ros_conversions test/ros/test_conversions.cpp)
+  catkin_add_gtest(test_ros_conversions test/ros/test_conversions.cpp test/ros/test_health.cpp)
   target_compile_options(test_ros_conversions PRIVATE ${UFN_WARNINGS})
   target_link_libraries(test_ros_conversions uav_fusion_nav_ros gtest_main)
 
@@ -189,6 +191,7 @@ if(CATKIN_ENABLE_TESTING)
               DEPENDENCIES uav_fusion_nav_test_models)
   add_rostest(test/ros/bad_input.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
               DEPENDENCIES uav_fusion_nav_test_models)
+  add_rostest(test/ros/diagnostics.test)
 
   # The trainer's pytest suite, run with the venv's Python; catkin's wrapper writes a failure result
   # if pytest leaves none, and catkin_test_results counts it with every other suite.

@@ -52,16 +52,18 @@ APT_PACKAGES=(
   catkin catkin-tools python3-catkin-pkg python3-osrf-pycommon
   libroscpp-dev libroslib-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev
   libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev libtf2-sensor-msgs-dev
-  libmessage-filters-dev librosbag-dev
+  libmessage-filters-dev librosbag-dev libdiagnostic-updater-dev libdiagnostic-msgs-dev
   libpcl-conversions-dev libpcl-ros-dev libcv-bridge-dev libimage-transport-dev
   libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libstd-srvs-dev
   libros-rosgraph-msgs-dev
   ros-std-msgs ros-sensor-msgs ros-geometry-msgs ros-nav-msgs ros-std-srvs ros-rosgraph-msgs
+  ros-diagnostic-msgs
   ros-message-generation ros-message-runtime python3-genmsg python3-gencpp python3-genpy
   librostest-dev python3-rostest python3-rosunit python3-roslaunch python3-rosmaster rosout
   python3-rospy python3-rosnode python3-rostopic python3-rospkg python3-roslib python3-rosbag
   python3-rosgraph python3-rosgraph-msgs python3-std-msgs python3-sensor-msgs
-  python3-geometry-msgs python3-nav-msgs python3-tf2-ros rosbash rospack-tools
+  python3-geometry-msgs python3-nav-msgs python3-diagnostic-msgs python3-tf2-ros rosbash
+  rospack-tools
   # core libraries
   liboctomap-dev libode-dev libtorch-dev libopenblas0-pthread libeigen3-dev
   libyaml-cpp-dev nlohmann-json3-dev libgtest-dev pybind11-dev

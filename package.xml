@@ -33,6 +33,8 @@
   <depend>tf2_geometry_msgs</depend>
   <depend>tf2_sensor_msgs</depend>
   <depend>message_filters</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>diagnostic_msgs</depend>
   <depend>pcl_conversions</depend>
   <depend>cv_bridge</depend>
   <depend>libpcl-all-dev</depend>

@@ -56,6 +56,17 @@ void DecisionNodelet::onInit() {
   goal_sub_ = guard_.subscribe(nh, "goal", 1, checkGoal, &DecisionNodelet::onGoal, this);
   watchdog_ =
       nh.createTimer(ros::Duration(stale_timeout_s_ / 2), &DecisionNodelet::onWatchdog, this);
+  health_ =
+      std::make_unique<Health>(getName(), "decision (" + inputs_.planner + ")", nh, pnh, guard_);
+  health_->setRole("goal", InputRole::kEvent);
+  health_->addReport([this, decider = describe()](double window_s, const HealthConfig& c,
+                                                  auto& stat) {
+    stat.add("planner", inputs_.planner);
+    if (!inputs_.model_id.empty()) stat.add("model id", inputs_.model_id);
+    stat.add("decider", decider);
+    monitor_.report(window_s, c, stat);
+  });
+  health_->start();
   NODELET_INFO("%s: %s, stale after %.2f s", getName().c_str(), describe().c_str(),
                stale_timeout_s_);
 }
@@ -142,6 +153,7 @@ void DecisionNodelet::tryDecide() {
   } catch (const std::exception& e) {
     NODELET_ERROR_THROTTLE(2.0, "%s: %s; sending zero velocity", getName().c_str(), e.what());
     c = VelocityCommand{};
+    monitor_.recordFailure();
   }
   const auto t2 = Clock::now();
   last_decision_stamp_ = newest;
@@ -176,6 +188,7 @@ void DecisionNodelet::publish(const VelocityCommand& c, const ros::Time& stamp, 
   s.preprocess_ms = static_cast<float>(pre_ms);
   s.inference_ms = static_cast<float>(inf_ms);
   s.total_ms = static_cast<float>(ms(t0, Clock::now()));
+  monitor_.record(s.total_ms, stale);
   s.max_input_age_ms = static_cast<float>(1e3 * age_s);
   s.stale = stale;
   s.command = cmd;

@@ -8,6 +8,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
 
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "uav_fusion_nav/DepthFeatures.h"
 #include "uav_fusion_nav/EpisodeStatus.h"
 #include "uav_fusion_nav/core/torch_model.h"
+#include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/params.h"
 
@@ -26,9 +28,18 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     policy_ = ros_params::loadPolicy(pnh, "depth_encoder");
+    health_ = std::make_unique<Health>(getName(), "depth encoder", nh, pnh, guard_);
+    health_->addReport([this](double, const HealthConfig&, auto& stat) {
+      stat.add("model id", policy_->manifest().model_id);
+      stat.add("features published", published_.load());
+      if (!policy_->manifest().usesDepth() && stat.message.empty()) {
+        stat.message = "idle: the model is LiDAR-only";
+      }
+    });
     if (!policy_->manifest().usesDepth()) {
       NODELET_WARN("depth_encoder: model '%s' is LiDAR-only; no depth features will be published",
                    policy_->manifest().model_id.c_str());
+      health_->start();
       return;
     }
     stack_ = std::make_unique<DepthPreprocessor>(policy_->manifest().depth);
@@ -42,6 +53,8 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
     // A new episode (sim) starts a new stack, as the simulator's observation does.
     episode_sub_ = guard_.subscribe(nh, "episode", 10, validation::checkEpisode,
                                     &DepthEncoderNodelet::onEpisode, this);
+    health_->setRole("episode", InputRole::kEvent);
+    health_->start();
     NODELET_INFO("depth_encoder: model '%s' (%s), stack %d x %d x %d", policy_->manifest().model_id.c_str(),
                  policy_->manifest().depth_encoder_file.c_str(), policy_->manifest().depth.frames,
                  policy_->manifest().depth.out_height, policy_->manifest().depth.out_width);
@@ -93,6 +106,7 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
     out->frames_valid = static_cast<uint8_t>(stack_->framesValid());
     out->features = features_;
     pub_.publish(out);
+    ++published_;
   }
 
   /// Time went back by more than 1 s (a looping bag): the stack starts over, as at an episode.
@@ -122,6 +136,8 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
   sensor_msgs::ImageConstPtr pending_;
   ros::Publisher pub_;
   ros::Subscriber image_sub_, episode_sub_;
+  std::atomic<uint64_t> published_{0};
+  std::unique_ptr<Health> health_;  // last: its timer reads the guard and the model
 };
 
 }  // namespace uav_fusion_nav

@@ -32,6 +32,28 @@ DropCounter::Counts DropCounter::snapshot() const {
   return counts_;
 }
 
+void InputCounter::add(const std::string& topic, Clock::time_point t) {
+  std::lock_guard<std::mutex> lock(mu_);
+  inputs_.try_emplace(topic).first->second.since = t;
+}
+
+void InputCounter::received(const std::string& topic, bool valid, Clock::time_point t) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto [it, first] = inputs_.try_emplace(topic);
+  Input& in = it->second;
+  if (first) in.since = t;
+  ++in.received;
+  if (valid) {
+    ++in.valid;
+    in.last_valid = t;
+  }
+}
+
+InputCounter::Inputs InputCounter::snapshot() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return inputs_;
+}
+
 void InputGuard::reject(const std::string& topic, const validation::Defect& d,
                         bool error) noexcept {
   try {

@@ -16,6 +16,7 @@
 
 #include "uav_fusion_nav/core/lidar_downsampler.h"
 #include "uav_fusion_nav/core/torch_model.h"
+#include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/params.h"
 
@@ -63,6 +64,11 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
     guard_.setOwner(getName());
     cloud_sub_ = guard_.subscribe(nh, "velodyne_points", 1, validation::checkPointCloud,
                                   &LidarDownsampleNodelet::onCloud, this);
+    health_ = std::make_unique<Health>(getName(), "LiDAR downsampling", nh, pnh, guard_);
+    health_->addReport([bins = config.num_bins](double, const HealthConfig&, auto& stat) {
+      stat.add("bins", bins);
+    });
+    health_->start();
     NODELET_INFO("lidar_downsample: %d bins, range %.2f..%.2f m, band z %.2f..%.2f m, leaf %.3f m",
                  config.num_bins, config.min_range_m, config.max_range_m, config.z_min_m,
                  config.z_max_m, config.voxel_leaf_m);
@@ -114,6 +120,7 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
   std::vector<float> ranges_;
   ros::Publisher scan_pub_;
   ros::Subscriber cloud_sub_;
+  std::unique_ptr<Health> health_;  // last: its timer reads the guard
 };
 
 }  // namespace uav_fusion_nav

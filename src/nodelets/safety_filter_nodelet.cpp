@@ -24,6 +24,7 @@
 #include "uav_fusion_nav/SafetyStatus.h"
 #include "uav_fusion_nav/core/safety_checker.h"
 #include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/params.h"
 
@@ -76,6 +77,14 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       episode_sub_ = guard_.subscribe(nh, "episode", 10, validation::checkEpisode,
                                       &SafetyFilterNodelet::onEpisode, this);
     }
+    health_ = std::make_unique<Health>(getName(), "safety filter", nh, pnh, guard_);
+    health_->setRole("episode", InputRole::kEvent);
+    health_->addReport([this, enabled = c.enabled](double window_s, const HealthConfig& hc,
+                                                   auto& stat) {
+      stat.add("enabled", enabled ? "true" : "false");
+      monitor_.report(window_s, hc, stat);
+    });
+    health_->start();
     NODELET_INFO("safety_filter: %s, OctoMap %.2f m, horizon %.1f s, keeps %.2f m from mapped "
                  "obstacles", c.enabled ? "enabled" : "pass-through", c.resolution_m, c.horizon_s,
                  checker_->requiredClearance());
@@ -225,6 +234,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     status.check_ms = static_cast<float>(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     status_pub_.publish(status);
+    monitor_.record(status.action, status.check_ms);
   }
 
   InputGuard guard_;  // before the subscribers, which call into it
@@ -241,6 +251,8 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher cmd_pub_, status_pub_;
   ros::Subscriber cmd_sub_, odom_sub_, cloud_sub_, episode_sub_;
+  SafetyMonitor monitor_;
+  std::unique_ptr<Health> health_;  // last: its timer reads the guard and the monitor
 };
 
 }  // namespace uav_fusion_nav

@@ -22,6 +22,7 @@
 #include "uav_fusion_nav/ResetEpisode.h"
 #include "uav_fusion_nav/core/simulator.h"
 #include "uav_fusion_nav/ros/conversions.h"
+#include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/params.h"
 
@@ -107,6 +108,18 @@ class SimNodelet : public nodelet::Nodelet {
     const double period = lockstep_ ? republish_period_s_
                                     : config.uav.decisionPeriod() / real_time_factor_;
     timer_ = nh.createWallTimer(ros::WallDuration(period), &SimNodelet::onTimer, this);
+    health_ = std::make_unique<Health>(getName(), "simulator", nh, pnh, guard_);
+    health_->setRole("cmd_vel", InputRole::kOptional);  // without commands the UAV hovers
+    health_->addReport([this, mode](double, const HealthConfig&, auto& stat) {
+      std::lock_guard<std::mutex> lock(mu_);
+      stat.add("scenario", sim_->scenario().name);
+      stat.add("mode", mode);
+      stat.add("episode index", index_);
+      stat.add("step", sim_->stepCount());
+      stat.add("episodes done", episodes_done_);
+      stat.add("successful episodes", successes_);
+    });
+    health_->start();
     NODELET_INFO("sim: scenario '%s' (%s), seed %d from episode %d, %s mode%s, decision period %.2f s",
                  sim_->scenario().name.c_str(), sim_->scenario().source.c_str(), seed, first_index,
                  mode.c_str(), lockstep_ ? "" : (", real-time factor " + std::to_string(real_time_factor_)).c_str(),
@@ -294,6 +307,7 @@ class SimNodelet : public nodelet::Nodelet {
   ros::WallTimer timer_;
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
+  std::unique_ptr<Health> health_;  // last: its timer reads the guard and the episode counters
 };
 
 }  // namespace uav_fusion_nav

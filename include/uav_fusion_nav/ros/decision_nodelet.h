@@ -3,7 +3,8 @@
 // It decides once per set of inputs whose stamps agree within sync_tolerance_s, turns the goal into
 // the odom frame through tf2 (never blocking), sends zero velocity when inputs go stale
 // (stale_timeout_s) and never publishes a non-finite command. Every input passes its validator
-// (InputGuard) or is dropped; time running backwards by more than 1 s (a looping bag) resets the
+// (InputGuard) or is dropped; its status on /diagnostics (Health) adds the model id and the
+// decision time to the inputs'; time running backwards by more than 1 s (a looping bag) resets the
 // inputs, as at start-up. A subclass only loads its decider (initDecider) and maps one decision's
 // inputs to a command (decide).
 #pragma once
@@ -23,6 +24,7 @@
 
 #include "uav_fusion_nav/DepthFeatures.h"
 #include "uav_fusion_nav/core/geometry.h"
+#include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
 
 namespace uav_fusion_nav {
@@ -87,6 +89,8 @@ class DecisionNodelet : public nodelet::Nodelet {
   ros::Publisher cmd_pub_, stats_pub_;
   ros::Subscriber scan_sub_, feat_sub_, odom_sub_, goal_sub_;
   ros::Timer watchdog_;
+  DecisionMonitor monitor_;
+  std::unique_ptr<Health> health_;  // last: its timer reads the guard and the monitor
 };
 
 }  // namespace uav_fusion_nav

@@ -2,7 +2,8 @@
 // (validation.h) and handed on, or dropped with a throttled error that names the topic and the
 // defect, and counted per topic and cause (DropCounter, for /diagnostics). Whatever still throws
 // inside a callback is caught, logged and counted the same way, so no exception reaches the nodelet
-// manager. TimeJumpDetector tells a nodelet when ROS time has run backwards (a looping bag).
+// manager. InputCounter counts what arrives per topic (rates and staleness for /diagnostics, see
+// health.h). TimeJumpDetector tells a nodelet when ROS time has run backwards (a looping bag).
 #pragma once
 
 #include <ros/node_handle.h>
@@ -48,6 +49,30 @@ class DropCounter {
   Counts counts_;
 };
 
+/// Messages received per subscribed topic: how many, how many passed validation, and when (wall
+/// clock: sim time may stand still) the last valid one came. Thread-safe.
+class InputCounter {
+ public:
+  using Clock = std::chrono::steady_clock;
+  struct Input {
+    uint64_t received = 0;      //!< messages that arrived
+    uint64_t valid = 0;         //!< of which passed their validator
+    Clock::time_point since;    //!< when the topic was subscribed
+    Clock::time_point last_valid;  //!< the newest valid message (meaningless while valid == 0)
+  };
+  using Inputs = std::map<std::string, Input>;  //!< topic -> counts
+
+  /// Starts counting `topic` (at subscription: its silence counts from `t`).
+  void add(const std::string& topic, Clock::time_point t = Clock::now());
+  /// One message on `topic` arrived at `t`, `valid` if it passed its validator.
+  void received(const std::string& topic, bool valid, Clock::time_point t = Clock::now());
+  Inputs snapshot() const;
+
+ private:
+  mutable std::mutex mu_;
+  Inputs inputs_;
+};
+
 class InputGuard {
  public:
   template <typename M>
@@ -70,11 +95,14 @@ class InputGuard {
                             Check<M> check, Callback<M> on_valid,
                             Callback<M> on_refused = nullptr) {
     const std::string name = nh.resolveName(topic);
+    inputs_.add(name);
     boost::function<void(const boost::shared_ptr<const M>&)> cb =
         [this, name, check = std::move(check), on_valid = std::move(on_valid),
          on_refused = std::move(on_refused)](const boost::shared_ptr<const M>& msg) {
           run(name, [&] {
-            if (const validation::Result d = check(*msg)) {
+            const validation::Result d = check(*msg);
+            inputs_.received(name, !d);
+            if (d) {
               reject(name, *d);
               if (on_refused) on_refused(msg);
             } else {
@@ -117,6 +145,8 @@ class InputGuard {
   void reject(const std::string& topic, const validation::Defect& d, bool error = true) noexcept;
 
   const DropCounter& drops() const { return drops_; }
+  /// What arrived on each subscribed topic (every subscribe() registers its topic).
+  const InputCounter& inputs() const { return inputs_; }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -128,6 +158,7 @@ class InputGuard {
   std::string owner_;
   Clock::duration log_period_;
   DropCounter drops_;
+  InputCounter inputs_;
   std::mutex log_mu_;
   std::map<std::pair<std::string, std::string>, LogState> log_;
 };
