@@ -146,12 +146,14 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_core
     test/core/test_config_error.cpp
     test/core/test_depth_preprocessor.cpp
+    test/core/test_geometry.cpp
     test/core/test_lidar_downsampler.cpp
     test/core/test_oracle.cpp
     test/core/test_perception.cpp
     test/core/test_planners.cpp
     test/core/test_ray_caster.cpp
     test/core/test_safety_checker.cpp
+    test/core/test_scenario.cpp
     test/core/test_simulator.cpp
     test/core/test_torch_model.cpp
     test/core/test_uav_world.cpp)
