@@ -33,6 +33,12 @@ SafetyChecker::SafetyChecker(const SafetyConfig& config, const UavConfig& uav)
   tree_->setProbMiss(config_.prob_miss);
   tree_->setClampingThresMin(config_.clamping_min);
   tree_->setClampingThresMax(config_.clamping_max);
+  // A rollout never flies faster than v_max: held for the horizon, then at most v_max / a_max of
+  // braking (one physics step of slack for the discretisation).
+  const double travel =
+      uav_.v_max_mps * (config_.horizon_s + uav_.v_max_mps / uav_.accel_max_mps2 + 2 * uav_.dt_s);
+  reach_m_ = travel + requiredClearance() + config_.resolution_m;
+  near_.reserve(4096);
 }
 
 SafetyChecker::~SafetyChecker() = default;
@@ -62,39 +68,48 @@ size_t SafetyChecker::occupiedVoxels() const {
   return n;
 }
 
-double SafetyChecker::clearanceAt(double x, double y, double z, double radius) const {
-  const double r = radius + config_.resolution_m;
+void SafetyChecker::gatherNear(double x, double y, double altitude_m) const {
+  near_.clear();
   const double h = 0.5 * config_.resolution_m;
-  double best = std::numeric_limits<double>::infinity();
-  const octomap::point3d lo(x - r, y - r, z - config_.resolution_m), hi(x + r, y + r, z + config_.resolution_m);
+  const octomap::point3d lo(x - reach_m_, y - reach_m_, altitude_m - config_.band_m);
+  const octomap::point3d hi(x + reach_m_, y + reach_m_, altitude_m + config_.band_m);
   for (auto it = tree_->begin_leafs_bbx(lo, hi); it != tree_->end_leafs_bbx(); ++it) {
-    if (!tree_->isNodeOccupied(*it)) continue;
-    // Distance from the body centre to the voxel's square footprint.
-    const double half = std::max(h, 0.5 * it.getSize());
-    const double dx = std::max(0.0, std::abs(it.getX() - x) - half);
-    const double dy = std::max(0.0, std::abs(it.getY() - y) - half);
-    best = std::min(best, std::hypot(dx, dy));
+    if (tree_->isNodeOccupied(*it)) near_.push_back({it.getX(), it.getY(), std::max(h, 0.5 * it.getSize())});
+  }
+}
+
+double SafetyChecker::clearanceAt(double x, double y) const {
+  // Distance from the body centre to each voxel's square footprint (errs low by up to a voxel).
+  double best2 = std::numeric_limits<double>::infinity();
+  for (const Cell& c : near_) {
+    const double dx = std::max(0.0, std::abs(c.x - x) - c.half);
+    const double dy = std::max(0.0, std::abs(c.y - y) - c.half);
+    best2 = std::min(best2, dx * dx + dy * dy);
+  }
+  return std::sqrt(best2);
+}
+
+double SafetyChecker::rolloutClearanceNear(const UavState& state, const VelocityCommand& cmd) const {
+  UavState s = state;
+  double best = clearanceAt(s.x_m, s.y_m);
+  const int steps = std::max(1, static_cast<int>(std::ceil(config_.horizon_s / uav_.dt_s)));
+  for (int k = 0; k < steps; ++k) {
+    s = predictStep(uav_, s, cmd.v_mps, cmd.w_radps);
+    best = std::min(best, clearanceAt(s.x_m, s.y_m));
+  }
+  // The stop that must stay possible after it (the yaw rate is braked too).
+  const int max_brake = static_cast<int>(std::ceil(uav_.v_max_mps / (uav_.accel_max_mps2 * uav_.dt_s))) + 1;
+  for (int k = 0; k < max_brake && std::abs(s.v_mps) > 1e-9; ++k) {
+    s = predictStep(uav_, s, 0.0, 0.0);
+    best = std::min(best, clearanceAt(s.x_m, s.y_m));
   }
   return best;
 }
 
 double SafetyChecker::rolloutClearance(const UavState& state, double altitude_m,
                                        const VelocityCommand& cmd) const {
-  const double radius = requiredClearance();
-  UavState s = state;
-  double best = clearanceAt(s.x_m, s.y_m, altitude_m, radius);
-  const int steps = std::max(1, static_cast<int>(std::ceil(config_.horizon_s / uav_.dt_s)));
-  for (int k = 0; k < steps; ++k) {
-    s = predictStep(uav_, s, cmd.v_mps, cmd.w_radps);
-    best = std::min(best, clearanceAt(s.x_m, s.y_m, altitude_m, radius));
-  }
-  // The stop that must stay possible after it (the yaw rate is braked too).
-  const int max_brake = static_cast<int>(std::ceil(uav_.v_max_mps / (uav_.accel_max_mps2 * uav_.dt_s))) + 1;
-  for (int k = 0; k < max_brake && std::abs(s.v_mps) > 1e-9; ++k) {
-    s = predictStep(uav_, s, 0.0, 0.0);
-    best = std::min(best, clearanceAt(s.x_m, s.y_m, altitude_m, radius));
-  }
-  return best;
+  gatherNear(state.x_m, state.y_m, altitude_m);
+  return rolloutClearanceNear(state, cmd);
 }
 
 SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
@@ -110,9 +125,9 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
   // safe if its rollout never comes closer than the UAV is now. Requiring the full clearance there
   // would reject every command, stopping included, and hold the UAV on the spot for the rest of
   // the episode.
-  const double need = std::min(requiredClearance(), clearanceAt(state.x_m, state.y_m, altitude_m,
-                                                                requiredClearance()));
-  r.min_clearance_m = rolloutClearance(state, altitude_m, requested);
+  gatherNear(state.x_m, state.y_m, altitude_m);
+  const double need = std::min(requiredClearance(), clearanceAt(state.x_m, state.y_m));
+  r.min_clearance_m = rolloutClearanceNear(state, requested);
   r.candidates_checked = 1;
   if (r.min_clearance_m >= need) return r;
   // The nearest free candidate: change of v and w, each relative to its limit.
@@ -125,7 +140,7 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
                           std::abs(c.w_radps - requested.w_radps) / uav_.w_max_radps;
       if (cost >= best_cost || (scale == 1.0 && dw == 0.0)) continue;
       ++r.candidates_checked;
-      const double clearance = rolloutClearance(state, altitude_m, c);
+      const double clearance = rolloutClearanceNear(state, c);
       if (clearance >= need) {
         best_cost = cost;
         r.applied = c;
@@ -139,7 +154,7 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
   } else {
     r.action = SafetyAction::kStopped;
     r.applied = VelocityCommand{};
-    r.min_clearance_m = rolloutClearance(state, altitude_m, r.applied);
+    r.min_clearance_m = rolloutClearanceNear(state, r.applied);
   }
   return r;
 }

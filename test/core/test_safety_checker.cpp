@@ -102,19 +102,9 @@ TEST(SafetyChecker, WithPerfectSensingNoCollisionGetsThrough) {
     StepResult r;
     do {
       const UavState u = sim.uavState();
-      const SensorMount& m = cfg.lidar.mount;
-      const double c = std::cos(u.yaw_rad), sn = std::sin(u.yaw_rad);
-      const double ox = u.x_m + c * m.x_m - sn * m.y_m, oy = u.y_m + sn * m.x_m + c * m.y_m;
-      const double oz = cfg.uav.altitude_m + m.z_m;
-      xyz.clear();
-      const double cm = std::cos(m.yaw_rad), sm = std::sin(m.yaw_rad);
-      for (const LidarPoint& p : sim.lidarPoints()) {
-        const double bx = cm * p.x - sm * p.y, by = sm * p.x + cm * p.y;
-        xyz.insert(xyz.end(), {static_cast<float>(ox + c * bx - sn * by),
-                               static_cast<float>(oy + sn * bx + c * by),
-                               static_cast<float>(oz + p.z)});
-      }
-      checker.insertCloud(xyz.data(), xyz.size() / 3, ox, oy, oz);
+      const SensorPose pose = sensorPose(cfg.lidar.mount, u.x_m, u.y_m, cfg.uav.altitude_m, u.yaw_rad);
+      lidarToWorld(pose, sim.lidarPoints(), &xyz);
+      checker.insertCloud(xyz.data(), xyz.size() / 3, pose.x_m, pose.y_m, pose.z_m);
       const SafetyResult s = checker.check(u, cfg.uav.altitude_m, {1.0, rng.uniform(-1.0, 1.0)});
       modified += s.action != SafetyAction::kPassed;
       ++decisions;

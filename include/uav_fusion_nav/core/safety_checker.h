@@ -24,7 +24,8 @@ struct SafetyConfig {
   bool enabled = true;               //!< false: pass-through (evaluate the raw planner)
   double resolution_m = 0.1;         //!< metres, OctoMap voxel size (clearances err low by up to one)
   double max_range_m = 5.0;          //!< metres, beams are inserted up to this range
-  double band_m = 0.6;               //!< metres, only points within +-band of the flight altitude are mapped
+  double band_m = 0.6;               //!< metres, points within +-band of the sensor height are mapped, and
+                                     //!< occupied voxels within +-band of the flight altitude count
   double prob_hit = 0.7, prob_miss = 0.4;
   double clamping_min = 0.12, clamping_max = 0.97;
   double horizon_s = 0.4;            //!< seconds the command is held in the rollout (then: stop)
@@ -67,10 +68,20 @@ class SafetyChecker {
   const SafetyConfig& config() const { return config_; }
 
  private:
-  double clearanceAt(double x, double y, double z, double radius) const;
+  /// Footprint (centre x, y and half size) of an occupied voxel.
+  struct Cell {
+    double x, y, half;
+  };
+  /// Collects the occupied voxels that any rollout from (x, y) can come within the required
+  /// clearance of (one OctoMap box query per check; the rollouts then only read near_).
+  void gatherNear(double x, double y, double altitude_m) const;
+  double clearanceAt(double x, double y) const;
+  double rolloutClearanceNear(const UavState& state, const VelocityCommand& cmd) const;
   SafetyConfig config_;
   UavConfig uav_;
   std::unique_ptr<octomap::OcTree> tree_;
+  double reach_m_ = 0.0;            // farthest a rollout gets from its start, plus the clearance
+  mutable std::vector<Cell> near_;  // scratch of check(), reserved once
 };
 
 }  // namespace uav_fusion_nav

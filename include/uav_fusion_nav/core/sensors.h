@@ -96,4 +96,9 @@ class DepthCamera {
 /// World pose of a sensor mounted on a body at (x, y, z, yaw).
 SensorPose sensorPose(const SensorMount& mount, double x_m, double y_m, double z_m, double yaw_rad);
 
+/// Points of a level sensor at `pose` (sensor frame) as world xyz triples; `xyz` is cleared and
+/// refilled (what the safety filter maps, without ROS: its gtest and bench).
+void lidarToWorld(const SensorPose& pose, const std::vector<LidarPoint>& points,
+                  std::vector<float>* xyz);
+
 }  // namespace uav_fusion_nav
