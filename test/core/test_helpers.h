@@ -1,6 +1,8 @@
 // Shared fixtures of the core gtests.
 #pragma once
 
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -60,6 +62,30 @@ inline std::string writeTemp(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + name;
   std::ofstream(path) << text;
   return path;
+}
+
+/// Every field of an episode as text (9 significant digits): compare episodes, pin goldens.
+inline std::string describe(const Episode& e) {
+  char buf[256];
+  std::string out;
+  std::snprintf(buf, sizeof buf, "%s|%.9g %.9g %.9g|%.9g %.9g|%d %d %.9g|%.9g %.9g %.9g %.9g|",
+                e.family.c_str(), e.start_x_m, e.start_y_m, e.start_yaw_rad, e.goal_x_m, e.goal_y_m,
+                e.tries, e.feasible, e.planned_path_m, e.arena.x_min, e.arena.x_max, e.arena.y_min,
+                e.arena.y_max);
+  out += buf;
+  for (const Obstacle& o : e.obstacles) {
+    std::snprintf(buf, sizeof buf, "%s %.9g %.9g %.9g %.9g %.9g %.9g %.9g;", shapeName(o.shape),
+                  o.x_m, o.y_m, o.radius_m, o.size_x_m, o.size_y_m, o.yaw_rad, o.height_m);
+    out += buf;
+  }
+  return out;
+}
+
+/// FNV-1a of a string (golden digests).
+inline uint64_t fnv1a(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
 }
 
 }  // namespace testing

@@ -165,17 +165,23 @@ TEST(Dwa, WindowIsTheReachableSpeedsAndCollidingCandidatesAreInadmissible) {
   in.v_mps = 0.5;
   dwa.plan(in);
   const double dv = c.uav.accel_max_mps2 * c.uav.decisionPeriod();
-  bool straight_fast_rejected = false;
+  int straight_fast = 0, admissible = 0;
   for (const DwaCandidate& k : dwa.candidates()) {
     EXPECT_GE(k.v_mps, std::max(0.0, 0.5 - dv) - 1e-9);
     EXPECT_LE(k.v_mps, std::min(c.uav.v_max_mps, 0.5 + dv) + 1e-9);
     EXPECT_LE(std::abs(k.w_radps), c.uav.w_max_radps + 1e-9);
-    if (k.v_mps > 0.9 && std::abs(k.w_radps) < 0.1) straight_fast_rejected = !k.admissible;
-    if (k.admissible) {
+    if (k.v_mps > 0.9 && std::abs(k.w_radps) < 0.1) {  // at the wall 1.6 m ahead: every one out
+      ++straight_fast;
+      EXPECT_FALSE(k.admissible) << "v " << k.v_mps << " w " << k.w_radps;
+    }
+    if (k.admissible) {  // keeps the safety distance and can stop within its free travel
+      ++admissible;
       EXPECT_GT(k.clearance_m, 0.0);
+      EXPECT_LE(k.v_mps * k.v_mps, 2.0 * k.dist_m * c.uav.accel_max_mps2 + 1e-9);
     }
   }
-  EXPECT_TRUE(straight_fast_rejected);
+  EXPECT_GT(straight_fast, 0);
+  EXPECT_GT(admissible, 0);  // turning away is still possible
 }
 
 TEST(Planner, ObservationRoundTripRecoversTheMetricInputs) {

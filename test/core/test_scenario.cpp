@@ -3,8 +3,6 @@
 // generator across versions.
 #include <gtest/gtest.h>
 
-#include <cinttypes>
-#include <cstdio>
 #include <map>
 #include <string>
 
@@ -14,6 +12,8 @@
 namespace uav_fusion_nav {
 namespace {
 
+using testing::describe;
+using testing::fnv1a;
 using testing::sourcePath;
 
 /// Clutter of `n` cylinders and boxes in a 12 x 10 m region, start (-8, 0), goal (8, 0).
@@ -76,28 +76,6 @@ TEST(Scenario, RunningOutOfAttemptsPlacesFewerAndKeepsTheRules) {
     EXPECT_LT(ep.obstacles.size(), 6u);
     expectRules(s, ep);
   }
-}
-
-std::string describe(const Episode& e) {
-  char buf[256];
-  std::string out;
-  std::snprintf(buf, sizeof buf, "%s|%.9g %.9g %.9g|%.9g %.9g|%d %d %.9g|%.9g %.9g %.9g %.9g|",
-                e.family.c_str(), e.start_x_m, e.start_y_m, e.start_yaw_rad, e.goal_x_m, e.goal_y_m,
-                e.tries, e.feasible, e.planned_path_m, e.arena.x_min, e.arena.x_max, e.arena.y_min,
-                e.arena.y_max);
-  out += buf;
-  for (const Obstacle& o : e.obstacles) {
-    std::snprintf(buf, sizeof buf, "%s %.9g %.9g %.9g %.9g %.9g %.9g %.9g;", shapeName(o.shape),
-                  o.x_m, o.y_m, o.radius_m, o.size_x_m, o.size_y_m, o.yaw_rad, o.height_m);
-    out += buf;
-  }
-  return out;
-}
-
-uint64_t fnv1a(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-  return h;
 }
 
 TEST(Scenario, SameSeedAndIndexGiveTheSameEpisodeInEveryField) {

@@ -137,10 +137,11 @@ TEST(Simulator, SameSeedSameEpisodeBitForBit) {
     ASSERT_EQ(std::memcmp(sa.data(), sb.data(), 5 * 4), 0);
     ASSERT_EQ(ra.reward, rb.reward);
   }
-  // A different episode index gives a different layout.
-  const Episode e1 = generateEpisode(sc, 11, 5), e2 = generateEpisode(sc, 11, 6);
-  EXPECT_NE(e1.start_y_m, e2.start_y_m);
-  EXPECT_EQ(generateEpisode(sc, 11, 5).obstacles.size(), e1.obstacles.size());
+  // The two simulators flew the same episode, every field of it; another index is another one.
+  EXPECT_EQ(testing::describe(a.episode()), testing::describe(b.episode()));
+  EXPECT_EQ(testing::describe(a.episode()), testing::describe(generateEpisode(sc, 11, 5)));
+  EXPECT_NE(testing::describe(generateEpisode(sc, 11, 5)),
+            testing::describe(generateEpisode(sc, 11, 6)));
 }
 
 TEST(Simulator, ObservationLayoutAndRanges) {
