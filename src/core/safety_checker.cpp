@@ -19,6 +19,7 @@ void SafetyConfig::validate() const {
   requireInRange("safety.horizon_s", horizon_s, 0.1, 10.0);
   requireInRange("safety.min_clearance_m", min_clearance_m, 0.0, 10.0);
   requireInRange("safety.margin_m", margin_m, 0.0, 5.0);
+  requireInRange("safety.reverse_mps", reverse_mps, 0.0, 5.0);
   if (speed_scales.empty()) throw ConfigError("safety.speed_scales", "at least one scale is needed");
   for (double s : speed_scales) requireInRange("safety.speed_scales", s, 0.0, 1.0);
   if (yaw_offsets_radps.empty()) throw ConfigError("safety.yaw_offsets_radps", "at least one offset is needed");
@@ -89,7 +90,8 @@ double SafetyChecker::clearanceAt(double x, double y) const {
   return std::sqrt(best2);
 }
 
-double SafetyChecker::rolloutClearanceNear(const UavState& state, const VelocityCommand& cmd) const {
+double SafetyChecker::rolloutClearanceNear(const UavState& state, const VelocityCommand& cmd,
+                                           double* end_clearance) const {
   UavState s = state;
   double best = clearanceAt(s.x_m, s.y_m);
   const int steps = std::max(1, static_cast<int>(std::ceil(config_.horizon_s / uav_.dt_s)));
@@ -103,7 +105,43 @@ double SafetyChecker::rolloutClearanceNear(const UavState& state, const Velocity
     s = predictStep(uav_, s, 0.0, 0.0);
     best = std::min(best, clearanceAt(s.x_m, s.y_m));
   }
+  if (end_clearance) *end_clearance = clearanceAt(s.x_m, s.y_m);
   return best;
+}
+
+SafetyResult SafetyChecker::recover(const UavState& state, const VelocityCommand& requested,
+                                    double need, SafetyResult r) const {
+  // Of the candidates that come no closer (the nearest-change set and backing off), the one whose
+  // manoeuvre ends farthest from the map; the nearer change breaks ties.
+  double best_end = -1.0, best_cost = std::numeric_limits<double>::infinity();
+  auto consider = [&](const VelocityCommand& c) {
+    ++r.candidates_checked;
+    double end = 0.0;
+    const double clearance = rolloutClearanceNear(state, c, &end);
+    if (clearance < need) return;
+    const double cost = std::abs(c.v_mps - requested.v_mps) / uav_.v_max_mps +
+                        std::abs(c.w_radps - requested.w_radps) / uav_.w_max_radps;
+    if (end > best_end + 1e-6 || (end > best_end - 1e-6 && cost < best_cost)) {
+      best_end = end;
+      best_cost = cost;
+      r.applied = c;
+      r.min_clearance_m = clearance;
+    }
+  };
+  for (double dw : config_.yaw_offsets_radps) {
+    const double w = std::clamp(requested.w_radps + dw, -uav_.w_max_radps, uav_.w_max_radps);
+    for (double scale : config_.speed_scales) consider({scale * requested.v_mps, w});
+    if (config_.reverse_mps > 0) consider({-config_.reverse_mps, w});
+  }
+  if (best_end >= 0.0) {
+    const bool zero = r.applied.v_mps == 0.0 && r.applied.w_radps == 0.0;
+    r.action = zero ? SafetyAction::kStopped : SafetyAction::kModified;
+  } else {
+    r.action = SafetyAction::kStopped;
+    r.applied = VelocityCommand{};
+    r.min_clearance_m = rolloutClearanceNear(state, r.applied);
+  }
+  return r;
 }
 
 double SafetyChecker::rolloutClearance(const UavState& state, double altitude_m,
@@ -126,10 +164,12 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
   // would reject every command, stopping included, and hold the UAV on the spot for the rest of
   // the episode.
   gatherNear(state.x_m, state.y_m, altitude_m);
-  const double need = std::min(requiredClearance(), clearanceAt(state.x_m, state.y_m));
+  const double now = clearanceAt(state.x_m, state.y_m);
+  const double need = std::min(requiredClearance(), now);
   r.min_clearance_m = rolloutClearanceNear(state, requested);
   r.candidates_checked = 1;
   if (r.min_clearance_m >= need) return r;
+  if (now < requiredClearance()) return recover(state, requested, need, r);
   // The nearest free candidate: change of v and w, each relative to its limit.
   double best_cost = std::numeric_limits<double>::infinity();
   for (double scale : config_.speed_scales) {

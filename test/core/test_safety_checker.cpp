@@ -134,9 +134,32 @@ TEST(SafetyChecker, InsideTheClearanceItMayLeaveButNotCloseIn) {
   EXPECT_EQ(sc.check(at_rest, 1.5, {1.0, -1.0}).action, SafetyAction::kPassed);  // away
   const SafetyResult into = sc.check(at_rest, 1.5, {1.0, 1.0});
   EXPECT_EQ(into.action, SafetyAction::kModified);
-  EXPECT_GT(into.applied.v_mps, 0.0);  // it still moves
   EXPECT_GE(sc.rolloutClearance(at_rest, 1.5, into.applied), now);
   EXPECT_LT(sc.rolloutClearance(at_rest, 1.5, {1.0, 1.0}), now);
+}
+
+TEST(SafetyChecker, InsideTheClearanceFacingAPoleItBacksOff) {
+  // A pole 0.9 m straight ahead (as after a map update): every forward command closes in and
+  // turning in place leaves the UAV where it is. The filter backs off (reverse_mps) instead of
+  // holding the UAV there while the policy keeps asking to go forward.
+  std::vector<float> pole;
+  for (double a = 0; a < 6.283; a += 0.1)
+    for (double z = 1.0; z <= 2.0; z += 0.1)
+      pole.insert(pole.end(), {float(1.0 + 0.1 * std::cos(a)), float(0.1 * std::sin(a)), float(z)});
+  SafetyChecker sc({}, UavConfig{});
+  sc.insertCloud(pole.data(), pole.size() / 3, 0, 0, 1.5);
+  const UavState at_rest;
+  const double now = sc.rolloutClearance(at_rest, 1.5, {0.0, 0.0});
+  ASSERT_LT(now, sc.requiredClearance());
+  const SafetyResult r = sc.check(at_rest, 1.5, {1.0, 0.2});
+  EXPECT_EQ(r.action, SafetyAction::kModified);
+  EXPECT_LT(r.applied.v_mps, 0.0);
+  EXPECT_GE(r.min_clearance_m, now);
+  SafetyConfig no_reverse;
+  no_reverse.reverse_mps = 0.0;
+  SafetyChecker held(no_reverse, UavConfig{});
+  held.insertCloud(pole.data(), pole.size() / 3, 0, 0, 1.5);
+  EXPECT_GE(held.check(at_rest, 1.5, {1.0, 0.2}).applied.v_mps, 0.0);  // without it: no escape back
 }
 
 TEST(SafetyChecker, BoxedInStopsAndBypassPasses) {

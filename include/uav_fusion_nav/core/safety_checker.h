@@ -5,7 +5,8 @@
 // safe continuation (stopping) exists. If the requested command is unsafe, the nearest safe one of
 // a small candidate set is chosen, or the UAV stops. Where the UAV is already closer than that
 // (the map grew since the last check), a command is safe if its rollout comes no closer than the
-// UAV is now: it may leave, turn or stay, but not close in.
+// UAV is now: it may leave, turn or stay, but not close in; if the requested command closes in,
+// the candidate (backing off included) whose manoeuvre ends farthest from the map is chosen.
 #pragma once
 
 #include <memory>
@@ -35,6 +36,8 @@ struct SafetyConfig {
   double margin_m = 0.0;             //!< metres added to min_clearance_m (and to the body radius)
   std::vector<double> speed_scales{1.0, 0.5, 0.25, 0.0};  //!< candidate v = scale * requested v
   std::vector<double> yaw_offsets_radps{0.0, 0.35, -0.35, 0.7, -0.7, 1.0, -1.0};  //!< w = requested + offset
+  /// m/s: inside the required clearance, backing off at this speed is a candidate too (0: never)
+  double reverse_mps = 0.3;
   void validate() const;
 };
 
@@ -76,7 +79,13 @@ class SafetyChecker {
   /// clearance of (one OctoMap box query per check; the rollouts then only read near_).
   void gatherNear(double x, double y, double altitude_m) const;
   double clearanceAt(double x, double y) const;
-  double rolloutClearanceNear(const UavState& state, const VelocityCommand& cmd) const;
+  /// `end_clearance`, if given: the clearance where the manoeuvre comes to rest.
+  double rolloutClearanceNear(const UavState& state, const VelocityCommand& cmd,
+                              double* end_clearance = nullptr) const;
+  /// Inside the required clearance and `requested` closes in: the candidate (nearest-change set
+  /// and backing off at reverse_mps) that comes no closer than `need` and ends farthest away.
+  SafetyResult recover(const UavState& state, const VelocityCommand& requested, double need,
+                       SafetyResult r) const;
   SafetyConfig config_;
   UavConfig uav_;
   std::unique_ptr<octomap::OcTree> tree_;
