@@ -48,6 +48,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       ros_params::get(pnh, "horizon_s", c.horizon_s);
       ros_params::get(pnh, "min_clearance_m", c.min_clearance_m);
       ros_params::get(pnh, "margin_m", c.margin_m);
+      ros_params::get(pnh, "reverse_mps", c.reverse_mps);
       ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
       ros_params::get(pnh, "odom_frame", odom_frame_);
       ros_params::validate(pnh, "", c, "safety.");
