@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 
-from uav_fusion_nav_trainer.plots import convergence_step, load_run, main
+from uav_fusion_nav_trainer.plots import convergence_step, load_run, load_validation, main
 
 
 def test_convergence_rule():
@@ -41,3 +41,18 @@ def test_plot_groups_seeds_and_writes_png(tmp_path, capsys):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     printed = capsys.readouterr().out
     assert "sacp (fusion): steps to convergence" in printed and "(2/2 runs converged)" in printed
+
+
+def test_validation_panel_reads_the_mean_family_success(tmp_path, capsys):
+    _fake_run(tmp_path / "a", "sacp", 0, [0, 0.2, 0.6, 0.8])
+    evals = [
+        {"step": 4000, "train": {}, "validation": {"v/x": {"SR": 0.2}, "v/y": {"SR": 0.4}}},
+        {"step": 8000, "train": {}, "validation": {"v/x": {"SR": 0.9}, "v/y": {"SR": 0.7}}},
+        {"step": 12000, "train": {}},  # an evaluation without validation families
+    ]
+    (tmp_path / "a" / "eval.jsonl").write_text("\n".join(json.dumps(e) for e in evals))
+    steps, sr = load_validation(tmp_path / "a")
+    assert steps.tolist() == [4000, 8000] and np.allclose(sr, [0.3, 0.8])
+    assert load_validation(tmp_path / "missing")[0].size == 0
+    assert main([str(tmp_path / "a"), "--out", str(tmp_path / "v.png")]) == 0
+    assert "best mean validation success 0.80 at 8000" in capsys.readouterr().out

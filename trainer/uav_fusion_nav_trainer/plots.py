@@ -3,9 +3,11 @@
     uav-fusion-plot runs/sacp_gated_s0 runs/sacp_gated_s1 runs/sac_s0 --out docs/results/fig9.png
 
 Two panels against environment steps: the mean episodic return over the last 100 episodes
-(sliding window, as logged in progress.csv) and the success rate over the last 100 episodes;
-one line per label (``config.json`` algo and sensors, or ``--label`` per run), mean +- SD over the
-runs (seeds) that share it. Steps to convergence, per run, by this rule: the first logged step
+(sliding window, as logged in progress.csv) and the success rate over the last 100 episodes, and
+a third where the runs evaluated held-out validation families (``train.validation``, eval.jsonl):
+their mean success at each evaluation, the number model selection goes by. One line per label
+(``config.json`` algo and sensors, or ``--label`` per run), mean +- SD over the runs (seeds) that
+share it. Steps to convergence, per run, by this rule: the first logged step
 from which the sliding success rate stays at or above 90 % of its mean over the last 20 % of the
 run for three consecutive logs; printed with the mean over seeds.
 """
@@ -21,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["convergence_step", "load_run", "main"]
+__all__ = ["convergence_step", "load_run", "load_validation", "main"]
 
 
 def load_run(run: Path) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
@@ -39,6 +41,20 @@ def load_run(run: Path) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
             ret.append(float(row["train_return"]))
             sr.append(float(row["train_success_rate"]))
     return label, np.array(steps), np.array(ret), np.array(sr)
+
+
+def load_validation(run: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(steps, mean validation success over the families) of one run's eval.jsonl; empty arrays
+    when the run evaluated no validation family."""
+    steps, sr = [], []
+    path = run / "eval.jsonl"
+    for line in path.read_text().splitlines() if path.exists() else []:
+        rec = json.loads(line)
+        val = rec.get("validation") or {}
+        if val:
+            steps.append(int(rec["step"]))
+            sr.append(float(np.mean([m["SR"] for m in val.values()])))
+    return np.array(steps), np.array(sr)
 
 
 def convergence_step(steps: np.ndarray, sr: np.ndarray, hold: int = 3) -> int | None:
@@ -68,18 +84,22 @@ def main(argv: list[str] | None = None) -> int:
     import matplotlib.pyplot as plt
 
     groups: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = defaultdict(list)
+    val_groups: dict[str, list[tuple[np.ndarray, np.ndarray]]] = defaultdict(list)
     for k, run in enumerate(args.runs):
         label, steps, ret, sr = load_run(run)
         if args.label:
             label = args.label[k]
         groups[label].append((steps, ret, sr))
+        vsteps, vsr = load_validation(run)
+        if len(vsteps):
+            val_groups[label].append((vsteps, vsr))
         conv = convergence_step(steps, sr)
         print(
             f"{run}: {label}, {steps[-1] if len(steps) else 0} steps, final sliding success "
             f"{sr[-1] if len(sr) else float('nan'):.2f}, converged at "
             f"{conv if conv is not None else 'n/a'}"
         )
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    fig, axes = plt.subplots(1, 3 if val_groups else 2, figsize=(16 if val_groups else 11, 4))
     for label, runs in groups.items():
         n = min(len(r[0]) for r in runs)
         steps = runs[0][0][:n]
@@ -94,8 +114,20 @@ def main(argv: list[str] | None = None) -> int:
                 f"{label}: steps to convergence {np.mean(convs):.0f} +- {np.std(convs):.0f} "
                 f"({len(convs)}/{len(runs)} runs converged)"
             )
+    for label, runs in val_groups.items():
+        n = min(len(r[0]) for r in runs)
+        ys = np.stack([r[1][:n] for r in runs])
+        m, sd = ys.mean(0), ys.std(0)
+        axes[2].plot(runs[0][0][:n], m, marker=".", label=f"{label} (n={len(runs)})")
+        axes[2].fill_between(runs[0][0][:n], m - sd, m + sd, alpha=0.25)
+        best = int(m.argmax())
+        print(f"{label}: best mean validation success {m[best]:.2f} at {runs[0][0][best]}")
     axes[0].set(xlabel="environment steps", ylabel="mean episodic return (last 100 episodes)")
     axes[1].set(xlabel="environment steps", ylabel="success rate (last 100 episodes)", ylim=(0, 1))
+    if val_groups:
+        axes[2].set(
+            xlabel="environment steps", ylabel="validation success (mean of families)", ylim=(0, 1)
+        )
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(loc="lower right", fontsize=8)
