@@ -109,6 +109,22 @@ double SafetyChecker::rolloutClearanceNear(const UavState& state, const Velocity
   return best;
 }
 
+double SafetyChecker::changeCost(const VelocityCommand& c, const VelocityCommand& requested) const {
+  return std::abs(c.v_mps - requested.v_mps) / uav_.v_max_mps +
+         std::abs(c.w_radps - requested.w_radps) / uav_.w_max_radps;
+}
+
+void SafetyChecker::settle(bool found, const UavState& state, SafetyResult* r) const {
+  if (found) {
+    const bool zero = r->applied.v_mps == 0.0 && r->applied.w_radps == 0.0;
+    r->action = zero ? SafetyAction::kStopped : SafetyAction::kModified;
+  } else {
+    r->action = SafetyAction::kStopped;
+    r->applied = VelocityCommand{};
+    r->min_clearance_m = rolloutClearanceNear(state, r->applied);
+  }
+}
+
 SafetyResult SafetyChecker::recover(const UavState& state, const VelocityCommand& requested,
                                     double need, SafetyResult r) const {
   // Of the candidates that come no closer (the nearest-change set and backing off), the one whose
@@ -119,8 +135,7 @@ SafetyResult SafetyChecker::recover(const UavState& state, const VelocityCommand
     double end = 0.0;
     const double clearance = rolloutClearanceNear(state, c, &end);
     if (clearance < need) return;
-    const double cost = std::abs(c.v_mps - requested.v_mps) / uav_.v_max_mps +
-                        std::abs(c.w_radps - requested.w_radps) / uav_.w_max_radps;
+    const double cost = changeCost(c, requested);
     if (end > best_end + 1e-6 || (end > best_end - 1e-6 && cost < best_cost)) {
       best_end = end;
       best_cost = cost;
@@ -133,14 +148,7 @@ SafetyResult SafetyChecker::recover(const UavState& state, const VelocityCommand
     for (double scale : config_.speed_scales) consider({scale * requested.v_mps, w});
     if (config_.reverse_mps > 0) consider({-config_.reverse_mps, w});
   }
-  if (best_end >= 0.0) {
-    const bool zero = r.applied.v_mps == 0.0 && r.applied.w_radps == 0.0;
-    r.action = zero ? SafetyAction::kStopped : SafetyAction::kModified;
-  } else {
-    r.action = SafetyAction::kStopped;
-    r.applied = VelocityCommand{};
-    r.min_clearance_m = rolloutClearanceNear(state, r.applied);
-  }
+  settle(best_end >= 0.0, state, &r);
   return r;
 }
 
@@ -170,14 +178,13 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
   r.candidates_checked = 1;
   if (r.min_clearance_m >= need) return r;
   if (now < requiredClearance()) return recover(state, requested, need, r);
-  // The nearest free candidate: change of v and w, each relative to its limit.
+  // The nearest free candidate (changeCost).
   double best_cost = std::numeric_limits<double>::infinity();
   for (double scale : config_.speed_scales) {
     for (double dw : config_.yaw_offsets_radps) {
       const VelocityCommand c{scale * requested.v_mps,
                               std::clamp(requested.w_radps + dw, -uav_.w_max_radps, uav_.w_max_radps)};
-      const double cost = std::abs(c.v_mps - requested.v_mps) / uav_.v_max_mps +
-                          std::abs(c.w_radps - requested.w_radps) / uav_.w_max_radps;
+      const double cost = changeCost(c, requested);
       if (cost >= best_cost || (scale == 1.0 && dw == 0.0)) continue;
       ++r.candidates_checked;
       const double clearance = rolloutClearanceNear(state, c);
@@ -188,14 +195,7 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
       }
     }
   }
-  if (std::isfinite(best_cost)) {
-    const bool zero = r.applied.v_mps == 0.0 && r.applied.w_radps == 0.0;
-    r.action = zero ? SafetyAction::kStopped : SafetyAction::kModified;
-  } else {
-    r.action = SafetyAction::kStopped;
-    r.applied = VelocityCommand{};
-    r.min_clearance_m = rolloutClearanceNear(state, r.applied);
-  }
+  settle(std::isfinite(best_cost), state, &r);
   return r;
 }
 

@@ -86,6 +86,10 @@ class SafetyChecker {
   /// and backing off at reverse_mps) that comes no closer than `need` and ends farthest away.
   SafetyResult recover(const UavState& state, const VelocityCommand& requested, double need,
                        SafetyResult r) const;
+  /// The change from `requested` to `c`, each component relative to its limit.
+  double changeCost(const VelocityCommand& c, const VelocityCommand& requested) const;
+  /// MODIFIED, or STOPPED when the applied command is zero; if no candidate was `found`, zero.
+  void settle(bool found, const UavState& state, SafetyResult* r) const;
   SafetyConfig config_;
   UavConfig uav_;
   std::unique_ptr<octomap::OcTree> tree_;
