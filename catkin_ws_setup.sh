@@ -48,6 +48,8 @@ if [ "$(id -u)" -eq 0 ]; then SUDO=""; elif command -v sudo >/dev/null; then SUD
 APT_PACKAGES=(
   # build tools
   build-essential cmake git pkg-config clang-format
+  # fuzzing (scripts/run_fuzz.sh): clang 14 and its sanitizer / libFuzzer runtimes
+  clang libclang-rt-14-dev
   # catkin and ROS 1 (Debian's own packages; nothing under /opt/ros)
   catkin catkin-tools python3-catkin-pkg python3-osrf-pycommon
   libroscpp-dev libroslib-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Counts the JUnit results of each suite and prints the closing line "N passed, N failed".
 
-Usage: test_summary.py RESULTS_DIR SUITE...   (a suite is a result-file prefix: gtest, rostest, pytest)
+Usage: test_summary.py RESULTS_DIR SUITE...   (a suite is a result-file prefix: gtest, rostest, pytest,
+fuzz)
 
 rostest writes two files per test node: rostest-*.xml with one case for the node as a whole and
 rosunit-*.xml with the node's own test cases. The rostest suite counts the node's cases, plus a

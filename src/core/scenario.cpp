@@ -3,6 +3,7 @@
 #include <cmath>
 #include <algorithm>
 #include <filesystem>
+#include <system_error>
 #include <utility>
 
 #include "uav_fusion_nav/core/config_error.h"
@@ -135,9 +136,20 @@ void requireObstacle(const Obstacle& o, const std::string& field) {
 
 double sample(Rng& rng, const Interval& iv) { return iv.lo == iv.hi ? iv.lo : rng.uniform(iv.lo, iv.hi); }
 
+Scenario loadScenarioFile(const std::string& path, std::vector<std::filesystem::path>* loading);
+
 }  // namespace
 
 Scenario loadScenario(const std::string& path) {
+  std::vector<std::filesystem::path> loading;
+  return loadScenarioFile(path, &loading);
+}
+
+namespace {
+
+/// `loading`: the mixture files being loaded, outermost first. A component that is one of them
+/// would recurse without end (found by fuzz_scenario: a stack overflow).
+Scenario loadScenarioFile(const std::string& path, std::vector<std::filesystem::path>* loading) {
   const YAML::Node root = loadYamlFile(path);
   YamlReader r(root, path);
   Scenario s;
@@ -194,8 +206,26 @@ Scenario loadScenario(const std::string& path) {
     c.finish();
     std::filesystem::path fp(file);
     if (fp.is_relative()) fp = std::filesystem::path(path).parent_path() / fp;
-    if (!std::filesystem::exists(fp)) c.fail("file", "no scenario file " + fp.string());
-    s.components.push_back(loadScenario(fp.string()));
+    // error_code overloads: a name the OS refuses (longer than NAME_MAX) threw filesystem_error,
+    // naming no field (found with fuzz_scenario's dictionary of its keys).
+    std::error_code ec;
+    if (!std::filesystem::exists(fp, ec)) {
+      c.fail("file", "no scenario file " + fp.string() + (ec ? " (" + ec.message() + ")" : ""));
+    }
+    auto canonicalOf = [](const std::filesystem::path& p) {
+      std::error_code e;
+      const std::filesystem::path q = std::filesystem::weakly_canonical(p, e);
+      return e ? p.lexically_normal() : q;
+    };
+    if (loading->empty()) loading->push_back(canonicalOf(path));
+    const std::filesystem::path canonical = canonicalOf(fp);
+    if (std::find(loading->begin(), loading->end(), canonical) != loading->end()) {
+      c.fail("file", "'" + file + "' is " + canonical.string() +
+                         ", which is being loaded: a mixture cannot contain itself");
+    }
+    loading->push_back(canonical);
+    s.components.push_back(loadScenarioFile(fp.string(), loading));
+    loading->pop_back();
     s.component_weights.push_back(weight);
   }
   if (!s.components.empty()) {  // a mixture: its components say how episodes are drawn
@@ -234,6 +264,8 @@ Scenario loadScenario(const std::string& path) {
   s.validate();
   return s;
 }
+
+}  // namespace
 
 void Scenario::validate() const {
   try {

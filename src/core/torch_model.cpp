@@ -32,6 +32,19 @@ T field(const json& j, const std::string& pointer, const std::string& file) {
   }
 }
 
+/// Element `i` of the shape at `pointer` (a required array of integers), naming the field when the
+/// array is shorter (fuzz_manifest: a bare std::out_of_range named neither file nor field).
+template <typename T>
+T shapeAt(const json& j, const std::string& pointer, size_t i, const std::string& file) {
+  const auto shape = field<std::vector<T>>(j, pointer, file);
+  if (shape.size() <= i) {
+    throw ConfigError(pointer, file + ": manifest field '" + pointer + "' has " +
+                                   std::to_string(shape.size()) +
+                                   " element(s); expected at least " + std::to_string(i + 1));
+  }
+  return shape[i];
+}
+
 std::string shapeString(const std::vector<int64_t>& s) {
   std::ostringstream o;
   o << "[";
@@ -77,7 +90,7 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
   m.actor_file = resolve("/files/actor");
   if (m.sensors != "lidar") m.depth_encoder_file = resolve("/files/depth_encoder");
 
-  m.lidar.num_bins = field<std::vector<int>>(j, "/observation/lidar/shape", f).at(0);
+  m.lidar.num_bins = shapeAt<int>(j, "/observation/lidar/shape", 0, f);
   m.lidar.angle_min_rad = field<double>(j, "/observation/lidar/angle_min_rad", f);
   m.lidar.min_range_m = field<double>(j, "/observation/lidar/min_range_m", f);
   m.lidar.max_range_m = field<double>(j, "/observation/lidar/max_range_m", f);
@@ -93,7 +106,7 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
   m.state.v_max_mps = field<double>(j, "/action_scaling/v_max_mps", f);
   m.state.w_max_radps = field<double>(j, "/action_scaling/w_max_radps", f);
   m.decision_period_s = field<double>(j, "/observation/decision_period_s", f);
-  m.feature_dim = static_cast<int>(field<std::vector<int64_t>>(j, "/outputs/depth_encoder/shape", f).at(1));
+  m.feature_dim = static_cast<int>(shapeAt<int64_t>(j, "/outputs/depth_encoder/shape", 1, f));
   validateFrom(m.lidar, f);
   validateFrom(m.depth, f);
   validateFrom(m.state, f);

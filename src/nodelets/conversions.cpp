@@ -36,6 +36,25 @@ void toPointCloud2(const std::vector<LidarPoint>& points, const std::string& fra
   }
 }
 
+void cloudXyz(const sensor_msgs::PointCloud2& msg, std::vector<float>* xyz) {
+  uint32_t offset[3] = {0, 0, 0};
+  for (const auto& f : msg.fields) {
+    if (f.name == "x") offset[0] = f.offset;
+    if (f.name == "y") offset[1] = f.offset;
+    if (f.name == "z") offset[2] = f.offset;
+  }
+  xyz->resize(3 * static_cast<size_t>(msg.width) * msg.height);
+  if (xyz->empty()) return;  // width 0 may come with any height: do not walk empty rows
+  float* out = xyz->data();
+  for (uint32_t row = 0; row < msg.height; ++row) {
+    const uint8_t* p = msg.data.data() + static_cast<size_t>(row) * msg.row_step;
+    for (uint32_t col = 0; col < msg.width; ++col, p += msg.point_step) {
+      // memcpy: packed clouds (point_step 18) put floats at any byte offset.
+      for (int k = 0; k < 3; ++k) std::memcpy(out++, p + offset[k], sizeof(float));
+    }
+  }
+}
+
 void toDepthImage(const std::vector<float>& depth, int width, int height, const std::string& frame,
                   const ros::Time& stamp, sensor_msgs::Image* msg) {
   msg->header.frame_id = frame;

@@ -9,7 +9,6 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
-#include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2/utils.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <tf2_ros/buffer.h>
@@ -24,6 +23,7 @@
 #include "uav_fusion_nav/SafetyStatus.h"
 #include "uav_fusion_nav/core/safety_checker.h"
 #include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/ros/conversions.h"
 #include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/params.h"
@@ -141,11 +141,9 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     pending_cloud_.reset();
     sensor_msgs::PointCloud2 world;
     tf2::doTransform(*msg, world, t);
-    xyz_.clear();
-    xyz_.reserve(3 * static_cast<size_t>(world.width) * world.height);
-    for (sensor_msgs::PointCloud2ConstIterator<float> it(world, "x"); it != it.end(); ++it) {
-      xyz_.insert(xyz_.end(), {it[0], it[1], it[2]});  // NaN points (no return) are skipped there
-    }
+    // Each of x, y, z at its own offset (it[1], it[2] after an "x" iterator read the 4 and 8 bytes
+    // after x, past the point when x was not first: a heap-buffer-overflow fuzz_pointcloud found).
+    conversions::cloudXyz(world, &xyz_);  // NaN points (no return) are skipped there
     const auto& o = t.transform.translation;
     checker_->insertCloud(xyz_.data(), xyz_.size() / 3, o.x, o.y, o.z);
     cloud_stamp_ = msg->header.stamp;

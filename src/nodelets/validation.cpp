@@ -116,10 +116,19 @@ Result checkPointCloud(const sensor_msgs::PointCloud2& msg) {
                     f.name.c_str(), f.offset, f.count, size, msg.point_step);
     }
   }
-  const uint64_t min_row = static_cast<uint64_t>(msg.width) * msg.point_step;
-  if (msg.row_step < min_row) {
-    return defect(kLayout, "row_step %u < width %u x point_step %u", msg.row_step, msg.width,
-                  msg.point_step);
+  // Rows must be packed: the PointCloud2 iterators (tf2::doTransform, which the safety filter
+  // calls) step point_step at a time through all of data until they meet its end, ignoring
+  // row_step, so row padding is read as points and, when data is not a multiple of point_step, read
+  // past its end (found by fuzz_pointcloud: a heap-buffer-overflow).
+  const uint64_t row = static_cast<uint64_t>(msg.width) * msg.point_step;
+  if (msg.row_step != row) {
+    return defect(kLayout, "row_step %u != width %u x point_step %u; expected packed rows",
+                  msg.row_step, msg.width, msg.point_step);
+  }
+  // Rows without data: readers (pcl::fromROSMsg) walk every row, so width 0 with a height of
+  // 2e9 took over 10 s (found by fuzz_pointcloud). An empty cloud is one row of none.
+  if (msg.width == 0 && msg.height > 1) {
+    return defect(kSize, "width 0 with height %u; an empty cloud has height 0 or 1", msg.height);
   }
   const uint64_t expected = static_cast<uint64_t>(msg.row_step) * msg.height;
   if (msg.data.size() != expected) {

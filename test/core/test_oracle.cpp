@@ -5,6 +5,9 @@
 
 #include <cmath>
 #include <map>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "test_helpers.h"
 #include "uav_fusion_nav/core/config_error.h"
@@ -247,6 +250,33 @@ TEST(BroadScenarios, UnknownMixtureFileIsNamed) {
     FAIL() << "no error";
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.field(), "mixture[0].file");
+  }
+  // Regression: a name longer than NAME_MAX threw std::filesystem::filesystem_error.
+  const std::string too_long = testing::writeTemp(
+      "mix_long.yaml", "mixture:\n  - {file: " + std::string(300, 'a') + ".yaml}\n");
+  try {
+    loadScenario(too_long);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "mixture[0].file");
+  }
+}
+
+TEST(BroadScenarios, MixtureContainingItselfIsNamed) {
+  // Regression (fuzz_scenario): a mixture naming itself, directly or through another file,
+  // recursed until the stack overflowed.
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"mix_self.yaml", "mixture:\n  - {file: mix_self.yaml}\n"},
+           {"mix_a.yaml", "mixture:\n  - {file: mix_b.yaml}\n"}}) {
+    testing::writeTemp("mix_b.yaml", "mixture:\n  - {file: ./mix_a.yaml, weight: 2}\n");
+    const std::string path = testing::writeTemp(name, text);
+    try {
+      loadScenario(path);
+      FAIL() << name << ": no error";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.field(), "mixture[0].file") << name;
+      EXPECT_NE(std::string(e.what()).find("cannot contain itself"), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "test_helpers.h"
@@ -98,6 +99,22 @@ TEST(TorchModel, MissingFilesAndFieldsAreNamed) {
   }
   EXPECT_THROW(ModelManifest::load(editedCopy("bad_version", [](json& m) { m["manifest_version"] = 9; })),
                ConfigError);
+  // Regression (fuzz_manifest): a shape shorter than the reader indexes threw std::out_of_range,
+  // naming neither the file nor the field.
+  for (const auto& edit : std::vector<std::pair<std::string, json>>{
+           {"/observation/lidar/shape", json::array()},
+           {"/outputs/depth_encoder/shape", json::array({-1})}}) {
+    const std::string& pointer = edit.first;
+    const std::string short_shape =
+        editedCopy("short_shape", [&](json& m) { m[json::json_pointer(pointer)] = edit.second; });
+    try {
+      ModelManifest::load(short_shape);
+      FAIL() << pointer;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.field(), pointer);
+      EXPECT_NE(std::string(e.what()).find(short_shape), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(TorchModel, ShapeMismatchBetweenManifestAndModelIsAClearError) {

@@ -7,6 +7,7 @@
 #include <tf2_sensor_msgs/tf2_sensor_msgs.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <stdexcept>
@@ -77,12 +78,11 @@ PointField field(const std::string& name, uint32_t offset, uint8_t type = PointF
 
 TEST(ValidateCloud, CloudsOfTheSimAndOfOtherValidLayoutsPass) {
   expectValid(v::checkPointCloud(simCloud()));
-  // Padding between points, fields in another order, several rows with row padding.
+  // Padding between points, fields in another order, several rows.
   auto c = cloudWith(
       {field("z", 8), field("y", 4), field("x", 0), field("t", 12, PointField::FLOAT64)}, 24);
   expectValid(v::checkPointCloud(c));
   c.height = 2;
-  c.row_step = 24 * 3 + 8;
   c.data.assign(c.row_step * 2, 0);
   expectValid(v::checkPointCloud(c));
   auto empty = simCloud();
@@ -117,6 +117,12 @@ TEST(ValidateCloud, EachDefectIsNamed) {
        "datatype 42"},
       {"point_step 0", [](auto& c) { c.point_step = 0; }, v::kLayout, "point_step is 0"},
       {"row_step short", [](auto& c) { c.row_step = 20; }, v::kLayout, "row_step 20"},
+      {"row padding",
+       [](auto& c) {
+         c.row_step = 40;
+         c.data.resize(40);
+       },
+       v::kLayout, "row_step 40"},
       {"data truncated", [](auto& c) { c.data.resize(20); }, v::kSize, "20 bytes"},
       {"data too long", [](auto& c) { c.data.resize(100); }, v::kSize, "100 bytes"},
       {"big-endian", [](auto& c) { c.is_bigendian = true; }, v::kBigEndian, "big-endian"},
@@ -149,6 +155,68 @@ TEST(ValidateCloud, WhatPassesCanBeTransformedAndRead) {
     for (sensor_msgs::PointCloud2ConstIterator<float> it(out, "x"); it != it.end(); ++it) ++n;
     EXPECT_EQ(n, static_cast<size_t>(c.width) * c.height);
   }
+}
+
+TEST(CloudXyz, ReadsEachFieldAtItsOwnOffset) {
+  // Regression (fuzz_pointcloud): the safety filter read y and z as the 4 and 8 bytes after x
+  // (it[1], it[2] of an "x" iterator): wrong points when the fields were in another order, and a
+  // heap-buffer-overflow past the last point when x was not first.
+  std::vector<float> xyz;
+  conversions::cloudXyz(simCloud(), &xyz);
+  ASSERT_EQ(xyz.size(), 12u);
+  EXPECT_FLOAT_EQ(xyz[3], 2.0f);
+  EXPECT_FLOAT_EQ(xyz[4], 0.5f);
+  EXPECT_FLOAT_EQ(xyz[5], 0.1f);
+  EXPECT_TRUE(std::isnan(xyz[6]));  // no return: kept, the core skips it
+  // z y x at 0 4 8 and, packed (point_step 13), x at 9: off 4-byte alignment.
+  for (uint32_t step : {12u, 13u}) {
+    SCOPED_TRACE(step);
+    auto c = cloudWith({field("z", 0), field("y", 4), field("x", step - 4)}, step);
+    ASSERT_FALSE(v::checkPointCloud(c).has_value());
+    for (uint32_t i = 0; i < c.width; ++i) {
+      const float p[3] = {10.0f + i, 20.0f + i, 30.0f + i};  // x y z
+      std::memcpy(&c.data[i * step + step - 4], &p[0], 4);
+      std::memcpy(&c.data[i * step + 4], &p[1], 4);
+      std::memcpy(&c.data[i * step + 0], &p[2], 4);
+    }
+    conversions::cloudXyz(c, &xyz);
+    ASSERT_EQ(xyz.size(), 9u);
+    for (uint32_t i = 0; i < c.width; ++i) {
+      EXPECT_FLOAT_EQ(xyz[3 * i + 0], 10.0f + i);
+      EXPECT_FLOAT_EQ(xyz[3 * i + 1], 20.0f + i);
+      EXPECT_FLOAT_EQ(xyz[3 * i + 2], 30.0f + i);
+    }
+  }
+  // Regression (fuzz_pointcloud: a 10 s time-out in pcl::fromROSMsg): 2e9 rows of no points
+  // passed the validator, and the readers walk every row. Refused; one empty row still passes.
+  auto empty = cloudWith({field("x", 0), field("y", 4), field("z", 8)}, 12);
+  empty.width = 0;
+  empty.height = 2000000000u;
+  empty.row_step = 0;
+  empty.data.clear();
+  expectDefect(v::checkPointCloud(empty), v::kSize, "height 2000000000");
+  empty.height = 1;
+  ASSERT_FALSE(v::checkPointCloud(empty).has_value());
+  conversions::cloudXyz(empty, &xyz);
+  EXPECT_TRUE(xyz.empty());
+}
+
+TEST(ValidateCloud, RowPaddingIsRefusedSinceTheIteratorsIgnoreRowStep) {
+  // Regression (fuzz_pointcloud): row_step > width x point_step passed, but PointCloud2Iterator
+  // walks all of data point_step at a time. Padding that is a multiple of point_step reads as
+  // extra points (below); any other padding never meets the end and reads past the buffer (the
+  // heap-buffer-overflow the fuzzer found in tf2::doTransform).
+  auto c = cloudWith({field("x", 0), field("y", 4), field("z", 8)}, 12);
+  c.height = 2;
+  c.row_step = 12 * 3 + 12;
+  c.data.assign(c.row_step * c.height, 0);
+  size_t n = 0;
+  for (sensor_msgs::PointCloud2ConstIterator<float> it(c, "x"); it != it.end(); ++it) ++n;
+  EXPECT_EQ(n, 8u) << "the iterator reads the padding as points";
+  expectDefect(v::checkPointCloud(c), v::kLayout, "packed rows");
+  c.row_step = 12 * 3 + 4;  // would overrun: refused before any reader sees it
+  c.data.assign(c.row_step * c.height, 0);
+  expectDefect(v::checkPointCloud(c), v::kLayout, "row_step 40");
 }
 
 sensor_msgs::Image simImage() {

@@ -21,6 +21,10 @@ namespace conversions {
 /// velodyne_points layout: x y z intensity (float32) ring (uint16), as the velodyne driver.
 void toPointCloud2(const std::vector<LidarPoint>& points, const std::string& frame,
                    const ros::Time& stamp, sensor_msgs::PointCloud2* msg);
+/// Replaces `xyz` with x, y, z of every point of `msg` (3 floats per point, NaN "no return"
+/// points kept: the core skips them). `msg` must have passed validation::checkPointCloud; each of
+/// x, y, z is read at its own offset (any order, not necessarily adjacent), rows at row_step.
+void cloudXyz(const sensor_msgs::PointCloud2& msg, std::vector<float>* xyz);
 /// 32FC1 depth image in metres, row-major width x height.
 void toDepthImage(const std::vector<float>& depth, int width, int height, const std::string& frame,
                   const ros::Time& stamp, sensor_msgs::Image* msg);

@@ -52,8 +52,9 @@ inline constexpr const char* kNoTransform = "no_transform";  //!< tf could not p
 inline constexpr double kQuaternionTolerance = 1e-3;
 
 /// velodyne_points: exactly one x, y and z field each, FLOAT32 with count 1; every field of a known
-/// datatype inside point_step; point_step > 0; row_step >= width * point_step; data size ==
-/// row_step * height; little-endian; a frame and a stamp.
+/// datatype inside point_step; point_step > 0; row_step == width * point_step (packed rows: the
+/// PointCloud2 iterators ignore row_step); data size == row_step * height; no height > 1 when
+/// width is 0; little-endian; a frame and a stamp.
 Result checkPointCloud(const sensor_msgs::PointCloud2& msg);
 
 /// A depth image: 32FC1 (metres) or 16UC1 (millimetres); width and height > 0; step >= width *

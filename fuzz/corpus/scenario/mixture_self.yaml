@@ -1,0 +1,2 @@
+mixture:
+  - {file: fuzz.yaml, weight: 1.0}
