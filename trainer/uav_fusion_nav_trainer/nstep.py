@@ -36,8 +36,9 @@ class NStepAccumulator:
         if not 0.0 < gamma <= 1.0:
             raise ValueError(f"gamma must be in (0, 1], got {gamma}")
         self.n, self.gamma, self.num_envs = int(n), float(gamma), int(num_envs)
-        self._obs: dict[str, np.ndarray] | None = None  # [n, N, ...] ring, slot = t % n
-        self._action = np.zeros((self.n, self.num_envs, 0), np.float32)
+        # [n, N, ...] rings (slot = t % n), allocated at the first step from its shapes
+        self._obs: dict[str, np.ndarray] | None = None
+        self._action: np.ndarray | None = None
         self._reward = np.zeros((self.n, self.num_envs), np.float64)
         self._count = np.zeros(self.num_envs, np.int64)  # steps waiting per env (<= n)
         self._t = 0  # steps seen (the ring slot of the next one is t % n)
@@ -61,7 +62,7 @@ class NStepAccumulator:
         reward = np.asarray(reward, np.float64).reshape(self.num_envs)
         terminated = np.asarray(terminated, bool).reshape(self.num_envs)
         ended = terminated | np.asarray(truncated, bool).reshape(self.num_envs)
-        if self._obs is None or self._action.shape[2] != action.shape[1]:
+        if self._obs is None:
             self._obs = {
                 k: np.zeros((self.n, *np.shape(v)), np.asarray(v).dtype) for k, v in obs.items()
             }
