@@ -1,13 +1,27 @@
 #!/usr/bin/python3
-"""rostest: sim_navigation.launch runs whole episodes through the safety filter."""
+"""rostest: sim_navigation.launch runs whole episodes through the safety filter, each decision
+checked, each episode ending in a real outcome and logged as it ended. (That the launch shuts down
+after `episodes` is tested by trainer/tests/test_harness.py, whose ROS path waits for it.)"""
 
+import json
 import math
+import os
 import threading
+import time
 import unittest
 
+import rospkg
 import rospy
 import rostest
+import yaml
 from uav_fusion_nav.msg import EpisodeStatus, SafetyStatus
+
+ENDED = {
+    EpisodeStatus.SUCCESS: "success",
+    EpisodeStatus.COLLISION: "collision",
+    EpisodeStatus.OUT_OF_BOUNDS: "out_of_bounds",
+    EpisodeStatus.TIMEOUT: "timeout",
+}
 
 
 class SimNavigationSmokeTest(unittest.TestCase):
@@ -16,8 +30,10 @@ class SimNavigationSmokeTest(unittest.TestCase):
         cv = threading.Condition()
 
         def on_episode(msg):
-            with cv:
-                if msg.outcome != EpisodeStatus.RUNNING:
+            with cv:  # the lockstep republish may repeat a terminal status: keep the first
+                if msg.outcome != EpisodeStatus.RUNNING and all(
+                    d.episode_index != msg.episode_index for d in done
+                ):
                     done.append(msg)
                 cv.notify_all()
 
@@ -46,8 +62,38 @@ class SimNavigationSmokeTest(unittest.TestCase):
                 math.isfinite(s.applied.linear.x) and math.isfinite(s.applied.angular.z)
             )
             self.assertLessEqual(abs(s.applied.linear.x), 1.0 + 1e-6)
-        for e in done[:3]:
+        cfg = os.path.join(rospkg.RosPack().get_path("uav_fusion_nav"), "config", "sim.yaml")
+        with open(cfg) as f:
+            t_max = yaml.safe_load(f)["episode"]["max_decisions"]
+        first = done[:3]
+        # Consecutive episodes, each with a real outcome that agrees with its length.
+        self.assertEqual([e.episode_index for e in first], list(range(3)))
+        for e in first:
+            self.assertIn(e.outcome, ENDED)
             self.assertGreater(e.step, 0)
+            if e.outcome == EpisodeStatus.TIMEOUT:
+                self.assertEqual(e.step, t_max)
+            else:
+                self.assertLess(e.step, t_max)
+        # Every decision of those episodes went through the filter (statuses of the episodes
+        # before the 4th began; a few may precede this node's subscription).
+        end = first[-1].header.stamp
+        in_time = [s for s in checked if s.header.stamp <= end]
+        self.assertGreaterEqual(len(in_time), sum(e.step for e in first) - 5)
+        # ... and each ended episode is in this run's episode log with its outcome and length.
+        path = rospy.get_param("~episode_log")
+        logged = {}
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and len(logged) < 3:
+            if os.path.exists(path):
+                with open(path) as f:
+                    logged = {j["episode_index"]: j for j in map(json.loads, f.read().splitlines())}
+            time.sleep(0.2)
+        for e in first:
+            self.assertIn(e.episode_index, logged, f"episode {e.episode_index} not in {path}")
+            j = logged[e.episode_index]
+            self.assertEqual(j["outcome"], ENDED[e.outcome])
+            self.assertEqual(j["steps"], e.step)
 
 
 if __name__ == "__main__":
