@@ -158,6 +158,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_ray_caster.cpp
     test/core/test_safety_checker.cpp
     test/core/test_scenario.cpp
+    test/core/test_sensors_reward.cpp
     test/core/test_simulator.cpp
     test/core/test_torch_model.cpp
     test/core/test_uav_world.cpp)

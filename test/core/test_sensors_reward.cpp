@@ -1,0 +1,86 @@
+// sensors.h (mount poses, sensor -> world points, camera intrinsics) and reward.h's validation:
+// the conventions the observation, the safety filter's map and the CameraInfo rely on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/reward.h"
+#include "uav_fusion_nav/core/sensors.h"
+
+namespace uav_fusion_nav {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(Sensors, MountPoseRotatesTheOffsetWithTheBody) {
+  const SensorMount m{0.2, 0.1, 0.3, 0.5};  // forward, left, up, yaw
+  const SensorPose p = sensorPose(m, 1.0, 2.0, 1.5, 0.5 * kPi);  // body facing +y
+  EXPECT_NEAR(p.x_m, 1.0 - 0.1, 1e-12);  // "left" of a body facing +y is -x
+  EXPECT_NEAR(p.y_m, 2.0 + 0.2, 1e-12);  // "forward" is +y
+  EXPECT_NEAR(p.z_m, 1.8, 1e-12);
+  EXPECT_NEAR(p.yaw_rad, 0.5 * kPi + 0.5, 1e-12);
+}
+
+TEST(Sensors, LidarPointsGoToTheWorldFrame) {
+  const SensorPose pose{1.0, 2.0, 1.6, 0.5 * kPi};
+  const std::vector<LidarPoint> pts{{1.0f, 0.0f, 0.0f, 100.0f, 0}, {0.0f, 2.0f, -0.5f, 20.0f, 1}};
+  std::vector<float> xyz{9.f, 9.f};  // cleared first
+  lidarToWorld(pose, pts, &xyz);
+  ASSERT_EQ(xyz.size(), 6u);
+  EXPECT_NEAR(xyz[0], 1.0, 1e-6);  // 1 m ahead of a sensor facing +y
+  EXPECT_NEAR(xyz[1], 3.0, 1e-6);
+  EXPECT_NEAR(xyz[2], 1.6, 1e-6);
+  EXPECT_NEAR(xyz[3], -1.0, 1e-6);  // 2 m to its left: -x
+  EXPECT_NEAR(xyz[4], 2.0, 1e-6);
+  EXPECT_NEAR(xyz[5], 1.1, 1e-6);
+}
+
+TEST(Sensors, CameraIntrinsicsFollowTheFieldOfView) {
+  DepthCameraConfig c;
+  c.width = 96;
+  c.height = 64;
+  c.hfov_deg = 90.0;
+  c.vfov_deg = 60.0;
+  EXPECT_NEAR(c.fx(), 48.0, 1e-9);                                // 48 / tan(45 deg)
+  EXPECT_NEAR(c.fy(), 32.0 / std::tan(30.0 * kPi / 180.0), 1e-9);  // 55.43
+  EXPECT_DOUBLE_EQ(c.cx(), 48.0);
+  EXPECT_DOUBLE_EQ(c.cy(), 32.0);
+}
+
+template <typename F>
+std::string refusedField(F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.field();
+  }
+  return "(accepted)";
+}
+
+TEST(Reward, InvalidConfigNamesTheField) {
+  EpisodeConfig e;
+  e.d_pre_m = e.d_coll_m;  // the pre-collision band must be wider than d_coll
+  EXPECT_EQ(refusedField([&] { e.validate(); }), "episode.d_pre_m");
+  e = EpisodeConfig{};
+  e.max_decisions = 0;
+  EXPECT_EQ(refusedField([&] { e.validate(); }), "episode.max_decisions");
+  RewardConfig r;
+  r.c_time = -0.01;
+  EXPECT_EQ(refusedField([&] { r.validate(); }), "reward.c_time");
+  r = RewardConfig{};
+  r.collision_penalty = std::nan("");
+  EXPECT_EQ(refusedField([&] { r.validate(); }), "reward.collision_penalty");
+  EXPECT_EQ(refusedField([&] { RewardConfig{}.validate(); }), "(accepted)");
+  DepthCameraConfig c;
+  c.range_max_m = c.range_min_m;
+  EXPECT_EQ(refusedField([&] { c.validate(); }), "camera.range_max_m");
+  c = DepthCameraConfig{};
+  c.mount.yaw_rad = 8.0;
+  EXPECT_EQ(refusedField([&] { c.validate(); }), "camera.mount.yaw_rad");
+}
+
+}  // namespace
+}  // namespace uav_fusion_nav
