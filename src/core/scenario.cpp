@@ -138,17 +138,24 @@ double sample(Rng& rng, const Interval& iv) { return iv.lo == iv.hi ? iv.lo : rn
 
 Scenario loadScenarioFile(const std::string& path, std::vector<std::filesystem::path>* loading);
 
+/// The path as the cycle guard compares it (lexically normal where the OS cannot resolve it).
+std::filesystem::path canonicalOf(const std::filesystem::path& p) {
+  std::error_code e;
+  const std::filesystem::path q = std::filesystem::weakly_canonical(p, e);
+  return e ? p.lexically_normal() : q;
+}
+
 }  // namespace
 
 Scenario loadScenario(const std::string& path) {
-  std::vector<std::filesystem::path> loading;
+  std::vector<std::filesystem::path> loading{canonicalOf(path)};
   return loadScenarioFile(path, &loading);
 }
 
 namespace {
 
-/// `loading`: the mixture files being loaded, outermost first. A component that is one of them
-/// would recurse without end (found by fuzz_scenario: a stack overflow).
+/// `loading`: the files being loaded, outermost (the one loadScenario was given) first. A component
+/// that is one of them would recurse without end (found by fuzz_scenario: a stack overflow).
 Scenario loadScenarioFile(const std::string& path, std::vector<std::filesystem::path>* loading) {
   const YAML::Node root = loadYamlFile(path);
   YamlReader r(root, path);
@@ -212,12 +219,6 @@ Scenario loadScenarioFile(const std::string& path, std::vector<std::filesystem::
     if (!std::filesystem::exists(fp, ec)) {
       c.fail("file", "no scenario file " + fp.string() + (ec ? " (" + ec.message() + ")" : ""));
     }
-    auto canonicalOf = [](const std::filesystem::path& p) {
-      std::error_code e;
-      const std::filesystem::path q = std::filesystem::weakly_canonical(p, e);
-      return e ? p.lexically_normal() : q;
-    };
-    if (loading->empty()) loading->push_back(canonicalOf(path));
     const std::filesystem::path canonical = canonicalOf(fp);
     if (std::find(loading->begin(), loading->end(), canonical) != loading->end()) {
       c.fail("file", "'" + file + "' is " + canonical.string() +
