@@ -174,4 +174,79 @@ GridPath GridPathPlanner::plan(const std::vector<Obstacle>& obstacles, const Reg
   return out;
 }
 
+bool GridPathPlanner::buildGoalField(const std::vector<Obstacle>& obstacles, const Region& arena,
+                                     double gx, double gy) {
+  buildClearance(obstacles, arena);
+  const float inf = std::numeric_limits<float>::infinity();
+  field_.assign(clearance_.size(), inf);
+  const double need = config_.clearance_m, res = config_.resolution_m;
+  const int g = cell(gx, gy);
+  if (g < 0 || clearance_[g] < need) return false;
+  using Item = std::pair<float, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  // The goal's cell and its free neighbours start at their true distance to the goal point.
+  const int gi = g % nx_, gj = g / nx_;
+  for (int j = std::max(0, gj - 1); j <= std::min(ny_ - 1, gj + 1); ++j) {
+    for (int i = std::max(0, gi - 1); i <= std::min(nx_ - 1, gi + 1); ++i) {
+      const int c = j * nx_ + i;
+      if (clearance_[c] < need) continue;
+      field_[c] = static_cast<float>(std::hypot(arena.x_min + (i + 0.5) * res - gx,
+                                                arena.y_min + (j + 0.5) * res - gy));
+      open.push({field_[c], c});
+    }
+  }
+  // 16 moves: the 8 neighbours and the 8 knight's moves, which pass two cells that must be free.
+  static constexpr int kDi[16] = {1, -1, 0, 0, 1, 1, -1, -1, 2, 2, -2, -2, 1, 1, -1, -1};
+  static constexpr int kDj[16] = {0, 0, 1, -1, 1, -1, 1, -1, 1, -1, 1, -1, 2, -2, 2, -2};
+  auto freeCell = [&](int i, int j) {
+    return i >= 0 && j >= 0 && i < nx_ && j < ny_ && clearance_[j * nx_ + i] >= need;
+  };
+  while (!open.empty()) {
+    const auto [d, c] = open.top();
+    open.pop();
+    if (d > field_[c]) continue;
+    const int ci = c % nx_, cj = c / nx_;
+    for (int k = 0; k < 16; ++k) {
+      const int di = kDi[k], dj = kDj[k];
+      if (!freeCell(ci + di, cj + dj)) continue;
+      if (k >= 8) {  // the two cells a knight's move passes: one straight step, one diagonal
+        const int si = std::abs(di) == 2 ? di / 2 : 0, sj = std::abs(dj) == 2 ? dj / 2 : 0;
+        if (!freeCell(ci + si, cj + sj) || !freeCell(ci + di - si, cj + dj - sj)) continue;
+      }
+      const int nc = (cj + dj) * nx_ + ci + di;
+      const float cand = static_cast<float>(d + res * std::hypot(di, dj));
+      if (cand < field_[nc]) {
+        field_[nc] = cand;
+        open.push({cand, nc});
+      }
+    }
+  }
+  return true;
+}
+
+double GridPathPlanner::goalDistance(double x, double y) const {
+  if (field_.empty()) return std::numeric_limits<double>::infinity();
+  const double res = config_.resolution_m;
+  // Bilinear between the four cell centres around (x, y), over those the goal reaches.
+  const double u = (x - arena_.x_min) / res - 0.5, v = (y - arena_.y_min) / res - 0.5;
+  const int i0 = static_cast<int>(std::floor(u)), j0 = static_cast<int>(std::floor(v));
+  const double fu = u - i0, fv = v - j0;
+  double sum = 0.0, wsum = 0.0, plain = 0.0;
+  int finite = 0;
+  for (int dj = 0; dj <= 1; ++dj) {
+    for (int di = 0; di <= 1; ++di) {
+      const int i = std::clamp(i0 + di, 0, nx_ - 1), j = std::clamp(j0 + dj, 0, ny_ - 1);
+      const float f = field_[static_cast<size_t>(j) * nx_ + i];
+      if (!std::isfinite(f)) continue;
+      const double w = (di ? fu : 1.0 - fu) * (dj ? fv : 1.0 - fv);
+      sum += w * f;
+      wsum += w;
+      plain += f;
+      ++finite;
+    }
+  }
+  if (finite == 0) return std::numeric_limits<double>::infinity();
+  return wsum > 1e-9 ? sum / wsum : plain / finite;  // on a reached cell's edge: their mean
+}
+
 }  // namespace uav_fusion_nav

@@ -28,8 +28,7 @@ GridPathConfig trackingGrid(const SimConfig& sim, const OracleConfig& c) {
   g.resolution_m = c.resolution_m;
   g.clearance_m = sim.episode.d_coll_m + c.margin_m;
   g.boundary_margin_m = c.boundary_margin_m;
-  g.min_height_m = std::max(0.0, std::min(sim.uav.altitude_m + sim.lidar_bins.z_min_m,
-                                          sim.uav.altitude_m - sim.uav.radius_m));
+  g.min_height_m = sim.flownOverBelowM();
   g.preferred_clearance_m = c.preferred_clearance_m;
   g.clearance_weight = c.clearance_weight;
   return g;

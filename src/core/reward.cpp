@@ -36,6 +36,17 @@ void RewardConfig::validate() const {
   for (const auto& [name, value] : fields) {
     requireInRange(std::string("reward.") + name, value, 0.0, 1e6);
   }
+  requireInRange("reward.geodesic_clearance_m", geodesic_clearance_m, 0.0, 10.0);
+}
+
+const char* progressName(RewardConfig::Progress p) {
+  return p == RewardConfig::Progress::kGeodesic ? "geodesic" : "euclidean";
+}
+
+RewardConfig::Progress parseProgress(const std::string& field, const std::string& name) {
+  if (name == "euclidean") return RewardConfig::Progress::kEuclidean;
+  if (name == "geodesic") return RewardConfig::Progress::kGeodesic;
+  throw ConfigError(field, "must be \"euclidean\" or \"geodesic\", got \"" + name + "\"");
 }
 
 double RewardBreakdown::total() const {

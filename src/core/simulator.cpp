@@ -2,13 +2,28 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <string>
 #include <stdexcept>
 
+#include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/core/yaml_reader.h"
 
 namespace uav_fusion_nav {
 
 namespace {
+
+/// The geodesic progress field's grid: 0.1 m cells, free cells reward.geodesic_clearance_m from
+/// obstacles, the whole arena (no boundary margin: leaving it ends the episode anyway).
+GridPathConfig goalFieldGrid(const SimConfig& c) {
+  GridPathConfig g;
+  g.resolution_m = 0.1;
+  g.clearance_m = c.reward.geodesic_clearance_m;
+  g.boundary_margin_m = 0.0;
+  g.min_height_m = c.flownOverBelowM();
+  return g;
+}
 
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) {
@@ -33,6 +48,12 @@ void SimConfig::validate() const {
   depth.validate();
   episode.validate();
   reward.validate();
+  if (reward.progress == RewardConfig::Progress::kGeodesic &&
+      reward.geodesic_clearance_m >= episode.d_coll_m) {
+    throw ConfigError("reward.geodesic_clearance_m",
+                      "must be below episode.d_coll_m (" + std::to_string(episode.d_coll_m) +
+                          " m), or positions short of a collision have no distance");
+  }
   stateNormalization().validate();
 }
 
@@ -121,6 +142,10 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
     w.get("out_of_bounds_penalty", c.reward.out_of_bounds_penalty);
     w.get("timeout_penalty", c.reward.timeout_penalty);
     w.get("heading_gated_by_speed", c.reward.heading_gated_by_speed);
+    std::string progress = progressName(c.reward.progress);
+    w.get("progress", progress);
+    c.reward.progress = parseProgress(w.fieldPath("progress"), progress);
+    w.get("geodesic_clearance_m", c.reward.geodesic_clearance_m);
     w.finish();
   }
   {
@@ -141,7 +166,8 @@ Simulator::Simulator(const SimConfig& config, const Scenario& scenario)
       world_(config_.uav),
       lidar_(config_.lidar),
       camera_(config_.camera),
-      obs_(config_.lidar_bins, config_.depth, config_.stateNormalization()) {
+      obs_(config_.lidar_bins, config_.depth, config_.stateNormalization()),
+      goal_field_(goalFieldGrid(config_)) {
   depth_image_.resize(static_cast<size_t>(config_.camera.width) * config_.camera.height);
   lidar_xyz_base_.reserve(3 * static_cast<size_t>(config_.lidar.columns()) * config_.lidar.rings);
   reset(0, 0);
@@ -154,6 +180,12 @@ void Simulator::reset(uint64_t seed, uint64_t index) {
   sim_time_s_ += config_.uav.decisionPeriod();
   noise_rng_ = Rng(splitmix64(seed) + 0x5EED, index);
   world_.setObstacles(episode_.obstacles);
+  // Where the goal has no free cell (closer to an obstacle than the field's clearance) the
+  // episode falls back to Euclidean progress.
+  geodesic_ = config_.reward.progress == RewardConfig::Progress::kGeodesic &&
+              goal_field_.buildGoalField(episode_.obstacles, episode_.arena, episode_.goal_x_m,
+                                         episode_.goal_y_m);
+  progress_d_m_ = std::numeric_limits<double>::quiet_NaN();  // no earlier value to hold
   world_.resetUav(episode_.start_x_m, episode_.start_y_m, episode_.start_yaw_rad);
   obs_.reset();
   outcome_ = Outcome::kRunning;
@@ -190,10 +222,36 @@ void Simulator::renderAndObserve() {
   const auto t4 = Clock::now();
   goalGeometry(s.x_m, s.y_m, s.yaw_rad, episode_.goal_x_m, episode_.goal_y_m, &d_m_, &theta_diff_);
   obs_.setState(d_m_, theta_diff_, s.v_mps, s.w_radps);
+  updateProgressGeometry(s);
   times_.lidar_render_s += seconds(t0, t1);
   times_.lidar_bins_s += seconds(t1, t2);
   times_.depth_render_s += seconds(t2, t3);
   times_.depth_preprocess_s += seconds(t3, t4);
+}
+
+void Simulator::updateProgressGeometry(const UavState& s) {
+  if (!geodesic_) {
+    progress_d_m_ = d_m_;
+    progress_theta_ = theta_diff_;
+    return;
+  }
+  // Where no cell around the UAV is reached (only ever inside the clearance, after a collision),
+  // the distance holds its last value: no progress, never a jump between the two metrics.
+  const double d = goal_field_.goalDistance(s.x_m, s.y_m);
+  if (std::isfinite(d)) {
+    progress_d_m_ = d;
+  } else if (!std::isfinite(progress_d_m_)) {
+    progress_d_m_ = d_m_;
+  }
+  // Heading: against the direction of steepest descent (central differences one cell apart);
+  // the goal's own direction within two cells of it or where a neighbour is unreached.
+  progress_theta_ = theta_diff_;
+  const double h = goal_field_.config().resolution_m;
+  if (d_m_ < 2.0 * h) return;
+  const double gx = goal_field_.goalDistance(s.x_m + h, s.y_m) - goal_field_.goalDistance(s.x_m - h, s.y_m);
+  const double gy = goal_field_.goalDistance(s.x_m, s.y_m + h) - goal_field_.goalDistance(s.x_m, s.y_m - h);
+  if (!std::isfinite(gx) || !std::isfinite(gy) || std::hypot(gx, gy) < 1e-6) return;
+  progress_theta_ = wrapAngle(std::atan2(-gy, -gx) - s.yaw_rad);
 }
 
 StepResult Simulator::step(double v_mps, double w_radps) {
@@ -208,7 +266,7 @@ StepResult Simulator::step(double v_mps, double w_radps) {
   const UavConfig& u = config_.uav;
   v_mps = std::clamp(v_mps, -u.v_max_mps, u.v_max_mps);
   w_radps = std::clamp(w_radps, -u.w_max_radps, u.w_max_radps);
-  const double d_prev = d_m_;
+  const double d_prev = progress_d_m_;
   const auto t0 = Clock::now();
   bool contact = false, out = false, reached = false;
   for (int k = 0; k < u.steps_per_decision && !contact && !out && !reached; ++k) {
@@ -236,8 +294,8 @@ StepResult Simulator::step(double v_mps, double w_radps) {
   } else if (step_ >= e.max_decisions) {
     outcome_ = Outcome::kTimeout;
   }
-  RewardInput in{d_prev, d_m_, v_mps, w_radps, v_prev_, w_prev_, u.v_max_mps, u.w_max_radps,
-                 theta_diff_, obs_.minRange(), step_, outcome_};
+  RewardInput in{d_prev, progress_d_m_, v_mps, w_radps, v_prev_, w_prev_, u.v_max_mps,
+                 u.w_max_radps, progress_theta_, obs_.minRange(), step_, outcome_};
   StepResult r;
   r.terms = computeReward(config_.reward, e, in);
   r.reward = r.terms.total();

@@ -96,6 +96,42 @@ TEST(GridPath, IgnoresObstaclesBelowTheMinimumHeight) {
   EXPECT_TRUE(p.plan(low, kArena, -8.0, 0.0, 8.0, 0.0).found);
 }
 
+TEST(GoalField, InTheOpenIsTheStraightLineWithinThreePercent) {  // and one cell at the goal
+  GridPathPlanner p;
+  ASSERT_TRUE(p.buildGoalField({}, kArena, 10.0, 4.0));
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{
+           {10.0, 4.0}, {9.5, 4.2}, {-10.0, -3.0}, {0.0, 4.0}, {3.3, -5.1}, {-11.0, 6.0}}) {
+    const double e = std::hypot(10.0 - x, 4.0 - y);
+    EXPECT_NEAR(p.goalDistance(x, y), e, 0.1 + 0.03 * e) << "at (" << x << ", " << y << ")";
+  }
+}
+
+TEST(GoalField, BehindAWallIsTheLengthOfTheDetour) {
+  GridPathConfig c;
+  c.clearance_m = 0.8;
+  GridPathPlanner p(c);
+  const std::vector<Obstacle> wall = wallWithOpening(2.0, 5.0);
+  ASSERT_TRUE(p.buildGoalField(wall, kArena, 4.0, 0.0));
+  const GridPath detour = p.plan(wall, kArena, -4.0, 0.0, 4.0, 0.0);  // the exact shortest path
+  ASSERT_TRUE(detour.found);
+  EXPECT_GT(detour.length_m, 9.0);  // the straight line is 8 m
+  EXPECT_NEAR(p.goalDistance(-4.0, 0.0), detour.length_m, 0.03 * detour.length_m);
+  // Flying toward the opening brings the goal nearer along the free path though farther in a
+  // straight line; flying at the wall does the opposite.
+  EXPECT_LT(p.goalDistance(-4.0, 1.0), p.goalDistance(-4.0, 0.0) - 0.3);
+  EXPECT_GT(p.goalDistance(-4.0, -1.0), p.goalDistance(-4.0, 0.0) + 0.3);
+}
+
+TEST(GoalField, UnreachedCellsAndABlockedGoalAreInfinite) {
+  GridPathPlanner p;
+  const std::vector<Obstacle> closed{box(0.0, 0.0, 0.3, 20.0, 0.0)};
+  ASSERT_TRUE(p.buildGoalField(closed, kArena, 4.0, 0.0));
+  EXPECT_TRUE(std::isfinite(p.goalDistance(3.0, 0.0)));
+  EXPECT_TRUE(std::isinf(p.goalDistance(-4.0, 0.0)));  // the far side of a closing wall
+  EXPECT_FALSE(p.buildGoalField({cylinder(4.0, 0.3, 0.3)}, kArena, 4.0, 0.0));
+  EXPECT_TRUE(std::isinf(p.goalDistance(3.0, 0.0)));
+}
+
 /// Flies every episode 0..n-1 of `scenario` with the oracle; returns the successes.
 int flyOracle(const Scenario& scenario, int n, uint64_t seed = 0) {
   const SimConfig cfg = loadSimConfig(sourcePath("config/sim.yaml"));

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "test_helpers.h"
@@ -12,6 +14,7 @@
 namespace uav_fusion_nav {
 namespace {
 
+using testing::box;
 using testing::cylinder;
 using testing::fixedScenario;
 using testing::noiselessConfig;
@@ -108,6 +111,38 @@ TEST(Simulator, HeadingTermCanBeGatedBySpeed) {
   EXPECT_DOUBLE_EQ(computeReward(c, e, in).heading, 2.5);
   in.v_mps = -0.5;
   EXPECT_DOUBLE_EQ(computeReward(c, e, in).heading, 0.0);
+}
+
+TEST(Simulator, GeodesicProgressPaysTheDetourThroughAWallsOpening) {
+  // A wall across x = 0 from below the arena up to y = 2; the opening y in [2, 6.5] is the way.
+  const Scenario wall = fixedScenario({box(0.0, -2.75, 0.3, 9.5, 0.0)}, -3, 0, 3, 0);
+  for (const RewardConfig::Progress progress :
+       {RewardConfig::Progress::kEuclidean, RewardConfig::Progress::kGeodesic}) {
+    SimConfig c = noiselessConfig();
+    c.reward.progress = progress;
+    Simulator sim(c, wall);
+    sim.reset(0, 0);
+    const bool geodesic = progress == RewardConfig::Progress::kGeodesic;
+    SCOPED_TRACE(progressName(progress));
+    if (geodesic) {
+      EXPECT_GT(sim.progressDistance(), sim.distanceToGoal() + 2.0);  // around the wall's end
+    } else {
+      EXPECT_DOUBLE_EQ(sim.progressDistance(), sim.distanceToGoal());
+    }
+    while (sim.uavState().yaw_rad < 1.4) sim.step(0.0, c.uav.w_max_radps);  // face the opening
+    const double d0 = sim.progressDistance();
+    const StepResult r = sim.step(c.uav.v_max_mps, 0.0);
+    ASSERT_EQ(r.outcome, Outcome::kRunning);
+    EXPECT_NEAR(r.terms.distance, c.reward.c_d * (d0 - sim.progressDistance()), 1e-9);
+    // Euclidean: flying along the wall to its opening is a loss; geodesic: it is the progress.
+    if (geodesic) {
+      EXPECT_GT(r.terms.distance, 0.5 * c.reward.c_d * 0.3);
+      EXPECT_GT(r.terms.heading, 0.5 * c.reward.c_diff);
+    } else {
+      EXPECT_LT(r.terms.distance, 0.0);
+      EXPECT_LT(r.terms.heading, 0.5 * c.reward.c_diff);
+    }
+  }
 }
 
 TEST(Simulator, PreCollisionBandIsPenalised) {
@@ -250,6 +285,18 @@ TEST(Config, BadSimConfigNamesTheField) {
   }
   EXPECT_THROW(parseSimConfig(YAML::Load("episode: {d_coll_m: 2.0, d_pre_m: 1.0}"), "x"), ConfigError);
   EXPECT_THROW(parseSimConfig(YAML::Load("uav: {dt_s: fast}"), "x"), ConfigError);
+  EXPECT_EQ(parseSimConfig(YAML::Load("reward: {progress: geodesic}"), "x").reward.progress,
+            RewardConfig::Progress::kGeodesic);
+  for (const auto& [bad, field] : std::vector<std::pair<std::string, std::string>>{
+           {"reward: {progress: shortest}", "reward.progress"},
+           {"reward: {progress: geodesic, geodesic_clearance_m: 1.0}", "reward.geodesic_clearance_m"}}) {
+    try {
+      parseSimConfig(YAML::Load(bad), "sim.yaml");
+      FAIL() << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+    }
+  }
 }
 
 TEST(Config, BadScenarioFileNamesFileFieldAndValue) {

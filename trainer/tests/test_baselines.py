@@ -10,7 +10,7 @@ import torch
 
 from uav_fusion_nav_trainer.ppo import PPO, PPOConfig, RolloutBuffer, gae
 from uav_fusion_nav_trainer.td3 import TD3, TD3Config
-from uav_fusion_nav_trainer.train import default_config, load_config
+from uav_fusion_nav_trainer.train import default_config, load_config, merged_sim_config
 
 torch.set_num_threads(1)
 
@@ -84,6 +84,29 @@ def test_ddpg_config_is_single_critic_without_smoothing_or_delay(tmp_path):
 def test_load_config_rejects_a_foreign_section():
     with pytest.raises(ValueError, match="without a 'ppo' section"):
         load_config(default_config("sacp"), "ppo")
+
+
+@pytest.mark.parametrize(
+    "config", sorted(default_config("sacp").parent.glob("*.yaml")), ids=lambda p: p.name
+)
+def test_every_shipped_config_loads_and_its_sim_overrides_parse_in_the_simulator(config):
+    import uav_fusion_nav_sim as sim
+    import yaml
+
+    _, _, _, tcfg = load_config(config)
+    merged = merged_sim_config(tcfg)
+    parsed = sim.parse_sim_config(yaml.safe_dump(merged))  # the C++ parser refuses unknown keys
+    assert parsed.max_decisions == merged["episode"]["max_decisions"]
+
+
+def test_merged_sim_config_refuses_a_misspelt_override():
+    import uav_fusion_nav_sim as sim
+    import yaml
+
+    _, _, _, tcfg = load_config(default_config("sacp"))
+    tcfg.sim_overrides = {"reward": {"progres": "geodesic"}}
+    with pytest.raises(Exception, match="reward.progres"):
+        sim.parse_sim_config(yaml.safe_dump(merged_sim_config(tcfg)))
 
 
 def test_exploration_noise_only_when_not_deterministic():

@@ -150,6 +150,15 @@ def load_config(
     )
 
 
+def merged_sim_config(tcfg: TrainConfig) -> dict:
+    """The simulator config a run trains on: ``tcfg.sim_config`` (default config/sim.yaml) with
+    ``tcfg.sim_overrides`` merged section by section."""
+    sim_cfg = yaml.safe_load(Path(tcfg.sim_config or default_sim_config()).read_text())
+    for section, values in (tcfg.sim_overrides or {}).items():
+        sim_cfg.setdefault(section, {}).update(values)
+    return sim_cfg
+
+
 class FeatureObs:
     """Env observation -> the agent's observation (depth stack replaced by frozen CNN features;
     with a LiDAR clearance, the bins' free travel computed once here and cached in the replay
@@ -381,9 +390,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     )
 
     # The simulator config this run trains on, overrides applied, kept with the run.
-    sim_cfg = yaml.safe_load(Path(tcfg.sim_config or default_sim_config()).read_text())
-    for section, values in (tcfg.sim_overrides or {}).items():
-        sim_cfg.setdefault(section, {}).update(values)
+    sim_cfg = merged_sim_config(tcfg)
     tcfg.sim_config = str(out / "sim.yaml")
     Path(tcfg.sim_config).write_text(yaml.safe_dump(sim_cfg, sort_keys=False))
 

@@ -44,6 +44,17 @@ class GridPathPlanner {
   GridPath plan(const std::vector<Obstacle>& obstacles, const Region& arena, double sx, double sy,
                 double gx, double gy);
 
+  /// Geodesic distance to one goal from every free cell (Dijkstra outward from the goal,
+  /// 16-connected, so that a distance in the open is within 3 % of the straight line): the
+  /// privileged progress measure of the training reward (RewardConfig::progress). Returns false,
+  /// leaving every distance infinite, when the goal lies in an inflated obstacle or outside the
+  /// arena margin. Replaces the last plan()'s clearance grid.
+  bool buildGoalField(const std::vector<Obstacle>& obstacles, const Region& arena, double gx,
+                      double gy);
+  /// Metres to the goal of the last buildGoalField() along the shortest free path: bilinear over
+  /// the surrounding cells that the goal reaches; infinity where none of them does.
+  double goalDistance(double x, double y) const;
+
   const GridPathConfig& config() const { return config_; }
   /// Clearance of a world point after the last plan() (metres, capped), for tests and tools.
   double clearanceAt(double x, double y) const;
@@ -61,6 +72,7 @@ class GridPathPlanner {
   std::vector<float> g_;
   std::vector<int32_t> parent_;
   std::vector<uint8_t> closed_;
+  std::vector<float> field_;  // buildGoalField(): metres to the goal, infinity where unreached
 };
 
 }  // namespace uav_fusion_nav

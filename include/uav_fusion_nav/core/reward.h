@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 namespace uav_fusion_nav {
 
@@ -36,8 +37,20 @@ struct RewardConfig {
   /// the goal pays only while flying toward it (hovering in place is otherwise a strong local
   /// optimum: +c_diff per step for 70 steps).
   bool heading_gated_by_speed = false;
+  /// Not in the paper (Euclidean there): what the distance and heading terms measure progress
+  /// along. kGeodesic: the shortest path to the goal around the true obstacles (a distance field
+  /// the simulator builds per episode; privileged, so training-only: the policy's inputs do not
+  /// change), so that a detour around a wall is progress rather than a loss.
+  enum class Progress : uint8_t { kEuclidean, kGeodesic };
+  Progress progress = Progress::kEuclidean;
+  /// metres: the geodesic field's free cells keep this far from obstacles; below d_coll, so that
+  /// every position short of a collision has a distance.
+  double geodesic_clearance_m = 0.8;
   void validate() const;
 };
+/// "euclidean" / "geodesic"; parseProgress throws ConfigError naming `field` on anything else.
+const char* progressName(RewardConfig::Progress p);
+RewardConfig::Progress parseProgress(const std::string& field, const std::string& name);
 
 /// The nine terms of one step's reward, each with its coefficient applied (sum = step reward).
 struct RewardBreakdown {

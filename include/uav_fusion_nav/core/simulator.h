@@ -5,11 +5,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "uav_fusion_nav/core/grid_path.h"
 #include "uav_fusion_nav/core/observation.h"
 #include "uav_fusion_nav/core/reward.h"
 #include "uav_fusion_nav/core/scenario.h"
@@ -32,6 +34,11 @@ struct SimConfig {
   void validate() const;
   StateNormalization stateNormalization() const {
     return {distance_max_m, uav.v_max_mps, uav.w_max_radps};
+  }
+  /// metres: obstacles lower than this are flown over (below the LiDAR band's floor and the
+  /// UAV's underside), for the planners that see the true layout.
+  double flownOverBelowM() const {
+    return std::max(0.0, std::min(uav.altitude_m + lidar_bins.z_min_m, uav.altitude_m - uav.radius_m));
   }
 };
 
@@ -92,12 +99,16 @@ class Simulator {
   double lastReward() const { return last_reward_; }
   double pathLength() const { return path_length_m_; }
   double distanceToGoal() const { return d_m_; }
+  /// Metres to the goal as the reward's progress terms measure it (reward.progress): the
+  /// straight line, or the shortest free path around the true obstacles.
+  double progressDistance() const { return progress_d_m_; }
   double minObstacleRange() const { return obs_.minRange(); }
   const StageTimes& stageTimes() const { return times_; }
   void clearStageTimes() { times_ = StageTimes{}; }
 
  private:
   void renderAndObserve();
+  void updateProgressGeometry(const UavState& s);
 
   SimConfig config_;
   Scenario scenario_;
@@ -115,6 +126,9 @@ class Simulator {
   double sim_time_s_ = 0.0;
   double return_ = 0.0, last_reward_ = 0.0, path_length_m_ = 0.0, d_m_ = 0.0, theta_diff_ = 0.0;
   double v_prev_ = 0.0, w_prev_ = 0.0;
+  GridPathPlanner goal_field_;     // reward.progress geodesic: distances to this episode's goal
+  bool geodesic_ = false;          // this episode's progress is geodesic (its field was built)
+  double progress_d_m_ = 0.0, progress_theta_ = 0.0;  // what the reward's progress terms see
   RewardBreakdown last_terms_, terms_sum_;
   StageTimes times_;
 };
