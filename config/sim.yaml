@@ -64,5 +64,8 @@ reward:                       # paper Table 3
   out_of_bounds_penalty: 100.0
   timeout_penalty: 100.0
   heading_gated_by_speed: false   # ours, not the paper's: heading term x max(v, 0)/v_max
+  progress: euclidean             # the paper's; geodesic (ours): distance and heading terms along the
+                                  # shortest free path around the true obstacles (training-only)
+  geodesic_clearance_m: 0.8       # m, the geodesic field keeps this far from obstacles (< d_coll_m)
 observation:
   distance_max_m: 30.0
