@@ -8,6 +8,7 @@ episode in episodes.jsonl. This script aggregates them (weighted by decisions).
 
 Run (workspace sourced):
     bench/pipeline_latency.py --model models/sacp_fusion --episodes 10 [--no-safety]
+        [--launch-arg safety_planar:=false ...]
 """
 
 import argparse
@@ -25,6 +26,10 @@ def main() -> None:
     p.add_argument(
         "--no-safety", action="store_true", help="safety filter as pass-through"
     )
+    p.add_argument(
+        "--launch-arg", action="append", default=[], metavar="NAME:=VALUE",
+        help="passed to sim_navigation.launch (e.g. safety_resolution_m:=0.05)",
+    )
     args = p.parse_args()
     log_dir = Path(tempfile.mkdtemp(prefix="ufn_latency_"))
     cmd = [
@@ -36,6 +41,7 @@ def main() -> None:
         f"scenario:={args.scenario}",
         f"log_dir:={log_dir}",
         f"safety:={'false' if args.no_safety else 'true'}",
+        *args.launch_arg,
     ]
     subprocess.run(
         cmd,
@@ -68,6 +74,7 @@ def main() -> None:
                 f"--scenario {args.scenario}",
             ]
             + (["--no-safety"] if args.no_safety else [])
+            + [f"--launch-arg {a}" for a in args.launch_arg]
         )
     )
 

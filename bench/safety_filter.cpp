@@ -3,8 +3,8 @@
 // the command (SafetyChecker::check). The feasibility oracle flies the episodes (it passes
 // obstacles as closely as a good policy does); the filter's applied command is what the sim gets.
 //
-// Run: .catkin_ws/devel/lib/uav_fusion_nav/bench_safety_filter [scenario] [episodes] [resolution_m]
-//   defaults: validation/forest 20 0.1
+// Run: .catkin_ws/devel/lib/uav_fusion_nav/bench_safety_filter [scenario] [episodes] [resolution_m] [planar|3d]
+//   defaults: validation/forest 20 0.1 planar (3d: the band mapped in 3D, safety.planar false)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   SafetyConfig sc;
   sc.min_clearance_m = cfg.episode.d_coll_m;
   if (argc > 3) sc.resolution_m = std::stod(argv[3]);
+  if (argc > 4) sc.planar = std::string(argv[4]) != "3d";
   Simulator sim(cfg, loadScenario(root + "/scenarios/" + scenario + ".yaml"));
   SafetyChecker checker(sc, cfg.uav);
   OraclePlanner oracle(cfg);
@@ -59,10 +60,10 @@ int main(int argc, char** argv) {
     std::sort(v.begin(), v.end());
     return v[static_cast<size_t>(q * (v.size() - 1))];
   };
-  std::printf("%s, %d oracle episodes, OctoMap %.3f m: %zu decisions, %d changed by the filter, "
+  std::printf("%s, %d oracle episodes, OctoMap %.3f m %s: %zu decisions, %d changed by the filter, "
               "%d successes, %d collisions\n",
-              scenario.c_str(), episodes, sc.resolution_m, insert_ms.size(), modified, successes,
-              collisions);
+              scenario.c_str(), episodes, sc.resolution_m, sc.planar ? "planar" : "3d",
+              insert_ms.size(), modified, successes, collisions);
   std::printf("  insertCloud  p50 %.3f ms  p99 %.3f ms  max %.3f ms\n", pct(insert_ms, 0.5),
               pct(insert_ms, 0.99), pct(insert_ms, 1.0));
   std::printf("  check        p50 %.3f ms  p99 %.3f ms  max %.3f ms\n", pct(check_ms, 0.5),

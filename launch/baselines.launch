@@ -11,6 +11,9 @@
   <arg name="voxel_leaf_m" default="0.05" doc="PCL VoxelGrid leaf of lidar_downsample (0: off)"/>
   <arg name="stale_timeout_s" default="1.0" doc="zero velocity when inputs are older (s)"/>
   <arg name="safety" default="true" doc="OctoMap safety filter on (false: pass-through)"/>
+  <arg name="safety_resolution_m" default="0.1" doc="safety filter: OctoMap voxel size (m)"/>
+  <arg name="safety_planar" default="true"
+       doc="safety filter: map the altitude band onto the sensor plane (false: the band in 3D)"/>
   <arg name="cmd_topic" default="cmd_vel" doc="the command the stack sends to the vehicle"/>
   <arg name="manager" default="nav_manager"/>
 
@@ -31,6 +34,8 @@
           args="load uav_fusion_nav/safety_filter $(arg manager)" output="screen" required="true">
       <rosparam command="load" file="$(arg config)" ns="sim"/>
       <param name="enabled" value="$(arg safety)"/>
+      <param name="resolution_m" value="$(arg safety_resolution_m)"/>
+      <param name="planar" value="$(arg safety_planar)"/>
       <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
       <remap from="cmd_vel" to="$(arg cmd_topic)"/>
     </node>

@@ -12,6 +12,9 @@
   <arg name="record" default="false" doc="record a rosbag of the key topics"/>
   <arg name="ns" default="uav"/>
   <arg name="safety" default="true" doc="OctoMap safety filter (false: evaluate the raw policy)"/>
+  <arg name="safety_resolution_m" default="0.1" doc="safety filter: OctoMap voxel size (m)"/>
+  <arg name="safety_planar" default="true"
+       doc="safety filter: map the altitude band onto the sensor plane (false: the band in 3D)"/>
   <arg name="planner" default="policy" doc="policy (the TorchScript model), apf or dwa"/>
 
   <include file="$(find uav_fusion_nav)/launch/sim.launch">
@@ -30,12 +33,16 @@
     <arg name="episode_sync" value="true"/>
     <arg name="voxel_leaf_m" value="0.0"/>
     <arg name="safety" value="$(arg safety)"/>
+    <arg name="safety_resolution_m" value="$(arg safety_resolution_m)"/>
+    <arg name="safety_planar" value="$(arg safety_planar)"/>
   </include>
   <include unless="$(eval planner == 'policy')" file="$(find uav_fusion_nav)/launch/baselines.launch">
     <arg name="planner" value="$(arg planner)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="voxel_leaf_m" value="0.0"/>
     <arg name="safety" value="$(arg safety)"/>
+    <arg name="safety_resolution_m" value="$(arg safety_resolution_m)"/>
+    <arg name="safety_planar" value="$(arg safety_planar)"/>
   </include>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-o $(arg log_dir)/sim_navigation $(arg ns)/episode $(arg ns)/odom $(arg ns)/goal

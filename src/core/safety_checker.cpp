@@ -51,7 +51,7 @@ void SafetyChecker::insertCloud(const float* xyz, size_t n, double ox, double oy
     const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
     if (std::abs(z - oz) > config_.band_m) continue;  // only what a constant-altitude flight can hit
-    cloud.push_back(x, y, z);
+    cloud.push_back(x, y, config_.planar ? static_cast<float>(oz) : z);
   }
   // lazy_eval: inner nodes are not refreshed per voxel (the clearance query reads leaves only)
   tree_->insertPointCloud(cloud, octomap::point3d(ox, oy, oz), config_.max_range_m, true, true);

@@ -45,6 +45,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       ros_params::get(pnh, "resolution_m", c.resolution_m);
       ros_params::get(pnh, "max_range_m", c.max_range_m);
       ros_params::get(pnh, "band_m", c.band_m);
+      ros_params::get(pnh, "planar", c.planar);
       ros_params::get(pnh, "horizon_s", c.horizon_s);
       ros_params::get(pnh, "min_clearance_m", c.min_clearance_m);
       ros_params::get(pnh, "margin_m", c.margin_m);

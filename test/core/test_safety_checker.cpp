@@ -84,37 +84,68 @@ TEST(SafetyChecker, ResetForgetsTheMap) {
   EXPECT_EQ(sc.check(UavState{}, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);
 }
 
+TEST(SafetyChecker, PlanarMapIsOneLayerAndKeepsWhatLiesLowInTheBand) {
+  // A low obstacle 1.5 m ahead whose top (1.1 m) is 0.4 m below the sensor: only points under
+  // the sensor plane see it. Mapped onto the plane (planar) or in 3D, it blocks the command alike.
+  std::vector<float> low;
+  for (double y = -0.6; y <= 0.6; y += 0.05)
+    for (double z = 1.0; z <= 1.1; z += 0.05) low.insert(low.end(), {1.5f, float(y), float(z)});
+  const auto pts = wall(1.5, -0.6, 0.6);
+  size_t voxels[2];
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(planar ? "planar" : "3d");
+    SafetyConfig c;
+    c.planar = planar;
+    SafetyChecker sc(c, UavConfig{});
+    sc.insertCloud(low.data(), low.size() / 3, 0, 0, 1.5);
+    UavState s;
+    s.v_mps = 1.0;
+    EXPECT_NE(sc.check(s, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);
+    sc.reset();
+    sc.insertCloud(pts.data(), pts.size() / 3, 0, 0, 1.5);  // the wall spans z 1.0-2.0
+    voxels[planar ? 0 : 1] = sc.occupiedVoxels();
+  }
+  // 1.2 m of wall at 0.1 m: about 13 voxels in one layer, about ten times that in 3D
+  EXPECT_LE(voxels[0], 16u);
+  EXPECT_GE(voxels[1], 5 * voxels[0]);
+}
+
 TEST(SafetyChecker, WithPerfectSensingNoCollisionGetsThrough) {
   // A reckless decision maker (full speed, random yaw rates) behind the checker, which maps the
-  // simulator's own LiDAR clouds: over many cluttered episodes, not one collision.
-  SimConfig cfg = testing::noiselessConfig();
-  const Scenario scenario = loadScenario(testing::sourcePath("scenarios/broad/clutter.yaml"));
-  Simulator sim(cfg, scenario);
-  SafetyConfig sc_cfg;
-  sc_cfg.min_clearance_m = cfg.episode.d_coll_m;
-  SafetyChecker checker(sc_cfg, cfg.uav);
-  Rng rng(42);
-  std::vector<float> xyz;
-  int collisions = 0, modified = 0, decisions = 0;
-  for (uint64_t ep = 0; ep < 12; ++ep) {
-    sim.reset(7, ep);
-    checker.reset();
-    StepResult r;
-    do {
-      const UavState u = sim.uavState();
-      const SensorPose pose = sensorPose(cfg.lidar.mount, u.x_m, u.y_m, cfg.uav.altitude_m, u.yaw_rad);
-      lidarToWorld(pose, sim.lidarPoints(), &xyz);
-      checker.insertCloud(xyz.data(), xyz.size() / 3, pose.x_m, pose.y_m, pose.z_m);
-      const SafetyResult s = checker.check(u, cfg.uav.altitude_m, {1.0, rng.uniform(-1.0, 1.0)});
-      modified += s.action != SafetyAction::kPassed;
-      ++decisions;
-      r = sim.step(s.applied.v_mps, s.applied.w_radps);
-    } while (!r.terminated && !r.truncated);
-    collisions += r.outcome == Outcome::kCollision;
+  // simulator's own LiDAR clouds: over many cluttered episodes, not one collision, with the band
+  // mapped on the sensor plane (the default) and in 3D.
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(planar ? "planar" : "3d");
+    SimConfig cfg = testing::noiselessConfig();
+    const Scenario scenario = loadScenario(testing::sourcePath("scenarios/broad/clutter.yaml"));
+    Simulator sim(cfg, scenario);
+    SafetyConfig sc_cfg;
+    sc_cfg.planar = planar;
+    sc_cfg.min_clearance_m = cfg.episode.d_coll_m;
+    SafetyChecker checker(sc_cfg, cfg.uav);
+    Rng rng(42);
+    std::vector<float> xyz;
+    int collisions = 0, modified = 0, decisions = 0;
+    for (uint64_t ep = 0; ep < 12; ++ep) {
+      sim.reset(7, ep);
+      checker.reset();
+      StepResult r;
+      do {
+        const UavState u = sim.uavState();
+        const SensorPose pose = sensorPose(cfg.lidar.mount, u.x_m, u.y_m, cfg.uav.altitude_m, u.yaw_rad);
+        lidarToWorld(pose, sim.lidarPoints(), &xyz);
+        checker.insertCloud(xyz.data(), xyz.size() / 3, pose.x_m, pose.y_m, pose.z_m);
+        const SafetyResult s = checker.check(u, cfg.uav.altitude_m, {1.0, rng.uniform(-1.0, 1.0)});
+        modified += s.action != SafetyAction::kPassed;
+        ++decisions;
+        r = sim.step(s.applied.v_mps, s.applied.w_radps);
+      } while (!r.terminated && !r.truncated);
+      collisions += r.outcome == Outcome::kCollision;
   }
   EXPECT_EQ(collisions, 0);
   EXPECT_GT(modified, 0);          // it did have to act
   EXPECT_LT(modified, decisions);  // and not on every decision
+  }
 }
 
 TEST(SafetyChecker, InsideTheClearanceItMayLeaveButNotCloseIn) {

@@ -27,6 +27,10 @@ struct SafetyConfig {
   double max_range_m = 5.0;          //!< metres, beams are inserted up to this range
   double band_m = 0.6;               //!< metres, points within +-band of the sensor height are mapped, and
                                      //!< occupied voxels within +-band of the flight altitude count
+  /// true: points within the band are mapped onto the sensor's horizontal plane (one voxel layer:
+  /// a constant-altitude flight meets whatever lies in its band, at any height there), which cuts
+  /// the rays cast and the voxels queried about five-fold; false: the band is mapped in 3D.
+  bool planar = true;
   double prob_hit = 0.7, prob_miss = 0.4;
   double clamping_min = 0.12, clamping_max = 0.97;
   double horizon_s = 0.4;            //!< seconds the command is held in the rollout (then: stop)
