@@ -108,6 +108,9 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   void onOdom(const nav_msgs::OdometryConstPtr& msg) {
     noteStamp(msg->header.stamp);
     odom_ = msg;
+    // A cloud that came before the odometry of its stamp is placed now, while the stack decides,
+    // rather than on the command's critical path.
+    guard_.run(cloud_sub_.getTopic(), [this] { insertPending(); });
   }
 
   void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
