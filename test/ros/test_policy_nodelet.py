@@ -16,6 +16,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from uav_fusion_nav.msg import DecisionStats, DepthFeatures
 
+from rostest_helpers import wait_connected, wait_until
+
 
 class PolicyNodeletTest(unittest.TestCase):
     @classmethod
@@ -24,22 +26,24 @@ class PolicyNodeletTest(unittest.TestCase):
         cls.set_time(1.0)
         cls.cmds, cls.stats = [], []
         cls.cv = threading.Condition()
-        rospy.Subscriber("cmd_vel_raw", Twist, cls.on, callback_args=cls.cmds)
-        rospy.Subscriber(
+        cmd_sub = rospy.Subscriber("cmd_vel_raw", Twist, cls.on, callback_args=cls.cmds)
+        stats_sub = rospy.Subscriber(
             "decision_stats", DecisionStats, cls.on, callback_args=cls.stats
         )
         cls.scan = rospy.Publisher("scan_128", LaserScan, queue_size=5)
         cls.feat = rospy.Publisher("depth_features", DepthFeatures, queue_size=5)
         cls.odom = rospy.Publisher("odom", Odometry, queue_size=5)
         cls.goal = rospy.Publisher("goal", PoseStamped, queue_size=1, latch=True)
-        deadline = time.monotonic() + 30
-        pubs = (cls.scan, cls.feat, cls.odom, cls.goal)
-        while (
-            any(p.get_num_connections() == 0 for p in pubs)
-            and time.monotonic() < deadline
-        ):
-            cls.set_time(1.0)
-            time.sleep(0.1)
+        # Both directions: the nodelet hears the inputs (and the clock: other nodes of the launch
+        # subscribe /clock too, so the manager itself), the test hears its answers.
+        wait_connected(
+            publishers=(cls.scan, cls.feat, cls.odom, cls.goal),
+            subscribers=(cmd_sub, stats_sub),
+            tick=lambda: cls.set_time(1.0),
+        )
+        wait_connected(
+            publishers=(cls.clock,), node="/manager", tick=lambda: cls.set_time(1.0)
+        )
         model_dir = rospy.get_param("~model_dir")
         cls.model_id = json.loads(open(f"{model_dir}/manifest.json").read())["model_id"]
         cls.actor = torch.jit.load(f"{model_dir}/actor.pt")
@@ -47,8 +51,8 @@ class PolicyNodeletTest(unittest.TestCase):
         goal.header.frame_id = "odom"
         goal.pose.position.x, goal.pose.position.y = 10.0, 0.0
         goal.pose.orientation.w = 1.0
+        # The goal may come after test_1's inputs: the nodelet then decides on the goal's arrival.
         cls.goal.publish(goal)
-        time.sleep(0.5)
 
     @classmethod
     def set_time(cls, t):
@@ -119,19 +123,56 @@ class PolicyNodeletTest(unittest.TestCase):
         self.assertEqual(len(decisions()), n + 1)
 
     def test_3_stale_inputs_send_zero_velocity(self):
+        with self.cv:
+            n_stats, n_cmds = len(self.stats), len(self.cmds)
         self.send(3.0)
-        self.assertTrue(self.wait_n(self.stats, len(self.stats)))
-        n = len(self.stats)
-        for k in range(1, 11):  # the clock runs on, the inputs do not
-            self.set_time(3.0 + 0.2 * k)
-            time.sleep(0.1)
-        self.assertTrue(self.wait_n(self.stats, n + 1), "no watchdog decision")
-        stale = [s for s in self.stats[n:] if s.stale]
-        self.assertTrue(stale, "no stale decision")
-        self.assertEqual(
-            (stale[-1].command.linear.x, stale[-1].command.angular.z), (0.0, 0.0)
+        last = rospy.Time.from_sec(3.0)
+
+        def first(store, since, pred):
+            return next((m for m in store[since:] if pred(m)), None)
+
+        # The decision on the last good inputs (stamped with them), before the clock runs on.
+        good = wait_until(
+            self.cv,
+            lambda: first(self.stats, n_stats, lambda s: s.header.stamp == last),
+            5.0,
         )
-        self.assertEqual((self.cmds[-1].linear.x, self.cmds[-1].angular.z), (0.0, 0.0))
+        self.assertIsNotNone(good, "no decision on the inputs of t = 3.0")
+        self.assertFalse(good.stale, "the decision on fresh inputs is flagged stale")
+        decided = (good.command.linear.x, good.command.angular.z)
+        self.assertNotEqual(decided, (0.0, 0.0), "the decision must differ from a stop")
+        # The clock runs on, the inputs do not: the watchdog flags them stale and stops the UAV.
+        t = [3.0]
+
+        def tick():
+            t[0] += 0.1
+            self.set_time(t[0])
+
+        stale = wait_until(
+            self.cv,
+            lambda: first(
+                self.stats, n_stats, lambda s: s.stale and s.header.stamp > last
+            ),
+            10.0,
+            tick=tick,
+        )
+        self.assertIsNotNone(stale, f"no stale decision up to t = {t[0]:.1f}")
+        self.assertEqual((stale.command.linear.x, stale.command.angular.z), (0.0, 0.0))
+        self.assertGreater(stale.max_input_age_ms, 500.0)  # stale_timeout_s 0.5
+        self.assertGreater(stale.header.stamp.to_sec(), 3.5)
+
+        # On cmd_vel_raw (in order): the decision's command, then a zero one. Between the decision
+        # of t = 2.8 (the same command) and this one, nothing else was sent.
+        def zero_after_decision():
+            cmds = [(c.linear.x, c.angular.z) for c in self.cmds[n_cmds:]]
+            if decided not in cmds:
+                return False
+            return (0.0, 0.0) in cmds[cmds.index(decided) + 1 :]
+
+        self.assertTrue(
+            wait_until(self.cv, zero_after_decision, 5.0, tick=tick),
+            "cmd_vel_raw: no zero command after the decision",
+        )
 
 
 if __name__ == "__main__":
