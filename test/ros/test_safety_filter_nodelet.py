@@ -1,11 +1,13 @@
 #!/usr/bin/python3
-"""rostest: the safety_filter nodelet passes free commands, stops on stale input, zeroes NaN.
+"""rostest: the safety_filter nodelet passes free commands, changes one into a wall, stops on stale
+input, stops on a non-finite command.
 
-Known gap (see the Nodelets issue): a command into a wall mapped through this nodelet was not
-changed in a first version of this test, while the core SafetyChecker gtest changes it; the wall
-case is left out here until that is understood.
+Every step waits on what the filter reports (SafetyStatus: its stamp is the filter's clock, its
+action what it did) rather than on time: the inputs count as arrived once a harmless command is
+answered at their time and not STALE (the cloud then is mapped: its stamp is the map's).
 """
 
+import math
 import struct
 import threading
 import time
@@ -14,12 +16,24 @@ import unittest
 import rospy
 import rostest
 import tf2_ros
-from geometry_msgs.msg import TransformStamped
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TransformStamped, Twist, Vector3
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import PointCloud2, PointField
 from uav_fusion_nav.msg import SafetyStatus
+
+from rostest_helpers import POLL_S, wait_connected, wait_until
+
+WAIT_S = 20.0  # s of wall time: the bound on any one wait
+# One return beyond max_range_m (5 m): nothing is mapped near the UAV.
+FREE = [(8.0, 3.0, 0.0)]
+# A wall across the path 1.5 m ahead (sensor frame = odom frame 1.5 m up): at 1 m/s, a command of
+# 1 m/s held for 0.4 s and then braked at 2 m/s^2 would end within 1.0 m (d_coll) of it.
+WALL_X = 1.5
+WALL = [(WALL_X, 0.1 * k, 0.0) for k in range(-20, 21)]
+# A near stop: answered without a change (or only a slower one) wherever the UAV is.
+HARMLESS = (0.0, 0.05)
+D_COLL = 1.0  # config/sim.yaml episode.d_coll_m: the clearance the filter keeps
 
 
 def cloud(points, t):
@@ -35,13 +49,24 @@ def cloud(points, t):
     return msg
 
 
+def twist(v, w):
+    return Twist(linear=Vector3(v, 0, 0), angular=Vector3(0, 0, w))
+
+
+def vw(t):
+    return (t.linear.x, t.angular.z)
+
+
 class SafetyFilterNodeletTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.clock = rospy.Publisher("/clock", Clock, queue_size=10)
-        cls.status = []
+        cls.status, cls.out = [], []
         cls.cv = threading.Condition()
-        rospy.Subscriber("safety_status", SafetyStatus, cls.on_status)
+        status_sub = rospy.Subscriber(
+            "safety_status", SafetyStatus, cls.on, callback_args=cls.status
+        )
+        out_sub = rospy.Subscriber("cmd_vel", Twist, cls.on, callback_args=cls.out)
         cls.cmd = rospy.Publisher("cmd_vel_raw", Twist, queue_size=5)
         cls.odom = rospy.Publisher("odom", Odometry, queue_size=5)
         cls.cloud = rospy.Publisher("velodyne_points", PointCloud2, queue_size=5)
@@ -51,20 +76,51 @@ class SafetyFilterNodeletTest(unittest.TestCase):
         t.transform.translation.z = 1.5
         t.transform.rotation.w = 1.0
         cls.tf.sendTransform(t)
-        deadline = time.monotonic() + 30
-        while any(p.get_num_connections() == 0 for p in (cls.cmd, cls.odom, cls.cloud)):
-            cls.clock.publish(Clock(clock=rospy.Time.from_sec(1.0)))
-            assert time.monotonic() < deadline, "safety_filter never connected"
-            time.sleep(0.1)
+        tick = lambda: cls.set_time(1.0)  # noqa: E731
+        wait_connected(
+            publishers=(cls.cmd, cls.odom, cls.cloud),
+            subscribers=(status_sub, out_sub),
+            tick=tick,
+        )
+        wait_connected(publishers=(cls.clock,), node="/manager", tick=tick)
 
     @classmethod
-    def on_status(cls, msg):
+    def set_time(cls, t):
+        cls.clock.publish(Clock(clock=rospy.Time.from_sec(t)))
+
+    @classmethod
+    def on(cls, msg, store):
         with cls.cv:
-            cls.status.append(msg)
+            store.append(msg)
             cls.cv.notify_all()
 
+    def command(self, v, w=0.0):
+        """Sends one command; returns its SafetyStatus and the cmd_vel sent for it. One command
+        at a time, each answered by one cmd_vel and then one status, so the n-th of each match."""
+        with self.cv:
+            n_status, n_out = len(self.status), len(self.out)
+        self.cmd.publish(twist(v, w))
+        answered = wait_until(
+            self.cv,
+            lambda: len(self.status) > n_status and len(self.out) > n_out,
+            WAIT_S,
+        )
+        self.assertTrue(answered, f"command ({v}, {w}) not answered")
+        with self.cv:
+            s, out = self.status[n_status], self.out[n_out]
+        same = [
+            a == b or (math.isnan(a) and math.isnan(b))
+            for a, b in zip(vw(s.requested), (v, w))
+        ]
+        self.assertTrue(
+            all(same), f"status of {vw(s.requested)} for the command ({v}, {w})"
+        )
+        return s, out
+
     def inputs(self, t, points):
-        self.clock.publish(Clock(clock=rospy.Time.from_sec(t)))
+        """Odometry (hovering at 1.5 m, 1 m/s forward) and a cloud of time t, the clock at t;
+        returns once the filter has them: a harmless command is answered at t, not STALE."""
+        self.set_time(t)
         odom = Odometry()
         odom.header.stamp, odom.header.frame_id = rospy.Time.from_sec(t), "odom"
         odom.pose.pose.position.z = 1.5
@@ -72,40 +128,73 @@ class SafetyFilterNodeletTest(unittest.TestCase):
         odom.twist.twist.linear.x = 1.0
         self.odom.publish(odom)
         self.cloud.publish(cloud(points, t))
-        time.sleep(0.2)
+        return self.answered_at(
+            t, lambda s: s.action != SafetyStatus.STALE, "fresh inputs"
+        )
 
-    def command(self, v, w=0.0):
-        with self.cv:
-            n = len(self.status)
-        self.cmd.publish(Twist(linear=_v(v, 0, 0), angular=_v(0, 0, w)))
-        with self.cv:
-            self.assertTrue(self.cv.wait_for(lambda: len(self.status) > n, timeout=5.0))
-            return self.status[n]
+    def answered_at(self, t, accept, what):
+        """Harmless commands (the clock sent at t again each time) until one is answered at the
+        filter's time t or later and `accept`s; returns its status."""
+        deadline, s = time.monotonic() + WAIT_S, None
+        while time.monotonic() < deadline:
+            self.set_time(t)
+            s, _ = self.command(*HARMLESS)
+            if s.header.stamp >= rospy.Time.from_sec(t) and accept(s):
+                return s
+            time.sleep(POLL_S)  # poll period
+        self.fail(f"no {what} at t = {t}: last {s.action} at {s.header.stamp.to_sec()}")
 
     def test_1_free_command_passes(self):
-        self.inputs(1.0, [(8.0, 3.0, 0.0)])
-        s = self.command(1.0, 0.1)
+        self.inputs(1.0, FREE)
+        s, out = self.command(1.0, 0.1)
         self.assertEqual(s.action, SafetyStatus.PASSED)
-        self.assertAlmostEqual(s.applied.linear.x, 1.0)
-        self.assertAlmostEqual(s.applied.angular.z, 0.1)
+        self.assertEqual(vw(s.applied), (1.0, 0.1))
+        self.assertEqual(vw(out), (1.0, 0.1))
+
+    def test_2_command_into_a_wall_is_changed(self):
+        mapped = self.inputs(2.0, WALL)
+        # Mapped: the near stop's sweep now has an obstacle in reach (inf while nothing is).
+        self.assertTrue(
+            math.isfinite(mapped.min_clearance_m), "the wall is not in the map"
+        )
+        self.assertLess(mapped.min_clearance_m, WALL_X)
+        s, out = self.command(1.0, 0.0)
+        self.assertIn(
+            s.action,
+            (SafetyStatus.MODIFIED, SafetyStatus.STOPPED),
+            f"a command into the wall {WALL_X} m ahead: action {s.action}",
+        )
+        self.assertNotEqual(vw(s.applied), (1.0, 0.0))
+        self.assertEqual(vw(out), vw(s.applied), "cmd_vel is not what the status says")
+        if s.action == SafetyStatus.MODIFIED:
+            # A nearer change (slower or turning) whose manoeuvre keeps the clearance.
+            self.assertGreaterEqual(s.min_clearance_m, D_COLL)
+        else:
+            self.assertEqual(vw(out), (0.0, 0.0))
 
     def test_3_stale_inputs_stop_the_uav(self):
-        self.clock.publish(Clock(clock=rospy.Time.from_sec(5.0)))  # inputs are 3 s old
-        time.sleep(0.2)
-        s = self.command(1.0)
+        # The inputs of t = 2 are 3 s old at 5 (stale after 0.5 s): once the filter's clock reads
+        # 5 (a status stamped 5), the next command must be answered STALE with a stop.
+        self.answered_at(5.0, lambda s: True, "status")
+        s, out = self.command(1.0)
         self.assertEqual(s.action, SafetyStatus.STALE)
-        self.assertEqual((s.applied.linear.x, s.applied.angular.z), (0.0, 0.0))
+        self.assertEqual(vw(s.applied), (0.0, 0.0))
+        self.assertEqual(vw(out), (0.0, 0.0))
 
     def test_4_non_finite_command_is_replaced_by_zero(self):
-        self.inputs(6.0, [(8.0, 3.0, 0.0)])
-        s = self.command(float("nan"))
-        self.assertEqual((s.applied.linear.x, s.applied.angular.z), (0.0, 0.0))
-
-
-def _v(x, y, z):
-    from geometry_msgs.msg import Vector3
-
-    return Vector3(x, y, z)
+        # Fresh odometry and cloud (the harmless commands before and after are not STALE): the
+        # NaN is the only reason to stop, and the filter says so (STOPPED by the command's
+        # validation, not STALE).
+        self.inputs(6.0, FREE)
+        s, out = self.command(float("nan"))
+        self.assertEqual(s.action, SafetyStatus.STOPPED)
+        self.assertEqual(vw(s.applied), (0.0, 0.0))
+        self.assertEqual(vw(out), (0.0, 0.0))
+        after, _ = self.command(*HARMLESS)
+        self.assertNotEqual(
+            after.action, SafetyStatus.STALE, "inputs went stale meanwhile"
+        )
+        self.assertLess(after.header.stamp.to_sec(), 6.5)
 
 
 if __name__ == "__main__":
