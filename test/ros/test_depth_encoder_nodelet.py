@@ -3,7 +3,6 @@
 
 import json
 import threading
-import time
 import unittest
 
 import numpy as np
@@ -12,6 +11,8 @@ import rostest
 import torch
 from sensor_msgs.msg import Image
 from uav_fusion_nav.msg import DepthFeatures
+
+from rostest_helpers import wait_connected
 
 
 def image(depth, encoding="32FC1", stamp=1.0):
@@ -31,11 +32,10 @@ class DepthEncoderNodeletTest(unittest.TestCase):
     def setUpClass(cls):
         cls.features = []
         cls.cv = threading.Condition()
-        rospy.Subscriber("depth_features", DepthFeatures, cls.on_features)
+        sub = rospy.Subscriber("depth_features", DepthFeatures, cls.on_features)
         cls.pub = rospy.Publisher("camera/depth/image_rect_raw", Image, queue_size=5)
-        deadline = time.monotonic() + 30
-        while cls.pub.get_num_connections() == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
+        # Both directions: the nodelet hears the images and the test its features.
+        wait_connected(publishers=(cls.pub,), subscribers=(sub,))
         model_dir = rospy.get_param("~model_dir")
         cls.encoder = torch.jit.load(f"{model_dir}/depth_encoder.pt")
         cls.model_id = json.loads(open(f"{model_dir}/manifest.json").read())["model_id"]
