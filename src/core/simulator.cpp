@@ -248,8 +248,8 @@ void Simulator::updateProgressGeometry(const UavState& s) {
   progress_theta_ = theta_diff_;
   const double h = goal_field_.config().resolution_m;
   if (d_m_ < 2.0 * h) return;
-  const double gx = goal_field_.goalDistance(s.x_m + h, s.y_m) - goal_field_.goalDistance(s.x_m - h, s.y_m);
-  const double gy = goal_field_.goalDistance(s.x_m, s.y_m + h) - goal_field_.goalDistance(s.x_m, s.y_m - h);
+  auto field = [&](double dx, double dy) { return goal_field_.goalDistance(s.x_m + dx, s.y_m + dy); };
+  const double gx = field(h, 0.0) - field(-h, 0.0), gy = field(0.0, h) - field(0.0, -h);
   if (!std::isfinite(gx) || !std::isfinite(gy) || std::hypot(gx, gy) < 1e-6) return;
   progress_theta_ = wrapAngle(std::atan2(-gy, -gx) - s.yaw_rad);
 }
