@@ -1,15 +1,22 @@
 #!/usr/bin/python3
-"""rostest: the policy nodelet decides once per input set, stops on stale inputs, drops bad ones."""
+"""rostest: the policy nodelet decides once per input set, stops on stale inputs, drops bad ones.
+
+Every input set carries a stamp of its own and each check reads the decision of that stamp
+(DecisionStats.header.stamp is the newest input stamp of the set it decided on). That nothing was
+decided on a set is proven by the decision of a later good set arriving with no decision of the
+first set's stamp before it (one connection, in order); a dropped input is first seen dropped by
+its cause on /diagnostics (period 0.2 s in the launch), so the sets reach the nodelet in order.
+"""
 
 import json
 import threading
-import time
 import unittest
 
 import numpy as np
 import rospy
 import rostest
 import torch
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
@@ -18,6 +25,8 @@ from uav_fusion_nav.msg import DecisionStats, DepthFeatures
 
 from rostest_helpers import wait_connected, wait_until
 
+WAIT_S = 20.0  # s of wall time: the bound on any one wait
+
 
 class PolicyNodeletTest(unittest.TestCase):
     @classmethod
@@ -25,7 +34,9 @@ class PolicyNodeletTest(unittest.TestCase):
         cls.clock = rospy.Publisher("/clock", Clock, queue_size=10)
         cls.set_time(1.0)
         cls.cmds, cls.stats = [], []
+        cls.diag = []  # values of each policy status on /diagnostics
         cls.cv = threading.Condition()
+        rospy.Subscriber("/diagnostics", DiagnosticArray, cls.on_diagnostics)
         cmd_sub = rospy.Subscriber("cmd_vel_raw", Twist, cls.on, callback_args=cls.cmds)
         stats_sub = rospy.Subscriber(
             "decision_stats", DecisionStats, cls.on, callback_args=cls.stats
@@ -64,6 +75,32 @@ class PolicyNodeletTest(unittest.TestCase):
             store.append(msg)
             cls.cv.notify_all()
 
+    @classmethod
+    def on_diagnostics(cls, msg):
+        with cls.cv:
+            for s in msg.status:
+                if s.name.startswith("policy"):
+                    cls.diag.append({kv.key: kv.value for kv in s.values})
+            cls.cv.notify_all()
+
+    def dropped(self, topic, cause):
+        """The nodelet's latest count of messages on `topic` dropped for `cause` (0 before any)."""
+        with self.cv:
+            values = self.diag[-1] if self.diag else {}
+            return int(values.get(f"{topic}: dropped ({cause})", 0))
+
+    def decisions_of(self, stamp):
+        """The decisions (not the watchdog's stale zero commands) on the inputs of `stamp`."""
+        with self.cv:
+            return [s for s in self.stats if not s.stale and s.header.stamp == stamp]
+
+    def wait_decision(self, t):
+        """Waits for the decision on the inputs of time `t` and returns it."""
+        stamp = rospy.Time.from_sec(t)
+        got = wait_until(self.cv, lambda: self.decisions_of(stamp), WAIT_S)
+        self.assertTrue(got, f"no decision on the inputs of t = {t}")
+        return got[0]
+
     def inputs(self, t, bins=128, model_id=None):
         stamp = rospy.Time.from_sec(t)
         scan = LaserScan(ranges=[5.0] * bins, range_max=10.0)
@@ -84,16 +121,9 @@ class PolicyNodeletTest(unittest.TestCase):
         ):
             pub.publish(msg)
 
-    def wait_n(self, store, n, timeout=5.0):
-        with self.cv:
-            return self.cv.wait_for(lambda: len(store) >= n, timeout=timeout)
-
     def test_1_one_decision_per_input_set_equal_to_the_model(self):
         self.send(1.0)
-        self.assertTrue(self.wait_n(self.stats, 1), "no decision")
-        time.sleep(0.3)
-        self.assertEqual(len(self.stats), 1)  # one decision for one stamp
-        s = self.stats[0]
+        s = self.wait_decision(1.0)
         self.assertFalse(s.stale)
         # state: d = 10 / 30, theta 0 -> sin 0.5, cos 1.0; v = w = 0 -> 0.5
         state = torch.tensor([[10 / 30, 0.5, 1.0, 0.5, 0.5]])
@@ -104,23 +134,36 @@ class PolicyNodeletTest(unittest.TestCase):
         np.testing.assert_allclose(
             [s.command.linear.x, s.command.angular.z], a, atol=1e-5
         )
+        # The same set heard again (each message re-delivered) is no new set: no second decision.
+        # On each topic the repeat comes before the set of t = 1.2, so once the decision of 1.2 is
+        # in, a decision on the repeat would be in too.
+        self.send(1.0)
+        self.send(1.2)
+        self.wait_decision(1.2)
+        self.assertEqual(len(self.decisions_of(rospy.Time.from_sec(1.0))), 1)
 
     def test_2_inputs_of_the_wrong_size_or_model_are_dropped(self):
-        def decisions():  # the watchdog's stale (zero) commands do not count
-            with self.cv:
-                return [s for s in self.stats if not s.stale]
-
-        n = len(decisions())
-        self.send(2.0, bins=64)
-        time.sleep(0.5)
-        self.send(2.4, model_id="another_model")
-        time.sleep(0.5)
-        self.assertEqual(len(decisions()), n, "decided on bad inputs")
+        # Each bad set: its bad message is seen dropped for its cause before the next set goes.
+        for t, kw, topic, cause in (
+            (2.0, {"bins": 64}, "/scan_128", "size"),
+            (2.4, {"model_id": "another_model"}, "/depth_features", "model_id"),
+        ):
+            before = self.dropped(topic, cause)
+            self.send(t, **kw)
+            counted = wait_until(
+                self.cv,
+                lambda topic=topic, cause=cause, before=before: self.dropped(topic, cause)
+                > before,
+                WAIT_S,
+            )
+            self.assertTrue(counted, f"t = {t}: no drop on {topic} ({cause}) reported")
+        # The next good set is decided on, and no bad set was before it.
         self.send(2.8)
-        deadline = time.monotonic() + 5
-        while len(decisions()) == n and time.monotonic() < deadline:
-            time.sleep(0.05)
-        self.assertEqual(len(decisions()), n + 1)
+        self.assertFalse(self.wait_decision(2.8).stale)
+        for t in (2.0, 2.4):
+            self.assertEqual(
+                self.decisions_of(rospy.Time.from_sec(t)), [], f"decided on the bad set of {t}"
+            )
 
     def test_3_stale_inputs_send_zero_velocity(self):
         with self.cv:
@@ -135,7 +178,7 @@ class PolicyNodeletTest(unittest.TestCase):
         good = wait_until(
             self.cv,
             lambda: first(self.stats, n_stats, lambda s: s.header.stamp == last),
-            5.0,
+            WAIT_S,
         )
         self.assertIsNotNone(good, "no decision on the inputs of t = 3.0")
         self.assertFalse(good.stale, "the decision on fresh inputs is flagged stale")
