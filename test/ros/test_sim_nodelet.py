@@ -2,7 +2,10 @@
 """rostest: the sim nodelet publishes what it promises and steps in lockstep like the core.
 
 The graph runs on sim time (/use_sim_time) and the sim only advances when commanded, so every wait
-here is on the wall clock (time.sleep / Condition timeouts), never rospy.sleep.
+here is on the wall clock (Condition timeouts), never rospy.sleep. Sim time only grows (a reset
+starts the next episode one decision later), so a stamp names one state: the lockstep republish
+timer (republish_period_s, short in the launch) may send a state again with its stamp, and each
+step waits for the status of a newer stamp than the state it commanded from.
 """
 
 import os
@@ -23,6 +26,10 @@ from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 from uav_fusion_nav.msg import EpisodeStatus
 from uav_fusion_nav.srv import ResetEpisode
 
+from rostest_helpers import wait_connected, wait_until
+
+WAIT_S = 20.0  # s of wall time: the bound on any one wait
+
 TOPICS = {
     "velodyne_points": PointCloud2,
     "camera/depth/image_rect_raw": Image,
@@ -32,6 +39,7 @@ TOPICS = {
     "episode": EpisodeStatus,
     "/clock": Clock,
 }
+SENSORS = ("velodyne_points", "camera/depth/image_rect_raw")
 
 
 class SimNodeletTest(unittest.TestCase):
@@ -40,7 +48,7 @@ class SimNodeletTest(unittest.TestCase):
         cls.latest = {}
         cls.counts = {}
         cls.statuses = []  # every EpisodeStatus, in order
-        cls.cloud_stamps = []  # stamps of every velodyne_points message
+        cls.sensor_stamps = {t: [] for t in SENSORS}  # stamps of every sensor frame, in order
         cls.cv = threading.Condition()
         cls.subs = [
             rospy.Subscriber(t, k, cls.on_msg, callback_args=t)
@@ -51,9 +59,8 @@ class SimNodeletTest(unittest.TestCase):
         cls.reset_srv = rospy.ServiceProxy("reset_episode", ResetEpisode)
         cls.tf_buffer = tf2_ros.Buffer()
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
-        deadline = time.monotonic() + 30
-        while cls.cmd.get_num_connections() == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
+        # Both directions: the sim hears the commands, the test every topic.
+        wait_connected(publishers=(cls.cmd,), subscribers=cls.subs)
 
     @classmethod
     def on_msg(cls, msg, topic):
@@ -62,8 +69,8 @@ class SimNodeletTest(unittest.TestCase):
             cls.counts[topic] = cls.counts.get(topic, 0) + 1
             if topic == "episode":
                 cls.statuses.append(msg)
-            if topic == "velodyne_points":
-                cls.cloud_stamps.append(msg.header.stamp)
+            if topic in SENSORS:
+                cls.sensor_stamps[topic].append(msg.header.stamp)
             cls.cv.notify_all()
 
     def wait_for(self, pred, timeout=10.0, what="condition"):
@@ -71,35 +78,53 @@ class SimNodeletTest(unittest.TestCase):
             ok = self.cv.wait_for(pred, timeout=timeout)
         self.assertTrue(ok, f"timed out waiting for {what}")
 
-    def reset(self, scenario="", seed=3, index=0):
+    def status_after(self, stamp, since=0):
+        """The first EpisodeStatus (from index `since` on) of a state newer than `stamp`."""
         with self.cv:
-            n = len(self.statuses)
+            return next(
+                (s for s in self.statuses[since:] if s.header.stamp > stamp), None
+            )
+
+    def reset(self, scenario="", seed=3, index=0):
         res = self.reset_srv(scenario, seed, index)
-        # the reset's own status, not an earlier step-0 status of the same index
-        self.wait_for(
-            lambda: len(self.statuses) > n
-            and self.latest["episode"].step == 0
-            and self.latest["episode"].episode_index == index,
-            what="reset status",
-        )
+        if res.success:
+            # The reset's own status (the response's stamp), not a step-0 status of an earlier
+            # episode of the same index.
+            stamp = res.status.header.stamp
+            self.wait_for(
+                lambda: any(s.header.stamp == stamp for s in self.statuses),
+                what="reset status",
+            )
+            self.current = res.status
         return res
 
     def step(self, v, w):
-        """Sends one command and waits until the episode status shows the next step."""
+        """Sends one command from the current state and returns the status of the state it
+        gave: the first of a newer stamp (a republished state, its stamp again, is not)."""
+        prev = self.current
         with self.cv:
-            before = self.statuses[-1].step
             n = len(self.statuses)
         self.cmd.publish(Twist(linear=_vec(v, 0, 0), angular=_vec(0, 0, w)))
-        self.wait_for(lambda: len(self.statuses) > n, what="a step after cmd_vel")
-        with self.cv:
-            status = self.statuses[
-                n
-            ]  # (a finished episode's reset status may follow it)
-        self.assertEqual(status.step, before + 1)
+        status = wait_until(
+            self.cv, lambda: self.status_after(prev.header.stamp, n), WAIT_S
+        )
+        self.assertIsNotNone(status, "no step after cmd_vel")
+        self.assertEqual(status.step, prev.step + 1)
+        self.assertEqual(status.episode_index, prev.episode_index)
+        self.current = status
         return status
 
+    def frames_of(self, stamp):
+        """The sensor topics that had a frame of `stamp`."""
+        with self.cv:
+            return [t for t in SENSORS if stamp in self.sensor_stamps[t]]
+
+    def wait_frames(self, stamp, what):
+        got = wait_until(self.cv, lambda: len(self.frames_of(stamp)) == len(SENSORS), WAIT_S)
+        self.assertTrue(got, f"{what}: frames only on {self.frames_of(stamp)}")
+
     def test_1_topics_types_frames_encodings_stamps(self):
-        self.reset()
+        res = self.reset()
         self.wait_for(
             lambda: all(t in self.latest for t in TOPICS),
             timeout=15,
@@ -123,22 +148,27 @@ class SimNodeletTest(unittest.TestCase):
         self.assertEqual(
             (odom.header.frame_id, odom.child_frame_id), ("odom", "base_link")
         )
-        # All data of one step carries the sim clock's stamp (topics arrive on separate
-        # connections: wait until the reset's messages have all arrived, then compare).
+        # All data of one step carries the sim clock's stamp: the reset's (the state stays until
+        # a command; topics arrive on separate connections, /clock too, so wait for each).
         step_topics = (
             "velodyne_points",
             "camera/depth/image_rect_raw",
+            "camera/depth/camera_info",
             "odom",
             "episode",
         )
+
+        def stamps():
+            with self.cv:
+                got = {t: self.latest[t].header.stamp for t in step_topics}
+                got["/clock"] = self.latest["/clock"].clock
+                return got
+
         self.wait_for(
-            lambda: len({self.latest[t].header.stamp for t in step_topics}) == 1,
-            timeout=5,
-            what="one step's messages",
+            lambda: set(stamps().values()) == {res.status.header.stamp},
+            timeout=WAIT_S,
+            what=f"the reset's messages (stamp {res.status.header.stamp.to_sec()})",
         )
-        stamp = self.latest["/clock"].clock
-        for t in step_topics:
-            self.assertEqual(self.latest[t].header.stamp, stamp, t)
         self.assertEqual(self.latest["goal"].header.frame_id, "odom")
 
     def test_2_tf_tree(self):
@@ -165,8 +195,7 @@ class SimNodeletTest(unittest.TestCase):
 
     def test_3_lockstep_matches_python_bindings(self):
         """The ROS door and the Python door onto the core give the same episode."""
-        self.reset(seed=3, index=2)
-        clock0 = self.latest["episode"].header.stamp.to_sec()  # the reset status
+        clock0 = self.reset(seed=3, index=2).status.header.stamp.to_sec()
         sim = core.Simulator(
             core.load_sim_config(rospy.get_param("~config")),
             core.load_scenario(rospy.get_param("~scenario_file")),
@@ -195,27 +224,30 @@ class SimNodeletTest(unittest.TestCase):
     def test_3b_last_step_has_no_sensor_frames(self):
         """In lockstep every command steps the sim: a decision on an episode's final observation
         would become the next episode's first command, so that observation has no sensor frames."""
-        self.reset(seed=3, index=4)
+        start = self.reset(seed=3, index=4).status.header.stamp
+        # Each running state has its cloud and depth image; waiting for them before the next
+        # command (as the stack does) keeps at most one state's frames in flight.
+        self.wait_frames(start, "the reset")
+        running = 0
         for _ in range(70):  # straight on into mission 1's obstacle at (-3, 0.5)
             status = self.step(1.0, 0.0)
             if status.outcome != EpisodeStatus.RUNNING:
                 break
+            running += 1
+            self.wait_frames(status.header.stamp, f"step {status.step}")
         self.assertNotEqual(status.outcome, EpisodeStatus.RUNNING)
-        time.sleep(0.5)
-        with self.cv:
-            clouds = set(self.cloud_stamps)
-            running = [
-                s.header.stamp
-                for s in self.statuses
-                if s.episode_index == 4
-                and s.outcome == EpisodeStatus.RUNNING
-                and s.step > 0
-            ]
-        self.assertNotIn(status.header.stamp, clouds)
-        self.assertGreater(len(running), 5)
-        self.assertTrue(
-            all(t in clouds for t in running[-5:])
-        )  # running steps do have clouds
+        self.assertGreater(running, 5)
+        last = status.header.stamp
+        # The next episode starts (auto_reset) one decision later, with frames. Each topic comes
+        # in order: once it has a frame newer than the last state, a frame of that state would
+        # have come before.
+        later = wait_until(
+            self.cv,
+            lambda: all(any(t > last for t in self.sensor_stamps[s]) for s in SENSORS),
+            WAIT_S,
+        )
+        self.assertTrue(later, "no frames of the next episode")
+        self.assertEqual(self.frames_of(last), [], "the episode's last state has frames")
 
     def test_4_reset_service(self):
         res = self.reset(seed=5, index=7)
