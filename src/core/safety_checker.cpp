@@ -19,6 +19,7 @@ void SafetyConfig::validate() const {
   requireInRange("safety.horizon_s", horizon_s, 0.1, 10.0);
   requireInRange("safety.min_clearance_m", min_clearance_m, 0.0, 10.0);
   requireInRange("safety.margin_m", margin_m, 0.0, 5.0);
+  requireInRange("safety.scan_margin_m", scan_margin_m, 0.0, 1.0);
   requireInRange("safety.reverse_mps", reverse_mps, 0.0, 5.0);
   if (speed_scales.empty()) throw ConfigError("safety.speed_scales", "at least one scale is needed");
   for (double s : speed_scales) requireInRange("safety.speed_scales", s, 0.0, 1.0);
@@ -39,7 +40,14 @@ SafetyChecker::SafetyChecker(const SafetyConfig& config, const UavConfig& uav)
   const double travel =
       uav_.v_max_mps * (config_.horizon_s + uav_.v_max_mps / uav_.accel_max_mps2 + 2 * uav_.dt_s);
   reach_m_ = travel + requiredClearance() + config_.resolution_m;
-  near_.reserve(4096);
+  // Keys of x - reach and x + reach differ by at most ceil(2 reach / resolution) (+1 of rounding).
+  window_ = static_cast<int>(std::ceil(2 * reach_m_ / config_.resolution_m)) + 2;
+  col_of_.assign(static_cast<size_t>(window_) * window_, 0);
+  near_.reserve(8192);
+  cols_.reserve(8192);
+  pts_.reserve(16384);  // a VLP-16 scan at 0.4 deg has 14,400 points
+  scan_.reserve(16384);
+  scan_col_.reserve(16384);
 }
 
 SafetyChecker::~SafetyChecker() = default;
@@ -69,25 +77,113 @@ size_t SafetyChecker::occupiedVoxels() const {
   return n;
 }
 
-void SafetyChecker::gatherNear(double x, double y, double altitude_m) const {
+void SafetyChecker::gatherNear(double x, double y, double altitude_m,
+                               const ScanPoints& scan) const {
   near_.clear();
-  const double h = 0.5 * config_.resolution_m;
+  pts_.clear();
+  scan_.clear();
+  scan_col_.clear();
+  cols_.clear();
+  const double res = config_.resolution_m, h = 0.5 * res;
+  const octomap::key_type kx0 = tree_->coordToKey(x - reach_m_);
+  const octomap::key_type ky0 = tree_->coordToKey(y - reach_m_);
+  auto column = [&](octomap::key_type kx, octomap::key_type ky) -> int {
+    const int i = static_cast<int>(kx) - kx0, j = static_cast<int>(ky) - ky0;
+    return i >= 0 && j >= 0 && i < window_ && j < window_ ? i * window_ + j : -1;
+  };
+  // The scan's points within reach that insertCloud maps, grouped by voxel column (counting sort
+  // over the columns they fall in): each column becomes one cell of near_ whose footprint bounds
+  // its points' clearance from below.
+  if (scan.xyz) {
+    const double oz = scan.origin_z_m;
+    for (size_t i = 0; i < scan.num_points; ++i) {
+      const float px = scan.xyz[3 * i], py = scan.xyz[3 * i + 1], pz = scan.xyz[3 * i + 2];
+      // Within reach, and within the band as insertCloud has it (NaN fails each comparison).
+      if (!(std::abs(px - x) <= reach_m_ && std::abs(py - y) <= reach_m_)) continue;
+      if (!(std::abs(pz - oz) <= config_.band_m) || !std::isfinite(pz)) continue;
+      const double z = config_.planar ? static_cast<double>(static_cast<float>(oz)) : pz;
+      if (std::abs(z - altitude_m) > config_.band_m) continue;  // as the box query below
+      octomap::OcTreeKey key;
+      if (!tree_->coordToKeyChecked(px, py, z, key)) continue;
+      const int c = column(key[0], key[1]);
+      if (c < 0) continue;
+      uint32_t& slot = col_of_[static_cast<size_t>(c)];
+      if (slot == 0) {
+        cols_.push_back({static_cast<uint32_t>(c), static_cast<uint32_t>(near_.size()), 0, 0});
+        near_.push_back({tree_->keyToCoord(key[0]), tree_->keyToCoord(key[1]), h + 1e-6, 0, 0});
+        slot = static_cast<uint32_t>(cols_.size());
+      }
+      ++cols_[slot - 1].count;
+      scan_.push_back({px, py, key[2]});
+      scan_col_.push_back(slot - 1);
+    }
+    uint32_t begin = 0;
+    for (Column& col : cols_) {
+      near_[col.cell].begin = near_[col.cell].end = col.fill = begin;
+      begin += col.count;
+    }
+    pts_.resize(scan_.size());
+    for (size_t i = 0; i < scan_.size(); ++i) {
+      Column& col = cols_[scan_col_[i]];
+      pts_[col.fill++] = scan_[i];
+      ++near_[col.cell].end;
+    }
+  }
+  // Occupied voxels the scan has a point in are its points' cells already; the others (remembered,
+  // or larger leaves) count with their footprint.
   const octomap::point3d lo(x - reach_m_, y - reach_m_, altitude_m - config_.band_m);
   const octomap::point3d hi(x + reach_m_, y + reach_m_, altitude_m + config_.band_m);
+  const unsigned depth = tree_->getTreeDepth();
   for (auto it = tree_->begin_leafs_bbx(lo, hi); it != tree_->end_leafs_bbx(); ++it) {
-    if (tree_->isNodeOccupied(*it)) near_.push_back({it.getX(), it.getY(), std::max(h, 0.5 * it.getSize())});
+    if (!tree_->isNodeOccupied(*it)) continue;
+    if (!cols_.empty() && it.getDepth() == depth) {
+      const octomap::OcTreeKey& key = it.getKey();
+      const int c = column(key[0], key[1]);
+      if (c >= 0 && col_of_[static_cast<size_t>(c)] != 0) {
+        const Cell& cell = near_[cols_[col_of_[static_cast<size_t>(c)] - 1].cell];
+        // Planar: one layer, the column is the voxel. 3D: a point in this very voxel.
+        bool seen = config_.planar;
+        for (uint32_t k = cell.begin; k < cell.end && !seen; ++k) seen = pts_[k].kz == key[2];
+        if (seen) continue;
+      }
+    }
+    near_.push_back({it.getX(), it.getY(), std::max(h, 0.5 * it.getSize()), 0, 0});
   }
+  // Ready for the next check: the window's column slots back to empty.
+  for (const Column& col : cols_) col_of_[col.slot] = 0;
 }
 
 double SafetyChecker::clearanceAt(double x, double y) const {
-  // Distance from the body centre to each voxel's square footprint (errs low by up to a voxel).
-  double best2 = std::numeric_limits<double>::infinity();
+  // Distance from the body centre to each cell's square footprint (errs low by up to a voxel
+  // diagonal); for a column of scan points, that of its nearest point less scan_margin_m, read
+  // only where the footprint (a lower bound of it) could beat the best so far.
+  const double m = config_.scan_margin_m;
+  double best = std::numeric_limits<double>::infinity(), best2 = best;
   for (const Cell& c : near_) {
     const double dx = std::max(0.0, std::abs(c.x - x) - c.half);
     const double dy = std::max(0.0, std::abs(c.y - y) - c.half);
-    best2 = std::min(best2, dx * dx + dy * dy);
+    const double d2 = dx * dx + dy * dy;
+    if (c.begin == c.end) {
+      if (d2 < best2) {
+        best2 = d2;
+        best = std::sqrt(d2);
+      }
+      continue;
+    }
+    const double bound = best + m;
+    if (d2 >= bound * bound) continue;
+    double p2 = std::numeric_limits<double>::infinity();
+    for (uint32_t k = c.begin; k < c.end; ++k) {
+      const double ex = pts_[k].x - x, ey = pts_[k].y - y;
+      p2 = std::min(p2, ex * ex + ey * ey);
+    }
+    const double d = std::max(0.0, std::sqrt(p2) - m);
+    if (d < best) {
+      best = d;
+      best2 = d * d;
+    }
   }
-  return std::sqrt(best2);
+  return best;
 }
 
 double SafetyChecker::rolloutClearanceNear(const UavState& state, const VelocityCommand& cmd,
@@ -153,13 +249,13 @@ SafetyResult SafetyChecker::recover(const UavState& state, const VelocityCommand
 }
 
 double SafetyChecker::rolloutClearance(const UavState& state, double altitude_m,
-                                       const VelocityCommand& cmd) const {
-  gatherNear(state.x_m, state.y_m, altitude_m);
+                                       const VelocityCommand& cmd, const ScanPoints& scan) const {
+  gatherNear(state.x_m, state.y_m, altitude_m, scan);
   return rolloutClearanceNear(state, cmd);
 }
 
 SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
-                                  const VelocityCommand& requested) const {
+                                  const VelocityCommand& requested, const ScanPoints& scan) const {
   SafetyResult r;
   r.applied = requested;
   if (!config_.enabled) {
@@ -171,7 +267,7 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
   // safe if its rollout never comes closer than the UAV is now. Requiring the full clearance there
   // would reject every command, stopping included, and hold the UAV on the spot for the rest of
   // the episode.
-  gatherNear(state.x_m, state.y_m, altitude_m);
+  gatherNear(state.x_m, state.y_m, altitude_m, scan);
   const double now = clearanceAt(state.x_m, state.y_m);
   const double need = std::min(requiredClearance(), now);
   r.min_clearance_m = rolloutClearanceNear(state, requested);

@@ -1,6 +1,7 @@
 // cmd_vel_raw + velodyne_points + odom -> cmd_vel: a thin shell over core::SafetyChecker (OctoMap
-// built from the clouds, rollouts with the simulator's kinematic model). `enabled: false` makes it
-// a pass-through so the raw planner can be evaluated; stale inputs stop the UAV. Every input goes
+// built from the clouds, rollouts with the simulator's kinematic model; the check also reads the
+// last mapped cloud's points while it is the latest). `enabled: false` makes it a pass-through so
+// the raw planner can be evaluated; stale inputs stop the UAV. Every input goes
 // through its validator (InputGuard): a bad cloud or odom is dropped (and goes stale), a bad
 // command is answered with zero. Time running back by more than 1 s resets map and inputs.
 #include <geometry_msgs/Twist.h>
@@ -41,6 +42,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       const SimConfig sim = parseSimConfig(ros_params::getTree(pnh, "sim"), "ROS parameters");
       uav = sim.uav;
       c.min_clearance_m = sim.episode.d_coll_m;  // what the simulator calls a collision
+      c.scan_margin_m = 2.0 * sim.lidar.noise_std_m;  // the next scan's returns may fall short
       ros_params::get(pnh, "enabled", c.enabled);
       ros_params::get(pnh, "resolution_m", c.resolution_m);
       ros_params::get(pnh, "max_range_m", c.max_range_m);
@@ -49,6 +51,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       ros_params::get(pnh, "horizon_s", c.horizon_s);
       ros_params::get(pnh, "min_clearance_m", c.min_clearance_m);
       ros_params::get(pnh, "margin_m", c.margin_m);
+      ros_params::get(pnh, "scan_margin_m", c.scan_margin_m);
       ros_params::get(pnh, "reverse_mps", c.reverse_mps);
       ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
       ros_params::get(pnh, "odom_frame", odom_frame_);
@@ -88,8 +91,9 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     });
     health_->start();
     NODELET_INFO("safety_filter: %s, OctoMap %.2f m, horizon %.1f s, keeps %.2f m from mapped "
-                 "obstacles", c.enabled ? "enabled" : "pass-through", c.resolution_m, c.horizon_s,
-                 checker_->requiredClearance());
+                 "obstacles (%.3f m more from the latest scan's points)",
+                 c.enabled ? "enabled" : "pass-through", c.resolution_m, c.horizon_s,
+                 checker_->requiredClearance(), c.scan_margin_m);
   }
 
   void onEpisode(const EpisodeStatusConstPtr& msg) {
@@ -147,10 +151,12 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     tf2::doTransform(*msg, world, t);
     // Each of x, y, z at its own offset (it[1], it[2] after an "x" iterator read the 4 and 8 bytes
     // after x, past the point when x was not first: a heap-buffer-overflow fuzz_pointcloud found).
+    xyz_stamp_ = ros::Time();  // xyz_ is the mapped cloud's again once insertCloud returned
     conversions::cloudXyz(world, &xyz_);  // NaN points (no return) are skipped there
     const auto& o = t.transform.translation;
     checker_->insertCloud(xyz_.data(), xyz_.size() / 3, o.x, o.y, o.z);
-    cloud_stamp_ = msg->header.stamp;
+    cloud_stamp_ = xyz_stamp_ = msg->header.stamp;
+    xyz_origin_z_ = o.z;
     last_cloud_ = msg;
   }
 
@@ -208,7 +214,12 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       const auto& p = odom_->pose.pose;
       UavState s{p.position.x, p.position.y, tf2::getYaw(p.orientation),
                  odom_->twist.twist.linear.x, odom_->twist.twist.angular.z};
-      r = checker_->check(s, p.position.z, {msg->linear.x, msg->angular.z});
+      // The map's latest cloud, as points: where it sees an obstacle, the clearance is exact.
+      ScanPoints scan;
+      if (!xyz_stamp_.isZero() && xyz_stamp_ == cloud_stamp_) {
+        scan = {xyz_.data(), xyz_.size() / 3, xyz_origin_z_};
+      }
+      r = checker_->check(s, p.position.z, {msg->linear.x, msg->angular.z}, scan);
       if (r.action == SafetyAction::kModified || r.action == SafetyAction::kStopped) {
         NODELET_DEBUG("safety_filter: %s (%.2f, %.2f) -> (%.2f, %.2f), clearance %.2f m",
                       r.action == SafetyAction::kModified ? "modified" : "stopped", msg->linear.x,
@@ -249,7 +260,9 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   ros::Time cloud_stamp_;
   sensor_msgs::PointCloud2ConstPtr pending_cloud_, last_cloud_;
   ros::Time episode_start_;
-  std::vector<float> xyz_;
+  std::vector<float> xyz_;  // the last mapped cloud in odom_frame (stamp xyz_stamp_, sensor at z)
+  ros::Time xyz_stamp_;
+  double xyz_origin_z_ = 0.0;
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher cmd_pub_, status_pub_;

@@ -112,8 +112,8 @@ TEST(SafetyChecker, PlanarMapIsOneLayerAndKeepsWhatLiesLowInTheBand) {
 
 TEST(SafetyChecker, WithPerfectSensingNoCollisionGetsThrough) {
   // A reckless decision maker (full speed, random yaw rates) behind the checker, which maps the
-  // simulator's own LiDAR clouds: over many cluttered episodes, not one collision, with the band
-  // mapped on the sensor plane (the default) and in 3D.
+  // simulator's own LiDAR clouds and checks against the latest one's points: over many cluttered
+  // episodes, not one collision, with the band mapped on the sensor plane (the default) and in 3D.
   for (const bool planar : {true, false}) {
     SCOPED_TRACE(planar ? "planar" : "3d");
     SimConfig cfg = testing::noiselessConfig();
@@ -122,6 +122,7 @@ TEST(SafetyChecker, WithPerfectSensingNoCollisionGetsThrough) {
     SafetyConfig sc_cfg;
     sc_cfg.planar = planar;
     sc_cfg.min_clearance_m = cfg.episode.d_coll_m;
+    sc_cfg.scan_margin_m = 2 * cfg.lidar.noise_std_m;  // as the nodelet: 0, the points are exact
     SafetyChecker checker(sc_cfg, cfg.uav);
     Rng rng(42);
     std::vector<float> xyz;
@@ -135,7 +136,10 @@ TEST(SafetyChecker, WithPerfectSensingNoCollisionGetsThrough) {
         const SensorPose pose = sensorPose(cfg.lidar.mount, u.x_m, u.y_m, cfg.uav.altitude_m, u.yaw_rad);
         lidarToWorld(pose, sim.lidarPoints(), &xyz);
         checker.insertCloud(xyz.data(), xyz.size() / 3, pose.x_m, pose.y_m, pose.z_m);
-        const SafetyResult s = checker.check(u, cfg.uav.altitude_m, {1.0, rng.uniform(-1.0, 1.0)});
+        // The scan passed as the nodelet passes it: exact where it sees, footprints elsewhere.
+        const ScanPoints scan{xyz.data(), xyz.size() / 3, pose.z_m};
+        const SafetyResult s =
+            checker.check(u, cfg.uav.altitude_m, {1.0, rng.uniform(-1.0, 1.0)}, scan);
         modified += s.action != SafetyAction::kPassed;
         ++decisions;
         r = sim.step(s.applied.v_mps, s.applied.w_radps);
@@ -191,6 +195,110 @@ TEST(SafetyChecker, InsideTheClearanceFacingAPoleItBacksOff) {
   SafetyChecker held(no_reverse, UavConfig{});
   held.insertCloud(pole.data(), pole.size() / 3, 0, 0, 1.5);
   EXPECT_GE(held.check(at_rest, 1.5, {1.0, 0.2}).applied.v_mps, 0.0);  // without it: no escape back
+}
+
+/// Points on a pole of radius r centred at (cx, cy), z in [1, 2] (every 0.01 rad around it).
+std::vector<float> pole(double cx, double cy, double r = 0.1) {
+  std::vector<float> pts;
+  for (double a = 0; a < 6.283; a += 0.01)
+    for (double z = 1.0; z <= 2.0; z += 0.1)
+      pts.insert(pts.end(), {float(cx + r * std::cos(a)), float(cy + r * std::sin(a)), float(z)});
+  return pts;
+}
+
+TEST(SafetyChecker, WhereTheScanSeesThePoleTheClearanceIsExact) {
+  // Flying past a pole whose surface comes to 1.05 m (abeam at the end of the manoeuvre): its
+  // nearest points lie at y = 1.09, in the voxel row [1.0, 1.1), whose footprint is 0.96 m from
+  // the path. Against the footprint the UAV is inside d_coll already and the command closes in
+  // (so it is changed, and with a policy that keeps asking for it, the UAV is held: validation/
+  // forest timed out so); against the scan's points it keeps 1.05 m and passes.
+  SafetyConfig c;
+  c.scan_margin_m = 0.0;  // noiseless points
+  SafetyChecker sc(c, UavConfig{});
+  const auto pts = pole(0.30, 1.19);
+  sc.insertCloud(pts.data(), pts.size() / 3, 0.04, 0.04, 1.5);
+  const ScanPoints scan{pts.data(), pts.size() / 3, 1.5};
+  UavState s;
+  s.x_m = s.y_m = 0.04;
+  s.v_mps = 0.5;
+  const VelocityCommand past{0.5, 0.0};
+  const double exact = sc.rolloutClearance(s, 1.5, past, scan);
+  EXPECT_NEAR(exact, 1.05, 0.005);
+  EXPECT_GT(sc.rolloutClearance(s, 1.5, {0.0, 0.0}, scan), exact + 0.02);  // it does close in
+  const SafetyResult r = sc.check(s, 1.5, past, scan);
+  EXPECT_EQ(r.action, SafetyAction::kPassed);
+  EXPECT_NEAR(r.min_clearance_m, exact, 1e-9);
+  // Without the scan: the footprints, already inside the clearance, and the command is changed.
+  EXPECT_LT(sc.rolloutClearance(s, 1.5, {0.0, 0.0}), 1.0);
+  EXPECT_NEAR(sc.rolloutClearance(s, 1.5, past), 0.96, 0.005);
+  EXPECT_NE(sc.check(s, 1.5, past).action, SafetyAction::kPassed);
+  // scan_margin_m is taken off the points' clearance (not off the footprints').
+  c.scan_margin_m = 0.03;
+  SafetyChecker noisy(c, UavConfig{});
+  noisy.insertCloud(pts.data(), pts.size() / 3, 0.04, 0.04, 1.5);
+  EXPECT_NEAR(noisy.rolloutClearance(s, 1.5, past, scan), exact - 0.03, 1e-6);
+  EXPECT_EQ(noisy.check(s, 1.5, past, scan).action, SafetyAction::kPassed);
+  EXPECT_NEAR(noisy.rolloutClearance(s, 1.5, past), 0.96, 0.005);
+}
+
+TEST(SafetyChecker, RememberedVoxelsTheScanHasNoPointInKeepTheirFootprint) {
+  // A pole 0.9 m ahead was mapped by an earlier cloud; the latest one only sees a wall behind the
+  // UAV (its rays do not cross the pole). The pole still counts, with its footprint.
+  for (const bool planar : {true, false}) {
+    SCOPED_TRACE(planar ? "planar" : "3d");
+    SafetyConfig c;
+    c.planar = planar;
+    c.scan_margin_m = 0.0;
+    SafetyChecker sc(c, UavConfig{});
+    const auto ahead = pole(1.04, 0.0);  // surface at x = 0.94, in the voxel [0.9, 1.0)
+    sc.insertCloud(ahead.data(), ahead.size() / 3, 0, 0, 1.5);
+    const auto behind = wall(-2.0, -0.5, 0.5);
+    sc.insertCloud(behind.data(), behind.size() / 3, 0, 0, 1.5);
+    const ScanPoints scan{behind.data(), behind.size() / 3, 1.5};
+    const UavState at_rest;
+    EXPECT_NEAR(sc.rolloutClearance(at_rest, 1.5, {0.0, 0.0}, scan), 0.9, 1e-6);  // the footprint
+    EXPECT_NE(sc.check(at_rest, 1.5, {1.0, 0.0}, scan).action, SafetyAction::kPassed);
+  }
+  // 3D: a voxel counts as seen only if the scan has a point in that voxel, not just in its column.
+  // Low in the band (z 1.1), an obstacle was mapped at x = 1.09; the latest scan has points in
+  // the same column at x = 1.099 but at the sensor's height. The remembered voxel keeps its
+  // footprint, 0.96 m from the UAV, not the scan's 1.059 m.
+  SafetyConfig c3;
+  c3.planar = false;
+  c3.scan_margin_m = 0.0;
+  SafetyChecker sc(c3, UavConfig{});
+  std::vector<float> low, high;
+  for (double y = -0.02; y <= 0.02; y += 0.01) {
+    low.insert(low.end(), {1.09f, float(y), 1.1f});
+    high.insert(high.end(), {1.099f, float(y), 1.5f});
+  }
+  sc.insertCloud(low.data(), low.size() / 3, 0.04, 0.0, 1.5);
+  sc.insertCloud(high.data(), high.size() / 3, 0.04, 0.0, 1.5);
+  UavState s;
+  s.x_m = 0.04;
+  const ScanPoints scan{high.data(), high.size() / 3, 1.5};
+  EXPECT_NEAR(sc.rolloutClearance(s, 1.5, {0.0, 0.0}, scan), 0.96, 1e-6);
+  // Where the scan does see into the voxel, its points replace the footprint.
+  SafetyChecker seen(c3, UavConfig{});
+  seen.insertCloud(high.data(), high.size() / 3, 0.04, 0.0, 1.5);
+  EXPECT_NEAR(seen.rolloutClearance(s, 1.5, {0.0, 0.0}, scan), 1.059, 1e-5);
+  EXPECT_NEAR(seen.rolloutClearance(s, 1.5, {0.0, 0.0}), 0.96, 1e-6);
+}
+
+TEST(SafetyChecker, ScanPointsNotYetMappedCount) {
+  // Points of the scan whose voxel is not occupied in the map (here: never inserted) count too.
+  SafetyConfig c;
+  c.scan_margin_m = 0.0;
+  SafetyChecker sc(c, UavConfig{});
+  const auto pts = pole(1.04, 0.0);
+  const ScanPoints scan{pts.data(), pts.size() / 3, 1.5};
+  const UavState at_rest;
+  EXPECT_NEAR(sc.rolloutClearance(at_rest, 1.5, {0.0, 0.0}, scan), 0.94, 1e-5);
+  EXPECT_NE(sc.check(at_rest, 1.5, {1.0, 0.0}, scan).action, SafetyAction::kPassed);
+  EXPECT_EQ(sc.check(at_rest, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);  // the map is empty
+  // Points outside the band (as insertCloud filters them) and non-finite ones do not.
+  std::vector<float> ignored{1.0f, 0.0f, 0.5f, 1.0f, 0.0f, std::nanf("")};
+  EXPECT_TRUE(std::isinf(sc.rolloutClearance(at_rest, 1.5, {0.0, 0.0}, {ignored.data(), 2, 1.5})));
 }
 
 TEST(SafetyChecker, BoxedInStopsAndBypassPasses) {

@@ -7,8 +7,15 @@
 // (the map grew since the last check), a command is safe if its rollout comes no closer than the
 // UAV is now: it may leave, turn or stay, but not close in; if the requested command closes in,
 // the candidate (backing off included) whose manoeuvre ends farthest from the map is chosen.
+// Given the latest scan, the clearance is exact where that scan sees the obstacle: a voxel the
+// scan has a point in is represented by those points (less scan_margin_m, for the LiDAR's range
+// noise), not by its footprint (which errs low by up to a voxel diagonal), and so are its points
+// within reach whose voxel is not occupied (yet); remembered voxels it has no point in keep their
+// footprint.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -38,11 +45,23 @@ struct SafetyConfig {
   /// collision distance d_coll (a LiDAR return closer than that ends the episode as a collision)
   double min_clearance_m = 1.0;
   double margin_m = 0.0;             //!< metres added to min_clearance_m (and to the body radius)
+  /// metres taken off the clearance to the scan's points (ScanPoints): the LiDAR's range noise, as
+  /// the next scan's nearest return can fall short of this one's. 2 sigma of the sim's noise
+  /// (0.03 m) by default; 0: the points as measured (noiseless).
+  double scan_margin_m = 0.06;
   std::vector<double> speed_scales{1.0, 0.5, 0.25, 0.0};  //!< candidate v = scale * requested v
   std::vector<double> yaw_offsets_radps{0.0, 0.35, -0.35, 0.7, -0.7, 1.0, -1.0};  //!< w = requested + offset
   /// m/s: inside the required clearance, backing off at this speed is a candidate too (0: never)
   double reverse_mps = 0.3;
   void validate() const;
+};
+
+/// The latest scan, as passed to insertCloud (world/odom frame xyz triples, sensor height): the
+/// check reads the points of it that insertCloud maps (finite, within +-band of the sensor height).
+struct ScanPoints {
+  const float* xyz = nullptr;
+  size_t num_points = 0;
+  double origin_z_m = 0.0;
 };
 
 enum class SafetyAction : uint8_t { kPassed = 0, kModified = 1, kStopped = 2, kStale = 3, kBypass = 4 };
@@ -66,22 +85,38 @@ class SafetyChecker {
   void reset();
   /// Clearance a rollout must keep: max(min_clearance_m, UAV radius) + margin_m.
   double requiredClearance() const;
-  /// Checks `requested` from `state` at `altitude_m`.
-  SafetyResult check(const UavState& state, double altitude_m, const VelocityCommand& requested) const;
+  /// Checks `requested` from `state` at `altitude_m`. `scan`, if given, must be the cloud last
+  /// inserted: where it has points, the clearance is measured to them (see ScanPoints).
+  SafetyResult check(const UavState& state, double altitude_m, const VelocityCommand& requested,
+                     const ScanPoints& scan = {}) const;
   /// Smallest horizontal clearance (body centre to mapped surface) along the rollout of `cmd`:
   /// held for horizon_s, then braking to rest.
-  double rolloutClearance(const UavState& state, double altitude_m, const VelocityCommand& cmd) const;
+  double rolloutClearance(const UavState& state, double altitude_m, const VelocityCommand& cmd,
+                          const ScanPoints& scan = {}) const;
   size_t occupiedVoxels() const;
   const SafetyConfig& config() const { return config_; }
 
  private:
-  /// Footprint (centre x, y and half size) of an occupied voxel.
+  /// Footprint (centre x, y and half size) of a voxel column; if it holds points of the scan
+  /// (pts_[begin, end)), the clearance is theirs (less scan_margin_m) and the footprint only
+  /// bounds their distance from below.
   struct Cell {
     double x, y, half;
+    uint32_t begin, end;
   };
-  /// Collects the occupied voxels that any rollout from (x, y) can come within the required
-  /// clearance of (one OctoMap box query per check; the rollouts then only read near_).
-  void gatherNear(double x, double y, double altitude_m) const;
+  struct Point {
+    double x, y;
+    uint16_t kz;  // the point's voxel layer (3D)
+  };
+  struct Column {
+    uint32_t slot;         // its index in the window (col_of_)
+    uint32_t cell;         // its index in near_
+    uint32_t count, fill;  // points in it; where the next one goes in pts_
+  };
+  /// Collects what any rollout from (x, y) can come within the required clearance of (one
+  /// OctoMap box query per check; the rollouts then only read near_): the scan's points, grouped
+  /// by voxel column, and the footprints of the occupied voxels the scan has no point in.
+  void gatherNear(double x, double y, double altitude_m, const ScanPoints& scan) const;
   double clearanceAt(double x, double y) const;
   /// `end_clearance`, if given: the clearance where the manoeuvre comes to rest.
   double rolloutClearanceNear(const UavState& state, const VelocityCommand& cmd,
@@ -98,7 +133,13 @@ class SafetyChecker {
   UavConfig uav_;
   std::unique_ptr<octomap::OcTree> tree_;
   double reach_m_ = 0.0;            // farthest a rollout gets from its start, plus the clearance
-  mutable std::vector<Cell> near_;  // scratch of check(), reserved once
+  int window_ = 0;                  // voxel columns across the square of side 2 reach_m_ (bound)
+  // Scratch of check(), reserved once (the point buffers grow to the largest scan once).
+  mutable std::vector<Cell> near_;
+  mutable std::vector<Point> pts_, scan_;
+  mutable std::vector<uint32_t> scan_col_;  // scan_[i]'s column in the window
+  mutable std::vector<Column> cols_;
+  mutable std::vector<uint32_t> col_of_;    // window column -> cols_ index + 1 (0: no point)
 };
 
 }  // namespace uav_fusion_nav
