@@ -161,7 +161,8 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_sensors_reward.cpp
     test/core/test_simulator.cpp
     test/core/test_torch_model.cpp
-    test/core/test_uav_world.cpp)
+    test/core/test_uav_world.cpp
+    test/core/test_yaml_reader.cpp)
   target_compile_options(test_core PRIVATE ${UFN_WARNINGS})
   target_compile_definitions(test_core PRIVATE UFN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_core uav_fusion_nav_core gtest_main)
