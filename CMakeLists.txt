@@ -156,6 +156,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_perception.cpp
     test/core/test_planners.cpp
     test/core/test_ray_caster.cpp
+    test/core/test_rng.cpp
     test/core/test_safety_checker.cpp
     test/core/test_scenario.cpp
     test/core/test_sensors_reward.cpp
