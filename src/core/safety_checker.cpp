@@ -52,14 +52,20 @@ SafetyChecker::SafetyChecker(const SafetyConfig& config, const UavConfig& uav)
 
 SafetyChecker::~SafetyChecker() = default;
 
+bool SafetyChecker::mappedZ(float x, float y, double oz, float* z) const {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(*z)) return false;
+  if (std::abs(*z - oz) > config_.band_m) return false;  // only what a constant-altitude flight can hit
+  if (config_.planar) *z = static_cast<float>(oz);
+  return true;
+}
+
 void SafetyChecker::insertCloud(const float* xyz, size_t n, double ox, double oy, double oz) {
   octomap::Pointcloud cloud;
   cloud.reserve(n);
   for (size_t i = 0; i < n; ++i) {
-    const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
-    if (std::abs(z - oz) > config_.band_m) continue;  // only what a constant-altitude flight can hit
-    cloud.push_back(x, y, config_.planar ? static_cast<float>(oz) : z);
+    const float x = xyz[3 * i], y = xyz[3 * i + 1];
+    float z = xyz[3 * i + 2];
+    if (mappedZ(x, y, oz, &z)) cloud.push_back(x, y, z);
   }
   // lazy_eval: inner nodes are not refreshed per voxel (the clearance query reads leaves only)
   tree_->insertPointCloud(cloud, octomap::point3d(ox, oy, oz), config_.max_range_m, true, true);
@@ -97,11 +103,12 @@ void SafetyChecker::gatherNear(double x, double y, double altitude_m,
   if (scan.xyz) {
     const double oz = scan.origin_z_m;
     for (size_t i = 0; i < scan.num_points; ++i) {
-      const float px = scan.xyz[3 * i], py = scan.xyz[3 * i + 1], pz = scan.xyz[3 * i + 2];
-      // Within reach, and within the band as insertCloud has it (NaN fails each comparison).
+      const float px = scan.xyz[3 * i], py = scan.xyz[3 * i + 1];
+      float pz = scan.xyz[3 * i + 2];
+      // Within reach (NaN fails the comparison), and mapped by insertCloud at the z it maps.
       if (!(std::abs(px - x) <= reach_m_ && std::abs(py - y) <= reach_m_)) continue;
-      if (!(std::abs(pz - oz) <= config_.band_m) || !std::isfinite(pz)) continue;
-      const double z = config_.planar ? static_cast<double>(static_cast<float>(oz)) : pz;
+      if (!mappedZ(px, py, oz, &pz)) continue;
+      const double z = pz;
       if (std::abs(z - altitude_m) > config_.band_m) continue;  // as the box query below
       octomap::OcTreeKey key;
       if (!tree_->coordToKeyChecked(px, py, z, key)) continue;

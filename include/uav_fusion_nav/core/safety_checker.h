@@ -113,6 +113,10 @@ class SafetyChecker {
     uint32_t cell;         // its index in near_
     uint32_t count, fill;  // points in it; where the next one goes in pts_
   };
+  /// Whether insertCloud maps the point (finite, within +-band_m of the sensor height `oz`); if so
+  /// `z` becomes the height it is mapped at (the sensor plane when planar). The check reads the
+  /// scan's points through the same rule.
+  bool mappedZ(float x, float y, double oz, float* z) const;
   /// Collects what any rollout from (x, y) can come within the required clearance of (one
   /// OctoMap box query per check; the rollouts then only read near_): the scan's points, grouped
   /// by voxel column, and the footprints of the occupied voxels the scan has no point in.
