@@ -59,8 +59,14 @@ class SimNodeletTest(unittest.TestCase):
         cls.reset_srv = rospy.ServiceProxy("reset_episode", ResetEpisode)
         cls.tf_buffer = tf2_ros.Buffer()
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
-        # Both directions: the sim hears the commands, the test every topic.
-        wait_connected(publishers=(cls.cmd,), subscribers=cls.subs)
+        # Both directions: the sim hears the commands, the test every topic, tf included: the
+        # sim sends odom -> base_link once per state (tf rejects a repeated stamp), so a /tf
+        # connection made after test_1's reset would see no transform until the next step.
+        wait_connected(
+            publishers=(cls.cmd,),
+            subscribers=cls.subs
+            + [cls.tf_listener.tf_sub, cls.tf_listener.tf_static_sub],
+        )
 
     @classmethod
     def on_msg(cls, msg, topic):
@@ -172,6 +178,7 @@ class SimNodeletTest(unittest.TestCase):
         self.assertEqual(self.latest["goal"].header.frame_id, "odom")
 
     def test_2_tf_tree(self):
+        self.reset()  # a state of its own: this test's odom -> base_link, whatever ran before
         for parent, child in (
             ("odom", "base_link"),
             ("base_link", "velodyne"),
