@@ -572,3 +572,68 @@ def test_lidar_clearance_channel_cached_or_computed_gives_the_same_action_and_ex
     assert not torch.equal(actor.deterministic({**obs, "lidar_free": torch.zeros(4, 128)}), want)
     exp = to_torchscript(ExportableActor(actor, "depth_features"), freeze=True)
     assert torch.allclose(exp(lidar, feats, state), want, atol=1e-6)
+
+
+def test_forward_only_maps_the_speed_onto_zero_one_and_shifts_the_log_prob():
+    torch.manual_seed(21)
+    gain = 1.2
+    sym = Actor("fusion", depth_features=True, action_gain=gain).double()
+    fwd = Actor("fusion", depth_features=True, action_gain=gain, forward_only=True).double()
+    fwd.load_state_dict(sym.state_dict())
+    with torch.no_grad():  # speed means around -1..1 in action units: both ends of the range
+        for a in (sym, fwd):
+            a.mean_head.weight.mul_(0.01)
+            a.log_std_head.bias.fill_(0.0)
+    obs = {k: v.double() for k, v in make_obs(512, depth_features=True).items()}
+    with torch.no_grad():
+        torch.manual_seed(22)
+        a_s, lp_s, m_s = sym(obs)
+        torch.manual_seed(22)
+        a_f, lp_f, m_f = fwd(obs)
+        det = fwd.deterministic(obs)
+    # speed: (a + 1) / 2 of the symmetric action, in [0, 1] and reaching both ends; turn rate as is
+    assert torch.equal(a_f[:, 0], 0.5 * (a_s[:, 0] + 1.0))
+    assert torch.equal(a_f[:, 1], a_s[:, 1])
+    assert bool((a_f[:, 0] >= 0).all()) and bool((a_f[:, 0] <= 1).all())
+    assert bool((a_f[:, 0] == 0).any()) and bool((a_f[:, 0] == 1).any())
+    assert torch.equal(m_f[:, 0], 0.5 * (m_s[:, 0] + 1.0)) and torch.equal(det, m_f)
+    # the map halves the speed's range: its density doubles
+    torch.testing.assert_close(lp_f, lp_s + math.log(2.0), atol=1e-12, rtol=0)
+    # the symmetric actor is untouched by the option
+    assert not sym.forward_only and bool((a_s[:, 0] < 0).any())
+
+
+def test_forward_only_log_prob_is_a_density_on_its_range():
+    # exp(log pi) integrates to 1 over (v, w) in [(1 - g) / 2, (1 + g) / 2] x [-g, g]
+    gain = 1.2
+    actor = Actor("lidar", depth_features=True, action_gain=gain, forward_only=True).double()
+    mean = torch.tensor([[0.3, -0.6]], dtype=torch.float64)
+    log_std = torch.tensor([[math.log(0.5), math.log(0.8)]], dtype=torch.float64)
+    n = 800
+    ev = torch.linspace(0.5 * (1 - 0.9999 * gain), 0.5 * (1 + 0.9999 * gain), n + 1,
+                        dtype=torch.float64)
+    ew = torch.linspace(-0.9999 * gain, 0.9999 * gain, n + 1, dtype=torch.float64)
+    v, w = 0.5 * (ev[1:] + ev[:-1]), 0.5 * (ew[1:] + ew[:-1])
+    vv, ww = torch.meshgrid(v, w, indexing="ij")
+    u = torch.stack([torch.atanh((2 * vv.reshape(-1) - 1) / gain),
+                     torch.atanh(ww.reshape(-1) / gain)], dim=1)
+    lp = tanh_gaussian_log_prob(u, mean, log_std) + actor.log_prob_shift
+    mass = (lp.exp().reshape(n, n) * (ev[1:] - ev[:-1])[:, None] * (ew[1:] - ew[:-1])[None, :])
+    assert abs(float(mass.sum()) - 1.0) < 2e-3
+
+
+def test_forward_only_export_round_trip(tmp_path):
+    torch.manual_seed(23)
+    actor = Actor("fusion", True, action_gain=1.2, forward_only=True)
+    with torch.no_grad():
+        actor.mean_head.bias.copy_(torch.tensor([-2.0, 0.1]))  # speed clamped at 0 (hover)
+    exported = ExportableActor(actor.eval(), depth_input="depth_features")
+    assert exported.forward_only
+    obs = make_obs(6, depth_features=True)
+    path = tmp_path / "actor.pt"
+    to_torchscript(exported).save(str(path))
+    with torch.no_grad():
+        got = torch.jit.load(str(path))(obs["lidar"], obs["depth_features"], obs["state"])
+        want = actor.deterministic(obs)
+    torch.testing.assert_close(got, want, atol=1e-6, rtol=0)
+    assert bool((got[:, 0] == 0).all()) and bool((got[:, 1].abs() < 1).all())

@@ -369,6 +369,49 @@ def test_oracle_warmup_demonstrates_successful_episodes():
     env.close()
 
 
+def test_oracle_warmup_for_a_forward_only_actor_never_reverses():
+    from uav_fusion_nav_trainer.envs import UavFusionNavVecEnv
+    from uav_fusion_nav_trainer.train import OracleWarmup
+
+    env = UavFusionNavVecEnv(4, scenario="broad/clutter", sensors="lidar", seed=5)
+    env.reset(seed=5)
+    rng = np.random.default_rng(0)
+    both = OracleWarmup(env, noise=0.5)
+    fwd = OracleWarmup(env, noise=0.5, v_min=0.0)
+    a_both = np.concatenate([both.act(rng) for _ in range(20)])
+    a_fwd = np.concatenate([fwd.act(rng) for _ in range(20)])
+    # the noise pushes some speeds below 0; the forward-only demonstrations clip them to 0
+    assert (a_both[:, 0] < 0).any() and (a_fwd[:, 0] >= 0).all() and (a_fwd[:, 0] == 0).any()
+    assert (a_fwd[:, 1] < 0).any()  # turn rates keep their sign
+    env.close()
+
+
+def test_forward_only_export_through_the_run_config(tmp_path):
+    from uav_fusion_nav_trainer.export import export_models
+
+    torch.manual_seed(11)
+    cfg = SACPConfig(hidden=(32, 32), action_gain=1.2, forward_only=True)
+    assert cfg.to_dict()["forward_only"] is True
+    agent = SACP(cfg, "lidar", depth_features=True)
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.json").write_text(
+        json.dumps({"algo": "sacp", "sensors": "lidar", "seed": 0, "agent": cfg.to_dict()})
+    )
+    torch.save(agent.actor.state_dict(), run / "actor.pt")
+    export_models(run, tmp_path / "model")
+    loaded = torch.jit.load(str(tmp_path / "model" / "actor.pt"))
+    obs = {"lidar": torch.rand(64, 128), "state": torch.rand(64, 5)}
+    with torch.no_grad():
+        got = loaded(obs["lidar"], torch.zeros(64, 128), obs["state"])
+        want = agent.actor.deterministic(obs)
+    torch.testing.assert_close(got, want, atol=1e-6, rtol=0)
+    assert bool((got[:, 0] >= 0).all())
+    # sampled actions for the replay buffer are in the forward range too
+    acts = agent.act({k: v for k, v in obs.items()})
+    assert (acts[:, 0] >= 0).all() and (acts[:, 0] <= 1).all()
+
+
 def test_demo_envs_keep_flying_the_oracle_after_the_warm_up(tmp_path):
     """train.demo_envs: after the (uniform) warm-up, envs 0-1 of 4 are driven by the oracle, so
     their replay rows hold successful episodes while the untrained learner's rows hold none."""

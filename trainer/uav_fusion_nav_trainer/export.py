@@ -131,6 +131,7 @@ def export_models(
             action_gain=float(agent_cfg.get("action_gain", 1.0)),
             lidar_proximity=float(agent_cfg.get("lidar_proximity", 0.0)),
             lidar_clearance=float(agent_cfg.get("lidar_clearance", 0.0)),
+            forward_only=bool(agent_cfg.get("forward_only", False)),
         )
     actor.load_state_dict(_actor_state(run, from_checkpoint, best))
     out.mkdir(parents=True, exist_ok=True)

@@ -371,16 +371,19 @@ class FusionEncoder(nn.Module):
         return torch.cat(feats, dim=1)
 
 
-def squash_action(u: torch.Tensor, gain: float) -> torch.Tensor:
+def squash_action(u: torch.Tensor, gain: float, forward_only: bool = False) -> torch.Tensor:
     """Environment action ``clamp(gain * tanh(u), -1, 1)`` of a pre-tanh value ``u``.
 
     ``gain = 1`` returns ``tanh(u)`` itself: the autograd graph of plain tanh, so gain-1 training
     is bit-identical to the paper's SAC-P by construction, not by the luck of autograd's
     summation order (multiplying by 1.0 and clamping a tanh output change no value).
+    ``forward_only``: the speed (column 0) is then mapped affinely onto [0, 1], ``(a + 1) / 2``:
+    the policy never flies backwards, where its depth camera does not look.
     """
-    if gain == 1.0:
-        return torch.tanh(u)
-    return torch.clamp(gain * torch.tanh(u), -1.0, 1.0)
+    a = torch.tanh(u) if gain == 1.0 else torch.clamp(gain * torch.tanh(u), -1.0, 1.0)
+    if forward_only:
+        a = torch.cat([0.5 * (a[..., :1] + 1.0), a[..., 1:]], dim=-1)
+    return a
 
 
 def tanh_gaussian_log_prob(
@@ -419,6 +422,12 @@ class Actor(nn.Module):
     The critic only sees executed, clamped actions (replay buffer and actor update alike), so
     Q is never evaluated beyond [-1, 1]; the clamp's zero gradient there leaves the entropy term
     alone to pull ``u`` back.
+
+    **Forward only** (``forward_only``; False = the paper's symmetric speed range): the speed is
+    ``(a_v + 1) / 2`` in [0, 1] (see :func:`squash_action`), its log-density ``log 2`` higher
+    than that of ``a_v`` (the map halves the range). Why: stalled episodes flew backwards in a
+    quarter of their decisions against 3 % in successful ones (validation/baffles, the shipped
+    model), and backwards the depth camera sees nothing of where the UAV goes.
     """
 
     def __init__(
@@ -430,11 +439,13 @@ class Actor(nn.Module):
         action_gain: float = 1.0,
         lidar_proximity: float = 0.0,
         lidar_clearance: float = 0.0,
+        forward_only: bool = False,
     ) -> None:
         """Build the encoder (see :class:`FusionEncoder`) and the policy MLP.
 
         ``action_gain``: the gain ``g >= 1`` of the class docstring (1.0: plain tanh).
         ``lidar_proximity``, ``lidar_clearance``: see :class:`LidarEncoder` (0: the paper's).
+        ``forward_only``: speeds in [0, 1] (class docstring; False: [-1, 1], the paper's).
         """
         super().__init__()
         if not (math.isfinite(action_gain) and action_gain >= 1.0):
@@ -452,8 +463,12 @@ class Actor(nn.Module):
         self.log_std_min = LOG_STD_MIN
         self.log_std_max = LOG_STD_MAX
         self.action_gain = float(action_gain)
-        #: log-density shift of x = g tanh(u): -A log g (exactly 0.0 for g = 1)
-        self.log_prob_shift = -action_dim * math.log(self.action_gain)
+        self.forward_only = bool(forward_only)
+        #: log-density shift of x = g tanh(u): -A log g (exactly 0.0 for g = 1), + log 2 for the
+        #: forward-only speed's halved range
+        self.log_prob_shift = -action_dim * math.log(self.action_gain) + (
+            math.log(2.0) if self.forward_only else 0.0
+        )
 
     @torch.jit.export
     def dist_params(self, obs: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
@@ -474,16 +489,18 @@ class Actor(nn.Module):
         u = mean + torch.exp(log_std) * torch.randn_like(mean)
         # action first, then the log-prob, as before the gain existed: the other order changes
         # the order in which autograd sums u's gradients (last bits of an update; tested)
-        action = squash_action(u, self.action_gain)
+        action = squash_action(u, self.action_gain, self.forward_only)
         log_prob = tanh_gaussian_log_prob(u, mean, log_std)
-        if self.action_gain != 1.0:
+        if self.log_prob_shift != 0.0:
             log_prob = log_prob + self.log_prob_shift
-        return action, log_prob, squash_action(mean, self.action_gain)
+        return action, log_prob, squash_action(mean, self.action_gain, self.forward_only)
 
     @torch.jit.export
     def deterministic(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
-        """The evaluation action ``clamp(g tanh(mean), -1, 1)``."""
-        return squash_action(self.mean_head(self.trunk(self.encoder(obs))), self.action_gain)
+        """The evaluation action ``clamp(g tanh(mean), -1, 1)`` (speed mapped when forward only)."""
+        return squash_action(
+            self.mean_head(self.trunk(self.encoder(obs))), self.action_gain, self.forward_only
+        )
 
     def policy_head(self) -> nn.Sequential:
         """Fused features -> pre-tanh mean (shares this actor's parameters; no gain, no clamp)."""
@@ -581,8 +598,9 @@ class ExportableActor(nn.Module):
     """Deployment policy: plain tensors in, deterministic action in [-1, 1] out.
 
     The output is ``clamp(g tanh(head), -1, 1)`` with the actor's ``action_gain`` g (1 for a
-    :class:`DeterministicActor` or a gain-1 :class:`Actor`: plain tanh), i.e. exactly
-    ``actor.deterministic``; the gain is a constant of the frozen TorchScript graph.
+    :class:`DeterministicActor` or a gain-1 :class:`Actor`: plain tanh), its speed mapped onto
+    [0, 1] for a ``forward_only`` actor, i.e. exactly ``actor.deterministic``; gain and mapping
+    are constants of the frozen TorchScript graph.
 
     ``forward(lidar [B, 128], depth, state [B, 5]) -> [B, 2]``. ``depth`` is the stack
     ``[B, 4, 64, 64]`` when ``depth_input == "depth"``, or ``[B, 128]`` depth features when
@@ -611,6 +629,7 @@ class ExportableActor(nn.Module):
         self.state = copy.deepcopy(enc.state)
         self.head = copy.deepcopy(actor.policy_head())
         self.action_gain: float = float(getattr(actor, "action_gain", 1.0))
+        self.forward_only: bool = bool(getattr(actor, "forward_only", False))
 
     def forward(
         self, lidar: torch.Tensor, depth: torch.Tensor, state: torch.Tensor
@@ -622,7 +641,7 @@ class ExportableActor(nn.Module):
         if self.depth is not None:
             feats.append(self.depth(depth))
         feats.append(self.state(state))
-        return squash_action(self.head(torch.cat(feats, dim=1)), self.action_gain)
+        return squash_action(self.head(torch.cat(feats, dim=1)), self.action_gain, self.forward_only)
 
 
 class ExportableDepthEncoder(nn.Module):

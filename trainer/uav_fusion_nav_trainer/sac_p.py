@@ -59,6 +59,9 @@ class SACPConfig:
     #: g >= 1 (dimensionless): actions clamp(g tanh(u), -1, 1), log-prob of g tanh(u); 1 = plain
     #: tanh (the paper). g > 1 lets the policy fly at |a| = 1 at a finite entropy cost.
     action_gain: float = 1.0
+    #: True: the speed action is mapped onto [0, 1] (never backwards; networks.Actor); False:
+    #: [-1, 1], the paper's
+    forward_only: bool = False
     #: > 0: the LiDAR branch also reads a proximity channel min(1, p / range) of the normalised
     #: bins (networks.LidarEncoder; 0.1 = 1 m at the 10 m range); 0: the paper's branch
     lidar_proximity: float = 0.0
@@ -95,6 +98,7 @@ class SACP:
             cfg.action_gain,
             cfg.lidar_proximity,
             cfg.lidar_clearance,
+            cfg.forward_only,
         )
         self.critic = Critic(
             sensors, depth_features, ACTION_DIM, hidden, cfg.lidar_proximity, cfg.lidar_clearance

@@ -219,11 +219,12 @@ class OracleWarmup:
     states and actions. The transitions are ordinary replay entries (off-policy data): the whole
     batch during the warm-up (``warmup_policy: oracle``), the first ``demo_envs`` envs after it."""
 
-    def __init__(self, env: UavFusionNavVecEnv, noise: float) -> None:
-        """One oracle per env of the batch, planned on the episodes now in flight."""
+    def __init__(self, env: UavFusionNavVecEnv, noise: float, v_min: float = -1.0) -> None:
+        """One oracle per env of the batch, planned on the episodes now in flight; speeds are
+        clipped to ``[v_min, 1]`` (0 for a forward-only actor: demonstrations in its range)."""
         import uav_fusion_nav_sim as sim
 
-        self.env, self.noise = env, noise
+        self.env, self.noise, self.v_min = env, noise, v_min
         self.oracles = [sim.Oracle(env.sim_config) for _ in range(env.num_envs)]
         self.replan(np.ones(env.num_envs, bool))
 
@@ -237,6 +238,7 @@ class OracleWarmup:
         oracles = self.oracles[: self.env.num_envs if n is None else n]
         a = np.array([o.act(self.env.batch.env(i)) for i, o in enumerate(oracles)], np.float32)
         a += self.noise * rng.standard_normal(a.shape).astype(np.float32)
+        a[:, 0] = np.clip(a[:, 0], self.v_min, 1.0)
         return np.clip(a, -1.0, 1.0)
 
 
@@ -258,7 +260,7 @@ class OffPolicyLearner:
         """Uniform random warm-up actions, then the agent's exploration policy."""
         if step < self.tcfg.learning_starts:
             actions = rng.uniform(-1, 1, (self.tcfg.num_envs, 2)).astype(np.float32)
-            if self.tcfg.warmup_forward:
+            if self.tcfg.warmup_forward or getattr(self.agent.cfg, "forward_only", False):
                 actions[:, 0] = np.abs(actions[:, 0])
             return actions
         return self.agent.act(_tensors(fobs))
@@ -474,7 +476,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         )
     oracle_warmup = tcfg.warmup_policy == "oracle" and algo != "ppo"
     warmup = (
-        OracleWarmup(env, tcfg.warmup_noise)
+        OracleWarmup(env, tcfg.warmup_noise, 0.0 if getattr(agent_cfg, "forward_only", False) else -1.0)
         if (oracle_warmup and step < tcfg.learning_starts) or tcfg.demo_envs
         else None
     )
