@@ -1,10 +1,15 @@
 // geometry.h and observation.h's goal geometry / state normalisation: the sign conventions and
-// limits that every observation, reward and planner relies on.
+// limits that every observation, reward and planner relies on; and the ObservationBuilder that
+// assembles the policy's inputs from them (simulator and nodelets alike).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
 
 #include "test_helpers.h"
+#include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/core/observation.h"
 
@@ -85,6 +90,96 @@ TEST(Observation, StateIsNormalisedToTheUnitIntervalAndClamped) {
   EXPECT_FLOAT_EQ(s[1], 0.0f);
   EXPECT_FLOAT_EQ(s[3], 1.0f);
   EXPECT_FLOAT_EQ(s[4], 0.0f);
+}
+
+
+// One point per bin centre along the horizontal ring, at the given ranges (level, body frame).
+std::vector<float> ringXyz(const LidarDownsamplerConfig& c, const std::vector<float>& range_m) {
+  std::vector<float> xyz;
+  const double width = 2.0 * kPi / c.num_bins;
+  for (int i = 0; i < c.num_bins; ++i) {
+    const double a = c.angle_min_rad + (i + 0.5) * width;
+    xyz.insert(xyz.end(), {static_cast<float>(range_m[i] * std::cos(a)),
+                           static_cast<float>(range_m[i] * std::sin(a)), 0.f});
+  }
+  return xyz;
+}
+
+ObservationBuilder smallBuilder(LidarDownsamplerConfig* lidar_out = nullptr) {
+  LidarDownsamplerConfig lidar;
+  lidar.num_bins = 8;
+  lidar.voxel_leaf_m = 0.0;
+  DepthPreprocessorConfig depth;
+  depth.out_width = 8;
+  depth.out_height = 8;
+  depth.frames = 3;
+  if (lidar_out) *lidar_out = lidar;
+  return ObservationBuilder(lidar, depth, StateNormalization{});
+}
+
+TEST(ObservationBuilder, LidarBinsAreNormalisedRangesAndMinRangeIsInMetres) {
+  LidarDownsamplerConfig c;
+  ObservationBuilder b = smallBuilder(&c);
+  ASSERT_EQ(b.lidarSize(), 8);
+  std::vector<float> r = {2.0f, 9.0f, 4.0f, 20.0f, 0.05f, 1.5f, 5.0f, 7.0f};
+  const std::vector<float> xyz = ringXyz(c, r);
+  b.setLidarXyz(xyz.data(), xyz.size() / 3);
+  // beyond max_range (20 m) and inside min_range (0.05 m, a self-hit) read the max range: 10 m
+  const std::vector<float> want_m = {2.0f, 9.0f, 4.0f, 10.0f, 10.0f, 1.5f, 5.0f, 7.0f};
+  float lidar[8];
+  b.write(nullptr, lidar, nullptr);
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_NEAR(b.binsM()[i], want_m[i], 1e-5) << "bin " << i;
+    EXPECT_NEAR(lidar[i], want_m[i] / 10.0f, 1e-6) << "bin " << i;
+  }
+  EXPECT_NEAR(b.minRange(), 1.5f, 1e-5);
+  // a new scan replaces the old one entirely (no stale bin survives)
+  std::vector<float> far(8, 8.0f);
+  const std::vector<float> xyz2 = ringXyz(c, far);
+  b.setLidarXyz(xyz2.data(), xyz2.size() / 3);
+  b.write(nullptr, lidar, nullptr);
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(lidar[i], 0.8f, 1e-6) << "bin " << i;
+  EXPECT_NEAR(b.minRange(), 8.0f, 1e-5);
+}
+
+TEST(ObservationBuilder, StateIsTheNormalisedVector) {
+  ObservationBuilder b = smallBuilder();
+  b.setState(15.0, 0.5 * kPi, -1.0, 0.5);
+  float want[kStateSize], got[kStateSize] = {-1, -1, -1, -1, -1};
+  normalizeState(StateNormalization{}, 15.0, 0.5 * kPi, -1.0, 0.5, want);
+  b.write(nullptr, nullptr, got);  // no depth, no LiDAR asked for: only the state written
+  for (int i = 0; i < kStateSize; ++i) EXPECT_FLOAT_EQ(got[i], want[i]) << "state " << i;
+}
+
+TEST(ObservationBuilder, DepthStackIsOldestFirstAndResetRefillsFromTheNextFrame) {
+  ObservationBuilder b = smallBuilder();
+  constexpr int kPixels = 8 * 8;
+  ASSERT_EQ(b.depthSize(), 3u * kPixels);
+  std::vector<float> stack(b.depthSize());
+  auto frame = [](float metres) { return cv::Mat(8, 8, CV_32FC1, cv::Scalar(metres)); };
+  b.pushDepth(frame(1.0f));  // first frame after construction fills the whole stack
+  b.write(stack.data(), nullptr, nullptr);
+  for (float x : stack) EXPECT_NEAR(x, 0.1f, 1e-6);
+  b.pushDepth(frame(2.0f));
+  b.pushDepth(frame(3.0f));
+  b.write(stack.data(), nullptr, nullptr);
+  for (int f = 0; f < 3; ++f)  // oldest first: 1, 2, 3 m
+    for (int k = 0; k < kPixels; ++k) EXPECT_NEAR(stack[f * kPixels + k], 0.1f * (f + 1), 1e-6) << f;
+  b.reset();  // a new episode: the next frame fills the stack again, no frame of the old one left
+  b.pushDepth(frame(5.0f));
+  b.write(stack.data(), nullptr, nullptr);
+  for (float x : stack) EXPECT_NEAR(x, 0.5f, 1e-6);
+}
+
+TEST(ObservationBuilder, InvalidNormalisationIsRefusedNamingTheField) {
+  StateNormalization n;
+  n.distance_max_m = 0.0;
+  try {
+    ObservationBuilder(LidarDownsamplerConfig{}, DepthPreprocessorConfig{}, n);
+    FAIL() << "accepted distance_max_m = 0";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("observation.distance_max_m"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
