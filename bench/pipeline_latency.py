@@ -23,11 +23,12 @@ def main() -> None:
     p.add_argument("--model", required=True, help="exported model directory")
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--scenario", default="mission_1")
+    p.add_argument("--no-safety", action="store_true", help="safety filter as pass-through")
     p.add_argument(
-        "--no-safety", action="store_true", help="safety filter as pass-through"
-    )
-    p.add_argument(
-        "--launch-arg", action="append", default=[], metavar="NAME:=VALUE",
+        "--launch-arg",
+        action="append",
+        default=[],
+        metavar="NAME:=VALUE",
         help="passed to sim_navigation.launch (e.g. safety_resolution_m:=0.05)",
     )
     args = p.parse_args()
@@ -51,9 +52,7 @@ def main() -> None:
         timeout=900,
     )
     rows = [
-        json.loads(x)
-        for x in (log_dir / "episodes.jsonl").read_text().splitlines()
-        if x.strip()
+        json.loads(x) for x in (log_dir / "episodes.jsonl").read_text().splitlines() if x.strip()
     ]
     lat = [r["response_ms"] for r in rows if "response_ms" in r]
     n = sum(x["n"] for x in lat)

@@ -20,9 +20,7 @@ from uav_fusion_nav.msg import EpisodeStatus
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument(
-        "--seconds", type=float, default=10.0, help="wall seconds to measure"
-    )
+    parser.add_argument("--seconds", type=float, default=10.0, help="wall seconds to measure")
     parser.add_argument("--ns", default="/uav", help="namespace of the sim's topics")
     args = parser.parse_args()
     rospy.init_node("sim_lockstep_rate", anonymous=True)

@@ -67,7 +67,9 @@ def median(xs: list[float]) -> float:
 
 def rss_at(rows: list[dict], role: str, episode: float, window: float) -> float | None:
     """Median RSS (MiB) of `role` over the samples within `window` episodes of `episode`."""
-    xs = [r[role] for r in rows if r.get(role) is not None and abs(r["episodes"] - episode) <= window]
+    xs = [
+        r[role] for r in rows if r.get(role) is not None and abs(r["episodes"] - episode) <= window
+    ]
     return median(xs) if xs else None
 
 
@@ -81,7 +83,7 @@ def plot(rows: list[dict], warmup: int, out: Path) -> None:
     for role in ROLES:
         pts = [(r["episodes"], r[role]) for r in rows if r.get(role) is not None]
         if pts:
-            ax.plot(*zip(*pts), label=role)
+            ax.plot(*zip(*pts, strict=True), label=role)
     ax.axvline(warmup, color="gray", ls="--", lw=1, label="end of warm-up")
     ax.set_xlabel("episodes")
     ax.set_ylabel("RSS (MiB)")
@@ -117,9 +119,16 @@ def main() -> int:
     quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], **quiet)
     cmd = [
-        "roslaunch", "-p", str(port), "uav_fusion_nav", "sim_navigation.launch",
-        f"model_dir:={Path(args.model).resolve()}", f"scenario:={args.scenario}",
-        f"seed:={args.seed}", f"episodes:={args.episodes}", f"log_dir:={args.out.resolve()}",
+        "roslaunch",
+        "-p",
+        str(port),
+        "uav_fusion_nav",
+        "sim_navigation.launch",
+        f"model_dir:={Path(args.model).resolve()}",
+        f"scenario:={args.scenario}",
+        f"seed:={args.seed}",
+        f"episodes:={args.episodes}",
+        f"log_dir:={args.out.resolve()}",
         f"safety:={'false' if args.no_safety else 'true'}",
     ]
     rows: list[dict] = []
@@ -136,7 +145,9 @@ def main() -> int:
                 for role in ROLES:
                     try:
                         row[role] = (
-                            round(procs[role].memory_info().rss / 2**20, 2) if role in procs else None
+                            round(procs[role].memory_info().rss / 2**20, 2)
+                            if role in procs
+                            else None
                         )
                     except psutil.NoSuchProcess:
                         row[role] = None
@@ -156,7 +167,9 @@ def main() -> int:
         w = csv.DictWriter(f, fieldnames=["t_s", "episodes", *[f"{r}" for r in ROLES]])
         w.writeheader()
         w.writerows(rows)
-    episodes = [json.loads(x) for x in log.read_text().splitlines() if x.strip()] if log.exists() else []
+    episodes = (
+        [json.loads(x) for x in log.read_text().splitlines() if x.strip()] if log.exists() else []
+    )
     outcomes: dict[str, int] = {}
     for e in episodes:
         outcomes[e["outcome"]] = outcomes.get(e["outcome"], 0) + 1
@@ -186,8 +199,11 @@ def main() -> int:
     print(json.dumps(summary, indent=2))
     ok = proc.returncode == 0 and len(episodes) == args.episodes
     if not ok:
-        print(f"soak: FAILED (exit {proc.returncode}, {len(episodes)} of {args.episodes} episodes;"
-              f" see {args.out / 'roslaunch.log'})", file=sys.stderr)
+        print(
+            f"soak: FAILED (exit {proc.returncode}, {len(episodes)} of {args.episodes} episodes;"
+            f" see {args.out / 'roslaunch.log'})",
+            file=sys.stderr,
+        )
     return 0 if ok else 1
 
 

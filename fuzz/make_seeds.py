@@ -38,9 +38,7 @@ def velodyne_points(n):
     for i in range(n):
         a = 2 * math.pi * i / n
         r = float("nan") if i % 5 == 0 else 3.0 + i % 3
-        data += struct.pack(
-            "<ffffH", r * math.cos(a), r * math.sin(a), 0.1 * (i % 4), 1.0, i % 16
-        )
+        data += struct.pack("<ffffH", r * math.cos(a), r * math.sin(a), 0.1 * (i % 4), 1.0, i % 16)
     return data
 
 
@@ -54,9 +52,7 @@ VELODYNE = [
 
 
 def image(flags, encoding, height, width, step, data=b""):
-    return (
-        bytes([flags]) + s8(encoding) + struct.pack("<III", height, width, step) + data
-    )
+    return bytes([flags]) + s8(encoding) + struct.pack("<III", height, width, step) + data
 
 
 def write(target, name, content):
@@ -78,9 +74,7 @@ def main():
     )
     write("pointcloud", "field_beyond_step", cloud(FIT, VELODYNE, 1, 4, 16, 64))
     write("pointcloud", "short_data", cloud(0, VELODYNE, 1, 16, 18, 288, pts[:100]))
-    write(
-        "pointcloud", "big_endian", cloud(FIT | BIG_ENDIAN, VELODYNE[:3], 1, 4, 12, 48)
-    )
+    write("pointcloud", "big_endian", cloud(FIT | BIG_ENDIAN, VELODYNE[:3], 1, 4, 12, 48))
     write("pointcloud", "empty", cloud(FIT, VELODYNE[:3], 0, 0, 12, 0))
 
     depth32 = b"".join(
@@ -131,9 +125,7 @@ def main():
     )
     write("sim_config", "small.yaml", "uav: {dt_s: 0.05}\nlidar: {rings: 4}\n")
 
-    manifest = json.loads(
-        (ROOT / "models" / "sacp_fusion" / "manifest.json").read_text()
-    )
+    manifest = json.loads((ROOT / "models" / "sacp_fusion" / "manifest.json").read_text())
     write("manifest", "sacp_fusion.json", json.dumps(manifest, indent=2))
     lidar = json.loads(json.dumps(manifest))
     lidar["sensors"] = "lidar"

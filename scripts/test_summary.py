@@ -1,12 +1,13 @@
 #!/usr/bin/python3
 """Counts the JUnit results of each suite and prints the closing line "N passed, N failed".
 
-Usage: test_summary.py RESULTS_DIR SUITE...   (a suite is a result-file prefix: gtest, rostest, pytest,
-fuzz)
+Usage: test_summary.py RESULTS_DIR SUITE...
+(a suite is a result-file prefix: gtest, rostest, pytest, fuzz)
 
 rostest writes two files per test node: rostest-*.xml with one case for the node as a whole and
 rosunit-*.xml with the node's own test cases. The rostest suite counts the node's cases, plus a
-failure for each node whose rostest-*.xml failed without a matching failed case (a crash, a time-out).
+failure for each node whose rostest-*.xml failed without a matching failed case (a crash, a
+time-out).
 
 Exits 1 when any test failed or errored, or when a named suite ran no test.
 """
@@ -58,19 +59,14 @@ def main(argv):
                     f += cf
                     for n in names:
                         print(f"  FAILED [{suite}] {path.name}: {n}")
-        print(
-            f"{suite}: {p} passed, {f} failed, {s} skipped ({len(files)} result files)"
-        )
+        print(f"{suite}: {p} passed, {f} failed, {s} skipped ({len(files)} result files)")
         if p + f == 0:
             empty.append(suite)
         total_p, total_f, total_s = total_p + p, total_f + f, total_s + s
     for suite in empty:
         print(f"  ERROR: suite '{suite}' ran no test")
     fails = total_f + len(empty)
-    print(
-        f"{total_p} passed, {fails} failed"
-        + (f", {total_s} skipped" if total_s else "")
-    )
+    print(f"{total_p} passed, {fails} failed" + (f", {total_s} skipped" if total_s else ""))
     return 1 if fails else 0
 
 

@@ -20,10 +20,10 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import uav_fusion_nav_sim as sim
 import yaml
 from tqdm import tqdm
 
-import uav_fusion_nav_sim as sim
 from uav_fusion_nav_trainer.evaluate import run_episodes
 from uav_fusion_nav_trainer.paths import default_sim_config
 
@@ -51,9 +51,7 @@ SPACE = {
 }
 
 
-def evaluate(
-    planner: str, params: dict, episodes: int, seed: int, cfg
-) -> dict[str, float]:
+def evaluate(planner: str, params: dict, episodes: int, seed: int, cfg) -> dict[str, float]:
     """Success, collision, ... rates of one parameter set on the training scenario."""
     with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as f:
         yaml.safe_dump({planner: params}, f)
@@ -70,9 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--planner", choices=sorted(SPACE), required=True)
     ap.add_argument("--trials", type=int, default=40)
     ap.add_argument("--episodes", type=int, default=200)
-    ap.add_argument(
-        "--seed", type=int, default=4242, help="training-scenario episode seed"
-    )
+    ap.add_argument("--seed", type=int, default=4242, help="training-scenario episode seed")
     ap.add_argument("--search-seed", type=int, default=0)
     ap.add_argument("--config", type=Path, default=REPO / "config" / "planners.yaml")
     ap.add_argument("--out", type=Path, default=None, help="JSONL of every trial")
@@ -84,11 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     for _ in range(args.trials - 1):
         t = dict(base)
         for k, (lo, hi, log) in SPACE[args.planner].items():
-            x = (
-                np.exp(rng.uniform(np.log(lo), np.log(hi)))
-                if log
-                else rng.uniform(lo, hi)
-            )
+            x = np.exp(rng.uniform(np.log(lo), np.log(hi))) if log else rng.uniform(lo, hi)
             t[k] = round(float(x), 3)
         trials.append(t)
     results = []
@@ -104,9 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     for sr, _, t, r in results[:10]:
         tuned = {k: t[k] for k in SPACE[args.planner]}
         print(f"{sr:6.3f} {r['CR']:6.3f} {r['TR']:6.3f}  {tuned}")
-    print(
-        f"# best of {len(trials)} trials x {args.episodes} training episodes (seed {args.seed}):"
-    )
+    print(f"# best of {len(trials)} trials x {args.episodes} training episodes (seed {args.seed}):")
     print(yaml.safe_dump({args.planner: results[0][2]}, sort_keys=False))
     return 0
 

@@ -31,14 +31,22 @@ def make(out: Path, sensors: str, seed: int) -> None:
     torch.save(enc.state_dict(), run / "encoder.pt")
     export_models(run, out / sensors)
     g = torch.Generator().manual_seed(seed + 1)
-    lidar, depth, state = torch.rand(1, 128, generator=g), torch.rand(1, 4, 64, 64, generator=g), torch.rand(1, 5, generator=g)
+    lidar, depth, state = (
+        torch.rand(1, 128, generator=g),
+        torch.rand(1, 4, 64, 64, generator=g),
+        torch.rand(1, 5, generator=g),
+    )
     with torch.no_grad():
         feats = enc(depth)
         obs = {"lidar": lidar, "depth_features": feats, "state": state}
         action = actor.deterministic(obs)
-    ref = {"lidar": lidar.flatten().tolist(), "depth": depth.flatten().tolist(),
-           "depth_features": feats.flatten().tolist(), "state": state.flatten().tolist(),
-           "action": action.flatten().tolist()}
+    ref = {
+        "lidar": lidar.flatten().tolist(),
+        "depth": depth.flatten().tolist(),
+        "depth_features": feats.flatten().tolist(),
+        "state": state.flatten().tolist(),
+        "action": action.flatten().tolist(),
+    }
     (out / sensors / "reference.json").write_text(json.dumps(ref))
 
 

@@ -610,15 +610,17 @@ def test_forward_only_log_prob_is_a_density_on_its_range():
     mean = torch.tensor([[0.3, -0.6]], dtype=torch.float64)
     log_std = torch.tensor([[math.log(0.5), math.log(0.8)]], dtype=torch.float64)
     n = 800
-    ev = torch.linspace(0.5 * (1 - 0.9999 * gain), 0.5 * (1 + 0.9999 * gain), n + 1,
-                        dtype=torch.float64)
+    ev = torch.linspace(
+        0.5 * (1 - 0.9999 * gain), 0.5 * (1 + 0.9999 * gain), n + 1, dtype=torch.float64
+    )
     ew = torch.linspace(-0.9999 * gain, 0.9999 * gain, n + 1, dtype=torch.float64)
     v, w = 0.5 * (ev[1:] + ev[:-1]), 0.5 * (ew[1:] + ew[:-1])
     vv, ww = torch.meshgrid(v, w, indexing="ij")
-    u = torch.stack([torch.atanh((2 * vv.reshape(-1) - 1) / gain),
-                     torch.atanh(ww.reshape(-1) / gain)], dim=1)
+    u = torch.stack(
+        [torch.atanh((2 * vv.reshape(-1) - 1) / gain), torch.atanh(ww.reshape(-1) / gain)], dim=1
+    )
     lp = tanh_gaussian_log_prob(u, mean, log_std) + actor.log_prob_shift
-    mass = (lp.exp().reshape(n, n) * (ev[1:] - ev[:-1])[:, None] * (ew[1:] - ew[:-1])[None, :])
+    mass = lp.exp().reshape(n, n) * (ev[1:] - ev[:-1])[:, None] * (ew[1:] - ew[:-1])[None, :]
     assert abs(float(mass.sum()) - 1.0) < 2e-3
 
 

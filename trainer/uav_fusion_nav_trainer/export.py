@@ -92,7 +92,9 @@ def _actor_state(run: Path, from_checkpoint: bool, best: bool = False) -> dict[s
     the latest checkpoint's."""
     if best:
         if not (run / "actor_best.pt").exists():
-            raise FileNotFoundError(f"{run / 'actor_best.pt'}: the run has no validation-best actor")
+            raise FileNotFoundError(
+                f"{run / 'actor_best.pt'}: the run has no validation-best actor"
+            )
         return torch.load(run / "actor_best.pt")
     if from_checkpoint or not (run / "actor.pt").exists():
         import pickle

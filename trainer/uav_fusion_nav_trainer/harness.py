@@ -327,8 +327,13 @@ def run_ros(
     master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], **quiet)
     ready = tmp / "listener_ready"
     listener = subprocess.Popen(
-        [sys.executable, "-m", "uav_fusion_nav_trainer.ros_listener", str(tmp / "steps.jsonl"),
-         str(ready)],
+        [
+            sys.executable,
+            "-m",
+            "uav_fusion_nav_trainer.ros_listener",
+            str(tmp / "steps.jsonl"),
+            str(ready),
+        ],
         **quiet,
     )
     try:
@@ -349,7 +354,9 @@ def run_ros(
     if proc.returncode != 0:
         raise RuntimeError(f"roslaunch exited with {proc.returncode}; see {log or tmp}")
     lines = (tmp / "episodes.jsonl").read_text().splitlines()
-    ends = sorted((float(j["end_stamp_s"]), int(j["episode_index"])) for j in map(json.loads, lines))
+    ends = sorted(
+        (float(j["end_stamp_s"]), int(j["episode_index"])) for j in map(json.loads, lines)
+    )
     per_ep: dict[int, dict[str, list]] = {}
     steps_file = tmp / "steps.jsonl"
     if steps_file.exists():

@@ -641,7 +641,9 @@ class ExportableActor(nn.Module):
         if self.depth is not None:
             feats.append(self.depth(depth))
         feats.append(self.state(state))
-        return squash_action(self.head(torch.cat(feats, dim=1)), self.action_gain, self.forward_only)
+        return squash_action(
+            self.head(torch.cat(feats, dim=1)), self.action_gain, self.forward_only
+        )
 
 
 class ExportableDepthEncoder(nn.Module):

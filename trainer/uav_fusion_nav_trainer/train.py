@@ -476,7 +476,9 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
         )
     oracle_warmup = tcfg.warmup_policy == "oracle" and algo != "ppo"
     warmup = (
-        OracleWarmup(env, tcfg.warmup_noise, 0.0 if getattr(agent_cfg, "forward_only", False) else -1.0)
+        OracleWarmup(
+            env, tcfg.warmup_noise, 0.0 if getattr(agent_cfg, "forward_only", False) else -1.0
+        )
         if (oracle_warmup and step < tcfg.learning_starts) or tcfg.demo_envs
         else None
     )
@@ -595,9 +597,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                 best_val_sr = val_sr
                 torch.save(agent.actor.state_dict(), out / "actor_best.pt")
             with (out / "eval.jsonl").open("a") as f:
-                f.write(
-                    json.dumps({"step": step, "train": eval_result, "validation": val}) + "\n"
-                )
+                f.write(json.dumps({"step": step, "train": eval_result, "validation": val}) + "\n")
             tqdm.write(
                 f"[eval] step {step}: success {eval_result['SR']:.2f} "
                 f"collision {eval_result['CR']:.2f} "
