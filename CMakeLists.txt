@@ -67,6 +67,7 @@ add_library(uav_fusion_nav_core
   src/core/safety_checker.cpp
   src/core/reward.cpp
   src/core/scenario.cpp
+  src/core/sensor_schedule.cpp
   src/core/sensors.cpp
   src/core/simulator.cpp
   src/core/torch_model.cpp
@@ -159,6 +160,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_rng.cpp
     test/core/test_safety_checker.cpp
     test/core/test_scenario.cpp
+    test/core/test_sensor_schedule.cpp
     test/core/test_sensors_reward.cpp
     test/core/test_simulator.cpp
     test/core/test_torch_model.cpp

@@ -190,6 +190,7 @@ void Simulator::reset(uint64_t seed, uint64_t index) {
   obs_.reset();
   outcome_ = Outcome::kRunning;
   step_ = 0;
+  sub_step_ = 0;
   return_ = last_reward_ = path_length_m_ = 0.0;
   v_prev_ = w_prev_ = 0.0;
   last_terms_ = terms_sum_ = RewardBreakdown{};
@@ -254,47 +255,101 @@ void Simulator::updateProgressGeometry(const UavState& s) {
   progress_theta_ = wrapAngle(std::atan2(-gy, -gx) - s.yaw_rad);
 }
 
-StepResult Simulator::step(double v_mps, double w_radps) {
+namespace {
+void requireFinite(const char* who, double v_mps, double w_radps) {
   if (!std::isfinite(v_mps) || !std::isfinite(w_radps)) {
-    throw std::invalid_argument("Simulator::step: command must be finite, got v=" +
+    throw std::invalid_argument(std::string(who) + ": command must be finite, got v=" +
                                 std::to_string(v_mps) + " w=" + std::to_string(w_radps));
   }
+}
+}  // namespace
+
+void Simulator::requireRunning(const char* who) const {
   if (outcome_ != Outcome::kRunning) {
-    throw std::logic_error(std::string("Simulator::step: the episode is over (") +
-                           outcomeName(outcome_) + "); call reset()");
+    throw std::logic_error(std::string(who) + ": the episode is over (" + outcomeName(outcome_) +
+                           "); call reset()");
+  }
+}
+
+void Simulator::physicsStep(double v_mps, double w_radps) {
+  if (sub_step_ == 0) {  // a decision starts: what its reward compares against
+    d_prev_m_ = progress_d_m_;
+    contact_ = out_ = reached_ = false;
+  }
+  const UavState before = world_.state();
+  contact_ = world_.step(v_mps, w_radps) || contact_;
+  sim_time_s_ += config_.uav.dt_s;
+  const UavState after = world_.state();
+  path_length_m_ += std::hypot(after.x_m - before.x_m, after.y_m - before.y_m);
+  out_ = out_ || !episode_.arena.contains(after.x_m, after.y_m);
+  reached_ = reached_ || std::hypot(episode_.goal_x_m - after.x_m, episode_.goal_y_m - after.y_m) <=
+                             config_.episode.goal_radius_m;
+  ++sub_step_;
+}
+
+StepResult Simulator::step(double v_mps, double w_radps) {
+  requireFinite("Simulator::step", v_mps, w_radps);
+  requireRunning("Simulator::step");
+  if (sub_step_ != 0) {
+    throw std::logic_error("Simulator::step: a decision is part-way through stepPhysics()");
   }
   const UavConfig& u = config_.uav;
   v_mps = std::clamp(v_mps, -u.v_max_mps, u.v_max_mps);
   w_radps = std::clamp(w_radps, -u.w_max_radps, u.w_max_radps);
-  const double d_prev = progress_d_m_;
   const auto t0 = Clock::now();
-  bool contact = false, out = false, reached = false;
-  for (int k = 0; k < u.steps_per_decision && !contact && !out && !reached; ++k) {
-    const UavState before = world_.state();
-    contact = world_.step(v_mps, w_radps);
-    sim_time_s_ += u.dt_s;
-    const UavState after = world_.state();
-    path_length_m_ += std::hypot(after.x_m - before.x_m, after.y_m - before.y_m);
-    out = !episode_.arena.contains(after.x_m, after.y_m);
-    reached = std::hypot(episode_.goal_x_m - after.x_m, episode_.goal_y_m - after.y_m) <=
-              config_.episode.goal_radius_m;
-  }
-  ++step_;
+  do {
+    physicsStep(v_mps, w_radps);
+  } while (sub_step_ < u.steps_per_decision && !contact_ && !out_ && !reached_);
   times_.physics_s += seconds(t0, Clock::now());
+  return finishDecision(v_mps, w_radps);
+}
+
+bool Simulator::stepPhysics(double v_mps, double w_radps) {
+  requireFinite("Simulator::stepPhysics", v_mps, w_radps);
+  requireRunning("Simulator::stepPhysics");
+  const UavConfig& u = config_.uav;
+  v_mps = std::clamp(v_mps, -u.v_max_mps, u.v_max_mps);
+  w_radps = std::clamp(w_radps, -u.w_max_radps, u.w_max_radps);
+  const auto t0 = Clock::now();
+  physicsStep(v_mps, w_radps);
+  times_.physics_s += seconds(t0, Clock::now());
+  if (sub_step_ < u.steps_per_decision && !contact_ && !out_ && !reached_) return false;
+  last_result_ = finishDecision(v_mps, w_radps);
+  return true;
+}
+
+void Simulator::renderLidar() {
+  const UavState s = world_.state();
+  lidar_.render(episode_.obstacles,
+                sensorPose(config_.lidar.mount, s.x_m, s.y_m, config_.uav.altitude_m, s.yaw_rad),
+                noise_rng_, &lidar_points_);
+}
+
+void Simulator::renderDepth() {
+  const UavState s = world_.state();
+  camera_.render(episode_.obstacles,
+                 sensorPose(config_.camera.mount, s.x_m, s.y_m, config_.uav.altitude_m, s.yaw_rad),
+                 noise_rng_, depth_image_.data());
+}
+
+StepResult Simulator::finishDecision(double v_mps, double w_radps) {
+  const UavConfig& u = config_.uav;
+  sub_step_ = 0;
+  ++step_;
   renderAndObserve();
   const auto t1 = Clock::now();
 
   const EpisodeConfig& e = config_.episode;
-  if (contact || obs_.minRange() < e.d_coll_m) {
+  if (contact_ || obs_.minRange() < e.d_coll_m) {
     outcome_ = Outcome::kCollision;
-  } else if (out) {
+  } else if (out_) {
     outcome_ = Outcome::kOutOfBounds;
-  } else if (reached) {
+  } else if (reached_) {
     outcome_ = Outcome::kSuccess;
   } else if (step_ >= e.max_decisions) {
     outcome_ = Outcome::kTimeout;
   }
-  RewardInput in{d_prev, progress_d_m_, v_mps, w_radps, v_prev_, w_prev_, u.v_max_mps,
+  RewardInput in{d_prev_m_, progress_d_m_, v_mps, w_radps, v_prev_, w_prev_, u.v_max_mps,
                  u.w_max_radps, progress_theta_, obs_.minRange(), step_, outcome_};
   StepResult r;
   r.terms = computeReward(config_.reward, e, in);

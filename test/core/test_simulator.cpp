@@ -202,6 +202,91 @@ TEST(Simulator, StepRejectsNonFiniteCommands) {
   EXPECT_EQ(sim.stepCount(), 0);
 }
 
+TEST(Simulator, PhysicsStepByStepIsTheDecisionStepBitForBit) {
+  // The free mode's door (one physics step at a time) and step() are one model: same states,
+  // rewards, terms, outcomes and observations, to the bit, over a whole episode (noise included).
+  const Scenario sc = fixedScenario({cylinder(2, 0.6, 0.5), box(-1, -1.5, 1.0, 1.0, 0.0)}, -5, 0, 5, 0);
+  Simulator a(loadSimConfig(sourcePath("config/sim.yaml")), sc), b(a.config(), sc);
+  a.reset(4, 2);
+  b.reset(4, 2);
+  const int per = a.config().uav.steps_per_decision;
+  std::vector<float> oa(a.observationBuilder().depthSize() + 128 + 5), ob(oa.size());
+  for (int k = 0; a.outcome() == Outcome::kRunning; ++k) {
+    const double v = 0.3 + 0.7 * std::abs(std::sin(0.3 * k)), w = 0.8 * std::sin(0.7 * k);
+    const StepResult ra = a.step(v, w);
+    int physics = 0;
+    while (!b.stepPhysics(v, w)) ++physics;
+    ASSERT_LT(physics, per);
+    const StepResult& rb = b.lastResult();
+    ASSERT_EQ(ra.outcome, rb.outcome) << "decision " << k;
+    ASSERT_EQ(ra.reward, rb.reward) << "decision " << k;
+    for (int i = 0; i < RewardBreakdown::kCount; ++i) ASSERT_EQ(ra.terms[i], rb.terms[i]);
+    ASSERT_EQ(a.uavState().x_m, b.uavState().x_m);
+    ASSERT_EQ(a.uavState().yaw_rad, b.uavState().yaw_rad);
+    ASSERT_EQ(a.simTime(), b.simTime());
+    ASSERT_EQ(a.stepCount(), b.stepCount());
+    ASSERT_EQ(a.pathLength(), b.pathLength());
+    a.observation(oa.data(), oa.data() + a.observationBuilder().depthSize(), oa.data() + oa.size() - 5);
+    b.observation(ob.data(), ob.data() + b.observationBuilder().depthSize(), ob.data() + ob.size() - 5);
+    ASSERT_EQ(oa, ob) << "decision " << k;
+  }
+  EXPECT_NE(a.outcome(), Outcome::kTimeout);  // the episode ended by flight, in both alike
+}
+
+TEST(Simulator, AGoalReachedMidDecisionEndsItThere) {
+  // Goal 1.65 m ahead (radius 0.5 m): from rest at 2 m/s^2 and 1 m/s the UAV is within 0.5 m
+  // of it part-way through its fourth decision.
+  Simulator sim(noiselessConfig(), fixedScenario({}, -5, 0, -3.35, 0));
+  sim.reset(0, 0);
+  int physics = 0;
+  while (sim.outcome() == Outcome::kRunning) {
+    sim.stepPhysics(1.0, 0.0);
+    ++physics;
+  }
+  EXPECT_EQ(sim.outcome(), Outcome::kSuccess);
+  const int per = sim.config().uav.steps_per_decision;
+  EXPECT_EQ(sim.stepCount(), 4);
+  EXPECT_GT(physics, 3 * per);
+  EXPECT_LT(physics, 4 * per);  // the last decision ended early, at the physics step of arrival
+  EXPECT_THROW(sim.stepPhysics(1.0, 0.0), std::logic_error);
+  EXPECT_THROW(sim.stepPhysics(std::nan(""), 0.0), std::invalid_argument);
+}
+
+TEST(Simulator, SensorsRenderedBetweenDecisionsShowTheCurrentStateAndLeaveTheObservation) {
+  // A twin deciding every physics step renders, at its decisions, what renderLidar/renderDepth
+  // give between the other's decisions; the other's observation stays its last decision's.
+  SimConfig c = noiselessConfig();
+  SimConfig every = c;
+  every.uav.steps_per_decision = 1;
+  const Scenario sc = fixedScenario({cylinder(-2, 0.8, 0.5), box(0, -1.2, 1.0, 1.0, 0.3)}, -5, 0, 5, 0);
+  Simulator sim(c, sc), twin(every, sc);
+  sim.reset(1, 1);
+  twin.reset(1, 1);
+  std::vector<float> obs0(sim.observationBuilder().depthSize()), obs(obs0.size());
+  sim.observation(obs0.data(), nullptr, nullptr);
+  const std::vector<float> depth0 = sim.depthImage();
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_FALSE(sim.stepPhysics(0.8, 0.4));
+    twin.step(0.8, 0.4);
+  }
+  ASSERT_EQ(sim.uavState().x_m, twin.uavState().x_m);
+  EXPECT_EQ(sim.depthImage(), depth0);  // nothing rendered yet
+  sim.renderDepth();
+  sim.renderLidar();
+  EXPECT_EQ(sim.depthImage(), twin.depthImage());
+  ASSERT_EQ(sim.lidarPoints().size(), twin.lidarPoints().size());
+  for (size_t i = 0; i < sim.lidarPoints().size(); ++i) {
+    ASSERT_EQ(sim.lidarPoints()[i].x, twin.lidarPoints()[i].x);
+  }
+  EXPECT_NE(sim.depthImage(), depth0);  // the UAV moved: the render is of now
+  sim.observation(obs.data(), nullptr, nullptr);
+  EXPECT_EQ(obs, obs0);
+  // step() while a decision is part-way through is refused; the decision completes as usual.
+  EXPECT_THROW(sim.step(0.8, 0.4), std::logic_error);
+  EXPECT_TRUE(sim.stepPhysics(0.8, 0.4));
+  EXPECT_EQ(sim.stepCount(), 1);
+}
+
 TEST(BatchSimulator, MatchesSingleSimulatorsAndAutoResets) {
   const SimConfig c = loadSimConfig(sourcePath("config/sim.yaml"));
   const Scenario sc = loadScenario(sourcePath("scenarios/training.yaml"));

@@ -74,6 +74,18 @@ class Simulator {
   /// observation and scores the step. Commands are clamped to the limits; a NaN/Inf command throws
   /// std::invalid_argument; stepping a finished episode throws std::logic_error.
   StepResult step(double v_mps, double w_radps);
+  /// One physics step of (v, w) (clamped; NaN/Inf throws std::invalid_argument), for a simulator
+  /// whose command may change between physics steps (the ROS sim's free mode). A decision is
+  /// uav.steps_per_decision of them, or fewer where one ends the episode's flight (contact, out of
+  /// bounds, goal reached), exactly as in step(); the call that completes it renders the sensors,
+  /// updates the observation, scores it with this call's command and returns true (the result:
+  /// lastResult()). step() while a decision is part-way through throws std::logic_error.
+  bool stepPhysics(double v_mps, double w_radps);
+  const StepResult& lastResult() const { return last_result_; }
+  /// Renders the LiDAR (lidarPoints()) or the depth camera (depthImage()) at the current state,
+  /// with fresh noise, between decisions; the observation is left as the last decision made it.
+  void renderLidar();
+  void renderDepth();
   void setScenario(const Scenario& scenario) { scenario_ = scenario; }
 
   /// Copies the current observation into caller-owned arrays (null pointers are skipped).
@@ -108,6 +120,9 @@ class Simulator {
 
  private:
   void renderAndObserve();
+  void requireRunning(const char* who) const;
+  void physicsStep(double v_mps, double w_radps);  // clamped command; sets contact_/out_/reached_
+  StepResult finishDecision(double v_mps, double w_radps);
   void updateProgressGeometry(const UavState& s);
 
   SimConfig config_;
@@ -123,6 +138,10 @@ class Simulator {
   std::vector<float> depth_image_;
   Outcome outcome_ = Outcome::kRunning;
   int step_ = 0;
+  int sub_step_ = 0;  // physics steps of the decision under way
+  bool contact_ = false, out_ = false, reached_ = false;  // during the decision under way
+  double d_prev_m_ = 0.0;  // progress distance at the decision's start
+  StepResult last_result_;
   double sim_time_s_ = 0.0;
   double return_ = 0.0, last_reward_ = 0.0, path_length_m_ = 0.0, d_m_ = 0.0, theta_diff_ = 0.0;
   double v_prev_ = 0.0, w_prev_ = 0.0;
