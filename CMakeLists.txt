@@ -204,6 +204,7 @@ if(CATKIN_ENABLE_TESTING)
               DEPENDENCIES uav_fusion_nav_test_models)
   add_rostest(test/ros/diagnostics.test)
   add_rostest(test/ros/sim_free.test)
+  add_rostest(test/ros/sim_rates.test)
 
   # The trainer's pytest suite, run with the venv's Python; catkin's wrapper writes a failure result
   # if pytest leaves none, and catkin_test_results counts it with every other suite.

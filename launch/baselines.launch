@@ -16,6 +16,8 @@
        doc="safety filter: map the altitude band onto the sensor plane (false: the band in 3D)"/>
   <arg name="cmd_topic" default="cmd_vel" doc="the command the stack sends to the vehicle"/>
   <arg name="manager" default="nav_manager"/>
+  <arg name="decision_mode" default="sync"
+       doc="sync (decide on each set of inputs of one stamp) or timer (every decision period of the sim config on the latest inputs)"/>
 
   <group ns="$(arg ns)">
     <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
@@ -29,6 +31,7 @@
       <rosparam command="load" file="$(arg config)" ns="sim"/>
       <rosparam command="load" file="$(arg planners_config)"/>
       <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
+      <param name="decision_mode" value="$(arg decision_mode)"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="safety_filter"
           args="load uav_fusion_nav/safety_filter $(arg manager)" output="screen" required="true">

@@ -15,6 +15,8 @@
   <arg name="cmd_topic" default="cmd_vel" doc="the command the stack sends to the vehicle"/>
   <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml" doc="UAV kinematics for the safety rollouts"/>
   <arg name="manager" default="nav_manager"/>
+  <arg name="decision_mode" default="sync"
+       doc="policy: sync (decide on each set of inputs of one stamp, as behind the lockstep sim) or timer (every trained decision period on the latest inputs: sensors at rates of their own)"/>
   <arg name="episode_sync" default="false"
        doc="depth_encoder waits for the EpisodeStatus of each image's stamp (the simulator publishes one per frame)"/>
 
@@ -36,6 +38,7 @@
       <param name="model_dir" value="$(arg model_dir)"/>
       <param name="num_threads" value="$(arg num_threads)"/>
       <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
+      <param name="decision_mode" value="$(arg decision_mode)"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="safety_filter"
           args="load uav_fusion_nav/safety_filter $(arg manager)" output="screen" required="true">

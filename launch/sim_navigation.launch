@@ -1,5 +1,6 @@
 <launch>
-  <!-- The main job: the headless simulator in lockstep with the full navigation stack and the
+  <!-- The main job: the headless simulator (lockstep, or mode:=free with sensors at their own
+       rates) with the full navigation stack and the
        shipped policy (or, with planner:=apf|dwa, a classical baseline), no rviz. Logs one JSON line per episode to log_dir/episodes.jsonl and,
        with record:=true, a rosbag of the key topics. -->
   <arg name="scenario" default="mission_1"/>
@@ -7,6 +8,9 @@
   <arg name="episodes" default="10" doc="episodes to run, then shut down (0: run forever)"/>
   <arg name="mode" default="lockstep"/>
   <arg name="real_time_factor" default="1.0"/>
+  <arg name="lidar_rate_hz" default="10.0" doc="free mode: LiDAR rate (Hz, sim time)"/>
+  <arg name="camera_rate_hz" default="30.0" doc="free mode: depth camera rate (Hz, sim time)"/>
+  <arg name="odom_rate_hz" default="50.0" doc="free mode: odometry rate (Hz, sim time)"/>
   <arg name="model_dir" default="$(find uav_fusion_nav)/models/sacp_fusion"/>
   <arg name="log_dir" default="$(env HOME)/.ros/uav_fusion_nav" doc="episode log and bag directory"/>
   <arg name="record" default="false" doc="record a rosbag of the key topics"/>
@@ -22,6 +26,9 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="lidar_rate_hz" value="$(arg lidar_rate_hz)"/>
+    <arg name="camera_rate_hz" value="$(arg camera_rate_hz)"/>
+    <arg name="odom_rate_hz" value="$(arg odom_rate_hz)"/>
     <arg name="max_episodes" value="$(arg episodes)"/>
     <arg name="episode_log" value="$(arg log_dir)/episodes.jsonl"/>
     <arg name="ns" value="$(arg ns)"/>
@@ -31,6 +38,8 @@
     <arg name="ns" value="$(arg ns)"/>
     <arg name="model_dir" value="$(arg model_dir)"/>
     <arg name="episode_sync" value="true"/>
+    <!-- free mode: the policy decides every trained period on the latest sensor data -->
+    <arg name="decision_mode" value="$(eval 'timer' if mode == 'free' else 'sync')"/>
     <arg name="voxel_leaf_m" value="0.0"/>
     <arg name="safety" value="$(arg safety)"/>
     <arg name="safety_resolution_m" value="$(arg safety_resolution_m)"/>
@@ -39,6 +48,7 @@
   <include unless="$(eval planner == 'policy')" file="$(find uav_fusion_nav)/launch/baselines.launch">
     <arg name="planner" value="$(arg planner)"/>
     <arg name="ns" value="$(arg ns)"/>
+    <arg name="decision_mode" value="$(eval 'timer' if mode == 'free' else 'sync')"/>
     <arg name="voxel_leaf_m" value="0.0"/>
     <arg name="safety" value="$(arg safety)"/>
     <arg name="safety_resolution_m" value="$(arg safety_resolution_m)"/>

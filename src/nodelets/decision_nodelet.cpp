@@ -25,12 +25,20 @@ void DecisionNodelet::onInit() {
   ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
   ros_params::get(pnh, "sync_tolerance_s", sync_tolerance_s_);
   ros_params::get(pnh, "odom_frame", odom_frame_);
+  std::string mode = "sync";
+  ros_params::get(pnh, "decision_mode", mode);
   if (!(stale_timeout_s_ > 0.0) || !(sync_tolerance_s_ >= 0.0)) {
     NODELET_FATAL("%s refuses to start: '%s' must be > 0 and '%s' >= 0", getName().c_str(),
                   pnh.resolveName("stale_timeout_s").c_str(),
                   pnh.resolveName("sync_tolerance_s").c_str());
     throw std::invalid_argument("invalid decision parameters");
   }
+  if (mode != "sync" && mode != "timer") {
+    NODELET_FATAL("%s refuses to start: invalid parameter '%s': '%s' is not one of: sync, timer",
+                  getName().c_str(), pnh.resolveName("decision_mode").c_str(), mode.c_str());
+    throw std::invalid_argument("invalid parameter decision_mode");
+  }
+  timer_mode_ = mode == "timer";
   inputs_ = initDecider(pnh);
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
   cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel_raw", 1);
@@ -56,6 +64,10 @@ void DecisionNodelet::onInit() {
   goal_sub_ = guard_.subscribe(nh, "goal", 1, checkGoal, &DecisionNodelet::onGoal, this);
   watchdog_ =
       nh.createTimer(ros::Duration(stale_timeout_s_ / 2), &DecisionNodelet::onWatchdog, this);
+  if (timer_mode_) {
+    decision_timer_ = nh.createTimer(ros::Duration(inputs_.decision_period_s),
+                                     &DecisionNodelet::onDecisionTimer, this);
+  }
   health_ =
       std::make_unique<Health>(getName(), "decision (" + inputs_.planner + ")", nh, pnh, guard_);
   health_->setRole("goal", InputRole::kEvent);
@@ -67,8 +79,10 @@ void DecisionNodelet::onInit() {
     monitor_.report(window_s, c, stat);
   });
   health_->start();
-  NODELET_INFO("%s: %s, stale after %.2f s", getName().c_str(), describe().c_str(),
-               stale_timeout_s_);
+  NODELET_INFO("%s: %s, stale after %.2f s, deciding %s", getName().c_str(), describe().c_str(),
+               stale_timeout_s_,
+               timer_mode_ ? ("every " + std::to_string(inputs_.decision_period_s) + " s").c_str()
+                           : "on each synchronized set of inputs");
 }
 
 void DecisionNodelet::onScan(const sensor_msgs::LaserScanConstPtr& msg) {
@@ -123,16 +137,46 @@ void DecisionNodelet::resetInputs(double back_s) {
   publish({}, ros::Time::now(), true, 0.0, 0.0, 0.0, Clock::now());
 }
 
-void DecisionNodelet::tryDecide() {
-  if (!odom_ || !have_goal_ || (inputs_.lidar && !scan_) || (inputs_.depth && !feat_)) return;
-  ros::Time newest = odom_->header.stamp, oldest = newest;
+bool DecisionNodelet::haveInputs() const {
+  return odom_ && have_goal_ && (!inputs_.lidar || scan_) && (!inputs_.depth || feat_);
+}
+
+void DecisionNodelet::inputSpan(ros::Time* newest, ros::Time* oldest) const {
+  *newest = *oldest = odom_->header.stamp;
   auto widen = [&](const ros::Time& t) {
-    newest = std::max(newest, t);
-    oldest = std::min(oldest, t);
+    *newest = std::max(*newest, t);
+    *oldest = std::min(*oldest, t);
   };
   if (inputs_.lidar) widen(scan_->header.stamp);
   if (inputs_.depth) widen(feat_->header.stamp);
+}
+
+void DecisionNodelet::tryDecide() {
+  if (timer_mode_ || !haveInputs()) return;
+  ros::Time newest, oldest;
+  inputSpan(&newest, &oldest);
   if ((newest - oldest).toSec() > sync_tolerance_s_ || newest <= last_decision_stamp_) return;
+  decide(newest, oldest);
+}
+
+void DecisionNodelet::onDecisionTimer(const ros::TimerEvent&) {
+  // Each input as the sensor last gave it (LiDAR, camera and odometry each at its rate); a stale
+  // one means no decision, and the watchdog stops the UAV. Nothing newer since the last: none.
+  if (!haveInputs()) return;
+  try {
+    ros::Time newest, oldest;
+    inputSpan(&newest, &oldest);
+    if (newest <= last_decision_stamp_ ||
+        (ros::Time::now() - oldest).toSec() > stale_timeout_s_) {
+      return;
+    }
+    decide(newest, oldest);
+  } catch (const std::exception& e) {  // nothing may leave a callback
+    NODELET_ERROR_THROTTLE(2.0, "%s: decision timer: %s", getName().c_str(), e.what());
+  }
+}
+
+void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   const auto t0 = Clock::now();
   Decision d;
   d.scan = inputs_.lidar ? scan_.get() : nullptr;

@@ -1,6 +1,8 @@
 // depth image -> depth_features: a thin shell over core::DepthPreprocessor (the 4-frame stack the
-// simulator's observation also uses) and the TorchScript depth CNN of the model's manifest. An
-// image that fails validation::checkDepthImage is dropped (InputGuard).
+// simulator's observation also uses) and the TorchScript depth CNN of the model's manifest. The
+// stack's frames are frame_spacing_s apart (default: the manifest's decision period, the spacing
+// the model was trained with) whatever the camera's rate. An image that fails
+// validation::checkDepthImage is dropped (InputGuard).
 #include <cv_bridge/cv_bridge.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -42,7 +44,17 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
       health_->start();
       return;
     }
-    stack_ = std::make_unique<DepthPreprocessor>(policy_->manifest().depth);
+    DepthSpacingConfig spacing;
+    spacing.frame_spacing_s = policy_->manifest().decision_period_s;
+    ros_params::get(pnh, "frame_spacing_s", spacing.frame_spacing_s);
+    ros_params::get(pnh, "max_rate_hz", spacing.max_rate_hz);
+    try {
+      ros_params::validate(pnh, "", spacing);
+    } catch (const std::invalid_argument& e) {
+      NODELET_FATAL("depth_encoder refuses to start: %s", e.what());
+      throw;
+    }
+    stack_ = std::make_unique<DepthPreprocessor>(policy_->manifest().depth, spacing);
     buffer_.resize(stack_->stackSize());
     features_.resize(policy_->manifest().feature_dim);
     ros_params::get(pnh, "episode_sync", episode_sync_);
@@ -55,9 +67,13 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
                                     &DepthEncoderNodelet::onEpisode, this);
     health_->setRole("episode", InputRole::kEvent);
     health_->start();
-    NODELET_INFO("depth_encoder: model '%s' (%s), stack %d x %d x %d", policy_->manifest().model_id.c_str(),
+    NODELET_INFO("depth_encoder: model '%s' (%s), stack %d x %d x %d, frames %s",
+                 policy_->manifest().model_id.c_str(),
                  policy_->manifest().depth_encoder_file.c_str(), policy_->manifest().depth.frames,
-                 policy_->manifest().depth.out_height, policy_->manifest().depth.out_width);
+                 policy_->manifest().depth.out_height, policy_->manifest().depth.out_width,
+                 spacing.frame_spacing_s > 0
+                     ? (std::to_string(spacing.frame_spacing_s) + " s apart").c_str()
+                     : "one per image");
   }
 
   void onEpisode(const EpisodeStatusConstPtr& msg) {
@@ -96,7 +112,14 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
       stack_->reset();
       reset_pending_ = false;
     }
-    stack_->push(cv->image);
+    if (!stack_->push(cv->image, msg->header.stamp.toSec())) {
+      guard_.reject(image_sub_.getTopic(),
+                    {validation::kOutOfOrder, "stamp " + std::to_string(msg->header.stamp.toSec()) +
+                                                  " is older than the newest image's; expected "
+                                                  "images in stamp order"},
+                    false);
+      return;
+    }
     last_ = msg;
     stack_->stack(buffer_.data());
     policy_->encodeDepth(buffer_.data(), features_.data());

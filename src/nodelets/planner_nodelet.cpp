@@ -25,6 +25,7 @@ class PlannerNodelet : public DecisionNodelet {
     try {
       const SimConfig sim = parseSimConfig(ros_params::getTree(pnh, "sim"), "ROS parameters");
       bins_ = sim.lidar_bins;
+      decision_period_s_ = sim.uav.decisionPeriod();
       ns = kind_;
       planner_ = makePlanner(kind_, ros_params::getTree(pnh, kind_), "ROS parameters", sim.uav);
     } catch (const ConfigError& e) {
@@ -35,6 +36,7 @@ class PlannerNodelet : public DecisionNodelet {
     Inputs in;
     in.num_bins = bins_.num_bins;
     in.planner = kind_;
+    in.decision_period_s = decision_period_s_;
     return in;
   }
 
@@ -67,6 +69,7 @@ class PlannerNodelet : public DecisionNodelet {
 
   std::string kind_;
   LidarDownsamplerConfig bins_;
+  double decision_period_s_ = 0.4;  // s: the sim config's, the period the planners were tuned at
   std::unique_ptr<Planner> planner_;
 };
 

@@ -28,6 +28,7 @@ class PolicyNodelet : public DecisionNodelet {
     in.feature_dim = m.feature_dim;
     in.model_id = m.model_id;
     in.planner = m.algo;
+    in.decision_period_s = m.decision_period_s;
     return in;
   }
 

@@ -1,6 +1,8 @@
 // The headless simulator as a nodelet: a thin ROS door onto core::Simulator (the same class the
 // trainer drives through the Python bindings). Lockstep (one decision step per cmd_vel) or
-// free-running at a real-time factor, scheduled by a wall timer (never by sleeping).
+// free-running at a real-time factor: the core's physics steps with the latest cmd_vel and each
+// sensor published at a rate of its own (core::SensorSchedule), scheduled by a wall timer (never by
+// sleeping).
 #include <geometry_msgs/Twist.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -20,6 +22,7 @@
 #include <mutex>
 
 #include "uav_fusion_nav/ResetEpisode.h"
+#include "uav_fusion_nav/core/sensor_schedule.h"
 #include "uav_fusion_nav/core/simulator.h"
 #include "uav_fusion_nav/ros/conversions.h"
 #include "uav_fusion_nav/ros/health.h"
@@ -31,6 +34,9 @@ namespace uav_fusion_nav {
 namespace {
 // Sim time starts here rather than at 0, where ros::Time(0) means "latest" to tf2.
 constexpr double kClockStartS = 1.0;
+// Free mode: seconds of sim time the schedule may lag the wall clock (x real_time_factor) before
+// it slips instead of catching up in a burst (a loaded machine).
+constexpr double kMaxLagS = 0.25;
 }  // namespace
 
 class SimNodelet : public nodelet::Nodelet {
@@ -60,6 +66,14 @@ class SimNodelet : public nodelet::Nodelet {
     ros_params::get(pnh, "base_frame", base_frame_);
     ros_params::get(pnh, "lidar_frame", lidar_frame_);
     ros_params::get(pnh, "camera_frame", camera_frame_);
+    ros_params::get(pnh, "lidar_rate_hz", rates_.lidar_rate_hz);
+    ros_params::get(pnh, "camera_rate_hz", rates_.camera_rate_hz);
+    ros_params::get(pnh, "odom_rate_hz", rates_.odom_rate_hz);
+    try {
+      ros_params::validate(pnh, "", rates_);
+    } catch (const std::invalid_argument& e) {
+      refuse(e.what());
+    }
     if (mode != "lockstep" && mode != "free") {
       refuse("invalid parameter '" + pnh.resolveName("mode") + "': '" + mode +
              "' is not one of: lockstep, free");
@@ -78,6 +92,7 @@ class SimNodelet : public nodelet::Nodelet {
     } catch (const ConfigError& e) {
       refuse(std::string("cannot load scenario: ") + e.what());
     }
+    schedule_ = std::make_unique<SensorSchedule>(config.uav.dt_s, rates_);
     if (!episode_log_.empty()) {
       std::filesystem::create_directories(std::filesystem::path(episode_log_).parent_path());
       log_.open(episode_log_, std::ios::app);
@@ -105,8 +120,12 @@ class SimNodelet : public nodelet::Nodelet {
       std::lock_guard<std::mutex> lock(mu_);
       startEpisode();
     }
-    const double period = lockstep_ ? republish_period_s_
-                                    : config.uav.decisionPeriod() / real_time_factor_;
+    // Free: the timer runs the schedule up to the wall clock's sim time; it ticks at least as
+    // often as the fastest stream.
+    const double fastest_s = std::min({config.uav.dt_s, 1.0 / rates_.lidar_rate_hz,
+                                       1.0 / rates_.camera_rate_hz, 1.0 / rates_.odom_rate_hz});
+    const double period =
+        lockstep_ ? republish_period_s_ : std::max(1e-3, fastest_s / real_time_factor_);
     timer_ = nh.createWallTimer(ros::WallDuration(period), &SimNodelet::onTimer, this);
     health_ = std::make_unique<Health>(getName(), "simulator", nh, pnh, guard_);
     health_->setRole("cmd_vel", InputRole::kOptional);  // without commands the UAV hovers
@@ -120,10 +139,13 @@ class SimNodelet : public nodelet::Nodelet {
       stat.add("successful episodes", successes_);
     });
     health_->start();
+    char free_info[160];
+    std::snprintf(free_info, sizeof(free_info),
+                  ", real-time factor %g, LiDAR %g Hz, camera %g Hz, odom %g Hz", real_time_factor_,
+                  rates_.lidar_rate_hz, rates_.camera_rate_hz, rates_.odom_rate_hz);
     NODELET_INFO("sim: scenario '%s' (%s), seed %d from episode %d, %s mode%s, decision period %.2f s",
                  sim_->scenario().name.c_str(), sim_->scenario().source.c_str(), seed, first_index,
-                 mode.c_str(), lockstep_ ? "" : (", real-time factor " + std::to_string(real_time_factor_)).c_str(),
-                 config.uav.decisionPeriod());
+                 mode.c_str(), lockstep_ ? "" : free_info, config.uav.decisionPeriod());
   }
 
   [[noreturn]] void refuse(const std::string& why) {
@@ -140,13 +162,22 @@ class SimNodelet : public nodelet::Nodelet {
     return std::filesystem::exists(in_package) ? in_package : s;
   }
 
-  ros::Time stamp() const { return ros::Time(kClockStartS + (sim_ ? sim_->simTime() : 0.0)); }
+  /// Lockstep: the core's sim time; free: the schedule's tick (sensors sample between physics steps).
+  ros::Time stamp() const {
+    return ros::Time(kClockStartS + (!sim_ ? 0.0 : lockstep_ ? sim_->simTime() : now_s_));
+  }
 
   // ---- episodes ------------------------------------------------------------------------------
   void startEpisode() {
     response_ms_.clear();
     sim_->reset(seed_, index_);
     wall_start_ = std::chrono::steady_clock::now();
+    // Free: every stream starts over at the episode's first state, sampled below; the wall
+    // clock's sim time goes on from here (the reset's jump of one decision period is not waited).
+    now_s_ = sim_->simTime();
+    schedule_->restart(now_s_);
+    anchor_sim_s_ = now_s_;
+    anchor_wall_ = ros::WallTime::now();
     goal_pub_.publish(conversions::goalPose(sim_->episode(), sim_->config().uav.altitude_m,
                                             odom_frame_, stamp()));
     publishAll();
@@ -201,6 +232,7 @@ class SimNodelet : public nodelet::Nodelet {
     }
   }
 
+  /// Lockstep: one decision.
   void stepOnce(double v, double w) {
     if (finished_ || sim_->outcome() != Outcome::kRunning) return;
     sim_->step(v, w);
@@ -214,22 +246,70 @@ class SimNodelet : public nodelet::Nodelet {
   /// Clock, odom, tf and EpisodeStatus; with `sensors` also the cloud and the depth image.
   void publishAll(bool republish = false, bool sensors = true) {
     const ros::Time t = stamp();
+    publishClock(t);
+    publishOdom(t, !republish);  // tf rejects repeated stamps
+    if (sensors) {
+      publishCloud(t);
+      publishDepth(t);
+    }
+    episode_pub_.publish(conversions::episodeStatus(*sim_, odom_frame_, t));
+    last_publish_ = ros::WallTime::now();
+  }
+
+  void publishClock(const ros::Time& t) {
     rosgraph_msgs::Clock clock;
     clock.clock = t;
     clock_pub_.publish(clock);
+  }
+
+  void publishOdom(const ros::Time& t, bool with_tf) {
     const nav_msgs::Odometry odom = conversions::odometry(sim_->uavState(), sim_->config().uav.altitude_m,
                                                           odom_frame_, base_frame_, t);
-    if (!republish) tf_.sendTransform(conversions::odomTransform(odom));  // tf rejects repeated stamps
+    if (with_tf) tf_.sendTransform(conversions::odomTransform(odom));
     odom_pub_.publish(odom);
-    if (sensors) {
-      sensor_msgs::PointCloud2Ptr cloud(new sensor_msgs::PointCloud2);
-      conversions::toPointCloud2(sim_->lidarPoints(), lidar_frame_, t, cloud.get());
-      cloud_pub_.publish(cloud);
-      const DepthCameraConfig& cam = sim_->config().camera;
-      sensor_msgs::ImagePtr depth(new sensor_msgs::Image);
-      conversions::toDepthImage(sim_->depthImage(), cam.width, cam.height, camera_frame_, t, depth.get());
-      depth_pub_.publish(depth);
-      info_pub_.publish(conversions::cameraInfo(cam, camera_frame_, t));
+  }
+
+  void publishCloud(const ros::Time& t) {
+    sensor_msgs::PointCloud2Ptr cloud(new sensor_msgs::PointCloud2);
+    conversions::toPointCloud2(sim_->lidarPoints(), lidar_frame_, t, cloud.get());
+    cloud_pub_.publish(cloud);
+  }
+
+  void publishDepth(const ros::Time& t) {
+    const DepthCameraConfig& cam = sim_->config().camera;
+    sensor_msgs::ImagePtr depth(new sensor_msgs::Image);
+    conversions::toDepthImage(sim_->depthImage(), cam.width, cam.height, camera_frame_, t, depth.get());
+    depth_pub_.publish(depth);
+    info_pub_.publish(conversions::cameraInfo(cam, camera_frame_, t));
+  }
+
+  /// Free mode, one instant of the schedule: a physics step with the latest command (zero once
+  /// older than cmd_timeout_s), then each sensor due, rendered at the state of the last physics
+  /// step; one EpisodeStatus of the instant's stamp with them (episode_sync matches frames to it).
+  /// An episode's last state goes out without sensor frames, then the next episode starts.
+  void freeTick(const SensorSchedule::Tick& tick) {
+    now_s_ = tick.time_s;
+    const bool running = sim_->outcome() == Outcome::kRunning;
+    if (tick.physics && running) {
+      const bool fresh = have_cmd_ && now_s_ - cmd_time_s_ <= cmd_timeout_s_;
+      if (!fresh && have_cmd_) NODELET_WARN_THROTTLE(5.0, "sim: cmd_vel older than %.2f s; hovering", cmd_timeout_s_);
+      if (sim_->stepPhysics(fresh ? cmd_v_ : 0.0, fresh ? cmd_w_ : 0.0) &&
+          sim_->outcome() != Outcome::kRunning) {
+        publishAll(false, false);
+        finishEpisode();
+        return;
+      }
+    }
+    const ros::Time t = stamp();
+    publishClock(t);
+    if (tick.odom) publishOdom(t, true);
+    if (running && tick.lidar) {
+      sim_->renderLidar();
+      publishCloud(t);
+    }
+    if (running && tick.camera) {
+      sim_->renderDepth();
+      publishDepth(t);
     }
     episode_pub_.publish(conversions::episodeStatus(*sim_, odom_frame_, t));
     last_publish_ = ros::WallTime::now();
@@ -251,7 +331,7 @@ class SimNodelet : public nodelet::Nodelet {
     } else {
       cmd_v_ = v;
       cmd_w_ = w;
-      cmd_time_s_ = sim_->simTime();
+      cmd_time_s_ = now_s_;
       have_cmd_ = true;
     }
   }
@@ -264,9 +344,16 @@ class SimNodelet : public nodelet::Nodelet {
       if ((ros::WallTime::now() - last_publish_).toSec() >= republish_period_s_) publishAll(true);
       return;
     }
-    const bool fresh = have_cmd_ && sim_->simTime() - cmd_time_s_ <= cmd_timeout_s_;
-    if (!fresh && have_cmd_) NODELET_WARN_THROTTLE(5.0, "sim: cmd_vel older than %.2f s; hovering", cmd_timeout_s_);
-    stepOnce(fresh ? cmd_v_ : 0.0, fresh ? cmd_w_ : 0.0);
+    // Free: run the schedule up to the sim time of the wall clock.
+    const ros::WallTime wall = ros::WallTime::now();
+    double target = anchor_sim_s_ + (wall - anchor_wall_).toSec() * real_time_factor_;
+    if (target - schedule_->nextTime() > kMaxLagS) {
+      NODELET_WARN_THROTTLE(5.0, "sim: %.2f s of sim time behind real-time factor %g; slipping",
+                            target - schedule_->nextTime(), real_time_factor_);
+      anchor_sim_s_ = target = schedule_->nextTime();
+      anchor_wall_ = wall;
+    }
+    while (!finished_ && schedule_->nextTime() <= target) freeTick(schedule_->pop());
   }
 
   bool onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
@@ -293,6 +380,11 @@ class SimNodelet : public nodelet::Nodelet {
   bool lockstep_ = true, auto_reset_ = true, finished_ = false, have_cmd_ = false;
   double real_time_factor_ = 1.0, cmd_timeout_s_ = 1.0, republish_period_s_ = 1.0;
   double cmd_v_ = 0.0, cmd_w_ = 0.0, cmd_time_s_ = 0.0;
+  SensorRatesConfig rates_;                  // free mode
+  std::unique_ptr<SensorSchedule> schedule_;  // free mode
+  double now_s_ = 0.0;                       // free mode: sim time of the last tick (s)
+  double anchor_sim_s_ = 0.0;                // free mode: sim time at anchor_wall_
+  ros::WallTime anchor_wall_;
   int max_episodes_ = 0, episodes_done_ = 0, successes_ = 0;
   uint64_t seed_ = 0, index_ = 0;
   std::string odom_frame_ = "odom", base_frame_ = "base_link", lidar_frame_ = "velodyne",

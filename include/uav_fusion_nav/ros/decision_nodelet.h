@@ -1,6 +1,8 @@
 // The ROS shell every decision maker shares (the TorchScript policy, APF, DWA): scan_128 (+
 // depth_features for models that use depth) + odom + goal -> cmd_vel_raw and decision_stats.
-// It decides once per set of inputs whose stamps agree within sync_tolerance_s, turns the goal into
+// It decides once per set of inputs whose stamps agree within sync_tolerance_s (decision_mode
+// sync, behind the lockstep sim) or every trained decision period on the latest inputs
+// (decision_mode timer, sensors at rates of their own), turns the goal into
 // the odom frame through tf2 (never blocking), sends zero velocity when inputs go stale
 // (stale_timeout_s) and never publishes a non-finite command. Every input passes its validator
 // (InputGuard) or is dropped; its status on /diagnostics (Health) adds the model id and the
@@ -39,6 +41,7 @@ class DecisionNodelet : public nodelet::Nodelet {
     int feature_dim = 0;   //!< values a DepthFeatures message must have
     std::string model_id;  //!< the DepthFeatures' model_id must match this
     std::string planner;   //!< DecisionStats.planner
+    double decision_period_s = 0.4;  //!< seconds: the period it was trained at (timer mode)
   };
   /// One decision's inputs: the latest scan (may be null if !lidar), features (null if !depth),
   /// and the goal's distance (m) and bearing (rad) with the UAV's speeds (m/s, rad/s).
@@ -67,7 +70,14 @@ class DecisionNodelet : public nodelet::Nodelet {
   /// Resets the inputs when `stamp` shows time went backwards.
   void noteStamp(const ros::Time& stamp);
   void resetInputs(double back_s);
+  /// Sync mode: decides when the latest inputs form a new synchronized set.
   void tryDecide();
+  /// Timer mode: decides on the latest inputs if each is at most stale_timeout_s old.
+  void onDecisionTimer(const ros::TimerEvent&);
+  void decide(const ros::Time& newest, const ros::Time& oldest);
+  bool haveInputs() const;
+  /// The newest and oldest stamps of the latest inputs (haveInputs()).
+  void inputSpan(ros::Time* newest, ros::Time* oldest) const;
   void onWatchdog(const ros::TimerEvent&);
   void publish(const VelocityCommand& c, const ros::Time& stamp, bool stale, double age_s,
                double pre_ms, double inf_ms, Clock::time_point t0);
@@ -77,6 +87,7 @@ class DecisionNodelet : public nodelet::Nodelet {
   Inputs inputs_;
   bool have_goal_ = false;
   double stale_timeout_s_ = 1.0, sync_tolerance_s_ = 0.05;
+  bool timer_mode_ = false;
   std::string odom_frame_ = "odom";
   sensor_msgs::LaserScanConstPtr scan_;
   DepthFeaturesConstPtr feat_;
@@ -88,7 +99,7 @@ class DecisionNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher cmd_pub_, stats_pub_;
   ros::Subscriber scan_sub_, feat_sub_, odom_sub_, goal_sub_;
-  ros::Timer watchdog_;
+  ros::Timer watchdog_, decision_timer_;
   DecisionMonitor monitor_;
   std::unique_ptr<Health> health_;  // last: its timer reads the guard and the monitor
 };
