@@ -11,7 +11,9 @@ second: the nodelet's status is made on its own callback queue, after the messag
 
 Two encoders run: `depth_encoder` on its own (a step-0 EpisodeStatus resets the stack for the
 next image, or redoes the image of its stamp that came before it) and `sync/depth_encoder` with
-episode_sync (each image waits for the EpisodeStatus of its stamp, as behind the simulator).
+episode_sync (each image waits for the EpisodeStatus of its stamp, as behind the simulator),
+both with frame_spacing_s 0 (each image one frame), and `spaced/depth_encoder` with the default
+spacing, the manifest's decision period: from a 30 Hz stream its stack holds the frames 0.4 s apart.
 """
 
 import json
@@ -96,12 +98,13 @@ class DepthEncoderNodeletTest(unittest.TestCase):
         cls.cv = threading.Condition()
         cls.enc = Encoder("", cls.cv)
         cls.sync = Encoder("sync", cls.cv)
-        cls.by_name = {e.name: e for e in (cls.enc, cls.sync)}
+        cls.spaced = Encoder("spaced", cls.cv)
+        cls.by_name = {e.name: e for e in (cls.enc, cls.sync, cls.spaced)}
         rospy.Subscriber("/diagnostics", DiagnosticArray, cls.on_diagnostics)
         # Both directions: each nodelet hears the images and statuses and the test its features.
         wait_connected(
-            publishers=[p for e in (cls.enc, cls.sync) for p in (e.image, e.episode)],
-            subscribers=(cls.enc.sub, cls.sync.sub),
+            publishers=[p for e in (cls.enc, cls.sync, cls.spaced) for p in (e.image, e.episode)],
+            subscribers=(cls.enc.sub, cls.sync.sub, cls.spaced.sub),
         )
         model_dir = rospy.get_param("~model_dir")
         cls.encoder = torch.jit.load(f"{model_dir}/depth_encoder.pt")
@@ -243,6 +246,31 @@ class DepthEncoderNodeletTest(unittest.TestCase):
         self.assert_fresh(self.publish(frame(A_M, 21.4), self.sync))
         self.assert_fresh(self.sync_frame(A_M, 21.5, 1), frames_valid=2)
         self.assertEqual(len(self.sync.of(21.4)), 1)
+
+    # ---- frames at the trained spacing -------------------------------------------------------
+    def test_8_a_30hz_stream_is_stacked_one_decision_period_apart(self):
+        depth_m = [0.5 + 0.2 * k for k in range(41)]  # frame k: constant, distinct
+        for k, d in enumerate(depth_m):
+            f = self.publish(frame(d, 30.0 + k / 30.0), self.spaced)
+        # The newest (k = 40) and those 0.4, 0.8 and 1.2 s (12 frames each) before it, oldest first.
+        spaced = [depth_m[k] / 10 for k in (4, 16, 28, 40)]
+        consecutive = [depth_m[k] / 10 for k in (37, 38, 39, 40)]
+        def features(values):  # of a stack of constant frames
+            with torch.no_grad():
+                x = torch.tensor(values).view(1, 4, 1, 1).expand(1, 4, 64, 64).contiguous()
+                return self.encoder(x)[0].numpy()
+
+        want, per_image = features(spaced), features(consecutive)
+        self.assertEqual(f.frames_valid, 4)
+        np.testing.assert_allclose(f.features, want, atol=1e-4)
+        self.assertGreater(np.abs(want - per_image).max(), DIFFERENT)  # the test can tell them apart
+        # An image older than the newest is dropped (out_of_order); the stack is unchanged.
+        key = f"/spaced/{IMAGE}: dropped (out_of_order)"
+        before = self.spaced.count(key)
+        self.spaced.image.publish(frame(9.0, 30.0 + 39.5 / 30.0))
+        counted = wait_until(self.cv, lambda: self.spaced.count(key) > before, WAIT_S)
+        self.assertTrue(counted, "an out-of-order image was not dropped")
+        self.assertEqual(self.spaced.of(30.0 + 39.5 / 30.0), [])
 
 
 if __name__ == "__main__":

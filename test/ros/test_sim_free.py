@@ -96,23 +96,25 @@ class SimFreeTest(unittest.TestCase):
 
     def turn(self, since):
         """Commands the turn (again on every tick) until a state after `since` turns at W;
-        returns the sim time seen when the last turn command went out."""
+        returns the sim time seen when the last turn command went out and the stamp of the state
+        before that first turning one (odometry comes between physics steps too, so the states
+        right after a reset are at rest before the command takes)."""
         sent = []
 
         def tick():
             sent.append(self.send(0.0, W))
 
-        turning = wait_until(
-            self.cv,
-            lambda: any(
-                abs(o.twist.twist.angular.z - W) < TURNING for o in self.states_after(since)
-            ),
-            WAIT_S,
-            tick=tick,
-            tick_period_s=0.05,
-        )
-        self.assertTrue(turning, f"the UAV does not turn ({len(sent)} commands sent)")
-        return sent[-1]
+        def first_turning():
+            states = self.states_after(since)
+            k = next(
+                (i for i, o in enumerate(states) if abs(o.twist.twist.angular.z - W) < TURNING),
+                None,
+            )
+            return None if k is None else (states[k - 1].header.stamp if k > 0 else since)
+
+        before_turning = wait_until(self.cv, first_turning, WAIT_S, tick=tick, tick_period_s=0.05)
+        self.assertTrue(before_turning, f"the UAV does not turn ({len(sent)} commands sent)")
+        return sent[-1], before_turning
 
     def wait_stopped(self, since, index):
         """Waits for the first state after `since` at rest (in episode `index`, not the next
@@ -164,8 +166,8 @@ class SimFreeTest(unittest.TestCase):
 
     def test_2_the_uav_hovers_once_the_command_is_older_than_the_timeout(self):
         start = self.reset(index=1)
-        last = self.turn(start)  # ... then no more commands
-        slowed, stop = self.wait_stopped(start, 1)
+        last, turning = self.turn(start)  # ... then no more commands
+        slowed, stop = self.wait_stopped(turning, 1)
         # The sim heard the last command at `last` or later: it held it for the timeout.
         held = (slowed.header.stamp - last).to_sec()
         rospy.loginfo("the command held %.1f s of sim time (timeout %.1f s)", held, TIMEOUT_S)
@@ -173,9 +175,9 @@ class SimFreeTest(unittest.TestCase):
 
     def test_3_a_non_finite_cmd_vel_counts_as_zero(self):
         start = self.reset(index=2)
-        last = self.turn(start)
+        last, turning = self.turn(start)
         self.send(float("nan"), W)
-        slowed, stop = self.wait_stopped(start, 2)
+        slowed, stop = self.wait_stopped(turning, 2)
         # Stopped at once: long before the last good command (sent at `last`) timed out.
         after = (stop.header.stamp - last).to_sec()
         rospy.loginfo("at rest %.1f s of sim time after the last good command", after)
