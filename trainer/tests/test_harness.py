@@ -10,17 +10,10 @@ import numpy as np
 import pytest
 import uav_fusion_nav_sim as sim
 
-from uav_fusion_nav_trainer.harness import (
-    EpisodeRecord,
-    aggregate,
-    episode_metrics,
-    main,
-    parse_method,
-    run_in_process,
-    run_ros,
-)
+from uav_fusion_nav_trainer.harness import main, parse_method, run_in_process, run_ros
 from uav_fusion_nav_trainer.paths import repo_root, resolve_scenario
-from uav_fusion_nav_trainer.report import load_records, summarise, tables_markdown
+from uav_fusion_nav_trainer.records import EpisodeRecord, aggregate, episode_metrics, load_records
+from uav_fusion_nav_trainer.report import summarise, tables_markdown
 
 
 def _rec(outcome, steps, path=10.0, ret=1.0, seed=0, safety=None, method="M"):

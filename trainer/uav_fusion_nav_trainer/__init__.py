@@ -1,6 +1,17 @@
 """uav_fusion_nav trainer: SAC-P and the paper's DRL baselines on the C++ simulator."""
 
-from uav_fusion_nav_trainer.registration import ENV_ID, register_envs
+import os
+
+# One BLAS/OpenMP thread for every entry point (train, eval, export, sweep workers), set here
+# because a package's __init__ runs before any of its submodules imports torch or numpy: on
+# 2 cores OpenMP and OpenBLAS threads fight, torch.set_num_threads(1) does not stop the pool of
+# Debian's OpenBLAS (pthread build), and OpenBLAS reads its count only when it is loaded.
+# setdefault: a count set before the import wins (bench/trainer_compute.py sets its own from
+# --threads / --openblas-threads, and ASDT in the harness is a one-core figure either way).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+from uav_fusion_nav_trainer.registration import ENV_ID, register_envs  # noqa: E402
 
 __version__ = "0.1.0"
 __all__ = ["ENV_ID", "register_envs", "torch_info"]

@@ -1,47 +1,22 @@
 """Batched evaluation helpers: the training loop's held-out evaluation (:func:`run_episodes`)
 and an exported model as a batch policy (:func:`torchscript_policy`). The evaluation harness
-(``uav-fusion-eval``) is :mod:`uav_fusion_nav_trainer.harness`.
+(``uav-fusion-eval``) is :mod:`uav_fusion_nav_trainer.harness`, the metrics
+:mod:`uav_fusion_nav_trainer.records`.
 """
 
 from __future__ import annotations
 
-import os
+import json
+from collections.abc import Callable
+from pathlib import Path
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+import numpy as np
+import torch
 
-import json  # noqa: E402
-from collections.abc import Callable, Sequence  # noqa: E402
-from pathlib import Path  # noqa: E402
+from .envs import OUTCOMES, UavFusionNavVecEnv
+from .records import outcome_metrics
 
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
-
-from .envs import OUTCOMES, UavFusionNavVecEnv  # noqa: E402
-
-__all__ = ["outcome_metrics", "run_episodes", "torchscript_policy"]
-
-
-def outcome_metrics(
-    outcomes: Sequence[str], steps: Sequence[int], returns: Sequence[float]
-) -> dict[str, float]:
-    """SR, CR, OR, TR (rates of each outcome name), ATS (mean steps of the successes) and the
-    mean return of a list of finished episodes (NaN where undefined, e.g. no episodes)."""
-    out = np.asarray(list(outcomes), dtype=str)
-    st = np.asarray(steps, float)
-    ok = out == "success"
-    nan = float("nan")
-
-    def rate(name: str) -> float:
-        return float((out == name).mean()) if out.size else nan
-
-    return {
-        "SR": rate("success"),
-        "CR": rate("collision"),
-        "OR": rate("out_of_bounds"),
-        "TR": rate("timeout"),
-        "ATS": float(st[ok].mean()) if ok.any() else nan,
-        "return": float(np.mean(returns)) if len(returns) else nan,
-    }
+__all__ = ["run_episodes", "torchscript_policy"]
 
 
 def run_episodes(

@@ -16,21 +16,16 @@ same episodes (start, goal, obstacle layout, sensor noise).
 
 from __future__ import annotations
 
-import os
-
-# One BLAS thread, set before torch is first imported (see train.py): ASDT is a one-core figure.
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-
-import bisect  # noqa: E402
+import bisect
 import json
+import os
 import shutil
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterable, Sequence
-from dataclasses import asdict, dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -38,14 +33,13 @@ import numpy as np
 import torch
 
 from .envs import UavFusionNavEnv
-from .evaluate import outcome_metrics, torchscript_policy
+from .evaluate import torchscript_policy
 from .paths import default_sim_config, repo_root
+from .records import EpisodeRecord, episode_metrics, load_records
+from .report import summarise, tables_markdown, write_report
 
 __all__ = [
-    "EpisodeRecord",
     "Method",
-    "aggregate",
-    "episode_metrics",
     "parse_method",
     "run_in_process",
     "run_ros",
@@ -94,32 +88,6 @@ def parse_method(spec: str) -> Method:
         if m.get("sensors", "fusion") != "fusion":
             name += f" ({m['sensors']})"
     return Method(name, "model", str(p))
-
-
-@dataclass
-class EpisodeRecord:
-    """One finished episode (what episodes.jsonl holds, one per line)."""
-
-    method: str
-    scenario: str
-    seed: int
-    episode: int
-    outcome: str
-    steps: int
-    path_length_m: float
-    episode_return: float
-    final_distance_m: float | None = None  #: distance to the goal when it ended (m)
-    path: str = "in-process"  #: or "ros"
-    safety_interventions: int | None = None  #: steps the safety filter changed (ROS path)
-    decision_ms: list[float] | None = None  #: per-decision times where measured (ROS path)
-    trajectory: list[list[float]] | None = None  #: [[x, y], ...] world frame, if recorded
-    start: list[float] = field(default_factory=list)
-    goal: list[float] = field(default_factory=list)
-    obstacles: list[dict] | None = None  #: with the trajectory: the episode's layout
-
-    def to_json(self) -> str:
-        """One JSON line."""
-        return json.dumps({k: v for k, v in asdict(self).items() if v is not None})
 
 
 def make_policy(method: Method, sim_config: Any) -> Callable[[dict[str, np.ndarray]], np.ndarray]:
@@ -242,46 +210,6 @@ def decision_times_ms(
             obs, _ = env.reset()
     env.close()
     return np.asarray(times)
-
-
-def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
-    """SR, CR, OR, TR (rates), ATS (mean steps of successes), path length (mean over
-    successes, m), return, safety share (interventions per step, where known), d_timeout (mean
-    distance to the goal of the timed-out episodes, m) and n."""
-    recs = list(records)
-    nan = float("nan")
-    ok = np.array([r.outcome == "success" for r in recs], bool)
-    path = np.array([r.path_length_m for r in recs], float)
-    known = [r for r in recs if r.safety_interventions is not None]
-    safety = (
-        sum(r.safety_interventions for r in known) / max(1, sum(r.steps for r in known))
-        if known
-        else nan
-    )
-    timed_out = [r.final_distance_m for r in recs if r.outcome == "timeout"]
-    timed_out = [d for d in timed_out if d is not None]
-    m = outcome_metrics(
-        [r.outcome for r in recs], [r.steps for r in recs], [r.episode_return for r in recs]
-    )
-    return {
-        **{k: m[k] for k in ("SR", "CR", "OR", "TR", "ATS")},
-        "path_m": float(path[ok].mean()) if ok.any() else nan,
-        "return": m["return"],
-        "safety": float(safety),
-        "d_timeout": float(np.mean(timed_out)) if timed_out else nan,
-        "n": len(recs),
-    }
-
-
-def aggregate(per_seed: Sequence[dict[str, float]]) -> dict[str, tuple[float, float]]:
-    """Mean and SD over seeds of each metric (NaN-aware; SD 0 for one seed)."""
-    keys = per_seed[0].keys() if per_seed else []
-    out = {}
-    for k in keys:
-        v = np.array([m[k] for m in per_seed], float)
-        v = v[np.isfinite(v)]
-        out[k] = (float(v.mean()), float(v.std())) if v.size else (float("nan"), float("nan"))
-    return out
 
 
 # -- ROS-in-the-loop --------------------------------------------------------------------------
@@ -473,8 +401,6 @@ def main(argv: list[str] | None = None) -> int:
 
     from tqdm import tqdm
 
-    from .report import load_records, summarise, write_report
-
     args = build_parser().parse_args(argv)
     set_threads()
     command = "uav-fusion-eval " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
@@ -554,8 +480,6 @@ def main(argv: list[str] | None = None) -> int:
         print((args.out / "tables.md").read_text())
         print(f"[eval] wrote {args.out}/episodes.jsonl, summary.csv, tables.md and figures")
     else:
-        from .report import tables_markdown
-
         print(tables_markdown(rows, command))
     return 0
 

@@ -1,5 +1,6 @@
 """Tables and figures of an evaluation run (``uav-fusion-eval`` writes them; ``uav-fusion-eval
---report-only OUT`` redraws them from ``OUT/episodes.jsonl``).
+--report-only OUT`` redraws them from ``OUT/episodes.jsonl``), from the records and metrics of
+:mod:`.records` (``load_records`` is re-exported here for the report's readers).
 
 - ``summary.csv``: one row per (path, method, scenario) with each metric's mean and SD over seeds;
 - ``tables.md``: the paper's Tables 5-8 layout (methods x metrics, one table per scenario);
@@ -18,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from .harness import EpisodeRecord, aggregate, episode_metrics
+from .records import EpisodeRecord, aggregate, episode_metrics, load_records
 
 __all__ = ["load_records", "summarise", "write_report"]
 
@@ -36,15 +37,6 @@ METRICS = (
     "ASDT_p99_ms",
 )
 PERCENT = {"SR", "CR", "OR", "TR", "safety"}
-
-
-def load_records(path: Path) -> list[EpisodeRecord]:
-    """Reads episodes.jsonl."""
-    recs = []
-    for line in Path(path).read_text().splitlines():
-        if line.strip():
-            recs.append(EpisodeRecord(**json.loads(line)))
-    return recs
 
 
 def summarise(

@@ -19,14 +19,7 @@ the environments restart at fresh episodes (an episode in flight at the checkpoi
 
 from __future__ import annotations
 
-import os
-
-# One BLAS thread: on 2 cores OpenMP and OpenBLAS threads fight, and torch.set_num_threads(1) does
-# not stop Debian's OpenBLAS pool; this only works before torch is first imported.
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-
-import argparse  # noqa: E402
+import argparse
 import csv
 import dataclasses
 import json

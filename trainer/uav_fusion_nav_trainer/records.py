@@ -1,0 +1,121 @@
+"""Episode records and the paper's metrics over them, shared by the evaluation harness
+(:mod:`.harness`, which writes records), the report (:mod:`.report`, which reads them back and
+tabulates them) and the training loop's evaluation (:mod:`.evaluate`, which needs the outcome
+rates only).
+
+- :class:`EpisodeRecord`: one finished episode, one line of ``episodes.jsonl``;
+- :func:`outcome_metrics`: SR, CR, OR, TR, ATS and mean return of a list of outcomes;
+- :func:`episode_metrics`: those plus path length, safety share and d@timeout of records;
+- :func:`aggregate`: mean and SD over seeds of per-seed metrics.
+
+Imports neither torch nor the simulator.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["EpisodeRecord", "aggregate", "episode_metrics", "load_records", "outcome_metrics"]
+
+
+@dataclass
+class EpisodeRecord:
+    """One finished episode (what episodes.jsonl holds, one per line)."""
+
+    method: str
+    scenario: str
+    seed: int
+    episode: int
+    outcome: str
+    steps: int
+    path_length_m: float
+    episode_return: float
+    final_distance_m: float | None = None  #: distance to the goal when it ended (m)
+    path: str = "in-process"  #: or "ros"
+    safety_interventions: int | None = None  #: steps the safety filter changed (ROS path)
+    decision_ms: list[float] | None = None  #: per-decision times where measured (ROS path)
+    trajectory: list[list[float]] | None = None  #: [[x, y], ...] world frame, if recorded
+    start: list[float] = field(default_factory=list)
+    goal: list[float] = field(default_factory=list)
+    obstacles: list[dict] | None = None  #: with the trajectory: the episode's layout
+
+    def to_json(self) -> str:
+        """One JSON line."""
+        return json.dumps({k: v for k, v in asdict(self).items() if v is not None})
+
+
+def load_records(path: Path) -> list[EpisodeRecord]:
+    """Reads episodes.jsonl."""
+    recs = []
+    for line in Path(path).read_text().splitlines():
+        if line.strip():
+            recs.append(EpisodeRecord(**json.loads(line)))
+    return recs
+
+
+def outcome_metrics(
+    outcomes: Sequence[str], steps: Sequence[int], returns: Sequence[float]
+) -> dict[str, float]:
+    """SR, CR, OR, TR (rates of each outcome name), ATS (mean steps of the successes) and the
+    mean return of a list of finished episodes (NaN where undefined, e.g. no episodes)."""
+    out = np.asarray(list(outcomes), dtype=str)
+    st = np.asarray(steps, float)
+    ok = out == "success"
+    nan = float("nan")
+
+    def rate(name: str) -> float:
+        return float((out == name).mean()) if out.size else nan
+
+    return {
+        "SR": rate("success"),
+        "CR": rate("collision"),
+        "OR": rate("out_of_bounds"),
+        "TR": rate("timeout"),
+        "ATS": float(st[ok].mean()) if ok.any() else nan,
+        "return": float(np.mean(returns)) if len(returns) else nan,
+    }
+
+
+def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
+    """SR, CR, OR, TR (rates), ATS (mean steps of successes), path length (mean over
+    successes, m), return, safety share (interventions per step, where known), d_timeout (mean
+    distance to the goal of the timed-out episodes, m) and n."""
+    recs = list(records)
+    nan = float("nan")
+    ok = np.array([r.outcome == "success" for r in recs], bool)
+    path = np.array([r.path_length_m for r in recs], float)
+    known = [r for r in recs if r.safety_interventions is not None]
+    safety = (
+        sum(r.safety_interventions for r in known) / max(1, sum(r.steps for r in known))
+        if known
+        else nan
+    )
+    timed_out = [r.final_distance_m for r in recs if r.outcome == "timeout"]
+    timed_out = [d for d in timed_out if d is not None]
+    m = outcome_metrics(
+        [r.outcome for r in recs], [r.steps for r in recs], [r.episode_return for r in recs]
+    )
+    return {
+        **{k: m[k] for k in ("SR", "CR", "OR", "TR", "ATS")},
+        "path_m": float(path[ok].mean()) if ok.any() else nan,
+        "return": m["return"],
+        "safety": float(safety),
+        "d_timeout": float(np.mean(timed_out)) if timed_out else nan,
+        "n": len(recs),
+    }
+
+
+def aggregate(per_seed: Sequence[dict[str, float]]) -> dict[str, tuple[float, float]]:
+    """Mean and SD over seeds of each metric (NaN-aware; SD 0 for one seed)."""
+    keys = per_seed[0].keys() if per_seed else []
+    out = {}
+    for k in keys:
+        v = np.array([m[k] for m in per_seed], float)
+        v = v[np.isfinite(v)]
+        out[k] = (float(v.mean()), float(v.std())) if v.size else (float("nan"), float("nan"))
+    return out
