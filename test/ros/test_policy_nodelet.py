@@ -15,9 +15,10 @@ import unittest
 import numpy as np
 import rospy
 import rostest
+import tf2_ros
 import torch
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
@@ -216,6 +217,73 @@ class PolicyNodeletTest(unittest.TestCase):
             wait_until(self.cv, zero_after_decision, 5.0, tick=tick),
             "cmd_vel_raw: no zero command after the decision",
         )
+
+    def send_spread(self, t_scan, t_feat, t_odom):
+        """One input per topic, each with its own stamp (the clock at the newest)."""
+        self.set_time(max(t_scan, t_feat, t_odom))
+        self.scan.publish(self.inputs(t_scan)[0])
+        self.feat.publish(self.inputs(t_feat)[1])
+        self.odom.publish(self.inputs(t_odom)[2])
+
+    def test_4_inputs_further_apart_than_the_sync_tolerance_are_not_decided_on(self):
+        # sync_tolerance_s is 0.05 (the default). Past test_3's clock: fresh stamps.
+        t = 20.0
+        self.send_spread(t, t, t + 0.1)  # odometry 0.1 s after the others: not one set
+        self.send(t + 0.2)  # a set
+        self.wait_decision(t + 0.2)
+        # a decision on the spread inputs would carry their newest stamp
+        self.assertEqual(self.decisions_of(rospy.Time.from_sec(t + 0.1)), [])
+        self.assertEqual(self.decisions_of(rospy.Time.from_sec(t)), [])
+        # within the tolerance it is one set, decided on with its newest stamp
+        self.send_spread(t + 0.40, t + 0.43, t + 0.42)
+        self.assertFalse(self.wait_decision(t + 0.43).stale)
+
+    def test_5_a_goal_in_another_frame_is_transformed_into_odom(self):
+        # map's origin at (2, 3) in odom, its axes turned by 90 deg: the goal (3, -4) in map is
+        # (2 + 4, 3 + 3) = (6, 6) in odom
+        tf = TransformStamped()
+        tf.header.frame_id, tf.child_frame_id = "odom", "map"
+        tf.transform.translation.x, tf.transform.translation.y = 2.0, 3.0
+        tf.transform.rotation.z = tf.transform.rotation.w = np.sqrt(0.5)
+        broadcaster = tf2_ros.StaticTransformBroadcaster()
+        broadcaster.sendTransform(tf)
+        wait_connected(publishers=(broadcaster.pub_tf,), node="/manager")
+        goal = PoseStamped()
+        goal.header.frame_id = "map"
+        goal.pose.position.x, goal.pose.position.y = 3.0, -4.0
+        goal.pose.orientation.w = 1.0
+        d, bearing = np.hypot(6.0, 6.0), np.arctan2(6.0, 6.0)  # UAV at the origin, facing +x
+        state = torch.tensor(
+            [[d / 30, 0.5 * (np.sin(bearing) + 1), 0.5 * (np.cos(bearing) + 1), 0.5, 0.5]],
+            dtype=torch.float32,
+        )
+        with torch.no_grad():
+            want = self.actor(torch.full((1, 128), 0.5), torch.full((1, 128), 0.1), state)[0]
+        # The tf may reach the nodelet after the goal (two connections): a goal it cannot place
+        # is dropped as no_transform and the old one stays, so send the goal until it is taken.
+        t = 30.0
+        for _ in range(20):
+            dropped = self.dropped("/goal", "no_transform")
+            self.goal.publish(goal)
+            t += 0.4
+            self.send(t)
+            s = self.wait_decision(t)
+            got = [s.command.linear.x, s.command.angular.z]
+            if np.allclose(got, want.numpy(), atol=1e-5):
+                break
+            # not taken: it must have been dropped for want of the transform, nothing else
+            self.assertTrue(
+                wait_until(
+                    self.cv, lambda d0=dropped: self.dropped("/goal", "no_transform") > d0, WAIT_S
+                ),
+                f"the map goal was neither taken nor dropped (command {got}, want {want})",
+            )
+        np.testing.assert_allclose(got, want.numpy(), atol=1e-5)
+        # and it differs from the decision on the old goal (10, 0) in odom
+        old = torch.tensor([[10 / 30, 0.5, 1.0, 0.5, 0.5]])
+        with torch.no_grad():
+            before = self.actor(torch.full((1, 128), 0.5), torch.full((1, 128), 0.1), old)[0]
+        self.assertGreater(float((want - before).abs().max()), 1e-3)
 
 
 if __name__ == "__main__":
