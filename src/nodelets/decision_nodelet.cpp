@@ -47,7 +47,8 @@ void DecisionNodelet::onInit() {
   using namespace validation;
   if (inputs_.lidar) {
     scan_sub_ = guard_.subscribe(
-        nh, "scan_128", 2, [this](const auto& m) { return checkScan(m, inputs_.num_bins); },
+        nh, "scan_128", 2,
+        [this](const auto& m) { return checkScan(m, inputs_.num_bins, inputs_.bin0_start_rad); },
         &DecisionNodelet::onScan, this);
   }
   if (inputs_.depth) {

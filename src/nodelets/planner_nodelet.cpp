@@ -35,26 +35,18 @@ class PlannerNodelet : public DecisionNodelet {
     }
     Inputs in;
     in.num_bins = bins_.num_bins;
+    in.bin0_start_rad = bins_.angle_min_rad;
     in.planner = kind_;
     in.decision_period_s = decision_period_s_;
     return in;
   }
 
   VelocityCommand decide(const Decision& d) override {
-    const sensor_msgs::LaserScan& s = *d.scan;
-    // a LaserScan's angle_min is the first beam's angle: the centre of bin 0
-    const double expected = 2.0 * PlannerInput::kPi / bins_.num_bins;
-    const double bin0_start = s.angle_min - 0.5 * s.angle_increment;
-    if (std::abs(s.angle_increment - expected) > 1e-4 ||
-        std::abs(bin0_start - bins_.angle_min_rad) > 1e-4) {
-      throw std::invalid_argument("scan layout (angle_min " + std::to_string(s.angle_min) +
-                                  ", increment " + std::to_string(s.angle_increment) +
-                                  ") is not the configured one");
-    }
+    const sensor_msgs::LaserScan& s = *d.scan;  // of the configured layout (checkScan)
     PlannerInput in;
     in.ranges_m = s.ranges.data();
     in.num_bins = bins_.num_bins;
-    in.angle_min_rad = bin0_start;
+    in.angle_min_rad = bins_.angle_min_rad;
     in.max_range_m = s.range_max;
     in.goal_distance_m = d.goal_distance_m;
     in.goal_bearing_rad = d.goal_bearing_rad;

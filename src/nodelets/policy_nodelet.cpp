@@ -23,6 +23,7 @@ class PolicyNodelet : public DecisionNodelet {
     lidar_norm_.assign(m.lidar.num_bins, 1.f);
     Inputs in;
     in.num_bins = m.lidar.num_bins;
+    in.bin0_start_rad = m.lidar.angle_min_rad;
     in.lidar = m.sensors != "depth";
     in.depth = m.sensors != "lidar";
     in.feature_dim = m.feature_dim;

@@ -202,7 +202,7 @@ Result checkGoal(const geometry_msgs::PoseStamped& msg) {
   return firstNonFinite("goal", names, {p.x, p.y, p.z, q.x, q.y, q.z, q.w});
 }
 
-Result checkScan(const sensor_msgs::LaserScan& msg, int num_bins) {
+Result checkScan(const sensor_msgs::LaserScan& msg, int num_bins, double bin0_start_rad) {
   if (auto d = checkHeader(msg.header)) return d;
   if (static_cast<int64_t>(msg.ranges.size()) != num_bins) {
     return defect(kSize, "%zu ranges; expected %d", msg.ranges.size(), num_bins);
@@ -216,6 +216,16 @@ Result checkScan(const sensor_msgs::LaserScan& msg, int num_bins) {
   }
   if (!(msg.range_max > 0.0f)) {
     return defect(kValue, "range_max %g; expected > 0", msg.range_max);
+  }
+  const double increment = 2.0 * M_PI / num_bins;
+  const double first_beam = bin0_start_rad + 0.5 * increment;
+  if (std::abs(msg.angle_increment - increment) > 1e-4 ||
+      std::abs(msg.angle_min - first_beam) > 1e-4) {
+    return defect(kLayout,
+                  "angle_min %.6f, angle_increment %.6f rad; expected %.6f, %.6f (%d bins over 360 "
+                  "deg, bin 0 from %.6f rad)",
+                  msg.angle_min, msg.angle_increment, first_beam, increment, num_bins,
+                  bin0_start_rad);
   }
   for (size_t i = 0; i < msg.ranges.size(); ++i) {
     const float r = msg.ranges[i];

@@ -362,26 +362,37 @@ sensor_msgs::LaserScan scan(int n) {
 }
 
 TEST(ValidateScan, EachDefectIsNamed) {
-  expectValid(v::checkScan(scan(128), 128));
-  expectDefect(v::checkScan(scan(64), 128), v::kSize, "64 ranges; expected 128");
+  expectValid(v::checkScan(scan(128), 128, -M_PI));
+  expectDefect(v::checkScan(scan(64), 128, -M_PI), v::kSize, "64 ranges; expected 128");
   auto s = scan(128);
   s.ranges[7] = std::numeric_limits<float>::quiet_NaN();
-  expectDefect(v::checkScan(s, 128), v::kNonFinite, "range 7");
+  expectDefect(v::checkScan(s, 128, -M_PI), v::kNonFinite, "range 7");
   s.ranges[7] = std::numeric_limits<float>::infinity();
-  expectDefect(v::checkScan(s, 128), v::kNonFinite, "range 7");
+  expectDefect(v::checkScan(s, 128, -M_PI), v::kNonFinite, "range 7");
   s.ranges[7] = -1.0f;
-  expectDefect(v::checkScan(s, 128), v::kValue, "range 7");
+  expectDefect(v::checkScan(s, 128, -M_PI), v::kValue, "range 7");
   s = scan(128);
   s.range_max = std::numeric_limits<float>::quiet_NaN();
-  expectDefect(v::checkScan(s, 128), v::kNonFinite, "range_max");
+  expectDefect(v::checkScan(s, 128, -M_PI), v::kNonFinite, "range_max");
   s.range_max = 0.0f;
-  expectDefect(v::checkScan(s, 128), v::kValue, "range_max");
+  expectDefect(v::checkScan(s, 128, -M_PI), v::kValue, "range_max");
   s = scan(128);
   s.header.frame_id.clear();
-  expectDefect(v::checkScan(s, 128), v::kFrame, "frame_id");
+  expectDefect(v::checkScan(s, 128, -M_PI), v::kFrame, "frame_id");
   s = scan(128);
   s.header.stamp = ros::Time();
-  expectDefect(v::checkScan(s, 128), v::kStamp, "stamp");
+  expectDefect(v::checkScan(s, 128, -M_PI), v::kStamp, "stamp");
+  // the layout: 128 beams over 360 deg, bin 0 from -pi (the first beam half a bin later)
+  s = scan(128);
+  s.angle_min = 0.5f * s.angle_increment;  // bin 0 from 0 rad: every range in another bin
+  expectDefect(v::checkScan(s, 128, -M_PI), v::kLayout, "angle_min 0.024544");
+  expectValid(v::checkScan(s, 128, 0.0));  // where the decider's layout starts at 0 rad
+  s = scan(128);
+  s.angle_increment *= 0.5f;  // 128 beams over 180 deg
+  expectDefect(v::checkScan(s, 128, -M_PI), v::kLayout, "angle_increment 0.024544");
+  s = scan(128);
+  s.angle_min = s.angle_max = s.angle_increment = 0.0f;  // no layout at all (a bare LaserScan)
+  expectDefect(v::checkScan(s, 128, -M_PI), v::kLayout, "expected -3.117049, 0.049087");
 }
 
 TEST(ValidateDepthFeatures, EachDefectIsNamed) {

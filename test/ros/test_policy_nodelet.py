@@ -1,5 +1,7 @@
 #!/usr/bin/python3
-"""rostest: the policy nodelet decides once per input set, stops on stale inputs, drops bad ones.
+"""rostest: the policy nodelet decides once per input set, stops on stale inputs, drops bad ones
+(a scan of the wrong size or bin layout, features of another model), honours sync_tolerance_s,
+takes a goal in another frame through tf.
 
 Every input set carries a stamp of its own and each check reads the decision of that stamp
 (DecisionStats.header.stamp is the newest input stamp of the set it decided on). That nothing was
@@ -102,9 +104,13 @@ class PolicyNodeletTest(unittest.TestCase):
         self.assertTrue(got, f"no decision on the inputs of t = {t}")
         return got[0]
 
-    def inputs(self, t, bins=128, model_id=None):
+    def inputs(self, t, bins=128, model_id=None, bin0_rad=-np.pi):
         stamp = rospy.Time.from_sec(t)
-        scan = LaserScan(ranges=[5.0] * bins, range_max=10.0)
+        # the layout of the model's bins: `bins` beams over 360 deg, bin 0 from -pi
+        inc = 2 * np.pi / bins
+        scan = LaserScan(
+            ranges=[5.0] * bins, range_max=10.0, angle_min=bin0_rad + inc / 2, angle_increment=inc
+        )
         scan.header.stamp, scan.header.frame_id = stamp, "base_link"
         feat = DepthFeatures(
             model_id=model_id or self.model_id, features=[0.1] * 128, frames_valid=4
@@ -147,6 +153,7 @@ class PolicyNodeletTest(unittest.TestCase):
         # Each bad set: its bad message is seen dropped for its cause before the next set goes.
         for t, kw, topic, cause in (
             (2.0, {"bins": 64}, "/scan_128", "size"),
+            (2.2, {"bin0_rad": 0.0}, "/scan_128", "layout"),  # bins from 0 rad, not -pi
             (2.4, {"model_id": "another_model"}, "/depth_features", "model_id"),
         ):
             before = self.dropped(topic, cause)
@@ -161,7 +168,7 @@ class PolicyNodeletTest(unittest.TestCase):
         # The next good set is decided on, and no bad set was before it.
         self.send(2.8)
         self.assertFalse(self.wait_decision(2.8).stale)
-        for t in (2.0, 2.4):
+        for t in (2.0, 2.2, 2.4):
             self.assertEqual(
                 self.decisions_of(rospy.Time.from_sec(t)), [], f"decided on the bad set of {t}"
             )

@@ -21,6 +21,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -36,6 +37,7 @@ class DecisionNodelet : public nodelet::Nodelet {
   /// What the subclass's decider needs; set by initDecider().
   struct Inputs {
     int num_bins = 128;    //!< beams a scan_128 message must have
+    double bin0_start_rad = -M_PI;  //!< radians: where bin 0 of the scan layout starts
     bool lidar = true;     //!< subscribe to scan_128
     bool depth = false;    //!< subscribe to depth_features
     int feature_dim = 0;   //!< values a DepthFeatures message must have

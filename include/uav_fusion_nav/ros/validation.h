@@ -71,8 +71,11 @@ Result checkOdometry(const nav_msgs::Odometry& msg, const std::string& frame);
 Result checkGoal(const geometry_msgs::PoseStamped& msg);
 
 /// scan_128: `num_bins` finite ranges >= 0, finite angles and range_min, finite range_max > 0, a
-/// frame and a stamp.
-Result checkScan(const sensor_msgs::LaserScan& msg, int num_bins);
+/// frame and a stamp; and the bin layout the decider was built for: `num_bins` beams over 360 deg,
+/// the first (angle_min, a beam's centre) half a bin after `bin0_start_rad` (the downsampler's
+/// angle_min_rad), within 1e-4 rad. A scan of another layout would put every range in the wrong
+/// bin of the observation.
+Result checkScan(const sensor_msgs::LaserScan& msg, int num_bins, double bin0_start_rad);
 
 /// depth_features of the model `model_id` with `dim` finite values and a stamp (the frame is the
 /// camera's and not used).
