@@ -351,7 +351,7 @@ def test_export_roundtrip_and_manifest(tiny_run, tmp_path):
 
 def test_oracle_warmup_demonstrates_successful_episodes():
     from uav_fusion_nav_trainer.envs import OUTCOMES, UavFusionNavVecEnv
-    from uav_fusion_nav_trainer.train import OracleWarmup
+    from uav_fusion_nav_trainer.learners import OracleWarmup
 
     env = UavFusionNavVecEnv(4, scenario="broad/clutter", sensors="lidar", seed=5)
     env.reset(seed=5)
@@ -371,7 +371,7 @@ def test_oracle_warmup_demonstrates_successful_episodes():
 
 def test_oracle_warmup_for_a_forward_only_actor_never_reverses():
     from uav_fusion_nav_trainer.envs import UavFusionNavVecEnv
-    from uav_fusion_nav_trainer.train import OracleWarmup
+    from uav_fusion_nav_trainer.learners import OracleWarmup
 
     env = UavFusionNavVecEnv(4, scenario="broad/clutter", sensors="lidar", seed=5)
     env.reset(seed=5)
