@@ -5,11 +5,15 @@ Measures, with ``torch.set_num_threads(THREADS)`` (1 by default, as the learner 
 
 1. the paper's CNN (:class:`DepthEncoder`) forward at batch 1 and 256: eager (``no_grad``),
    ``torch.jit.freeze(torch.jit.script(...))``, and frozen + ``torch.jit.optimize_for_inference``;
-2. one SAC-P update (twin-Q critic loss with IS weights, actor loss, temperature loss, three Adam
-   steps, EMA of the target critic) on depth *features* (frozen CNN, features in the replay
-   buffer), at batch 256 / 128 / 64; the forward+backward part alone is timed too;
+2. one update of the trainer's own SAC-P (:meth:`SACP.update
+   <uav_fusion_nav_trainer.sac_p.SACP.update>`, the paper's SAC-P config: twin-Q critic loss with
+   IS weights, actor loss, temperature loss, three Adam steps with gradient clipping, EMA of the
+   target critic) on a real batch sampled from a :class:`PrioritizedReplayBuffer` of depth
+   *features* (frozen CNN, features in the replay buffer), at batch 256 / 128 / 64; and the
+   learner's whole step (sample, update, ``update_priorities``, as ``OffPolicyLearner.learn``);
 3. prioritized replay ``sample`` + ``update_priorities`` at batch 256;
-4. optionally (``--with-cnn``) the same update with the CNN inside actor and critic (end to end).
+4. optionally (``--with-cnn``) the same update with the CNN inside actor and critic (end to end,
+   uint8 depth stacks in the buffer).
 
 ``OPENBLAS_NUM_THREADS`` is set to the same count before torch loads: Debian's torch does its
 matmuls in OpenBLAS (pthread build), whose own pool ignores ``torch.set_num_threads``.
@@ -54,13 +58,9 @@ import torch  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "trainer"))
 
-from uav_fusion_nav_trainer.networks import (  # noqa: E402
-    Actor,
-    Critic,
-    DepthEncoder,
-    ExportableDepthEncoder,
-)
+from uav_fusion_nav_trainer.networks import DepthEncoder, ExportableDepthEncoder  # noqa: E402
 from uav_fusion_nav_trainer.per import PrioritizedReplayBuffer, default_obs_spec  # noqa: E402
+from uav_fusion_nav_trainer.sac_p import SACP, SACPConfig  # noqa: E402
 
 
 def timeit(fn: Callable[[], object], reps: int, warmup: int) -> tuple[float, float, float]:
@@ -79,83 +79,44 @@ def timeit(fn: Callable[[], object], reps: int, warmup: int) -> tuple[float, flo
     return statistics.median(wall), statistics.fmean(wall), statistics.median(cpu)
 
 
-def make_obs(batch: int, depth_features: bool) -> dict[str, torch.Tensor]:
-    obs = {"lidar": torch.rand(batch, 128), "state": torch.rand(batch, 5)}
-    if depth_features:
-        obs["depth_features"] = torch.rand(batch, 128)
-    else:
-        obs["depth"] = torch.rand(batch, 4, 64, 64)
-    return obs
+def filled_buffer(
+    depth_features: bool, capacity: int, rng: np.random.Generator
+) -> PrioritizedReplayBuffer:
+    """A full SAC-P replay buffer of random transitions (uniform observations in [0, 1), actions
+    in [-1, 1], normal rewards, 1 % terminal)."""
+    buf = PrioritizedReplayBuffer(capacity, default_obs_spec(depth_features), seed=0)
+    chunk = min(1000, capacity)
+    for _ in range(capacity // chunk):
+        obs = {k: rng.random((chunk, *f.shape)) for k, f in buf.obs_spec.items()}
+        nxt = {k: rng.random((chunk, *f.shape)) for k, f in buf.obs_spec.items()}
+        action = rng.uniform(-1, 1, (chunk, 2))
+        buf.add(obs, action, rng.standard_normal(chunk), nxt, rng.random(chunk) < 0.01)
+    return buf
 
 
-class SacUpdate:
-    """One SAC-P gradient step, as sac_p.py will do it (kept here only to time it)."""
+def sacp_rows(
+    depth_features: bool, batches: tuple[int, ...], capacity: int, reps: int, what: str
+) -> list[tuple[str, float, float, float]]:
+    """Timings of ``SACP.update`` on one sampled batch, and of the learner's step (sample,
+    update, priorities), per batch size."""
+    rng = np.random.default_rng(0)
+    buf = filled_buffer(depth_features, capacity, rng)
+    rows = []
+    for batch in batches:
+        agent = SACP(SACPConfig(batch_size=batch), "fusion", depth_features=depth_features)
+        b, _, w = buf.sample(batch, beta=0.4)
+        p50, mean, cpu = timeit(lambda a=agent, b=b, w=w: a.update(b, w), reps, max(1, reps // 6))
+        rows.append((f"SAC-P update ({what})  batch {batch:3d}", p50, mean, cpu))
 
-    def __init__(self, depth_features: bool, gamma: float = 0.99, tau: float = 0.005) -> None:
-        self.actor = Actor("fusion", depth_features)
-        self.critic = Critic("fusion", depth_features)
-        self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
-        self.log_alpha = torch.zeros(1, requires_grad=True)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=3e-4)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=3e-4)
-        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=3e-4)
-        self.gamma, self.tau, self.target_entropy = gamma, tau, -2.0
-        self.depth_features = depth_features
+        def learner_step(a: SACP = agent, n: int = batch) -> None:
+            b, idx, w = buf.sample(n, beta=0.4)
+            td, _ = a.update(b, w)
+            buf.update_priorities(idx, td)
 
-    def batch(self, n: int) -> dict:
-        return {
-            "obs": make_obs(n, self.depth_features),
-            "next_obs": make_obs(n, self.depth_features),
-            "action": torch.rand(n, 2) * 2 - 1,
-            "reward": torch.randn(n),
-            "done": torch.zeros(n),
-            "weights": torch.rand(n),
-        }
-
-    def critic_loss(self, b: dict) -> tuple[torch.Tensor, torch.Tensor]:
-        alpha = self.log_alpha.exp().detach()
-        with torch.no_grad():
-            next_a, next_logp, _ = self.actor(b["next_obs"])
-            tq1, tq2 = self.critic_target(b["next_obs"], next_a)
-            target = b["reward"] + self.gamma * (1 - b["done"]) * (
-                torch.min(tq1, tq2) - alpha * next_logp
-            )
-        q1, q2 = self.critic(b["obs"], b["action"])
-        td = q1 - target
-        return (b["weights"] * (td.pow(2) + (q2 - target).pow(2))).mean(), td.detach()
-
-    def actor_alpha_loss(self, b: dict) -> tuple[torch.Tensor, torch.Tensor]:
-        alpha = self.log_alpha.exp().detach()
-        a, logp, _ = self.actor(b["obs"])
-        q1p, q2p = self.critic(b["obs"], a)
-        actor_loss = (alpha * logp - torch.min(q1p, q2p)).mean()
-        alpha_loss = -(self.log_alpha * (logp.detach() + self.target_entropy)).mean()
-        return actor_loss, alpha_loss
-
-    def forward_backward(self, b: dict) -> None:
-        critic_loss, _ = self.critic_loss(b)
-        actor_loss, alpha_loss = self.actor_alpha_loss(b)
-        (critic_loss + actor_loss + alpha_loss).backward()
-        for p in [*self.actor.parameters(), *self.critic.parameters(), self.log_alpha]:
-            p.grad = None
-
-    def step(self, b: dict) -> torch.Tensor:
-        critic_loss, td = self.critic_loss(b)
-        self.critic_opt.zero_grad(set_to_none=True)
-        critic_loss.backward()
-        self.critic_opt.step()
-        actor_loss, alpha_loss = self.actor_alpha_loss(b)  # through the updated critic
-        self.actor_opt.zero_grad(set_to_none=True)
-        self.alpha_opt.zero_grad(set_to_none=True)
-        (actor_loss + alpha_loss).backward()
-        self.actor_opt.step()
-        self.alpha_opt.step()
-        with torch.no_grad():
-            for p, tp in zip(
-                self.critic.parameters(), self.critic_target.parameters(), strict=True
-            ):
-                tp.lerp_(p, self.tau)
-        return td
+        if depth_features:
+            p50, mean, cpu = timeit(learner_step, reps, max(1, reps // 6))
+            rows.append((f"SAC-P sample+update+priorities  batch {batch:3d}", p50, mean, cpu))
+    return rows
 
 
 def main() -> None:
@@ -180,23 +141,13 @@ def main() -> None:
                 p50, mean, cpu = timeit(lambda m=m, x=x: m(x), reps, warm)
             rows.append((f"CNN forward  batch {batch:3d}  {name}", p50, mean, cpu))
 
-    # 2. SAC-P update on depth features
-    for batch in (256, 128, 64):
-        upd = SacUpdate(depth_features=True)
-        b = upd.batch(batch)
-        p50, mean, cpu = timeit(lambda u=upd, b=b: u.forward_backward(b), 20, 3)
-        rows.append((f"SAC fwd+bwd (features)  batch {batch:3d}", p50, mean, cpu))
-        p50, mean, cpu = timeit(lambda u=upd, b=b: u.step(b), 20, 3)
-        rows.append((f"SAC full update (features)  batch {batch:3d}", p50, mean, cpu))
+    # 2. the trainer's SAC-P update on depth features, batches from its replay buffer
+    rows += sacp_rows(True, (256, 128, 64), 10_000, 20, "features")
 
     # 3. replay: 100k transitions of depth features; 20k of uint8 depth stacks
     rng = np.random.default_rng(0)
     for depth_features, cap in ((True, 100_000), (False, 20_000)):
-        buf = PrioritizedReplayBuffer(cap, default_obs_spec(depth_features), seed=0)
-        chunk = 1000
-        obs = {k: rng.random((chunk, *s.shape), dtype=np.float32) for k, s in buf.obs_spec.items()}
-        for _ in range(cap // chunk):
-            buf.add(obs, np.zeros((chunk, 2)), np.zeros(chunk), obs, np.zeros(chunk))
+        buf = filled_buffer(depth_features, cap, rng)
 
         def sample_update(buf=buf) -> None:
             _, idx, _ = buf.sample(256, beta=0.5)
@@ -206,13 +157,9 @@ def main() -> None:
         what = "features" if depth_features else "uint8 depth"
         rows.append((f"PER sample+update 256 ({what}, N={cap:,})", p50, mean, cpu))
 
-    # 4. end to end (CNN in actor and critic)
+    # 4. end to end (CNN in actor and critic, uint8 depth stacks in the buffer)
     if args.with_cnn:
-        for batch in (64,):
-            upd = SacUpdate(depth_features=False)
-            b = upd.batch(batch)
-            p50, mean, cpu = timeit(lambda u=upd, b=b: u.step(b), 5, 1)
-            rows.append((f"SAC full update (end-to-end CNN)  batch {batch:3d}", p50, mean, cpu))
+        rows += sacp_rows(False, (64,), 2_000, 5, "end-to-end CNN")
 
     print(f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), {platform.processor()}")
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
