@@ -8,13 +8,15 @@ import os
 # Debian's OpenBLAS (pthread build), and OpenBLAS reads its count only when it is loaded.
 # setdefault: a count set before the import wins (bench/trainer_compute.py sets its own from
 # --threads / --openblas-threads, and ASDT in the harness is a one-core figure either way).
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
+# sweep.py restores the same count in a Ray worker, where Ray had set OMP_NUM_THREADS first.
+THREAD_DEFAULTS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+for _name, _count in THREAD_DEFAULTS.items():
+    os.environ.setdefault(_name, _count)
 
 from uav_fusion_nav_trainer.registration import ENV_ID, register_envs  # noqa: E402
 
 __version__ = "0.1.0"
-__all__ = ["ENV_ID", "register_envs", "torch_info"]
+__all__ = ["ENV_ID", "THREAD_DEFAULTS", "register_envs", "torch_info"]
 
 # gymnasium.make("UavFusionNav-v0") works once the package is imported; the simulator itself is
 # imported only when an environment is made (see uav_fusion_nav_trainer.envs).

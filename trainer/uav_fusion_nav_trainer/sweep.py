@@ -46,6 +46,8 @@ from typing import Any
 
 import yaml
 
+from . import THREAD_DEFAULTS
+
 __all__ = ["Cell", "PortBusy", "cell_state", "load_grid", "main", "ros_port", "run_sweep"]
 
 KINDS = {  # kind -> (module with main(argv), command name, file that completes its output)
@@ -413,8 +415,8 @@ def run_cell(cell: Cell, *deps: dict[str, Any]) -> dict[str, Any]:
     argv = cell.argv_now(state)
     result["resumed"] = state == "resume"
     os.chdir(cell.workdir)
-    if "OMP_NUM_THREADS" not in cell.env:  # Ray sets it to num_cpus; a shell does not
-        os.environ.pop("OMP_NUM_THREADS", None)
+    if "OMP_NUM_THREADS" not in cell.env:  # Ray sets it to num_cpus; a shell gets the package's
+        os.environ["OMP_NUM_THREADS"] = THREAD_DEFAULTS["OMP_NUM_THREADS"]
     os.environ.update(env)
     if cell.nice:
         os.nice(cell.nice)
