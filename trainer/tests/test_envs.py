@@ -46,6 +46,7 @@ SHIPPED_SCENARIOS = [
     "training",
     "training_broad",
     "training_structured",
+    "training_walls_clutter",
     "validation/baffles",
     "validation/forest",
     "validation/warehouse",
