@@ -31,7 +31,10 @@ from rostest_helpers import wait_connected, wait_until
 WAIT_S = 20.0  # s of wall time: the bound on any one wait
 
 
-class PolicyNodeletTest(unittest.TestCase):
+class PolicyHarness(unittest.TestCase):
+    """The policy nodelet's inputs and answers on sim time driven by the test (no tests of its
+    own: test_policy_timer.py builds on it too)."""
+
     @classmethod
     def setUpClass(cls):
         cls.clock = rospy.Publisher("/clock", Clock, queue_size=10)
@@ -55,9 +58,7 @@ class PolicyNodeletTest(unittest.TestCase):
             subscribers=(cmd_sub, stats_sub),
             tick=lambda: cls.set_time(1.0),
         )
-        wait_connected(
-            publishers=(cls.clock,), node="/manager", tick=lambda: cls.set_time(1.0)
-        )
+        wait_connected(publishers=(cls.clock,), node="/manager", tick=lambda: cls.set_time(1.0))
         model_dir = rospy.get_param("~model_dir")
         cls.model_id = json.loads(open(f"{model_dir}/manifest.json").read())["model_id"]
         cls.actor = torch.jit.load(f"{model_dir}/actor.pt")
@@ -123,11 +124,18 @@ class PolicyNodeletTest(unittest.TestCase):
 
     def send(self, t, **kw):
         self.set_time(t)
-        for msg, pub in zip(
-            self.inputs(t, **kw), (self.scan, self.feat, self.odom), strict=True
-        ):
+        for msg, pub in zip(self.inputs(t, **kw), (self.scan, self.feat, self.odom), strict=True):
             pub.publish(msg)
 
+    def send_spread(self, t_scan, t_feat, t_odom):
+        """One input per topic, each with its own stamp (the clock at the newest)."""
+        self.set_time(max(t_scan, t_feat, t_odom))
+        self.scan.publish(self.inputs(t_scan)[0])
+        self.feat.publish(self.inputs(t_feat)[1])
+        self.odom.publish(self.inputs(t_odom)[2])
+
+
+class PolicyNodeletTest(PolicyHarness):
     def test_1_one_decision_per_input_set_equal_to_the_model(self):
         self.send(1.0)
         s = self.wait_decision(1.0)
@@ -135,12 +143,8 @@ class PolicyNodeletTest(unittest.TestCase):
         # state: d = 10 / 30, theta 0 -> sin 0.5, cos 1.0; v = w = 0 -> 0.5
         state = torch.tensor([[10 / 30, 0.5, 1.0, 0.5, 0.5]])
         with torch.no_grad():
-            a = self.actor(torch.full((1, 128), 0.5), torch.full((1, 128), 0.1), state)[
-                0
-            ].numpy()
-        np.testing.assert_allclose(
-            [s.command.linear.x, s.command.angular.z], a, atol=1e-5
-        )
+            a = self.actor(torch.full((1, 128), 0.5), torch.full((1, 128), 0.1), state)[0].numpy()
+        np.testing.assert_allclose([s.command.linear.x, s.command.angular.z], a, atol=1e-5)
         # The same set heard again (each message re-delivered) is no new set: no second decision.
         # On each topic the repeat comes before the set of t = 1.2, so once the decision of 1.2 is
         # in, a decision on the repeat would be in too.
@@ -160,8 +164,7 @@ class PolicyNodeletTest(unittest.TestCase):
             self.send(t, **kw)
             counted = wait_until(
                 self.cv,
-                lambda topic=topic, cause=cause, before=before: self.dropped(topic, cause)
-                > before,
+                lambda topic=topic, cause=cause, before=before: self.dropped(topic, cause) > before,
                 WAIT_S,
             )
             self.assertTrue(counted, f"t = {t}: no drop on {topic} ({cause}) reported")
@@ -201,9 +204,7 @@ class PolicyNodeletTest(unittest.TestCase):
 
         stale = wait_until(
             self.cv,
-            lambda: first(
-                self.stats, n_stats, lambda s: s.stale and s.header.stamp > last
-            ),
+            lambda: first(self.stats, n_stats, lambda s: s.stale and s.header.stamp > last),
             10.0,
             tick=tick,
         )
@@ -224,13 +225,6 @@ class PolicyNodeletTest(unittest.TestCase):
             wait_until(self.cv, zero_after_decision, 5.0, tick=tick),
             "cmd_vel_raw: no zero command after the decision",
         )
-
-    def send_spread(self, t_scan, t_feat, t_odom):
-        """One input per topic, each with its own stamp (the clock at the newest)."""
-        self.set_time(max(t_scan, t_feat, t_odom))
-        self.scan.publish(self.inputs(t_scan)[0])
-        self.feat.publish(self.inputs(t_feat)[1])
-        self.odom.publish(self.inputs(t_odom)[2])
 
     def test_4_inputs_further_apart_than_the_sync_tolerance_are_not_decided_on(self):
         # sync_tolerance_s is 0.05 (the default). Past test_3's clock: fresh stamps.

@@ -1,0 +1,80 @@
+#!/usr/bin/python3
+"""rostest: the policy nodelet in decision_mode timer decides every decision period (0.4 s of
+sim time, the manifest's) on the latest inputs, however far apart their stamps, never twice on
+the same inputs, and not at all once one input is stale: the watchdog then sends zero.
+
+The test drives /clock in steps of 0.1 s; a decision carries the newest stamp of its inputs.
+"""
+
+import rospy
+import rostest
+
+from rostest_helpers import wait_until
+from test_policy_nodelet import WAIT_S, PolicyHarness
+
+
+class PolicyTimerTest(PolicyHarness):
+    def run_clock(self, t0, t1):
+        """Advances the clock from t0 to t1 in 0.1 s steps, each seen by the nodelet's timer."""
+        t = t0
+        while t < t1 - 1e-9:
+            t = round(t + 0.1, 6)
+            self.set_time(t)
+            with self.cv:  # a wall-clock moment for the timer callback between two steps
+                self.cv.wait(0.05)
+
+    def decided(self, since=0):
+        with self.cv:
+            return [s for s in self.stats[since:] if not s.stale]
+
+    def test_1_decides_on_the_latest_inputs_once_per_period(self):
+        # 0.2 s between the scan and the odometry: no set in sync mode (tolerance 0.05 s)
+        self.send_spread(1.0, 1.1, 1.2)
+        tick = self.tick_from(1.2)
+        d = wait_until(self.cv, lambda: self.decisions_of(rospy.Time.from_sec(1.2)), WAIT_S, tick)
+        self.assertTrue(d, "no decision on inputs 0.2 s apart")
+        self.assertFalse(d[0].stale)
+        # the clock runs on for a second with no new input: no second decision on the same inputs
+        n = len(self.decided())
+        self.run_clock(tick.t[0], tick.t[0] + 1.0)
+        self.assertEqual(len(self.decided()), n, "decided again on unchanged inputs")
+        self.assertEqual(len(self.decisions_of(rospy.Time.from_sec(1.2))), 1)
+
+    def test_2_a_stale_input_means_no_decision_and_the_watchdog_stops(self):
+        # scan and odometry keep coming every 0.1 s, the depth features stop at t = 5.0
+        with self.cv:
+            n = len(self.stats)
+        self.send(5.0)
+        t = 5.0
+        while t < 7.0:
+            t = round(t + 0.1, 6)
+            self.set_time(t)
+            self.scan.publish(self.inputs(t)[0])
+            self.odom.publish(self.inputs(t)[2])
+            with self.cv:
+                self.cv.wait(0.05)
+        got = wait_until(
+            self.cv, lambda: [s for s in self.stats[n:] if s.stale], WAIT_S, self.tick_from(t)
+        )
+        self.assertTrue(got, "no zero command from the watchdog")
+        self.assertEqual((got[0].command.linear.x, got[0].command.angular.z), (0.0, 0.0))
+        decided = [s.header.stamp.to_sec() for s in self.decided(n)]
+        self.assertTrue(decided, "no decision while every input was fresh")
+        # none once the features were older than stale_timeout_s (0.5 s) at the timer's tick
+        self.assertLessEqual(max(decided), 5.5 + 1e-6, f"decided on stale features: {decided}")
+
+    def tick_from(self, t0):
+        """A tick for wait_until: the clock 0.1 s on from t0 at each call (its time in .t[0])."""
+        t = [t0]
+
+        def tick():
+            t[0] = round(t[0] + 0.1, 6)
+            self.set_time(t[0])
+
+        tick.t = t
+        return tick
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_policy_timer")
+    rostest.rosrun("uav_fusion_nav", "policy_timer", PolicyTimerTest)
