@@ -1,7 +1,8 @@
 // Benchmark (not a test): C++ decision time of an exported model, as the nodelets run it:
 // depth CNN on the 4 x 64 x 64 stack + actor on [lidar, features, state], batch 1, LibTorch.
 //
-// Run: .catkin_ws/devel/lib/uav_fusion_nav/bench_decision_latency models/sacp_fusion [iterations] [threads]
+// Run: .catkin_ws/devel/lib/uav_fusion_nav/bench_decision_latency models/sacp_fusion [iterations]
+// [threads]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -25,7 +26,8 @@ int main(int argc, char** argv) {
   const Policy policy(ModelManifest::load(std::string(argv[1]) + "/manifest.json"), tc);
   const ModelManifest& m = policy.manifest();
   Rng rng(1);
-  std::vector<float> depth(static_cast<size_t>(m.depth.frames) * m.depth.out_height * m.depth.out_width);
+  std::vector<float> depth(static_cast<size_t>(m.depth.frames) * m.depth.out_height *
+                           m.depth.out_width);
   std::vector<float> lidar(m.lidar.num_bins), feats(m.feature_dim), state(5);
   for (float& x : depth) x = static_cast<float>(rng.uniform());
   for (float& x : lidar) x = static_cast<float>(rng.uniform());
@@ -51,6 +53,7 @@ int main(int argc, char** argv) {
               m.sensors.c_str(), iters, tc.num_threads);
   std::printf("  depth CNN  p50 %.3f ms  p99 %.3f ms\n", pct(enc_ms, 0.5), pct(enc_ms, 0.99));
   std::printf("  actor      p50 %.3f ms  p99 %.3f ms\n", pct(act_ms, 0.5), pct(act_ms, 0.99));
-  std::printf("  decision   p50 %.3f ms  p99 %.3f ms  (paper: 43 ms)\n", pct(total, 0.5), pct(total, 0.99));
+  std::printf("  decision   p50 %.3f ms  p99 %.3f ms  (paper: 43 ms)\n", pct(total, 0.5),
+              pct(total, 0.99));
   return 0;
 }

@@ -22,10 +22,16 @@ from pathlib import Path
 def run(mode, args):
     log_dir = Path(tempfile.mkdtemp(prefix=f"ufn_{mode}_"))
     cmd = [
-        "roslaunch", "uav_fusion_nav", "sim_navigation.launch",
+        "roslaunch",
+        "uav_fusion_nav",
+        "sim_navigation.launch",
         f"model_dir:={Path(args.model).resolve()}",
-        f"scenario:={args.scenario}", f"seed:={args.seed}", f"episodes:={args.episodes + 1}",
-        f"mode:={mode}", f"real_time_factor:={args.real_time_factor}", f"log_dir:={log_dir}",
+        f"scenario:={args.scenario}",
+        f"seed:={args.seed}",
+        f"episodes:={args.episodes + 1}",
+        f"mode:={mode}",
+        f"real_time_factor:={args.real_time_factor}",
+        f"log_dir:={log_dir}",
     ] + (args.launch_arg if mode == "free" else [])
     subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     lines = (log_dir / "episodes.jsonl").read_text().splitlines()
@@ -38,9 +44,15 @@ def main() -> None:
     p.add_argument("--scenario", default="mission_1")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--real-time-factor", type=float, default=4.0, help="free mode")
-    p.add_argument("--model", default=str(Path(__file__).resolve().parents[1] / "models/sacp_fusion"))
-    p.add_argument("--launch-arg", action="append", default=[], metavar="NAME:=VALUE",
-                   help="passed to sim_navigation.launch in free mode")
+    repo = Path(__file__).resolve().parents[1]
+    p.add_argument("--model", default=str(repo / "models/sacp_fusion"))
+    p.add_argument(
+        "--launch-arg",
+        action="append",
+        default=[],
+        metavar="NAME:=VALUE",
+        help="passed to sim_navigation.launch in free mode",
+    )
     args = p.parse_args()
     for mode in ("lockstep", "free"):
         eps = run(mode, args)
@@ -49,9 +61,12 @@ def main() -> None:
         ok = [e for e in eps if e["outcome"] == "success"]
         steps = sum(e["steps"] for e in ok) / max(1, len(ok))
         wall = sum(e["wall_time_s"] for e in eps) / max(1, n)
-        print(f"{mode:8s} {args.scenario} seed {args.seed}: {outcomes['success']}/{n} success "
-              f"({100.0 * outcomes['success'] / max(1, n):.1f} %), {dict(outcomes)}, "
-              f"mean decisions of successes {steps:.1f}, wall {wall:.1f} s/episode", flush=True)
+        print(
+            f"{mode:8s} {args.scenario} seed {args.seed}: {outcomes['success']}/{n} success "
+            f"({100.0 * outcomes['success'] / max(1, n):.1f} %), {dict(outcomes)}, "
+            f"mean decisions of successes {steps:.1f}, wall {wall:.1f} s/episode",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
     StepResult r;
     do {
       const UavState u = sim.uavState();
-      const SensorPose pose = sensorPose(cfg.lidar.mount, u.x_m, u.y_m, cfg.uav.altitude_m, u.yaw_rad);
+      const SensorPose pose =
+          sensorPose(cfg.lidar.mount, u.x_m, u.y_m, cfg.uav.altitude_m, u.yaw_rad);
       lidarToWorld(pose, sim.lidarPoints(), &xyz);
       const auto t0 = Clock::now();
       checker.insertCloud(xyz.data(), xyz.size() / 3, pose.x_m, pose.y_m, pose.z_m);
@@ -66,11 +67,11 @@ int main(int argc, char** argv) {
     std::sort(v.begin(), v.end());
     return v[static_cast<size_t>(q * (v.size() - 1))];
   };
-  std::printf("%s, %d oracle episodes, OctoMap %.3f m %s, check %s: %zu decisions, %d changed by "
-              "the filter, %d successes, %d collisions\n",
-              scenario.c_str(), episodes, sc.resolution_m, sc.planar ? "planar" : "3d",
-              with_scan ? "with the scan" : "map only",
-              insert_ms.size(), modified, successes, collisions);
+  std::printf(
+      "%s, %d oracle episodes, OctoMap %.3f m %s, check %s: %zu decisions, %d changed by "
+      "the filter, %d successes, %d collisions\n",
+      scenario.c_str(), episodes, sc.resolution_m, sc.planar ? "planar" : "3d",
+      with_scan ? "with the scan" : "map only", insert_ms.size(), modified, successes, collisions);
   std::printf("  insertCloud  p50 %.3f ms  p99 %.3f ms  max %.3f ms\n", pct(insert_ms, 0.5),
               pct(insert_ms, 0.99), pct(insert_ms, 1.0));
   std::printf("  check        p50 %.3f ms  p99 %.3f ms  max %.3f ms\n", pct(check_ms, 0.5),

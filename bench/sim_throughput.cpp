@@ -40,12 +40,14 @@ double singleEnv(const SimConfig& c, const Scenario& s, long decisions) {
   const double per = 1e6 / t.decisions;
   std::printf("single env: %ld decisions in %.2f s = %.0f decisions/s (%lu episodes)\n", decisions,
               wall, decisions / wall, static_cast<unsigned long>(index + 1));
-  std::printf("  per decision (us): physics %.1f | lidar render %.1f | lidar bins %.1f | depth render "
-              "%.1f | depth preprocess %.1f | episode+reward %.1f | resets and rest %.1f\n",
-              t.physics_s * per, t.lidar_render_s * per, t.lidar_bins_s * per,
-              t.depth_render_s * per, t.depth_preprocess_s * per, t.episode_s * per,
-              (wall - t.physics_s - t.lidar_render_s - t.lidar_bins_s - t.depth_render_s -
-               t.depth_preprocess_s - t.episode_s) * per);
+  std::printf(
+      "  per decision (us): physics %.1f | lidar render %.1f | lidar bins %.1f | depth render "
+      "%.1f | depth preprocess %.1f | episode+reward %.1f | resets and rest %.1f\n",
+      t.physics_s * per, t.lidar_render_s * per, t.lidar_bins_s * per, t.depth_render_s * per,
+      t.depth_preprocess_s * per, t.episode_s * per,
+      (wall - t.physics_s - t.lidar_render_s - t.lidar_bins_s - t.depth_render_s -
+       t.depth_preprocess_s - t.episode_s) *
+          per);
   return decisions / wall;
 }
 

@@ -65,9 +65,9 @@ BatchSimulator::BatchSimulator(const SimConfig& config, const Scenario& scenario
 }
 
 void BatchSimulator::bind(const BatchBuffers& b) {
-  const void* all[] = {b.depth, b.lidar, b.state, b.reward, b.terms, b.terminated, b.truncated,
-                       b.outcome, b.final_depth, b.final_lidar, b.final_state, b.steps,
-                       b.episode_return, b.episode_index};
+  const void* all[] = {b.depth,       b.lidar,     b.state,          b.reward,       b.terms,
+                       b.terminated,  b.truncated, b.outcome,        b.final_depth,  b.final_lidar,
+                       b.final_state, b.steps,     b.episode_return, b.episode_index};
   for (const void* p : all) {
     if (!p) throw std::invalid_argument("BatchSimulator::bind: every buffer is required");
   }
@@ -86,7 +86,8 @@ void BatchSimulator::reset(uint64_t seed) {
     sims_[i]->reset(seed_, episode_index_[i]);
     sims_[i]->observation(buf_.depth + i * ds, buf_.lidar + i * ls, buf_.state + i * kStateSize);
     buf_.reward[i] = 0.f;
-    for (int k = 0; k < RewardBreakdown::kCount; ++k) buf_.terms[i * RewardBreakdown::kCount + k] = 0.f;
+    for (int k = 0; k < RewardBreakdown::kCount; ++k)
+      buf_.terms[i * RewardBreakdown::kCount + k] = 0.f;
     buf_.terminated[i] = buf_.truncated[i] = buf_.outcome[i] = 0;
     buf_.steps[i] = 0;
     buf_.episode_return[i] = 0.f;
@@ -95,7 +96,8 @@ void BatchSimulator::reset(uint64_t seed) {
 }
 
 void BatchSimulator::step(const float* actions) {
-  if (!bound_ || !reset_) throw std::logic_error("BatchSimulator::step: call bind() and reset() first");
+  if (!bound_ || !reset_)
+    throw std::logic_error("BatchSimulator::step: call bind() and reset() first");
   const int n = numEnvs();
   for (int i = 0; i < 2 * n; ++i) {
     if (!std::isfinite(actions[i])) {

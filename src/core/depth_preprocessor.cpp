@@ -1,9 +1,8 @@
 #include "uav_fusion_nav/core/depth_preprocessor.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
 #include <cstring>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -93,8 +92,8 @@ int DepthPreprocessor::framesValid() const {
   if (!spaced()) return count_;
   if (hist_count_ == 0) return 0;
   const size_t n = hist_.size();
-  const double span = hist_stamp_[(hist_head_ + n - 1) % n] -
-                      hist_stamp_[(hist_head_ + n - hist_count_) % n];
+  const double span =
+      hist_stamp_[(hist_head_ + n - 1) % n] - hist_stamp_[(hist_head_ + n - hist_count_) % n];
   const int reached = 1 + static_cast<int>(std::floor(span / spacing_.frame_spacing_s + 0.5));
   return std::min(reached, config_.frames);
 }
@@ -103,9 +102,11 @@ void DepthPreprocessor::normaliseInto(const cv::Mat& depth, cv::Mat& slot) {
   if (depth.empty() || depth.channels() != 1 ||
       (depth.depth() != CV_32F && depth.depth() != CV_16U)) {
     throw std::invalid_argument(
-        "depth image must be non-empty, single-channel 32FC1 (metres) or 16UC1 (millimetres); got " +
+        "depth image must be non-empty, single-channel 32FC1 (metres) or 16UC1 (millimetres); "
+        "got " +
         std::to_string(depth.cols) + "x" + std::to_string(depth.rows) + " with " +
-        std::to_string(depth.channels()) + " channel(s), cv depth " + std::to_string(depth.depth()));
+        std::to_string(depth.channels()) + " channel(s), cv depth " +
+        std::to_string(depth.depth()));
   }
   // Invalid pixels -> max range, then normalise (INTER_AREA is linear, so normalising before the
   // resize is the same as after).
@@ -137,7 +138,8 @@ void DepthPreprocessor::normaliseInto(const cv::Mat& depth, cv::Mat& slot) {
 void DepthPreprocessor::stack(float* out) const {
   const size_t frame = static_cast<size_t>(config_.out_width) * config_.out_height;
   if (spaced()) {
-    if (hist_count_ == 0) throw std::logic_error("DepthPreprocessor::stack: no frame since reset()");
+    if (hist_count_ == 0)
+      throw std::logic_error("DepthPreprocessor::stack: no frame since reset()");
     const double newest = hist_stamp_[(hist_head_ + hist_.size() - 1) % hist_.size()];
     for (int i = 0; i < config_.frames; ++i) {  // oldest first
       const cv::Mat& m = nearest(newest - (config_.frames - 1 - i) * spacing_.frame_spacing_s);

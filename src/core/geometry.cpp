@@ -19,8 +19,8 @@ double Obstacle::signedDistance(double px, double py) const {
   return outside + std::min(std::max(lx, ly), 0.0);
 }
 
-bool intersectFootprint(const Obstacle& o, double px, double py, double dx, double dy,
-                        double* t_in, double* t_out) {
+bool intersectFootprint(const Obstacle& o, double px, double py, double dx, double dy, double* t_in,
+                        double* t_out) {
   const double rx = px - o.x_m, ry = py - o.y_m;
   if (o.shape == ObstacleShape::kCylinder) {
     // |r + t d|^2 = R^2, |d| = 1

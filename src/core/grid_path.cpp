@@ -49,7 +49,8 @@ void GridPathPlanner::buildClearance(const std::vector<Obstacle>& obstacles, con
     const double y = arena.y_min + (j + 0.5) * res;
     for (int i = 0; i < nx_; ++i) {
       const double x = arena.x_min + (i + 0.5) * res;
-      if (x < arena.x_min + m || x > arena.x_max - m || y < arena.y_min + m || y > arena.y_max - m) {
+      if (x < arena.x_min + m || x > arena.x_max - m || y < arena.y_min + m ||
+          y > arena.y_max - m) {
         clearance_[static_cast<size_t>(j) * nx_ + i] = 0.f;
       }
     }
@@ -59,9 +60,11 @@ void GridPathPlanner::buildClearance(const std::vector<Obstacle>& obstacles, con
     if (o.height_m < config_.min_height_m) continue;
     const double reach = o.boundingRadius() + cap_m_;
     const int i0 = std::max(0, static_cast<int>(std::floor((o.x_m - reach - arena.x_min) / res)));
-    const int i1 = std::min(nx_ - 1, static_cast<int>(std::floor((o.x_m + reach - arena.x_min) / res)));
+    const int i1 =
+        std::min(nx_ - 1, static_cast<int>(std::floor((o.x_m + reach - arena.x_min) / res)));
     const int j0 = std::max(0, static_cast<int>(std::floor((o.y_m - reach - arena.y_min) / res)));
-    const int j1 = std::min(ny_ - 1, static_cast<int>(std::floor((o.y_m + reach - arena.y_min) / res)));
+    const int j1 =
+        std::min(ny_ - 1, static_cast<int>(std::floor((o.y_m + reach - arena.y_min) / res)));
     for (int j = j0; j <= j1; ++j) {
       const double y = arena.y_min + (j + 0.5) * res;
       for (int i = i0; i <= i1; ++i) {
@@ -163,8 +166,8 @@ GridPath GridPathPlanner::plan(const std::vector<Obstacle>& obstacles, const Reg
   for (int c : cells) out.min_clearance_m = std::min<double>(out.min_clearance_m, clearance_[c]);
   out.waypoints.push_back({sx, sy});
   for (size_t k = 1; k + 1 < kept.size(); ++k) {
-    out.waypoints.push_back({arena.x_min + (kept[k] % nx_ + 0.5) * res,
-                             arena.y_min + (kept[k] / nx_ + 0.5) * res});
+    out.waypoints.push_back(
+        {arena.x_min + (kept[k] % nx_ + 0.5) * res, arena.y_min + (kept[k] / nx_ + 0.5) * res});
   }
   out.waypoints.push_back({gx, gy});
   for (size_t k = 1; k < out.waypoints.size(); ++k) {
@@ -190,8 +193,8 @@ bool GridPathPlanner::buildGoalField(const std::vector<Obstacle>& obstacles, con
     for (int i = std::max(0, gi - 1); i <= std::min(nx_ - 1, gi + 1); ++i) {
       const int c = j * nx_ + i;
       if (clearance_[c] < need) continue;
-      field_[c] = static_cast<float>(std::hypot(arena.x_min + (i + 0.5) * res - gx,
-                                                arena.y_min + (j + 0.5) * res - gy));
+      field_[c] = static_cast<float>(
+          std::hypot(arena.x_min + (i + 0.5) * res - gx, arena.y_min + (j + 0.5) * res - gy));
       open.push({field_[c], c});
     }
   }

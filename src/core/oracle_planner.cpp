@@ -39,7 +39,8 @@ OraclePlanner::OraclePlanner(const SimConfig& sim, const OracleConfig& config)
     : uav_(sim.uav), config_(config), planner_(trackingGrid(sim, config)) {}
 
 bool OraclePlanner::reset(const Episode& ep) {
-  path_ = planner_.plan(ep.obstacles, ep.arena, ep.start_x_m, ep.start_y_m, ep.goal_x_m, ep.goal_y_m);
+  path_ =
+      planner_.plan(ep.obstacles, ep.arena, ep.start_x_m, ep.start_y_m, ep.goal_x_m, ep.goal_y_m);
   dense_.clear();
   progress_ = 0;
   if (!path_.found) return false;

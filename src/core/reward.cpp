@@ -11,11 +11,16 @@ namespace uav_fusion_nav {
 
 const char* outcomeName(Outcome o) {
   switch (o) {
-    case Outcome::kRunning: return "running";
-    case Outcome::kSuccess: return "success";
-    case Outcome::kCollision: return "collision";
-    case Outcome::kOutOfBounds: return "out_of_bounds";
-    case Outcome::kTimeout: return "timeout";
+    case Outcome::kRunning:
+      return "running";
+    case Outcome::kSuccess:
+      return "success";
+    case Outcome::kCollision:
+      return "collision";
+    case Outcome::kOutOfBounds:
+      return "out_of_bounds";
+    case Outcome::kTimeout:
+      return "timeout";
   }
   return "unknown";
 }
@@ -28,11 +33,20 @@ void EpisodeConfig::validate() const {
 }
 
 void RewardConfig::validate() const {
-  const std::pair<const char*, double> fields[] = {
-      {"c_d", c_d}, {"c_p", c_p}, {"c_diff", c_diff}, {"c_s", c_s}, {"c_m", c_m}, {"c_c", c_c},
-      {"c_o", c_o}, {"c_f", c_f}, {"c_time", c_time}, {"completion_reward", completion_reward},
-      {"collision_penalty", collision_penalty}, {"pre_collision_scale", pre_collision_scale},
-      {"out_of_bounds_penalty", out_of_bounds_penalty}, {"timeout_penalty", timeout_penalty}};
+  const std::pair<const char*, double> fields[] = {{"c_d", c_d},
+                                                   {"c_p", c_p},
+                                                   {"c_diff", c_diff},
+                                                   {"c_s", c_s},
+                                                   {"c_m", c_m},
+                                                   {"c_c", c_c},
+                                                   {"c_o", c_o},
+                                                   {"c_f", c_f},
+                                                   {"c_time", c_time},
+                                                   {"completion_reward", completion_reward},
+                                                   {"collision_penalty", collision_penalty},
+                                                   {"pre_collision_scale", pre_collision_scale},
+                                                   {"out_of_bounds_penalty", out_of_bounds_penalty},
+                                                   {"timeout_penalty", timeout_penalty}};
   for (const auto& [name, value] : fields) {
     requireInRange(std::string("reward.") + name, value, 0.0, 1e6);
   }
@@ -56,14 +70,15 @@ double RewardBreakdown::total() const {
 }
 
 double& RewardBreakdown::operator[](int i) {
-  double* fields[kCount] = {&distance, &forward, &heading, &smoothness, &completion,
+  double* fields[kCount] = {&distance,  &forward,       &heading, &smoothness, &completion,
                             &collision, &out_of_bounds, &timeout, &time};
   return *fields[i];
 }
 
 const char* RewardBreakdown::name(int i) {
-  static const char* names[kCount] = {"distance", "forward", "heading", "smoothness", "completion",
-                                      "collision", "out_of_bounds", "timeout", "time"};
+  static const char* names[kCount] = {"distance",      "forward",    "heading",
+                                      "smoothness",    "completion", "collision",
+                                      "out_of_bounds", "timeout",    "time"};
   return names[i];
 }
 
@@ -72,7 +87,8 @@ RewardBreakdown& RewardBreakdown::operator+=(const RewardBreakdown& o) {
   return *this;
 }
 
-RewardBreakdown computeReward(const RewardConfig& c, const EpisodeConfig& e, const RewardInput& in) {
+RewardBreakdown computeReward(const RewardConfig& c, const EpisodeConfig& e,
+                              const RewardInput& in) {
   RewardBreakdown r;
   r.distance = c.c_d * (in.d_prev_m - in.d_m);
   const double vn = in.v_mps / in.v_max_mps;

@@ -21,9 +21,11 @@ void SafetyConfig::validate() const {
   requireInRange("safety.margin_m", margin_m, 0.0, 5.0);
   requireInRange("safety.scan_margin_m", scan_margin_m, 0.0, 1.0);
   requireInRange("safety.reverse_mps", reverse_mps, 0.0, 5.0);
-  if (speed_scales.empty()) throw ConfigError("safety.speed_scales", "at least one scale is needed");
+  if (speed_scales.empty())
+    throw ConfigError("safety.speed_scales", "at least one scale is needed");
   for (double s : speed_scales) requireInRange("safety.speed_scales", s, 0.0, 1.0);
-  if (yaw_offsets_radps.empty()) throw ConfigError("safety.yaw_offsets_radps", "at least one offset is needed");
+  if (yaw_offsets_radps.empty())
+    throw ConfigError("safety.yaw_offsets_radps", "at least one offset is needed");
   for (double w : yaw_offsets_radps) requireInRange("safety.yaw_offsets_radps", w, -10.0, 10.0);
 }
 
@@ -54,7 +56,8 @@ SafetyChecker::~SafetyChecker() = default;
 
 bool SafetyChecker::mappedZ(float x, float y, double oz, float* z) const {
   if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(*z)) return false;
-  if (std::abs(*z - oz) > config_.band_m) return false;  // only what a constant-altitude flight can hit
+  if (std::abs(*z - oz) > config_.band_m)
+    return false;  // only what a constant-altitude flight can hit
   if (config_.planar) *z = static_cast<float>(oz);
   return true;
 }
@@ -79,7 +82,8 @@ double SafetyChecker::requiredClearance() const {
 
 size_t SafetyChecker::occupiedVoxels() const {
   size_t n = 0;
-  for (auto it = tree_->begin_leafs(); it != tree_->end_leafs(); ++it) n += tree_->isNodeOccupied(*it);
+  for (auto it = tree_->begin_leafs(); it != tree_->end_leafs(); ++it)
+    n += tree_->isNodeOccupied(*it);
   return n;
 }
 
@@ -203,7 +207,8 @@ double SafetyChecker::rolloutClearanceNear(const UavState& state, const Velocity
     best = std::min(best, clearanceAt(s.x_m, s.y_m));
   }
   // The stop that must stay possible after it (the yaw rate is braked too).
-  const int max_brake = static_cast<int>(std::ceil(uav_.v_max_mps / (uav_.accel_max_mps2 * uav_.dt_s))) + 1;
+  const int max_brake =
+      static_cast<int>(std::ceil(uav_.v_max_mps / (uav_.accel_max_mps2 * uav_.dt_s))) + 1;
   for (int k = 0; k < max_brake && std::abs(s.v_mps) > 1e-9; ++k) {
     s = predictStep(uav_, s, 0.0, 0.0);
     best = std::min(best, clearanceAt(s.x_m, s.y_m));
@@ -285,8 +290,9 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
   double best_cost = std::numeric_limits<double>::infinity();
   for (double scale : config_.speed_scales) {
     for (double dw : config_.yaw_offsets_radps) {
-      const VelocityCommand c{scale * requested.v_mps,
-                              std::clamp(requested.w_radps + dw, -uav_.w_max_radps, uav_.w_max_radps)};
+      const VelocityCommand c{
+          scale * requested.v_mps,
+          std::clamp(requested.w_radps + dw, -uav_.w_max_radps, uav_.w_max_radps)};
       const double cost = changeCost(c, requested);
       if (cost >= best_cost || (scale == 1.0 && dw == 0.0)) continue;
       ++r.candidates_checked;

@@ -1,7 +1,7 @@
 #include "uav_fusion_nav/core/scenario.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <system_error>
 #include <utility>
@@ -134,7 +134,9 @@ void requireObstacle(const Obstacle& o, const std::string& field) {
   }
 }
 
-double sample(Rng& rng, const Interval& iv) { return iv.lo == iv.hi ? iv.lo : rng.uniform(iv.lo, iv.hi); }
+double sample(Rng& rng, const Interval& iv) {
+  return iv.lo == iv.hi ? iv.lo : rng.uniform(iv.lo, iv.hi);
+}
 
 Scenario loadScenarioFile(const std::string& path, std::vector<std::filesystem::path>* loading);
 
@@ -186,8 +188,10 @@ Scenario loadScenarioFile(const std::string& path, std::vector<std::filesystem::
     getInterval(ro, "on_path_offset_m", s.random.on_path_offset_m);
     ro.finish();
   }
-  for (auto& w : r.sequence("walls")) s.structures.push_back(parseStructures(w, Structures::Kind::kWall));
-  for (auto& w : r.sequence("rows")) s.structures.push_back(parseStructures(w, Structures::Kind::kRow));
+  for (auto& w : r.sequence("walls"))
+    s.structures.push_back(parseStructures(w, Structures::Kind::kWall));
+  for (auto& w : r.sequence("rows"))
+    s.structures.push_back(parseStructures(w, Structures::Kind::kRow));
   if (r.has("arena_walls")) {
     YamlReader aw = r.child("arena_walls");
     s.arena_walls.enabled = true;
@@ -324,8 +328,8 @@ void Scenario::validate() const {
     }
     for (size_t i = 0; i < structures.size(); ++i) {
       const Structures& st = structures[i];
-      const std::string f =
-          std::string(st.kind == Structures::Kind::kWall ? "walls[" : "rows[") + std::to_string(i) + "]";
+      const std::string f = std::string(st.kind == Structures::Kind::kWall ? "walls[" : "rows[") +
+                            std::to_string(i) + "]";
       requireInRange(f + ".count[0]", st.count_min, 0, 100);
       requireInRange(f + ".count[1]", st.count_max, st.count_min, 100);
       requireInRange(f + ".position", st.position.lo, 0.0, 1.0);
@@ -399,7 +403,8 @@ Obstacle segmentBox(double ax, double ay, double bx, double by, double thickness
 }
 
 /// Clips the line p + t d (|d| = 1), t in [t0, t1], to the region; false if it misses.
-bool clipToRegion(const Region& r, double px, double py, double dx, double dy, double* t0, double* t1) {
+bool clipToRegion(const Region& r, double px, double py, double dx, double dy, double* t0,
+                  double* t1) {
   const double p[4] = {-dx, dx, -dy, dy};
   const double q[4] = {px - r.x_min, r.x_max - px, py - r.y_min, r.y_max - py};
   for (int k = 0; k < 4; ++k) {
@@ -408,8 +413,10 @@ bool clipToRegion(const Region& r, double px, double py, double dx, double dy, d
       continue;
     }
     const double t = q[k] / p[k];
-    if (p[k] < 0) *t0 = std::max(*t0, t);
-    else *t1 = std::min(*t1, t);
+    if (p[k] < 0)
+      *t0 = std::max(*t0, t);
+    else
+      *t1 = std::min(*t1, t);
   }
   return *t0 < *t1;
 }
@@ -458,8 +465,10 @@ void addArenaWalls(const Scenario& s, Episode* ep) {
   const Region& a = s.arena;
   const double t = s.arena_walls.thickness_m, h = s.arena_walls.height_m;
   // Inner faces on the boundary; the corners are covered by the longer x walls.
-  ep->obstacles.push_back(segmentBox(a.x_min - t, a.y_min - 0.5 * t, a.x_max + t, a.y_min - 0.5 * t, t, h));
-  ep->obstacles.push_back(segmentBox(a.x_min - t, a.y_max + 0.5 * t, a.x_max + t, a.y_max + 0.5 * t, t, h));
+  ep->obstacles.push_back(
+      segmentBox(a.x_min - t, a.y_min - 0.5 * t, a.x_max + t, a.y_min - 0.5 * t, t, h));
+  ep->obstacles.push_back(
+      segmentBox(a.x_min - t, a.y_max + 0.5 * t, a.x_max + t, a.y_max + 0.5 * t, t, h));
   ep->obstacles.push_back(segmentBox(a.x_min - 0.5 * t, a.y_min, a.x_min - 0.5 * t, a.y_max, t, h));
   ep->obstacles.push_back(segmentBox(a.x_max + 0.5 * t, a.y_min, a.x_max + 0.5 * t, a.y_max, t, h));
 }
@@ -472,7 +481,8 @@ bool addStructure(const Scenario& s, const Structures& st, Rng& rng, Episode* ep
   const double cx = ep->start_x_m + f * sgx, cy = ep->start_y_m + f * sgy;
   double angle = st.across ? std::atan2(sgy, sgx) + 0.5 * 3.14159265358979323846
                            : rng.uniform(-3.14159265358979323846, 3.14159265358979323846);
-  if (st.angle_jitter_rad.hi > 0) angle += rng.uniform(-st.angle_jitter_rad.hi, st.angle_jitter_rad.hi);
+  if (st.angle_jitter_rad.hi > 0)
+    angle += rng.uniform(-st.angle_jitter_rad.hi, st.angle_jitter_rad.hi);
   const double dx = std::cos(angle), dy = std::sin(angle);
   const double half = 0.5 * sample(rng, st.length_m);
   double t0 = -half, t1 = half;
@@ -582,7 +592,8 @@ Episode drawLayout(const Scenario& s, Rng& rng, uint64_t index) {
   for (const Structures& st : s.structures) {
     const int n = static_cast<int>(rng.integer(st.count_min, st.count_max));
     for (int k = 0; k < n; ++k) {
-      for (int attempt = 0; attempt < st.max_attempts && !addStructure(s, st, rng, &ep); ++attempt) {
+      for (int attempt = 0; attempt < st.max_attempts && !addStructure(s, st, rng, &ep);
+           ++attempt) {
       }
     }
   }

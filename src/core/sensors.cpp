@@ -74,10 +74,11 @@ Lidar::Lidar(const LidarConfig& config) : config_(config) {
   slopes_.resize(config_.rings);
   inv_cos_el_.resize(config_.rings);
   for (int r = 0; r < config_.rings; ++r) {
-    const double el = config_.rings == 1 ? config_.elevation_min_deg
-                                         : config_.elevation_min_deg +
-                                               r * (config_.elevation_max_deg -
-                                                    config_.elevation_min_deg) / (config_.rings - 1);
+    const double el =
+        config_.rings == 1
+            ? config_.elevation_min_deg
+            : config_.elevation_min_deg +
+                  r * (config_.elevation_max_deg - config_.elevation_min_deg) / (config_.rings - 1);
     slopes_[r] = std::tan(el * kDeg);
     inv_cos_el_[r] = 1.0 / std::cos(el * kDeg);
   }
@@ -138,20 +139,20 @@ DepthCamera::DepthCamera(const DepthCameraConfig& config) : config_(config) {
   depth_per_h_.resize(w);
   slopes_.resize(static_cast<size_t>(w) * hgt);
   for (int u = 0; u < w; ++u) {
-    const double xn = (u + 0.5 - cx) / fx;       // optical x (right) per unit depth
+    const double xn = (u + 0.5 - cx) / fx;         // optical x (right) per unit depth
     const double norm = std::sqrt(1.0 + xn * xn);  // horizontal distance per unit depth
-    col_angle_[u] = -std::atan(xn);              // body-frame azimuth: right is negative
+    col_angle_[u] = -std::atan(xn);                // body-frame azimuth: right is negative
     depth_per_h_[u] = 1.0 / norm;
     for (int v = 0; v < hgt; ++v) {
-      const double yn = (v + 0.5 - cy) / fy;     // optical y (down) per unit depth
+      const double yn = (v + 0.5 - cy) / fy;  // optical y (down) per unit depth
       slopes_[static_cast<size_t>(u) * hgt + v] = -yn / norm;
     }
   }
   h_.resize(static_cast<size_t>(w) * hgt);
 }
 
-void DepthCamera::render(const std::vector<Obstacle>& obstacles, const SensorPose& pose,
-                         Rng& rng, float* depth) {
+void DepthCamera::render(const std::vector<Obstacle>& obstacles, const SensorPose& pose, Rng& rng,
+                         float* depth) {
   const int w = config_.width, hgt = config_.height;
   for (int u = 0; u < w; ++u) {
     cos_az_[u] = std::cos(pose.yaw_rad + col_angle_[u]);

@@ -3,8 +3,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <string>
 #include <stdexcept>
+#include <string>
 
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/geometry.h"
@@ -158,7 +158,9 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
   return c;
 }
 
-SimConfig loadSimConfig(const std::string& path) { return parseSimConfig(loadYamlFile(path), path); }
+SimConfig loadSimConfig(const std::string& path) {
+  return parseSimConfig(loadYamlFile(path), path);
+}
 
 Simulator::Simulator(const SimConfig& config, const Scenario& scenario)
     : config_((config.validate(), config)),
@@ -219,7 +221,8 @@ void Simulator::renderAndObserve() {
   camera_.render(episode_.obstacles, sensorPose(config_.camera.mount, s.x_m, s.y_m, z, s.yaw_rad),
                  noise_rng_, depth_image_.data());
   const auto t3 = Clock::now();
-  obs_.pushDepth(cv::Mat(config_.camera.height, config_.camera.width, CV_32FC1, depth_image_.data()));
+  obs_.pushDepth(
+      cv::Mat(config_.camera.height, config_.camera.width, CV_32FC1, depth_image_.data()));
   const auto t4 = Clock::now();
   goalGeometry(s.x_m, s.y_m, s.yaw_rad, episode_.goal_x_m, episode_.goal_y_m, &d_m_, &theta_diff_);
   obs_.setState(d_m_, theta_diff_, s.v_mps, s.w_radps);
@@ -249,7 +252,9 @@ void Simulator::updateProgressGeometry(const UavState& s) {
   progress_theta_ = theta_diff_;
   const double h = goal_field_.config().resolution_m;
   if (d_m_ < 2.0 * h) return;
-  auto field = [&](double dx, double dy) { return goal_field_.goalDistance(s.x_m + dx, s.y_m + dy); };
+  auto field = [&](double dx, double dy) {
+    return goal_field_.goalDistance(s.x_m + dx, s.y_m + dy);
+  };
   const double gx = field(h, 0.0) - field(-h, 0.0), gy = field(0.0, h) - field(0.0, -h);
   if (!std::isfinite(gx) || !std::isfinite(gy) || std::hypot(gx, gy) < 1e-6) return;
   progress_theta_ = wrapAngle(std::atan2(-gy, -gx) - s.yaw_rad);
@@ -349,8 +354,8 @@ StepResult Simulator::finishDecision(double v_mps, double w_radps) {
   } else if (step_ >= e.max_decisions) {
     outcome_ = Outcome::kTimeout;
   }
-  RewardInput in{d_prev_m_, progress_d_m_, v_mps, w_radps, v_prev_, w_prev_, u.v_max_mps,
-                 u.w_max_radps, progress_theta_, obs_.minRange(), step_, outcome_};
+  RewardInput in{d_prev_m_,   progress_d_m_, v_mps,           w_radps,         v_prev_, w_prev_,
+                 u.v_max_mps, u.w_max_radps, progress_theta_, obs_.minRange(), step_,   outcome_};
   StepResult r;
   r.terms = computeReward(config_.reward, e, in);
   r.reward = r.terms.total();

@@ -77,13 +77,15 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
   m.algo = field<std::string>(j, "/algo", f);
   m.sensors = field<std::string>(j, "/sensors", f);
   if (m.sensors != "fusion" && m.sensors != "depth" && m.sensors != "lidar") {
-    throw ConfigError("/sensors", f + ": sensors '" + m.sensors + "' is not fusion, depth or lidar");
+    throw ConfigError("/sensors",
+                      f + ": sensors '" + m.sensors + "' is not fusion, depth or lidar");
   }
   const std::filesystem::path dir = std::filesystem::path(manifest_path).parent_path();
   auto resolve = [&](const std::string& pointer) {
     const std::filesystem::path p = dir / field<std::string>(j, pointer, f);
     if (!std::filesystem::exists(p)) {
-      throw ConfigError(pointer, f + ": file '" + p.string() + "' named by '" + pointer + "' does not exist");
+      throw ConfigError(
+          pointer, f + ": file '" + p.string() + "' named by '" + pointer + "' does not exist");
     }
     return p.string();
   };
@@ -97,7 +99,8 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
   m.lidar.z_min_m = field<double>(j, "/observation/lidar/z_min_m", f);
   m.lidar.z_max_m = field<double>(j, "/observation/lidar/z_max_m", f);
   const auto ds = field<std::vector<int>>(j, "/observation/depth/shape", f);
-  if (ds.size() != 3) throw ConfigError("/observation/depth/shape", f + ": expected [frames, H, W]");
+  if (ds.size() != 3)
+    throw ConfigError("/observation/depth/shape", f + ": expected [frames, H, W]");
   m.depth.frames = ds[0];
   m.depth.out_height = ds[1];
   m.depth.out_width = ds[2];
@@ -118,7 +121,8 @@ struct TorchModel::Impl {
   std::vector<std::vector<int64_t>> input_shapes;
 };
 
-TorchModel::TorchModel(const std::string& file, const std::vector<std::vector<int64_t>>& input_shapes,
+TorchModel::TorchModel(const std::string& file,
+                       const std::vector<std::vector<int64_t>>& input_shapes,
                        const std::vector<int64_t>& output_shape, const TorchModelConfig& config)
     : impl_(std::make_unique<Impl>()), file_(file) {
   if (config.num_threads < 1 || config.num_threads > 64) {
@@ -129,7 +133,8 @@ TorchModel::TorchModel(const std::string& file, const std::vector<std::vector<in
   try {
     impl_->module = torch::jit::load(file);
   } catch (const c10::Error& e) {
-    throw std::runtime_error(file + ": cannot load TorchScript model: " + e.what_without_backtrace());
+    throw std::runtime_error(file +
+                             ": cannot load TorchScript model: " + e.what_without_backtrace());
   }
   impl_->module.eval();
   if (config.optimize) {
@@ -164,8 +169,9 @@ TorchModel::TorchModel(const std::string& file, const std::vector<std::vector<in
                              "(as the manifest describes them): " + e.what());
   }
   if (out.sizes().vec() != output_shape) {
-    throw std::runtime_error(file + ": the model's output has shape " + shapeString(out.sizes().vec()) +
-                             ", the manifest says " + shapeString(output_shape));
+    throw std::runtime_error(file + ": the model's output has shape " +
+                             shapeString(out.sizes().vec()) + ", the manifest says " +
+                             shapeString(output_shape));
   }
   output_size_ = static_cast<size_t>(out.numel());
 }
@@ -183,27 +189,30 @@ void TorchModel::forward(const std::vector<const float*>& inputs, float* output)
   std::memcpy(output, out.data_ptr<float>(), output_size_ * sizeof(float));
 }
 
-Policy::Policy(const ModelManifest& manifest, const TorchModelConfig& config) : manifest_(manifest) {
+Policy::Policy(const ModelManifest& manifest, const TorchModelConfig& config)
+    : manifest_(manifest) {
   const int64_t f = manifest_.feature_dim, l = manifest_.lidar.num_bins;
   if (manifest_.usesDepth()) {
     encoder_ = std::make_unique<TorchModel>(
         manifest_.depth_encoder_file,
-        std::vector<std::vector<int64_t>>{{1, manifest_.depth.frames, manifest_.depth.out_height,
-                                           manifest_.depth.out_width}},
+        std::vector<std::vector<int64_t>>{
+            {1, manifest_.depth.frames, manifest_.depth.out_height, manifest_.depth.out_width}},
         std::vector<int64_t>{1, f}, config);
   }
-  actor_ = std::make_unique<TorchModel>(manifest_.actor_file,
-                                        std::vector<std::vector<int64_t>>{{1, l}, {1, f}, {1, kStateSize}},
-                                        std::vector<int64_t>{1, 2}, config);
+  actor_ = std::make_unique<TorchModel>(
+      manifest_.actor_file, std::vector<std::vector<int64_t>>{{1, l}, {1, f}, {1, kStateSize}},
+      std::vector<int64_t>{1, 2}, config);
   zeros_.assign(static_cast<size_t>(std::max(f, l)), 0.f);
 }
 
 void Policy::encodeDepth(const float* stack, float* features) const {
-  if (!encoder_) throw std::logic_error("Policy::encodeDepth: model '" + manifest_.model_id + "' uses no depth");
+  if (!encoder_)
+    throw std::logic_error("Policy::encodeDepth: model '" + manifest_.model_id + "' uses no depth");
   encoder_->forward({stack}, features);
 }
 
-VelocityCommand Policy::act(const float* lidar, const float* depth_features, const float* state) const {
+VelocityCommand Policy::act(const float* lidar, const float* depth_features,
+                            const float* state) const {
   float a[2];
   actor_->forward({manifest_.sensors == "depth" ? zeros_.data() : lidar,
                    manifest_.sensors == "lidar" ? zeros_.data() : depth_features, state},

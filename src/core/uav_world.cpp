@@ -38,7 +38,8 @@ struct ContactQuery {
 
 void contactCallback(void* data, dGeomID a, dGeomID b) {
   dContactGeom contact;
-  if (dCollide(a, b, 1, &contact, sizeof(dContactGeom)) > 0) static_cast<ContactQuery*>(data)->hit = true;
+  if (dCollide(a, b, 1, &contact, sizeof(dContactGeom)) > 0)
+    static_cast<ContactQuery*>(data)->hit = true;
 }
 
 struct RayQuery {
@@ -93,7 +94,7 @@ UavWorld::UavWorld(const UavConfig& config) : config_(config) {
   dMass m;
   dMassSetSphereTotal(&m, config_.mass_kg, config_.radius_m);
   dBodySetMass(body_, &m);
-  dBodySetFiniteRotationMode(body_, 1);  // exact yaw += w dt, as in predictStep
+  dBodySetFiniteRotationMode(body_, 1);                  // exact yaw += w dt, as in predictStep
   uav_geom_ = dCreateSphere(nullptr, config_.radius_m);  // not in space_: queried against it
   dGeomSetBody(uav_geom_, body_);
   plane_ = dJointCreatePlane2D(world_, nullptr);
@@ -152,8 +153,8 @@ void UavWorld::resetUav(double x_m, double y_m, double yaw_rad) {
 bool UavWorld::step(double v_cmd, double w_cmd) {
   initOde();
   const UavState s = state();
-  const double v = approach(s.v_mps, clampAbs(v_cmd, config_.v_max_mps),
-                            config_.accel_max_mps2 * config_.dt_s);
+  const double v =
+      approach(s.v_mps, clampAbs(v_cmd, config_.v_max_mps), config_.accel_max_mps2 * config_.dt_s);
   const double w = approach(s.w_radps, clampAbs(w_cmd, config_.w_max_radps),
                             config_.yaw_accel_max_radps2 * config_.dt_s);
   // Non-holonomic: velocity along the heading at the start of the step, no side slip.

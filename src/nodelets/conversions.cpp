@@ -15,10 +15,10 @@ void toPointCloud2(const std::vector<LidarPoint>& points, const std::string& fra
   msg->header.frame_id = frame;
   msg->header.stamp = stamp;
   sensor_msgs::PointCloud2Modifier mod(*msg);
-  mod.setPointCloud2Fields(5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
-                           sensor_msgs::PointField::FLOAT32, "z", 1, sensor_msgs::PointField::FLOAT32,
-                           "intensity", 1, sensor_msgs::PointField::FLOAT32, "ring", 1,
-                           sensor_msgs::PointField::UINT16);
+  mod.setPointCloud2Fields(
+      5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
+      sensor_msgs::PointField::FLOAT32, "intensity", 1, sensor_msgs::PointField::FLOAT32, "ring", 1,
+      sensor_msgs::PointField::UINT16);
   mod.resize(points.size());
   msg->height = 1;
   msg->width = points.size();
@@ -146,7 +146,8 @@ void fillTerms(const RewardBreakdown& t, RewardTerms* m) {
 }
 }  // namespace
 
-EpisodeStatus episodeStatus(const Simulator& sim, const std::string& frame, const ros::Time& stamp) {
+EpisodeStatus episodeStatus(const Simulator& sim, const std::string& frame,
+                            const ros::Time& stamp) {
   EpisodeStatus m;
   m.header.frame_id = frame;
   m.header.stamp = stamp;

@@ -72,13 +72,13 @@ void DecisionNodelet::onInit() {
   health_ =
       std::make_unique<Health>(getName(), "decision (" + inputs_.planner + ")", nh, pnh, guard_);
   health_->setRole("goal", InputRole::kEvent);
-  health_->addReport([this, decider = describe()](double window_s, const HealthConfig& c,
-                                                  auto& stat) {
-    stat.add("planner", inputs_.planner);
-    if (!inputs_.model_id.empty()) stat.add("model id", inputs_.model_id);
-    stat.add("decider", decider);
-    monitor_.report(window_s, c, stat);
-  });
+  health_->addReport(
+      [this, decider = describe()](double window_s, const HealthConfig& c, auto& stat) {
+        stat.add("planner", inputs_.planner);
+        if (!inputs_.model_id.empty()) stat.add("model id", inputs_.model_id);
+        stat.add("decider", decider);
+        monitor_.report(window_s, c, stat);
+      });
   health_->start();
   NODELET_INFO("%s: %s, stale after %.2f s, deciding %s", getName().c_str(), describe().c_str(),
                stale_timeout_s_,
@@ -167,8 +167,7 @@ void DecisionNodelet::onDecisionTimer(const ros::TimerEvent&) {
   try {
     ros::Time newest, oldest;
     inputSpan(&newest, &oldest);
-    if (newest <= last_decision_stamp_ ||
-        (ros::Time::now() - oldest).toSec() > stale_timeout_s_) {
+    if (newest <= last_decision_stamp_ || (ros::Time::now() - oldest).toSec() > stale_timeout_s_) {
       return;
     }
     decide(newest, oldest);

@@ -5,7 +5,6 @@
 // validation::checkDepthImage is dropped (InputGuard).
 #include <cv_bridge/cv_bridge.h>
 #include <nodelet/nodelet.h>
-#include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
@@ -13,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <pluginlib/class_list_macros.hpp>
 #include <vector>
 
 #include "uav_fusion_nav/DepthFeatures.h"
@@ -92,8 +92,10 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
     if (msg->step != 0) return;
     // The first image of the episode may have arrived before this status: redo it on a new stack.
     stack_->reset();
-    if (last_ && last_->header.stamp == msg->header.stamp) onImage(last_);
-    else reset_pending_ = true;
+    if (last_ && last_->header.stamp == msg->header.stamp)
+      onImage(last_);
+    else
+      reset_pending_ = true;
   }
 
   /// `msg` has passed validation::checkDepthImage (32FC1 or 16UC1, consistent size); NaN and 0

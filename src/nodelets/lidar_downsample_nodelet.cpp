@@ -4,7 +4,6 @@
 // that fails validation::checkPointCloud is dropped (InputGuard); NaN points are no return.
 #include <nodelet/nodelet.h>
 #include <pcl_conversions/pcl_conversions.h>
-#include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -13,6 +12,7 @@
 #include <tf2_sensor_msgs/tf2_sensor_msgs.h>
 
 #include <memory>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "uav_fusion_nav/core/lidar_downsampler.h"
 #include "uav_fusion_nav/core/torch_model.h"

@@ -13,10 +13,14 @@ namespace {
 
 YAML::Node toYaml(XmlRpc::XmlRpcValue& v) {
   switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: return YAML::Node(static_cast<bool>(v));
-    case XmlRpc::XmlRpcValue::TypeInt: return YAML::Node(static_cast<int>(v));
-    case XmlRpc::XmlRpcValue::TypeDouble: return YAML::Node(static_cast<double>(v));
-    case XmlRpc::XmlRpcValue::TypeString: return YAML::Node(static_cast<std::string>(v));
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return YAML::Node(static_cast<bool>(v));
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return YAML::Node(static_cast<int>(v));
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      return YAML::Node(static_cast<double>(v));
+    case XmlRpc::XmlRpcValue::TypeString:
+      return YAML::Node(static_cast<std::string>(v));
     case XmlRpc::XmlRpcValue::TypeArray: {
       YAML::Node n(YAML::NodeType::Sequence);
       for (int i = 0; i < v.size(); ++i) n.push_back(toYaml(v[i]));
@@ -27,7 +31,8 @@ YAML::Node toYaml(XmlRpc::XmlRpcValue& v) {
       for (auto& kv : v) n[kv.first] = toYaml(kv.second);
       return n;
     }
-    default: return YAML::Node();
+    default:
+      return YAML::Node();
   }
 }
 

@@ -7,7 +7,6 @@
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <nodelet/nodelet.h>
-#include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2/utils.h>
@@ -18,6 +17,7 @@
 
 #include <chrono>
 #include <memory>
+#include <pluginlib/class_list_macros.hpp>
 #include <vector>
 
 #include "uav_fusion_nav/EpisodeStatus.h"
@@ -41,7 +41,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     try {
       const SimConfig sim = parseSimConfig(ros_params::getTree(pnh, "sim"), "ROS parameters");
       uav = sim.uav;
-      c.min_clearance_m = sim.episode.d_coll_m;  // what the simulator calls a collision
+      c.min_clearance_m = sim.episode.d_coll_m;       // what the simulator calls a collision
       c.scan_margin_m = 2.0 * sim.lidar.noise_std_m;  // the next scan's returns may fall short
       ros_params::get(pnh, "enabled", c.enabled);
       ros_params::get(pnh, "resolution_m", c.resolution_m);
@@ -56,7 +56,8 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
       ros_params::get(pnh, "odom_frame", odom_frame_);
       ros_params::validate(pnh, "", c, "safety.");
-      if (!(stale_timeout_s_ > 0)) throw std::invalid_argument("'" + pnh.resolveName("stale_timeout_s") + "' must be > 0");
+      if (!(stale_timeout_s_ > 0))
+        throw std::invalid_argument("'" + pnh.resolveName("stale_timeout_s") + "' must be > 0");
       checker_ = std::make_unique<SafetyChecker>(c, uav);
     } catch (const ConfigError& e) {
       NODELET_FATAL("safety_filter refuses to start: invalid parameter '%s': %s",
@@ -84,16 +85,17 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     }
     health_ = std::make_unique<Health>(getName(), "safety filter", nh, pnh, guard_);
     health_->setRole("episode", InputRole::kEvent);
-    health_->addReport([this, enabled = c.enabled](double window_s, const HealthConfig& hc,
-                                                   auto& stat) {
-      stat.add("enabled", enabled ? "true" : "false");
-      monitor_.report(window_s, hc, stat);
-    });
+    health_->addReport(
+        [this, enabled = c.enabled](double window_s, const HealthConfig& hc, auto& stat) {
+          stat.add("enabled", enabled ? "true" : "false");
+          monitor_.report(window_s, hc, stat);
+        });
     health_->start();
-    NODELET_INFO("safety_filter: %s, OctoMap %.2f m, horizon %.1f s, keeps %.2f m from mapped "
-                 "obstacles (%.3f m more from the latest scan's points)",
-                 c.enabled ? "enabled" : "pass-through", c.resolution_m, c.horizon_s,
-                 checker_->requiredClearance(), c.scan_margin_m);
+    NODELET_INFO(
+        "safety_filter: %s, OctoMap %.2f m, horizon %.1f s, keeps %.2f m from mapped "
+        "obstacles (%.3f m more from the latest scan's points)",
+        c.enabled ? "enabled" : "pass-through", c.resolution_m, c.horizon_s,
+        checker_->requiredClearance(), c.scan_margin_m);
   }
 
   void onEpisode(const EpisodeStatusConstPtr& msg) {
@@ -175,7 +177,8 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       return false;  // odom of this stamp has not arrived yet
     }
     try {
-      const auto mount = tf_buffer_.lookupTransform(odom_->child_frame_id, h.frame_id, ros::Time(0));
+      const auto mount =
+          tf_buffer_.lookupTransform(odom_->child_frame_id, h.frame_id, ros::Time(0));
       tf2::Transform body, sensor;
       tf2::fromMsg(odom_->pose.pose, body);
       tf2::fromMsg(mount.transform, sensor);

@@ -5,14 +5,11 @@
 // sleeping).
 #include <geometry_msgs/Twist.h>
 #include <nodelet/nodelet.h>
-#include <pluginlib/class_list_macros.hpp>
 #include <ros/package.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
-
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -20,6 +17,8 @@
 #include <fstream>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "uav_fusion_nav/ResetEpisode.h"
 #include "uav_fusion_nav/core/sensor_schedule.h"
@@ -48,7 +47,8 @@ class SimNodelet : public nodelet::Nodelet {
     try {
       config = parseSimConfig(ros_params::getTree(pnh, "sim"), "ROS parameters");
     } catch (const ConfigError& e) {
-      refuse("invalid parameter '" + ros_params::paramName(pnh, "sim", e.field()) + "': " + e.reason());
+      refuse("invalid parameter '" + ros_params::paramName(pnh, "sim", e.field()) +
+             "': " + e.reason());
     }
     std::string scenario = "training", mode = "lockstep";
     int seed = 0, first_index = 0;
@@ -80,8 +80,8 @@ class SimNodelet : public nodelet::Nodelet {
     }
     lockstep_ = mode == "lockstep";
     if (!(real_time_factor_ > 0.0 && real_time_factor_ <= 1e4)) {
-      refuse("invalid parameter '" + pnh.resolveName("real_time_factor") + "': " +
-             std::to_string(real_time_factor_) + " is outside (0, 10000]");
+      refuse("invalid parameter '" + pnh.resolveName("real_time_factor") +
+             "': " + std::to_string(real_time_factor_) + " is outside (0, 10000]");
     }
     if (seed < 0 || first_index < 0 || max_episodes_ < 0) {
       refuse("parameters '" + pnh.resolveName("seed") + "', '" + pnh.resolveName("episode_index") +
@@ -108,7 +108,8 @@ class SimNodelet : public nodelet::Nodelet {
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
     static_tf_.sendTransform(
         {conversions::mountTransform(config.lidar.mount, base_frame_, lidar_frame_, false, stamp()),
-         conversions::mountTransform(config.camera.mount, base_frame_, camera_frame_, true, stamp())});
+         conversions::mountTransform(config.camera.mount, base_frame_, camera_frame_, true,
+                                     stamp())});
     guard_.setOwner(getName());
     cmd_sub_ = guard_.subscribe(nh, "cmd_vel", 1, validation::checkTwist, &SimNodelet::onCmd, this,
                                 &SimNodelet::onBadCmd);
@@ -143,9 +144,10 @@ class SimNodelet : public nodelet::Nodelet {
     std::snprintf(free_info, sizeof(free_info),
                   ", real-time factor %g, LiDAR %g Hz, camera %g Hz, odom %g Hz", real_time_factor_,
                   rates_.lidar_rate_hz, rates_.camera_rate_hz, rates_.odom_rate_hz);
-    NODELET_INFO("sim: scenario '%s' (%s), seed %d from episode %d, %s mode%s, decision period %.2f s",
-                 sim_->scenario().name.c_str(), sim_->scenario().source.c_str(), seed, first_index,
-                 mode.c_str(), lockstep_ ? "" : free_info, config.uav.decisionPeriod());
+    NODELET_INFO(
+        "sim: scenario '%s' (%s), seed %d from episode %d, %s mode%s, decision period %.2f s",
+        sim_->scenario().name.c_str(), sim_->scenario().source.c_str(), seed, first_index,
+        mode.c_str(), lockstep_ ? "" : free_info, config.uav.decisionPeriod());
   }
 
   [[noreturn]] void refuse(const std::string& why) {
@@ -157,12 +159,13 @@ class SimNodelet : public nodelet::Nodelet {
   std::string resolveScenario(const std::string& s) const {
     if (std::filesystem::exists(s)) return s;
     const bool has_suffix = s.size() > 5 && s.substr(s.size() - 5) == ".yaml";
-    const std::string in_package = ros::package::getPath("uav_fusion_nav") + "/scenarios/" + s +
-                                   (has_suffix ? "" : ".yaml");
+    const std::string in_package =
+        ros::package::getPath("uav_fusion_nav") + "/scenarios/" + s + (has_suffix ? "" : ".yaml");
     return std::filesystem::exists(in_package) ? in_package : s;
   }
 
-  /// Lockstep: the core's sim time; free: the schedule's tick (sensors sample between physics steps).
+  /// Lockstep: the core's sim time; free: the schedule's tick (sensors sample between physics
+  /// steps).
   ros::Time stamp() const {
     return ros::Time(kClockStartS + (!sim_ ? 0.0 : lockstep_ ? sim_->simTime() : now_s_));
   }
@@ -189,11 +192,11 @@ class SimNodelet : public nodelet::Nodelet {
     if (o == Outcome::kSuccess) ++successes_;
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
-    NODELET_INFO("sim: episode %lu of '%s' ended in %s after %d steps, return %.1f, path %.1f m "
-                 "(%d/%d successful so far)",
-                 static_cast<unsigned long>(index_), sim_->scenario().name.c_str(), outcomeName(o),
-                 sim_->stepCount(), sim_->episodeReturn(), sim_->pathLength(), successes_,
-                 episodes_done_);
+    NODELET_INFO(
+        "sim: episode %lu of '%s' ended in %s after %d steps, return %.1f, path %.1f m "
+        "(%d/%d successful so far)",
+        static_cast<unsigned long>(index_), sim_->scenario().name.c_str(), outcomeName(o),
+        sim_->stepCount(), sim_->episodeReturn(), sim_->pathLength(), successes_, episodes_done_);
     if (log_) {
       nlohmann::json j;
       j["scenario"] = sim_->scenario().name;
@@ -213,8 +216,12 @@ class SimNodelet : public nodelet::Nodelet {
       }
       if (!response_ms_.empty()) {
         std::sort(response_ms_.begin(), response_ms_.end());
-        auto q = [&](double f) { return response_ms_[static_cast<size_t>(f * (response_ms_.size() - 1))]; };
-        j["response_ms"] = {{"p50", q(0.5)}, {"p99", q(0.99)}, {"max", response_ms_.back()},
+        auto q = [&](double f) {
+          return response_ms_[static_cast<size_t>(f * (response_ms_.size() - 1))];
+        };
+        j["response_ms"] = {{"p50", q(0.5)},
+                            {"p99", q(0.99)},
+                            {"max", response_ms_.back()},
                             {"n", response_ms_.size()}};
       }
       log_ << j.dump() << std::endl;
@@ -263,8 +270,8 @@ class SimNodelet : public nodelet::Nodelet {
   }
 
   void publishOdom(const ros::Time& t, bool with_tf) {
-    const nav_msgs::Odometry odom = conversions::odometry(sim_->uavState(), sim_->config().uav.altitude_m,
-                                                          odom_frame_, base_frame_, t);
+    const nav_msgs::Odometry odom = conversions::odometry(
+        sim_->uavState(), sim_->config().uav.altitude_m, odom_frame_, base_frame_, t);
     if (with_tf) tf_.sendTransform(conversions::odomTransform(odom));
     odom_pub_.publish(odom);
   }
@@ -278,7 +285,8 @@ class SimNodelet : public nodelet::Nodelet {
   void publishDepth(const ros::Time& t) {
     const DepthCameraConfig& cam = sim_->config().camera;
     sensor_msgs::ImagePtr depth(new sensor_msgs::Image);
-    conversions::toDepthImage(sim_->depthImage(), cam.width, cam.height, camera_frame_, t, depth.get());
+    conversions::toDepthImage(sim_->depthImage(), cam.width, cam.height, camera_frame_, t,
+                              depth.get());
     depth_pub_.publish(depth);
     info_pub_.publish(conversions::cameraInfo(cam, camera_frame_, t));
   }
@@ -292,7 +300,8 @@ class SimNodelet : public nodelet::Nodelet {
     const bool running = sim_->outcome() == Outcome::kRunning;
     if (tick.physics && running) {
       const bool fresh = have_cmd_ && now_s_ - cmd_time_s_ <= cmd_timeout_s_;
-      if (!fresh && have_cmd_) NODELET_WARN_THROTTLE(5.0, "sim: cmd_vel older than %.2f s; hovering", cmd_timeout_s_);
+      if (!fresh && have_cmd_)
+        NODELET_WARN_THROTTLE(5.0, "sim: cmd_vel older than %.2f s; hovering", cmd_timeout_s_);
       if (sim_->stepPhysics(fresh ? cmd_v_ : 0.0, fresh ? cmd_w_ : 0.0) &&
           sim_->outcome() != Outcome::kRunning) {
         publishAll(false, false);
@@ -326,7 +335,8 @@ class SimNodelet : public nodelet::Nodelet {
     std::lock_guard<std::mutex> lock(mu_);
     if (lockstep_) {
       // The stack's response time: our publication of the state to its command arriving.
-      if (!last_publish_.isZero()) response_ms_.push_back(1e3 * (ros::WallTime::now() - last_publish_).toSec());
+      if (!last_publish_.isZero())
+        response_ms_.push_back(1e3 * (ros::WallTime::now() - last_publish_).toSec());
       stepOnce(v, w);
     } else {
       cmd_v_ = v;
@@ -380,10 +390,10 @@ class SimNodelet : public nodelet::Nodelet {
   bool lockstep_ = true, auto_reset_ = true, finished_ = false, have_cmd_ = false;
   double real_time_factor_ = 1.0, cmd_timeout_s_ = 1.0, republish_period_s_ = 1.0;
   double cmd_v_ = 0.0, cmd_w_ = 0.0, cmd_time_s_ = 0.0;
-  SensorRatesConfig rates_;                  // free mode
+  SensorRatesConfig rates_;                   // free mode
   std::unique_ptr<SensorSchedule> schedule_;  // free mode
-  double now_s_ = 0.0;                       // free mode: sim time of the last tick (s)
-  double anchor_sim_s_ = 0.0;                // free mode: sim time at anchor_wall_
+  double now_s_ = 0.0;                        // free mode: sim time of the last tick (s)
+  double anchor_sim_s_ = 0.0;                 // free mode: sim time at anchor_wall_
   ros::WallTime anchor_wall_;
   int max_episodes_ = 0, episodes_done_ = 0, successes_ = 0;
   uint64_t seed_ = 0, index_ = 0;

@@ -70,7 +70,8 @@ class PyBatch {
   PyBatch(const SimConfig& config, const Scenario& scenario, int num_envs, int num_threads)
       : sim_(config, scenario, num_envs, num_threads) {
     const py::ssize_t n = num_envs;
-    const py::ssize_t f = config.depth.frames, h = config.depth.out_height, w = config.depth.out_width;
+    const py::ssize_t f = config.depth.frames, h = config.depth.out_height,
+                      w = config.depth.out_width;
     const py::ssize_t l = config.lidar_bins.num_bins;
     depth = zeros<float>({n, f, h, w});
     lidar = zeros<float>({n, l});
@@ -192,107 +193,141 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
     for (int i = 0; i < RewardBreakdown::kCount; ++i) names.emplace_back(RewardBreakdown::name(i));
     return names;
   }();
-  m.attr("OUTCOMES") = std::vector<std::string>{"running", "success", "collision", "out_of_bounds",
-                                                "timeout"};
+  m.attr("OUTCOMES") =
+      std::vector<std::string>{"running", "success", "collision", "out_of_bounds", "timeout"};
 
   py::class_<SimConfig>(m, "SimConfig")
-      .def_property_readonly("depth_shape", [](const SimConfig& c) {
-        return py::make_tuple(c.depth.frames, c.depth.out_height, c.depth.out_width);
-      })
+      .def_property_readonly("depth_shape",
+                             [](const SimConfig& c) {
+                               return py::make_tuple(c.depth.frames, c.depth.out_height,
+                                                     c.depth.out_width);
+                             })
       .def_property_readonly("lidar_size", [](const SimConfig& c) { return c.lidar_bins.num_bins; })
       .def_property_readonly("v_max_mps", [](const SimConfig& c) { return c.uav.v_max_mps; })
       .def_property_readonly("w_max_radps", [](const SimConfig& c) { return c.uav.w_max_radps; })
-      .def_property_readonly("max_decisions", [](const SimConfig& c) { return c.episode.max_decisions; })
-      .def_property_readonly("decision_period_s", [](const SimConfig& c) { return c.uav.decisionPeriod(); })
-      .def_property_readonly("lidar_max_range_m", [](const SimConfig& c) { return c.lidar_bins.max_range_m; })
-      .def_property_readonly("depth_max_range_m", [](const SimConfig& c) { return c.depth.max_range_m; })
+      .def_property_readonly("max_decisions",
+                             [](const SimConfig& c) { return c.episode.max_decisions; })
+      .def_property_readonly("decision_period_s",
+                             [](const SimConfig& c) { return c.uav.decisionPeriod(); })
+      .def_property_readonly("lidar_max_range_m",
+                             [](const SimConfig& c) { return c.lidar_bins.max_range_m; })
+      .def_property_readonly("depth_max_range_m",
+                             [](const SimConfig& c) { return c.depth.max_range_m; })
       .def_property_readonly("distance_max_m", [](const SimConfig& c) { return c.distance_max_m; })
       .def_property_readonly("camera_shape", [](const SimConfig& c) {
         return py::make_tuple(c.camera.height, c.camera.width);
       });
   m.def("load_sim_config", &loadSimConfig, py::arg("path"), "Loads and validates config/sim.yaml");
-  m.def("parse_sim_config", [](const std::string& text) {
-    return parseSimConfig(YAML::Load(text), "<string>");
-  }, py::arg("yaml_text"), "Parses a sim config from YAML text (missing keys keep defaults)");
+  m.def(
+      "parse_sim_config",
+      [](const std::string& text) { return parseSimConfig(YAML::Load(text), "<string>"); },
+      py::arg("yaml_text"), "Parses a sim config from YAML text (missing keys keep defaults)");
 
   py::class_<Scenario>(m, "Scenario")
       .def_readonly("name", &Scenario::name)
       .def_readonly("source", &Scenario::source)
-      .def_property_readonly("arena", [](const Scenario& s) {
-        return py::make_tuple(s.arena.x_min, s.arena.x_max, s.arena.y_min, s.arena.y_max);
-      })
+      .def_property_readonly("arena",
+                             [](const Scenario& s) {
+                               return py::make_tuple(s.arena.x_min, s.arena.x_max, s.arena.y_min,
+                                                     s.arena.y_max);
+                             })
       .def_property_readonly("fixed_obstacles", [](const Scenario& s) {
         py::list l;
         for (const auto& o : s.obstacles) l.append(obstacleDict(o));
         return l;
       });
   m.def("load_scenario", &loadScenario, py::arg("path"), "Loads and validates a scenario file");
-  m.def("generate_episode", [](const Scenario& s, uint64_t seed, uint64_t index) {
-    return episodeDict(generateEpisode(s, seed, index));
-  }, py::arg("scenario"), py::arg("seed"), py::arg("index"));
+  m.def(
+      "generate_episode",
+      [](const Scenario& s, uint64_t seed, uint64_t index) {
+        return episodeDict(generateEpisode(s, seed, index));
+      },
+      py::arg("scenario"), py::arg("seed"), py::arg("index"));
 
   py::class_<Simulator>(m, "Simulator")
       .def(py::init<const SimConfig&, const Scenario&>(), py::arg("config"), py::arg("scenario"))
-      .def("reset", [](Simulator& s, uint64_t seed, uint64_t index) {
-        py::gil_scoped_release release;
-        s.reset(seed, index);
-      }, py::arg("seed"), py::arg("index"))
-      .def("step", [](Simulator& s, double v, double w) {
-        StepResult r;
-        {
-          py::gil_scoped_release release;
-          r = s.step(v, w);
-        }
-        py::dict d;
-        d["outcome"] = static_cast<int>(r.outcome);
-        d["reward"] = r.reward;
-        d["terms"] = termsDict(r.terms);
-        d["terminated"] = r.terminated;
-        d["truncated"] = r.truncated;
-        return d;
-      }, py::arg("v_mps"), py::arg("w_radps"))
+      .def(
+          "reset",
+          [](Simulator& s, uint64_t seed, uint64_t index) {
+            py::gil_scoped_release release;
+            s.reset(seed, index);
+          },
+          py::arg("seed"), py::arg("index"))
+      .def(
+          "step",
+          [](Simulator& s, double v, double w) {
+            StepResult r;
+            {
+              py::gil_scoped_release release;
+              r = s.step(v, w);
+            }
+            py::dict d;
+            d["outcome"] = static_cast<int>(r.outcome);
+            d["reward"] = r.reward;
+            d["terms"] = termsDict(r.terms);
+            d["terminated"] = r.terminated;
+            d["truncated"] = r.truncated;
+            return d;
+          },
+          py::arg("v_mps"), py::arg("w_radps"))
       .def("set_scenario", &Simulator::setScenario)
-      .def("observation", [](const Simulator& s) {
-        const auto& c = s.config();
-        auto depth = zeros<float>({c.depth.frames, c.depth.out_height, c.depth.out_width});
-        auto lidar = zeros<float>({c.lidar_bins.num_bins});
-        auto state = zeros<float>({kStateSize});
-        s.observation(depth.mutable_data(), lidar.mutable_data(), state.mutable_data());
-        py::dict d;
-        d["depth"] = depth;
-        d["lidar"] = lidar;
-        d["state"] = state;
-        return d;
-      })
-      .def("lidar_points", [](const Simulator& s) {
-        const auto& pts = s.lidarPoints();
-        auto a = zeros<float>({static_cast<py::ssize_t>(pts.size()), 5});
-        float* p = a.mutable_data();
-        for (const auto& q : pts) {
-          *p++ = q.x; *p++ = q.y; *p++ = q.z; *p++ = q.intensity; *p++ = q.ring;
-        }
-        return a;
-      }, "LiDAR points in the LiDAR frame: columns x, y, z, intensity, ring")
-      .def("depth_image", [](const Simulator& s) {
-        const auto& c = s.config().camera;
-        auto a = zeros<float>({c.height, c.width});
-        std::copy(s.depthImage().begin(), s.depthImage().end(), a.mutable_data());
-        return a;
-      }, "Depth image in metres (0 = invalid)")
+      .def("observation",
+           [](const Simulator& s) {
+             const auto& c = s.config();
+             auto depth = zeros<float>({c.depth.frames, c.depth.out_height, c.depth.out_width});
+             auto lidar = zeros<float>({c.lidar_bins.num_bins});
+             auto state = zeros<float>({kStateSize});
+             s.observation(depth.mutable_data(), lidar.mutable_data(), state.mutable_data());
+             py::dict d;
+             d["depth"] = depth;
+             d["lidar"] = lidar;
+             d["state"] = state;
+             return d;
+           })
+      .def(
+          "lidar_points",
+          [](const Simulator& s) {
+            const auto& pts = s.lidarPoints();
+            auto a = zeros<float>({static_cast<py::ssize_t>(pts.size()), 5});
+            float* p = a.mutable_data();
+            for (const auto& q : pts) {
+              *p++ = q.x;
+              *p++ = q.y;
+              *p++ = q.z;
+              *p++ = q.intensity;
+              *p++ = q.ring;
+            }
+            return a;
+          },
+          "LiDAR points in the LiDAR frame: columns x, y, z, intensity, ring")
+      .def(
+          "depth_image",
+          [](const Simulator& s) {
+            const auto& c = s.config().camera;
+            auto a = zeros<float>({c.height, c.width});
+            std::copy(s.depthImage().begin(), s.depthImage().end(), a.mutable_data());
+            return a;
+          },
+          "Depth image in metres (0 = invalid)")
       .def("lidar_bins_m", [](const Simulator& s) { return s.observationBuilder().binsM(); })
-      .def("uav_state", [](const Simulator& s) {
-        const UavState u = s.uavState();
-        return py::make_tuple(u.x_m, u.y_m, u.yaw_rad, u.v_mps, u.w_radps);
-      }, "(x m, y m, yaw rad, v m/s, w rad/s)")
+      .def(
+          "uav_state",
+          [](const Simulator& s) {
+            const UavState u = s.uavState();
+            return py::make_tuple(u.x_m, u.y_m, u.yaw_rad, u.v_mps, u.w_radps);
+          },
+          "(x m, y m, yaw rad, v m/s, w rad/s)")
       .def("episode", [](const Simulator& s) { return episodeDict(s.episode()); })
-      .def_property_readonly("outcome", [](const Simulator& s) { return static_cast<int>(s.outcome()); })
+      .def_property_readonly("outcome",
+                             [](const Simulator& s) { return static_cast<int>(s.outcome()); })
       .def_property_readonly("step_count", &Simulator::stepCount)
       .def_property_readonly("sim_time_s", &Simulator::simTime)
       .def_property_readonly("episode_return", &Simulator::episodeReturn)
       .def_property_readonly("path_length_m", &Simulator::pathLength)
       .def_property_readonly("distance_to_goal_m", &Simulator::distanceToGoal)
       .def_property_readonly("min_obstacle_range_m", &Simulator::minObstacleRange)
-      .def_property_readonly("terms_sum", [](const Simulator& s) { return termsDict(s.termsSum()); });
+      .def_property_readonly("terms_sum",
+                             [](const Simulator& s) { return termsDict(s.termsSum()); });
 
   py::class_<PyBatch>(m, "BatchSimulator")
       .def(py::init<const SimConfig&, const Scenario&, int, int>(), py::arg("config"),
@@ -315,10 +350,13 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
       .def_readonly("steps", &PyBatch::steps)
       .def_readonly("episode_return", &PyBatch::episode_return)
       .def_readonly("episode_index", &PyBatch::episode_index)
-      .def("env", [](PyBatch& b, int i) -> Simulator& {
-        if (i < 0 || i >= b.sim_.numEnvs()) throw py::index_error("env index out of range");
-        return b.sim_.env(i);
-      }, py::return_value_policy::reference_internal);
+      .def(
+          "env",
+          [](PyBatch& b, int i) -> Simulator& {
+            if (i < 0 || i >= b.sim_.numEnvs()) throw py::index_error("env index out of range");
+            return b.sim_.env(i);
+          },
+          py::return_value_policy::reference_internal);
 
   py::class_<PyPlanner>(m, "Planner", "A classical planner (APF or DWA) of the C++ core")
       .def(py::init<const std::string&, const std::string&, const SimConfig&>(), py::arg("kind"),
@@ -332,36 +370,49 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
   py::class_<OraclePlanner>(m, "Oracle",
                             "The feasibility oracle: plans on the true layout, tracks the path")
       .def(py::init([](const SimConfig& c, const py::dict& params) {
-        OracleConfig oc;
-        for (const auto& [key, value] : params) {
-          const std::string k = py::str(key);
-          const double v = value.cast<double>();
-          if (k == "margin_m") oc.margin_m = v;
-          else if (k == "preferred_clearance_m") oc.preferred_clearance_m = v;
-          else if (k == "clearance_weight") oc.clearance_weight = v;
-          else if (k == "resolution_m") oc.resolution_m = v;
-          else if (k == "boundary_margin_m") oc.boundary_margin_m = v;
-          else if (k == "lookahead_m") oc.lookahead_m = v;
-          else if (k == "heading_gain") oc.heading_gain = v;
-          else if (k == "stop_heading_rad") oc.stop_heading_rad = v;
-          else throw ConfigError("oracle." + k, "unknown oracle parameter");
-        }
-        return OraclePlanner(c, oc);
-      }), py::arg("sim_config"), py::arg("params") = py::dict(),
+             OracleConfig oc;
+             for (const auto& [key, value] : params) {
+               const std::string k = py::str(key);
+               const double v = value.cast<double>();
+               if (k == "margin_m")
+                 oc.margin_m = v;
+               else if (k == "preferred_clearance_m")
+                 oc.preferred_clearance_m = v;
+               else if (k == "clearance_weight")
+                 oc.clearance_weight = v;
+               else if (k == "resolution_m")
+                 oc.resolution_m = v;
+               else if (k == "boundary_margin_m")
+                 oc.boundary_margin_m = v;
+               else if (k == "lookahead_m")
+                 oc.lookahead_m = v;
+               else if (k == "heading_gain")
+                 oc.heading_gain = v;
+               else if (k == "stop_heading_rad")
+                 oc.stop_heading_rad = v;
+               else
+                 throw ConfigError("oracle." + k, "unknown oracle parameter");
+             }
+             return OraclePlanner(c, oc);
+           }),
+           py::arg("sim_config"), py::arg("params") = py::dict(),
            "params: OracleConfig fields by name (oracle_planner.h), e.g. {'lookahead_m': 1.0}")
-      .def("reset", [](OraclePlanner& o, const Simulator& sim) {
-        return o.reset(sim.episode());
-      }, py::arg("simulator"), "Plans the simulator's current episode; False if no path exists")
-      .def("act", [](OraclePlanner& o, const Simulator& sim) {
-        const VelocityCommand c = o.command(sim.uavState());
-        const UavConfig& u = sim.config().uav;
-        return py::make_tuple(c.v_mps / u.v_max_mps, c.w_radps / u.w_max_radps);
-      }, py::arg("simulator"), "The action in [-1, 1] for the simulator's current state")
+      .def(
+          "reset", [](OraclePlanner& o, const Simulator& sim) { return o.reset(sim.episode()); },
+          py::arg("simulator"), "Plans the simulator's current episode; False if no path exists")
+      .def(
+          "act",
+          [](OraclePlanner& o, const Simulator& sim) {
+            const VelocityCommand c = o.command(sim.uavState());
+            const UavConfig& u = sim.config().uav;
+            return py::make_tuple(c.v_mps / u.v_max_mps, c.w_radps / u.w_max_radps);
+          },
+          py::arg("simulator"), "The action in [-1, 1] for the simulator's current state")
       .def_property_readonly("found", [](const OraclePlanner& o) { return o.path().found; })
-      .def_property_readonly("path_length_m", [](const OraclePlanner& o) { return o.path().length_m; })
-      .def_property_readonly("min_clearance_m", [](const OraclePlanner& o) {
-        return o.path().min_clearance_m;
-      })
+      .def_property_readonly("path_length_m",
+                             [](const OraclePlanner& o) { return o.path().length_m; })
+      .def_property_readonly("min_clearance_m",
+                             [](const OraclePlanner& o) { return o.path().min_clearance_m; })
       .def_property_readonly("waypoints", [](const OraclePlanner& o) {
         py::list l;
         for (const auto& p : o.path().waypoints) l.append(py::make_tuple(p.x, p.y));

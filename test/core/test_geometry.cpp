@@ -31,8 +31,8 @@ TEST(Geometry, CylinderSignedDistanceIsNegativeInside) {
 TEST(Geometry, RotatedBoxSignedDistanceFollowsItsYaw) {
   // 4 m x 1 m box turned by 90 deg: long along world y.
   const Obstacle b = box(0.0, 0.0, 4.0, 1.0, 0.5 * kPi);
-  EXPECT_NEAR(b.signedDistance(0.0, 3.0), 1.0, 1e-9);   // beyond its end (half length 2)
-  EXPECT_NEAR(b.signedDistance(2.0, 0.0), 1.5, 1e-9);   // beside it (half width 0.5)
+  EXPECT_NEAR(b.signedDistance(0.0, 3.0), 1.0, 1e-9);  // beyond its end (half length 2)
+  EXPECT_NEAR(b.signedDistance(2.0, 0.0), 1.5, 1e-9);  // beside it (half width 0.5)
   EXPECT_NEAR(b.signedDistance(1.5, 3.0), std::hypot(1.0, 1.0), 1e-9);  // off a corner
   EXPECT_NEAR(b.signedDistance(0.0, 1.8), -0.2, 1e-9);  // inside, 0.2 m from the end face
   EXPECT_NEAR(b.boundingRadius(), 0.5 * std::hypot(4.0, 1.0), 1e-12);
@@ -80,10 +80,10 @@ TEST(Observation, StateIsNormalisedToTheUnitIntervalAndClamped) {
   const StateNormalization n;  // 30 m, 1 m/s, 1 rad/s
   float s[kStateSize];
   normalizeState(n, 15.0, 0.5 * kPi, -1.0, 0.5, s);
-  EXPECT_FLOAT_EQ(s[0], 0.5f);   // d / 30
-  EXPECT_FLOAT_EQ(s[1], 1.0f);   // (sin + 1) / 2: goal to the left
+  EXPECT_FLOAT_EQ(s[0], 0.5f);    // d / 30
+  EXPECT_FLOAT_EQ(s[1], 1.0f);    // (sin + 1) / 2: goal to the left
   EXPECT_NEAR(s[2], 0.5f, 1e-7);  // (cos + 1) / 2
-  EXPECT_FLOAT_EQ(s[3], 0.0f);   // v = -v_max
+  EXPECT_FLOAT_EQ(s[3], 0.0f);    // v = -v_max
   EXPECT_FLOAT_EQ(s[4], 0.75f);
   normalizeState(n, 45.0, -0.5 * kPi, 2.0, -3.0, s);
   EXPECT_FLOAT_EQ(s[0], 1.0f);  // beyond the range: clamped
@@ -91,7 +91,6 @@ TEST(Observation, StateIsNormalisedToTheUnitIntervalAndClamped) {
   EXPECT_FLOAT_EQ(s[3], 1.0f);
   EXPECT_FLOAT_EQ(s[4], 0.0f);
 }
-
 
 // One point per bin centre along the horizontal ring, at the given ranges (level, body frame).
 std::vector<float> ringXyz(const LidarDownsamplerConfig& c, const std::vector<float>& range_m) {
@@ -164,7 +163,8 @@ TEST(ObservationBuilder, DepthStackIsOldestFirstAndResetRefillsFromTheNextFrame)
   b.pushDepth(frame(3.0f));
   b.write(stack.data(), nullptr, nullptr);
   for (int f = 0; f < 3; ++f)  // oldest first: 1, 2, 3 m
-    for (int k = 0; k < kPixels; ++k) EXPECT_NEAR(stack[f * kPixels + k], 0.1f * (f + 1), 1e-6) << f;
+    for (int k = 0; k < kPixels; ++k)
+      EXPECT_NEAR(stack[f * kPixels + k], 0.1f * (f + 1), 1e-6) << f;
   b.reset();  // a new episode: the next frame fills the stack again, no frame of the old one left
   b.pushDepth(frame(5.0f));
   b.write(stack.data(), nullptr, nullptr);
@@ -178,7 +178,8 @@ TEST(ObservationBuilder, InvalidNormalisationIsRefusedNamingTheField) {
     ObservationBuilder(LidarDownsamplerConfig{}, DepthPreprocessorConfig{}, n);
     FAIL() << "accepted distance_max_m = 0";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("observation.distance_max_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("observation.distance_max_m"), std::string::npos)
+        << e.what();
   }
 }
 

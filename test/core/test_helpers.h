@@ -13,7 +13,9 @@
 namespace uav_fusion_nav {
 namespace testing {
 
-inline std::string sourcePath(const std::string& rel) { return std::string(UFN_SOURCE_DIR) + "/" + rel; }
+inline std::string sourcePath(const std::string& rel) {
+  return std::string(UFN_SOURCE_DIR) + "/" + rel;
+}
 
 inline Obstacle cylinder(double x, double y, double r, double h = 5.0) {
   Obstacle o;

@@ -61,10 +61,10 @@ TEST(LidarDownsampler, DropsNonFiniteOutOfBandAndOutOfRangePoints) {
   const float inf = std::numeric_limits<float>::infinity();
   const auto& stats = ds.compute(cloudOf({{nan, 0.f, 0.f},
                                           {1.f, inf, 0.f},
-                                          {2.f, 0.01f, 0.9f},    // above the band
-                                          {2.f, 0.01f, -0.9f},   // below the band
-                                          {0.05f, 0.01f, 0.f},   // closer than min_range
-                                          {20.f, 0.01f, 0.f},    // beyond max_range
+                                          {2.f, 0.01f, 0.9f},   // above the band
+                                          {2.f, 0.01f, -0.9f},  // below the band
+                                          {0.05f, 0.01f, 0.f},  // closer than min_range
+                                          {20.f, 0.01f, 0.f},   // beyond max_range
                                           {6.f, 0.01f, 0.f}}),
                                  r.data());
   EXPECT_EQ(stats.input_points, 7u);

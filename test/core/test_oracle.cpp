@@ -168,9 +168,9 @@ TEST(Oracle, StandsStillWithoutAPath) {
 }
 
 TEST(Oracle, FliesTheBroadFamiliesAndTheValidationFamilies) {
-  for (const char* f : {"scenarios/broad/clutter.yaml", "scenarios/broad/walls.yaml",
-                        "scenarios/broad/rows.yaml", "scenarios/validation/forest.yaml",
-                        "scenarios/validation/baffles.yaml"}) {
+  for (const char* f :
+       {"scenarios/broad/clutter.yaml", "scenarios/broad/walls.yaml", "scenarios/broad/rows.yaml",
+        "scenarios/validation/forest.yaml", "scenarios/validation/baffles.yaml"}) {
     const Scenario s = loadScenario(sourcePath(f));
     EXPECT_GE(flyOracle(s, 10), 9) << f;
   }

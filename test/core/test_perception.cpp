@@ -38,7 +38,8 @@ TEST(Perception, ThinPoleIsInTheLidarBinsFromOneToEightMetres) {
   for (double d = 1.0; d <= 8.0 + 1e-9; d += 0.25) {
     const std::vector<float> bins = binsWith(cfg, d, 0.05, 5.0);
     // The pole's bin (or its neighbour, at a bin edge) reads its surface range.
-    const float r = std::min({bins[bin], bins[(bin + 1) % bins.size()], bins[(bin + 127) % bins.size()]});
+    const float r =
+        std::min({bins[bin], bins[(bin + 1) % bins.size()], bins[(bin + 127) % bins.size()]});
     EXPECT_NEAR(r, d - 0.05, 0.05) << "pole at " << d << " m";
   }
 }
@@ -52,7 +53,8 @@ TEST(Perception, LowObstaclesAreInTheLidarBins) {
   for (double height : {1.6, 1.3}) {
     for (double d = 1.5; d <= 8.0 + 1e-9; d += 0.5) {
       const std::vector<float> bins = binsWith(cfg, d, 0.3, height);
-      const float r = std::min({bins[bin], bins[(bin + 1) % bins.size()], bins[(bin + 127) % bins.size()]});
+      const float r =
+          std::min({bins[bin], bins[(bin + 1) % bins.size()], bins[(bin + 127) % bins.size()]});
       EXPECT_LT(r, d) << "height " << height << " m at " << d << " m";
       EXPECT_GT(r, d - 0.3 - 0.1) << "height " << height << " m at " << d << " m";
     }

@@ -17,8 +17,8 @@ using testing::box;
 using testing::cylinder;
 
 /// Casts a single ray (horizontal direction az, slope k) with the fan caster.
-float castOne(const std::vector<Obstacle>& obs, double ox, double oy, double oz, double az, double k,
-              double max_h = 100.0) {
+float castOne(const std::vector<Obstacle>& obs, double ox, double oy, double oz, double az,
+              double k, double max_h = 100.0) {
   const double c = std::cos(az), s = std::sin(az);
   RayFan fan{1, 1, &c, &s, &k, false};
   float h;
@@ -33,7 +33,8 @@ TEST(RayCaster, HorizontalRayHitsCylinderAndBoxAtAnalyticDistance) {
   // Box 2 x 1 at (0, 4), ray along +y hits its lower face at y = 3.5.
   EXPECT_NEAR(castOne({box(0, 4, 2, 1, 0)}, 0, 0, 1.5, M_PI / 2, 0.0), 3.5, 1e-5);
   // Rotated 45 deg unit-square box at (3, 0): nearest corner at 3 - sqrt(2)/2.
-  EXPECT_NEAR(castOne({box(3, 0, 1, 1, M_PI / 4)}, 0, 0, 1.5, 0.0, 0.0), 3.0 - std::sqrt(0.5), 1e-5);
+  EXPECT_NEAR(castOne({box(3, 0, 1, 1, M_PI / 4)}, 0, 0, 1.5, 0.0, 0.0), 3.0 - std::sqrt(0.5),
+              1e-5);
   EXPECT_TRUE(std::isinf(castOne({cylinder(5, 0, 1)}, 0, 0, 1.5, M_PI, 0.0)));  // behind
   EXPECT_TRUE(std::isinf(castOne({cylinder(5, 3, 1)}, 0, 0, 1.5, 0.0, 0.0)));   // beside
 }
@@ -71,7 +72,8 @@ TEST(RayCaster, AgreesWithOdeRaysOnRandomWorlds) {
       if (rng.uniform() < 0.5) {
         obs.push_back(cylinder(x, y, rng.uniform(0.2, 1.0), h));
       } else {
-        obs.push_back(box(x, y, rng.uniform(0.3, 2.0), rng.uniform(0.3, 2.0), rng.uniform(-3, 3), h));
+        obs.push_back(
+            box(x, y, rng.uniform(0.3, 2.0), rng.uniform(0.3, 2.0), rng.uniform(-3, 3), h));
       }
     }
     world.setObstacles(obs);
@@ -81,7 +83,8 @@ TEST(RayCaster, AgreesWithOdeRaysOnRandomWorlds) {
       const double slope = std::tan(el);
       const float h = castOne(obs, ox, oy, oz, az, slope, 60.0);
       const double d = std::cos(el);
-      const double ode = world.castRay(ox, oy, oz, std::cos(az) * d, std::sin(az) * d, std::sin(el), 80.0);
+      const double ode =
+          world.castRay(ox, oy, oz, std::cos(az) * d, std::sin(az) * d, std::sin(el), 80.0);
       const double ours = std::isinf(h) ? std::numeric_limits<double>::infinity() : h / d;
       ++compared;
       if (std::isinf(ours) || ours > 60.0 / d) {
@@ -89,7 +92,8 @@ TEST(RayCaster, AgreesWithOdeRaysOnRandomWorlds) {
         continue;
       }
       ++hits;
-      EXPECT_NEAR(ours, ode, 2e-4) << "trial " << trial << " ray " << k << " az " << az << " el " << el;
+      EXPECT_NEAR(ours, ode, 2e-4)
+          << "trial " << trial << " ray " << k << " az " << az << " el " << el;
     }
   }
   EXPECT_EQ(compared, 4000);
@@ -163,8 +167,10 @@ TEST(Sensors, DepthCameraReportsOpticalDepthAndInvalidPixels) {
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < c.width; ++u) {
       const float z = depth[v * c.width + u];
-      if (std::abs(z - 4.0f) < 1e-4) ++wall;
-      else if (z > 0.f && z < 4.0f) ++ground;  // lower rows see the floor before the wall
+      if (std::abs(z - 4.0f) < 1e-4)
+        ++wall;
+      else if (z > 0.f && z < 4.0f)
+        ++ground;  // lower rows see the floor before the wall
     }
   }
   EXPECT_GT(wall, c.width * c.height / 2);

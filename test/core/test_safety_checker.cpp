@@ -133,7 +133,8 @@ TEST(SafetyChecker, WithPerfectSensingNoCollisionGetsThrough) {
       StepResult r;
       do {
         const UavState u = sim.uavState();
-        const SensorPose pose = sensorPose(cfg.lidar.mount, u.x_m, u.y_m, cfg.uav.altitude_m, u.yaw_rad);
+        const SensorPose pose =
+            sensorPose(cfg.lidar.mount, u.x_m, u.y_m, cfg.uav.altitude_m, u.yaw_rad);
         lidarToWorld(pose, sim.lidarPoints(), &xyz);
         checker.insertCloud(xyz.data(), xyz.size() / 3, pose.x_m, pose.y_m, pose.z_m);
         // The scan passed as the nodelet passes it: exact where it sees, footprints elsewhere.
@@ -145,10 +146,10 @@ TEST(SafetyChecker, WithPerfectSensingNoCollisionGetsThrough) {
         r = sim.step(s.applied.v_mps, s.applied.w_radps);
       } while (!r.terminated && !r.truncated);
       collisions += r.outcome == Outcome::kCollision;
-  }
-  EXPECT_EQ(collisions, 0);
-  EXPECT_GT(modified, 0);          // it did have to act
-  EXPECT_LT(modified, decisions);  // and not on every decision
+    }
+    EXPECT_EQ(collisions, 0);
+    EXPECT_GT(modified, 0);          // it did have to act
+    EXPECT_LT(modified, decisions);  // and not on every decision
   }
 }
 

@@ -16,10 +16,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 TEST(Sensors, MountPoseRotatesTheOffsetWithTheBody) {
-  const SensorMount m{0.2, 0.1, 0.3, 0.5};  // forward, left, up, yaw
+  const SensorMount m{0.2, 0.1, 0.3, 0.5};                       // forward, left, up, yaw
   const SensorPose p = sensorPose(m, 1.0, 2.0, 1.5, 0.5 * kPi);  // body facing +y
-  EXPECT_NEAR(p.x_m, 1.0 - 0.1, 1e-12);  // "left" of a body facing +y is -x
-  EXPECT_NEAR(p.y_m, 2.0 + 0.2, 1e-12);  // "forward" is +y
+  EXPECT_NEAR(p.x_m, 1.0 - 0.1, 1e-12);                          // "left" of a body facing +y is -x
+  EXPECT_NEAR(p.y_m, 2.0 + 0.2, 1e-12);                          // "forward" is +y
   EXPECT_NEAR(p.z_m, 1.8, 1e-12);
   EXPECT_NEAR(p.yaw_rad, 0.5 * kPi + 0.5, 1e-12);
 }
@@ -44,7 +44,7 @@ TEST(Sensors, CameraIntrinsicsFollowTheFieldOfView) {
   c.height = 64;
   c.hfov_deg = 90.0;
   c.vfov_deg = 60.0;
-  EXPECT_NEAR(c.fx(), 48.0, 1e-9);                                // 48 / tan(45 deg)
+  EXPECT_NEAR(c.fx(), 48.0, 1e-9);                                 // 48 / tan(45 deg)
   EXPECT_NEAR(c.fy(), 32.0 / std::tan(30.0 * kPi / 180.0), 1e-9);  // 55.43
   EXPECT_DOUBLE_EQ(c.cx(), 48.0);
   EXPECT_DOUBLE_EQ(c.cy(), 32.0);

@@ -93,7 +93,8 @@ TEST(Simulator, RewardBreakdownFollowThePaper) {
   const UavState s = sim.uavState();
   const double theta = wrapAngle(std::atan2(-s.y_m, 5 - s.x_m) - s.yaw_rad);
   EXPECT_NEAR(r.terms.heading, 5.0 * std::cos(theta), 1e-9);
-  EXPECT_DOUBLE_EQ(r.terms.completion + r.terms.collision + r.terms.out_of_bounds + r.terms.timeout, 0.0);
+  EXPECT_DOUBLE_EQ(r.terms.completion + r.terms.collision + r.terms.out_of_bounds + r.terms.timeout,
+                   0.0);
   EXPECT_NEAR(r.reward, r.terms.total(), 1e-12);
   r = sim.step(0.5, 0.5);
   EXPECT_NEAR(r.terms.smoothness, 0.0, 1e-12);
@@ -161,7 +162,8 @@ TEST(Simulator, SameSeedSameEpisodeBitForBit) {
   a.reset(11, 5);
   b.reset(0, 0);
   b.reset(11, 5);
-  std::vector<float> da(a.observationBuilder().depthSize()), db(da.size()), la(128), lb(128), sa(5), sb(5);
+  std::vector<float> da(a.observationBuilder().depthSize()), db(da.size()), la(128), lb(128), sa(5),
+      sb(5);
   for (int k = 0; k < 30 && a.outcome() == Outcome::kRunning; ++k) {
     const double v = 0.8, w = 0.3 * std::sin(0.2 * k);
     const StepResult ra = a.step(v, w), rb = b.step(v, w);
@@ -180,7 +182,8 @@ TEST(Simulator, SameSeedSameEpisodeBitForBit) {
 }
 
 TEST(Simulator, ObservationLayoutAndRanges) {
-  Simulator sim(loadSimConfig(sourcePath("config/sim.yaml")), loadScenario(sourcePath("scenarios/mission_1.yaml")));
+  Simulator sim(loadSimConfig(sourcePath("config/sim.yaml")),
+                loadScenario(sourcePath("scenarios/mission_1.yaml")));
   sim.reset(0, 0);
   std::vector<float> d(4 * 64 * 64), l(128), s(5);
   sim.observation(d.data(), l.data(), s.data());
@@ -205,7 +208,8 @@ TEST(Simulator, StepRejectsNonFiniteCommands) {
 TEST(Simulator, PhysicsStepByStepIsTheDecisionStepBitForBit) {
   // The free mode's door (one physics step at a time) and step() are one model: same states,
   // rewards, terms, outcomes and observations, to the bit, over a whole episode (noise included).
-  const Scenario sc = fixedScenario({cylinder(2, 0.6, 0.5), box(-1, -1.5, 1.0, 1.0, 0.0)}, -5, 0, 5, 0);
+  const Scenario sc =
+      fixedScenario({cylinder(2, 0.6, 0.5), box(-1, -1.5, 1.0, 1.0, 0.0)}, -5, 0, 5, 0);
   Simulator a(loadSimConfig(sourcePath("config/sim.yaml")), sc), b(a.config(), sc);
   a.reset(4, 2);
   b.reset(4, 2);
@@ -226,8 +230,10 @@ TEST(Simulator, PhysicsStepByStepIsTheDecisionStepBitForBit) {
     ASSERT_EQ(a.simTime(), b.simTime());
     ASSERT_EQ(a.stepCount(), b.stepCount());
     ASSERT_EQ(a.pathLength(), b.pathLength());
-    a.observation(oa.data(), oa.data() + a.observationBuilder().depthSize(), oa.data() + oa.size() - 5);
-    b.observation(ob.data(), ob.data() + b.observationBuilder().depthSize(), ob.data() + ob.size() - 5);
+    a.observation(oa.data(), oa.data() + a.observationBuilder().depthSize(),
+                  oa.data() + oa.size() - 5);
+    b.observation(ob.data(), ob.data() + b.observationBuilder().depthSize(),
+                  ob.data() + ob.size() - 5);
     ASSERT_EQ(oa, ob) << "decision " << k;
   }
   EXPECT_NE(a.outcome(), Outcome::kTimeout);  // the episode ended by flight, in both alike
@@ -258,7 +264,8 @@ TEST(Simulator, SensorsRenderedBetweenDecisionsShowTheCurrentStateAndLeaveTheObs
   SimConfig c = noiselessConfig();
   SimConfig every = c;
   every.uav.steps_per_decision = 1;
-  const Scenario sc = fixedScenario({cylinder(-2, 0.8, 0.5), box(0, -1.2, 1.0, 1.0, 0.3)}, -5, 0, 5, 0);
+  const Scenario sc =
+      fixedScenario({cylinder(-2, 0.8, 0.5), box(0, -1.2, 1.0, 1.0, 0.3)}, -5, 0, 5, 0);
   Simulator sim(c, sc), twin(every, sc);
   sim.reset(1, 1);
   twin.reset(1, 1);
@@ -300,8 +307,8 @@ TEST(BatchSimulator, MatchesSingleSimulatorsAndAutoResets) {
     std::vector<int32_t> steps(n);
     std::vector<uint64_t> idx(n);
     batch.bind({depth.data(), lidar.data(), state.data(), reward.data(), terms.data(), term.data(),
-                trunc.data(), outc.data(), fdepth.data(), flidar.data(), fstate.data(), steps.data(),
-                ret.data(), idx.data()});
+                trunc.data(), outc.data(), fdepth.data(), flidar.data(), fstate.data(),
+                steps.data(), ret.data(), idx.data()});
     batch.reset(9);
     std::vector<std::unique_ptr<Simulator>> ref;
     for (int i = 0; i < n; ++i) {
@@ -368,13 +375,15 @@ TEST(Config, BadSimConfigNamesTheField) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.field(), "uav.v_max");
   }
-  EXPECT_THROW(parseSimConfig(YAML::Load("episode: {d_coll_m: 2.0, d_pre_m: 1.0}"), "x"), ConfigError);
+  EXPECT_THROW(parseSimConfig(YAML::Load("episode: {d_coll_m: 2.0, d_pre_m: 1.0}"), "x"),
+               ConfigError);
   EXPECT_THROW(parseSimConfig(YAML::Load("uav: {dt_s: fast}"), "x"), ConfigError);
   EXPECT_EQ(parseSimConfig(YAML::Load("reward: {progress: geodesic}"), "x").reward.progress,
             RewardConfig::Progress::kGeodesic);
   for (const auto& [bad, field] : std::vector<std::pair<std::string, std::string>>{
            {"reward: {progress: shortest}", "reward.progress"},
-           {"reward: {progress: geodesic, geodesic_clearance_m: 1.0}", "reward.geodesic_clearance_m"}}) {
+           {"reward: {progress: geodesic, geodesic_clearance_m: 1.0}",
+            "reward.geodesic_clearance_m"}}) {
     try {
       parseSimConfig(YAML::Load(bad), "sim.yaml");
       FAIL() << bad;
@@ -385,8 +394,7 @@ TEST(Config, BadSimConfigNamesTheField) {
 }
 
 TEST(Config, BadScenarioFileNamesFileFieldAndValue) {
-  const std::string base =
-      "start_goal: {pairs: [{start: [-11, 0], goal: [11, 0]}]}\n";
+  const std::string base = "start_goal: {pairs: [{start: [-11, 0], goal: [11, 0]}]}\n";
   auto expectError = [&](const std::string& name, const std::string& text, const std::string& field,
                          const std::string& value) {
     const std::string path = writeTemp(name, text);
@@ -400,7 +408,8 @@ TEST(Config, BadScenarioFileNamesFileFieldAndValue) {
       EXPECT_NE(what.find(value), std::string::npos) << what;
     }
   };
-  expectError("bad_radius.yaml", base + "obstacles: [{shape: cylinder, x_m: 0, y_m: 0, radius_m: -2}]\n",
+  expectError("bad_radius.yaml",
+              base + "obstacles: [{shape: cylinder, x_m: 0, y_m: 0, radius_m: -2}]\n",
               "obstacles[0].radius_m", "-2");
   expectError("bad_shape.yaml", base + "obstacles: [{shape: cone, x_m: 0, y_m: 0}]\n",
               "obstacles[0].shape", "cone");

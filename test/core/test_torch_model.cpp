@@ -17,7 +17,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string modelDir(const std::string& sensors) { return std::string(UFN_TEST_MODELS) + "/" + sensors; }
+std::string modelDir(const std::string& sensors) {
+  return std::string(UFN_TEST_MODELS) + "/" + sensors;
+}
 
 json readJson(const std::string& path) {
   json j;
@@ -64,7 +66,8 @@ TEST(TorchModel, LibTorchReproducesPythonOnReferenceInputs) {
     std::vector<float> feats(128);
     if (m.usesDepth()) {
       policy.encodeDepth(depth.data(), feats.data());
-      for (int i = 0; i < 128; ++i) ASSERT_NEAR(feats[i], feats_ref[i], 1e-4) << sensors << " " << i;
+      for (int i = 0; i < 128; ++i)
+        ASSERT_NEAR(feats[i], feats_ref[i], 1e-4) << sensors << " " << i;
     } else {
       EXPECT_THROW(policy.encodeDepth(depth.data(), feats.data()), std::logic_error);
     }
@@ -81,7 +84,8 @@ TEST(TorchModel, MissingFilesAndFieldsAreNamed) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/manifest.json"), std::string::npos);
   }
-  const std::string no_field = editedCopy("no_field", [](json& m) { m["observation"]["lidar"].erase("max_range_m"); });
+  const std::string no_field =
+      editedCopy("no_field", [](json& m) { m["observation"]["lidar"].erase("max_range_m"); });
   try {
     ModelManifest::load(no_field);
     FAIL();
@@ -89,7 +93,8 @@ TEST(TorchModel, MissingFilesAndFieldsAreNamed) {
     EXPECT_EQ(e.field(), "/observation/lidar/max_range_m");
     EXPECT_NE(std::string(e.what()).find(no_field), std::string::npos);
   }
-  const std::string no_file = editedCopy("no_file", [](json& m) { m["files"]["actor"] = "gone.pt"; });
+  const std::string no_file =
+      editedCopy("no_file", [](json& m) { m["files"]["actor"] = "gone.pt"; });
   try {
     ModelManifest::load(no_file);
     FAIL();
@@ -97,8 +102,9 @@ TEST(TorchModel, MissingFilesAndFieldsAreNamed) {
     EXPECT_EQ(e.field(), "/files/actor");
     EXPECT_NE(std::string(e.what()).find("gone.pt"), std::string::npos);
   }
-  EXPECT_THROW(ModelManifest::load(editedCopy("bad_version", [](json& m) { m["manifest_version"] = 9; })),
-               ConfigError);
+  EXPECT_THROW(
+      ModelManifest::load(editedCopy("bad_version", [](json& m) { m["manifest_version"] = 9; })),
+      ConfigError);
   // Regression (fuzz_manifest): a shape shorter than the reader indexes threw std::out_of_range,
   // naming neither the file nor the field.
   for (const auto& edit : std::vector<std::pair<std::string, json>>{

@@ -82,7 +82,7 @@ TEST(YamlReader, ChildAndSequenceCheckTheirShapeAndIndexTheirPaths) {
   walls[0].get("count", c);
   EXPECT_EQ(c, 2);
   EXPECT_EQ(errorOf([&] { walls[1].get("count", c); }).field(), "walls[1].count");
-  EXPECT_EQ(errorOf([&] { r.child("uav"); }).field(), "uav");      // a scalar, not a mapping
+  EXPECT_EQ(errorOf([&] { r.child("uav"); }).field(), "uav");       // a scalar, not a mapping
   EXPECT_EQ(errorOf([&] { r.sequence("list"); }).field(), "list");  // a mapping, not a list
   EXPECT_TRUE(r.sequence("absent").empty());
   double v = 4.0;

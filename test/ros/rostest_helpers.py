@@ -22,21 +22,15 @@ def wait_connected(publishers=(), subscribers=(), node=None, timeout_s=30.0, tic
         missing = [
             f"{p.resolved_name} (no subscriber{' ' + node if node else ''})"
             for p in publishers
-            if not (
-                p.impl.has_connection(node) if node else p.get_num_connections() > 0
-            )
+            if not (p.impl.has_connection(node) if node else p.get_num_connections() > 0)
         ]
         missing += [
-            f"{s.resolved_name} (no publisher)"
-            for s in subscribers
-            if s.get_num_connections() == 0
+            f"{s.resolved_name} (no publisher)" for s in subscribers if s.get_num_connections() == 0
         ]
         if not missing:
             return
         if time.monotonic() > deadline:
-            raise AssertionError(
-                f"not connected after {timeout_s:.0f} s: {', '.join(missing)}"
-            )
+            raise AssertionError(f"not connected after {timeout_s:.0f} s: {', '.join(missing)}")
         if tick:
             tick()
         time.sleep(POLL_S)

@@ -255,6 +255,7 @@ class DepthEncoderNodeletTest(unittest.TestCase):
         # The newest (k = 40) and those 0.4, 0.8 and 1.2 s (12 frames each) before it, oldest first.
         spaced = [depth_m[k] / 10 for k in (4, 16, 28, 40)]
         consecutive = [depth_m[k] / 10 for k in (37, 38, 39, 40)]
+
         def features(values):  # of a stack of constant frames
             with torch.no_grad():
                 x = torch.tensor(values).view(1, 4, 1, 1).expand(1, 4, 64, 64).contiguous()
@@ -263,7 +264,9 @@ class DepthEncoderNodeletTest(unittest.TestCase):
         want, per_image = features(spaced), features(consecutive)
         self.assertEqual(f.frames_valid, 4)
         np.testing.assert_allclose(f.features, want, atol=1e-4)
-        self.assertGreater(np.abs(want - per_image).max(), DIFFERENT)  # the test can tell them apart
+        self.assertGreater(
+            np.abs(want - per_image).max(), DIFFERENT
+        )  # the test can tell them apart
         # An image older than the newest is dropped (out_of_order); the stack is unchanged.
         key = f"/spaced/{IMAGE}: dropped (out_of_order)"
         before = self.spaced.count(key)

@@ -40,9 +40,7 @@ def make_cloud(points, frame="base_link", stamp=None):
     msg.header.frame_id = frame
     msg.header.stamp = stamp or fresh_stamp()
     msg.height, msg.width = 1, len(points)
-    msg.fields = [
-        PointField(n, 4 * i, PointField.FLOAT32, 1) for i, n in enumerate("xyz")
-    ]
+    msg.fields = [PointField(n, 4 * i, PointField.FLOAT32, 1) for i, n in enumerate("xyz")]
     msg.is_bigendian, msg.point_step = False, 12
     msg.row_step = 12 * len(points)
     msg.is_dense = False
@@ -114,9 +112,7 @@ class LidarDownsampleNodeletTest(unittest.TestCase):
     def assert_dropped_then_alive(self, bad, cause, good_point, good_bin):
         # A status made after this point tells how many were dropped before the bad cloud.
         since = rospy.Time.now()
-        fresh = wait_until(
-            self.cv, lambda: self.diag and self.diag[-1][0] > since, WAIT_S
-        )
+        fresh = wait_until(self.cv, lambda: self.diag and self.diag[-1][0] > since, WAIT_S)
         self.assertTrue(fresh, "no /diagnostics status of lidar_downsample")
         before = self.dropped(cause)
         bad.header.stamp = fresh_stamp()
@@ -125,12 +121,8 @@ class LidarDownsampleNodeletTest(unittest.TestCase):
         self.assertTrue(counted, f"the bad cloud was not counted as dropped ({cause})")
         # Alive: the next good cloud gets its scan, and no scan of the bad one came before it.
         scan = self.publish_and_wait(make_cloud([good_point]))
-        self.assertIsNone(
-            self.scan_of(bad.header.stamp), "a malformed cloud produced a scan"
-        )
-        self.assertAlmostEqual(
-            scan.ranges[good_bin], math.hypot(*good_point[:2]), delta=0.05
-        )
+        self.assertIsNone(self.scan_of(bad.header.stamp), "a malformed cloud produced a scan")
+        self.assertAlmostEqual(scan.ranges[good_bin], math.hypot(*good_point[:2]), delta=0.05)
 
     def test_obstacle_ahead_and_left(self):
         nan = float("nan")
@@ -226,13 +218,9 @@ class LidarDownsampleNodeletTest(unittest.TestCase):
         scan = self.publish_and_wait(make_cloud([(nan, nan, nan)] * 10))
         self.assertEqual(len(scan.ranges), 128)
         self.assertAlmostEqual(scan.range_max, MAX_RANGE)
-        self.assertEqual(
-            [i for i, r in enumerate(scan.ranges) if r != scan.range_max], []
-        )
+        self.assertEqual([i for i, r in enumerate(scan.ranges) if r != scan.range_max], [])
 
 
 if __name__ == "__main__":
     rospy.init_node("test_lidar_downsample_nodelet")
-    rostest.rosrun(
-        "uav_fusion_nav", "lidar_downsample_nodelet", LidarDownsampleNodeletTest
-    )
+    rostest.rosrun("uav_fusion_nav", "lidar_downsample_nodelet", LidarDownsampleNodeletTest)

@@ -30,9 +30,7 @@ class NavigationParityTest(unittest.TestCase):
         rospy.Subscriber("decision_stats", DecisionStats, self.on_stats)
         rospy.Subscriber("episode", EpisodeStatus, self.on_episode)
         rospy.Subscriber("scan_128", LaserScan, self.on_any, callback_args="scan")
-        rospy.Subscriber(
-            "depth_features", DepthFeatures, self.on_any, callback_args="feat"
-        )
+        rospy.Subscriber("depth_features", DepthFeatures, self.on_any, callback_args="feat")
         self.episodes = []
         self.by_stamp = {"scan": {}, "feat": {}}
         self.cmd = rospy.Publisher("cmd_vel", Twist, queue_size=10)
@@ -79,9 +77,7 @@ class NavigationParityTest(unittest.TestCase):
         for k in range(25):
             with self.cv:
                 ok = self.cv.wait_for(
-                    lambda: len(
-                        [s for s in self.stats if s.header.stamp.to_nsec() >= start]
-                    )
+                    lambda k=k: len([s for s in self.stats if s.header.stamp.to_nsec() >= start])
                     > k,
                     timeout=30,
                 )
@@ -90,11 +86,9 @@ class NavigationParityTest(unittest.TestCase):
             cmd = mine[k].command
             stamp = mine[k].header.stamp.to_nsec()
             obs = sim.observation()
-            with (
-                self.cv
-            ):  # topics race each other: wait for this stamp's scan and features
+            with self.cv:  # topics race each other: wait for this stamp's scan and features
                 self.cv.wait_for(
-                    lambda: stamp in self.by_stamp["scan"]
+                    lambda stamp=stamp: stamp in self.by_stamp["scan"]
                     and stamp in self.by_stamp["feat"],
                     timeout=10,
                 )
@@ -148,11 +142,7 @@ class NavigationParityTest(unittest.TestCase):
             self.cv.wait_for(
                 lambda: any(e.step == sim.step_count for e in self.episodes), timeout=10
             )
-            status = [
-                e
-                for e in self.episodes
-                if e.step == sim.step_count and e.episode_index == 0
-            ]
+            status = [e for e in self.episodes if e.step == sim.step_count and e.episode_index == 0]
         self.assertTrue(status)
         self.assertAlmostEqual(status[0].episode_return, sim.episode_return, places=5)
 

@@ -29,9 +29,7 @@ class PlannerToGoalTest(unittest.TestCase):
         rospy.Subscriber("episode", EpisodeStatus, on_episode)
         rospy.Subscriber("decision_stats", DecisionStats, on_stats)
         with cv:
-            self.assertTrue(
-                cv.wait_for(lambda: len(ended) >= 3, timeout=90), "< 3 episodes ended"
-            )
+            self.assertTrue(cv.wait_for(lambda: len(ended) >= 3, timeout=90), "< 3 episodes ended")
             got = list(stats)
         outcomes = [e.outcome for e in ended[:3]]
         self.assertEqual(outcomes, [EpisodeStatus.SUCCESS] * 3, f"outcomes {outcomes}")

@@ -41,9 +41,7 @@ def cloud(points, t):
     msg.header.frame_id = "sensor"  # a static sensor frame 1.5 m above odom's origin
     msg.header.stamp = rospy.Time.from_sec(t)
     msg.height, msg.width = 1, len(points)
-    msg.fields = [
-        PointField(n, 4 * i, PointField.FLOAT32, 1) for i, n in enumerate("xyz")
-    ]
+    msg.fields = [PointField(n, 4 * i, PointField.FLOAT32, 1) for i, n in enumerate("xyz")]
     msg.point_step, msg.row_step, msg.is_dense = 12, 12 * len(points), True
     msg.data = b"".join(struct.pack("<fff", *p) for p in points)
     return msg
@@ -110,11 +108,9 @@ class SafetyFilterNodeletTest(unittest.TestCase):
             s, out = self.status[n_status], self.out[n_out]
         same = [
             a == b or (math.isnan(a) and math.isnan(b))
-            for a, b in zip(vw(s.requested), (v, w))
+            for a, b in zip(vw(s.requested), (v, w), strict=True)
         ]
-        self.assertTrue(
-            all(same), f"status of {vw(s.requested)} for the command ({v}, {w})"
-        )
+        self.assertTrue(all(same), f"status of {vw(s.requested)} for the command ({v}, {w})")
         return s, out
 
     def inputs(self, t, points):
@@ -128,9 +124,7 @@ class SafetyFilterNodeletTest(unittest.TestCase):
         odom.twist.twist.linear.x = 1.0
         self.odom.publish(odom)
         self.cloud.publish(cloud(points, t))
-        return self.answered_at(
-            t, lambda s: s.action != SafetyStatus.STALE, "fresh inputs"
-        )
+        return self.answered_at(t, lambda s: s.action != SafetyStatus.STALE, "fresh inputs")
 
     def answered_at(self, t, accept, what):
         """Harmless commands (the clock sent at t again each time) until one is answered at the
@@ -154,9 +148,7 @@ class SafetyFilterNodeletTest(unittest.TestCase):
     def test_2_command_into_a_wall_is_changed(self):
         mapped = self.inputs(2.0, WALL)
         # Mapped: the near stop's sweep now has an obstacle in reach (inf while nothing is).
-        self.assertTrue(
-            math.isfinite(mapped.min_clearance_m), "the wall is not in the map"
-        )
+        self.assertTrue(math.isfinite(mapped.min_clearance_m), "the wall is not in the map")
         self.assertLess(mapped.min_clearance_m, WALL_X)
         s, out = self.command(1.0, 0.0)
         self.assertIn(
@@ -191,9 +183,7 @@ class SafetyFilterNodeletTest(unittest.TestCase):
         self.assertEqual(vw(s.applied), (0.0, 0.0))
         self.assertEqual(vw(out), (0.0, 0.0))
         after, _ = self.command(*HARMLESS)
-        self.assertNotEqual(
-            after.action, SafetyStatus.STALE, "inputs went stale meanwhile"
-        )
+        self.assertNotEqual(after.action, SafetyStatus.STALE, "inputs went stale meanwhile")
         self.assertLess(after.header.stamp.to_sec(), 6.5)
 
 

@@ -121,9 +121,7 @@ class SimFreeTest(unittest.TestCase):
         episode's start) and one more state after it; returns (first slowed state, the stop)."""
 
         def at_rest(o):
-            return (
-                abs(o.twist.twist.angular.z) < STOPPED and abs(o.twist.twist.linear.x) < STOPPED
-            )
+            return abs(o.twist.twist.angular.z) < STOPPED and abs(o.twist.twist.linear.x) < STOPPED
 
         def stop_and_next():
             states = self.states_after(since)

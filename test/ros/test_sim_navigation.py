@@ -52,8 +52,7 @@ class SimNavigationSmokeTest(unittest.TestCase):
         self.assertGreater(len(checked), 10)
         actions = {s.action for s in checked}
         self.assertTrue(
-            actions
-            & {SafetyStatus.PASSED, SafetyStatus.MODIFIED, SafetyStatus.STOPPED},
+            actions & {SafetyStatus.PASSED, SafetyStatus.MODIFIED, SafetyStatus.STOPPED},
             f"no command was checked against the map: {actions}",
         )
         self.assertNotIn(SafetyStatus.BYPASS, actions)

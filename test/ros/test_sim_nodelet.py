@@ -50,10 +50,7 @@ class SimNodeletTest(unittest.TestCase):
         cls.statuses = []  # every EpisodeStatus, in order
         cls.sensor_stamps = {t: [] for t in SENSORS}  # stamps of every sensor frame, in order
         cls.cv = threading.Condition()
-        cls.subs = [
-            rospy.Subscriber(t, k, cls.on_msg, callback_args=t)
-            for t, k in TOPICS.items()
-        ]
+        cls.subs = [rospy.Subscriber(t, k, cls.on_msg, callback_args=t) for t, k in TOPICS.items()]
         cls.cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         rospy.wait_for_service("reset_episode", timeout=30)
         cls.reset_srv = rospy.ServiceProxy("reset_episode", ResetEpisode)
@@ -64,8 +61,7 @@ class SimNodeletTest(unittest.TestCase):
         # connection made after test_1's reset would see no transform until the next step.
         wait_connected(
             publishers=(cls.cmd,),
-            subscribers=cls.subs
-            + [cls.tf_listener.tf_sub, cls.tf_listener.tf_static_sub],
+            subscribers=cls.subs + [cls.tf_listener.tf_sub, cls.tf_listener.tf_static_sub],
         )
 
     @classmethod
@@ -87,9 +83,7 @@ class SimNodeletTest(unittest.TestCase):
     def status_after(self, stamp, since=0):
         """The first EpisodeStatus (from index `since` on) of a state newer than `stamp`."""
         with self.cv:
-            return next(
-                (s for s in self.statuses[since:] if s.header.stamp > stamp), None
-            )
+            return next((s for s in self.statuses[since:] if s.header.stamp > stamp), None)
 
     def reset(self, scenario="", seed=3, index=0):
         res = self.reset_srv(scenario, seed, index)
@@ -111,9 +105,7 @@ class SimNodeletTest(unittest.TestCase):
         with self.cv:
             n = len(self.statuses)
         self.cmd.publish(Twist(linear=_vec(v, 0, 0), angular=_vec(0, 0, w)))
-        status = wait_until(
-            self.cv, lambda: self.status_after(prev.header.stamp, n), WAIT_S
-        )
+        status = wait_until(self.cv, lambda: self.status_after(prev.header.stamp, n), WAIT_S)
         self.assertIsNotNone(status, "no step after cmd_vel")
         self.assertEqual(status.step, prev.step + 1)
         self.assertEqual(status.episode_index, prev.episode_index)
@@ -138,9 +130,7 @@ class SimNodeletTest(unittest.TestCase):
         )
         cloud = self.latest["velodyne_points"]
         self.assertEqual(cloud.header.frame_id, "velodyne")
-        self.assertEqual(
-            [f.name for f in cloud.fields], ["x", "y", "z", "intensity", "ring"]
-        )
+        self.assertEqual([f.name for f in cloud.fields], ["x", "y", "z", "intensity", "ring"])
         self.assertGreater(cloud.width, 100)
         img = self.latest["camera/depth/image_rect_raw"]
         self.assertEqual(img.encoding, "32FC1")
@@ -151,9 +141,7 @@ class SimNodeletTest(unittest.TestCase):
         self.assertTrue(np.all(np.isfinite(depth)))
         self.assertTrue(np.all((depth == 0) | ((depth >= 0.3) & (depth <= 10.0))))
         odom = self.latest["odom"]
-        self.assertEqual(
-            (odom.header.frame_id, odom.child_frame_id), ("odom", "base_link")
-        )
+        self.assertEqual((odom.header.frame_id, odom.child_frame_id), ("odom", "base_link"))
         # All data of one step carries the sim clock's stamp: the reset's (the state stays until
         # a command; topics arrive on separate connections, /clock too, so wait for each).
         step_topics = (
@@ -186,9 +174,7 @@ class SimNodeletTest(unittest.TestCase):
         ):
             deadline = time.monotonic() + 10
             while not self.tf_buffer.can_transform(parent, child, rospy.Time(0)):
-                self.assertLess(
-                    time.monotonic(), deadline, f"no transform {parent} -> {child}"
-                )
+                self.assertLess(time.monotonic(), deadline, f"no transform {parent} -> {child}")
                 time.sleep(0.05)
             t = self.tf_buffer.lookup_transform(parent, child, rospy.Time(0))
             self.assertEqual(t.child_frame_id, child)
@@ -212,21 +198,15 @@ class SimNodeletTest(unittest.TestCase):
         for k, (v, w) in enumerate(commands):
             status = self.step(v, w)
             ref = sim.step(v, w)
-            self.assertAlmostEqual(
-                status.reward, ref["reward"], places=9, msg=f"step {k}"
-            )
+            self.assertAlmostEqual(status.reward, ref["reward"], places=9, msg=f"step {k}")
             self.assertEqual(status.outcome, ref["outcome"])
             if status.outcome != EpisodeStatus.RUNNING:
                 break
         self.assertAlmostEqual(status.episode_return, sim.episode_return, places=6)
         self.assertAlmostEqual(status.path_length_m, sim.path_length_m, places=9)
-        self.assertAlmostEqual(
-            status.distance_to_goal_m, sim.distance_to_goal_m, places=9
-        )
+        self.assertAlmostEqual(status.distance_to_goal_m, sim.distance_to_goal_m, places=9)
         # One decision = 4 physics steps of 0.1 s on /clock.
-        self.assertAlmostEqual(
-            status.header.stamp.to_sec() - clock0, 0.4 * (k + 1), places=6
-        )
+        self.assertAlmostEqual(status.header.stamp.to_sec() - clock0, 0.4 * (k + 1), places=6)
 
     def test_3b_last_step_has_no_sensor_frames(self):
         """In lockstep every command steps the sim: a decision on an episode's final observation
@@ -259,12 +239,8 @@ class SimNodeletTest(unittest.TestCase):
     def test_4_reset_service(self):
         res = self.reset(seed=5, index=7)
         self.assertTrue(res.success, res.message)
-        self.assertEqual(
-            (res.status.seed, res.status.episode_index, res.status.step), (5, 7, 0)
-        )
-        ep = core.generate_episode(
-            core.load_scenario(rospy.get_param("~scenario_file")), 5, 7
-        )
+        self.assertEqual((res.status.seed, res.status.episode_index, res.status.step), (5, 7, 0))
+        ep = core.generate_episode(core.load_scenario(rospy.get_param("~scenario_file")), 5, 7)
         self.assertAlmostEqual(res.status.start.x, ep["start"][0], places=9)
         bad = self.reset_srv("no_such_scenario", 0, 0)
         self.assertFalse(bad.success)

@@ -96,8 +96,14 @@ class SimRatesTest(unittest.TestCase):
         median = float(np.median(np.diff(t)))
         rate = (len(t) - 1) / (t[-1] - t[0])
         rospy.loginfo(
-            "%s: %d messages over %.1f s of sim time: %.2f Hz, median spacing %.4f s (configured %.1f Hz)",
-            name, len(t), t[-1] - t[0], rate, median, rate_hz,
+            "%s: %d messages over %.1f s of sim time: %.2f Hz, median spacing %.4f s "
+            "(configured %.1f Hz)",
+            name,
+            len(t),
+            t[-1] - t[0],
+            rate,
+            median,
+            rate_hz,
         )
         self.assertAlmostEqual(median, 1.0 / rate_hz, delta=spacing_tol / rate_hz, msg=name)
         self.assertGreater(rate, 0.9 * rate_hz, name)
@@ -105,9 +111,7 @@ class SimRatesTest(unittest.TestCase):
 
     def test_rates_decision_period_and_success(self):
         n = rospy.get_param("~episodes")
-        done = wait_until(
-            self.cv, lambda: len(self.outcomes) >= n, n * WALL_S_PER_EPISODE + 30.0
-        )
+        done = wait_until(self.cv, lambda: len(self.outcomes) >= n, n * WALL_S_PER_EPISODE + 30.0)
         with self.cv:
             outcomes = dict(self.outcomes)
             stamps = {k: list(v) for k, v in self.stamps.items()}

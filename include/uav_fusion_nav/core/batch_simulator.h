@@ -17,19 +17,19 @@ namespace uav_fusion_nav {
 
 /// Caller-owned output arrays, C-contiguous, first dimension num_envs. All are required.
 struct BatchBuffers {
-  float* depth = nullptr;         //!< [N, frames, H, W]
-  float* lidar = nullptr;         //!< [N, bins]
-  float* state = nullptr;         //!< [N, 5]
-  float* reward = nullptr;        //!< [N]
-  float* terms = nullptr;         //!< [N, 9] reward terms of the step (RewardBreakdown order)
-  uint8_t* terminated = nullptr;  //!< [N] success, collision or out of bounds
-  uint8_t* truncated = nullptr;   //!< [N] timeout
-  uint8_t* outcome = nullptr;     //!< [N] Outcome of the step (0 while running)
-  float* final_depth = nullptr;   //!< [N, frames, H, W] last observation of a finished episode
-  float* final_lidar = nullptr;   //!< [N, bins]
-  float* final_state = nullptr;   //!< [N, 5]
-  int32_t* steps = nullptr;       //!< [N] decisions of the (finished or running) episode
-  float* episode_return = nullptr;//!< [N] return of the (finished or running) episode
+  float* depth = nullptr;             //!< [N, frames, H, W]
+  float* lidar = nullptr;             //!< [N, bins]
+  float* state = nullptr;             //!< [N, 5]
+  float* reward = nullptr;            //!< [N]
+  float* terms = nullptr;             //!< [N, 9] reward terms of the step (RewardBreakdown order)
+  uint8_t* terminated = nullptr;      //!< [N] success, collision or out of bounds
+  uint8_t* truncated = nullptr;       //!< [N] timeout
+  uint8_t* outcome = nullptr;         //!< [N] Outcome of the step (0 while running)
+  float* final_depth = nullptr;       //!< [N, frames, H, W] last observation of a finished episode
+  float* final_lidar = nullptr;       //!< [N, bins]
+  float* final_state = nullptr;       //!< [N, 5]
+  int32_t* steps = nullptr;           //!< [N] decisions of the (finished or running) episode
+  float* episode_return = nullptr;    //!< [N] return of the (finished or running) episode
   uint64_t* episode_index = nullptr;  //!< [N] index of the episode now running
 };
 
@@ -53,7 +53,8 @@ class WorkerPool {
 class BatchSimulator {
  public:
   /// Env i runs episodes i, i + N, i + 2N, ... of `seed`, so a batch run is reproducible.
-  BatchSimulator(const SimConfig& config, const Scenario& scenario, int num_envs, int num_threads = 1);
+  BatchSimulator(const SimConfig& config, const Scenario& scenario, int num_envs,
+                 int num_threads = 1);
 
   void bind(const BatchBuffers& buffers);
   /// Resets every env to its first episode of `seed` and writes the observations.

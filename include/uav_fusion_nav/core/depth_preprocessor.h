@@ -5,16 +5,16 @@
 #pragma once
 
 #include <opencv2/core.hpp>
-
 #include <vector>
 
 namespace uav_fusion_nav {
 
 struct DepthPreprocessorConfig {
-  int out_width = 64;          //!< pixels
-  int out_height = 64;         //!< pixels
-  int frames = 4;              //!< frames in the stack
-  double max_range_m = 10.0;   //!< metres: invalid pixels (0, NaN, Inf, beyond) read this; 1.0 after normalising
+  int out_width = 64;   //!< pixels
+  int out_height = 64;  //!< pixels
+  int frames = 4;       //!< frames in the stack
+  double max_range_m =
+      10.0;  //!< metres: invalid pixels (0, NaN, Inf, beyond) read this; 1.0 after normalising
   void validate() const;
 };
 
@@ -54,7 +54,10 @@ class DepthPreprocessor {
     return spaced() ? hist_[(hist_head_ + hist_.size() - 1) % hist_.size()]
                     : ring_[(head_ + config_.frames - 1) % config_.frames];
   }
-  void reset() { count_ = 0; hist_count_ = 0; }
+  void reset() {
+    count_ = 0;
+    hist_count_ = 0;
+  }
   /// Frames of the stack that are frames of their own since reset(), saturating at `frames`:
   /// without spacing the frames pushed; with it, those whose time the history reaches (within half
   /// a spacing).
@@ -77,9 +80,9 @@ class DepthPreprocessor {
   std::vector<double> hist_stamp_;  // seconds, per slot
   size_t hist_head_ = 0;            // slot the next frame goes to
   size_t hist_count_ = 0;           // frames in the history
-  cv::Mat normalised_;         // input in [0, 1] (metres / max_range_m), invalid pixels 1
-  std::vector<cv::Mat> ring_;  // out_height x out_width CV_32FC1, normalised
-  int head_ = 0;               // slot the next frame goes to
+  cv::Mat normalised_;              // input in [0, 1] (metres / max_range_m), invalid pixels 1
+  std::vector<cv::Mat> ring_;       // out_height x out_width CV_32FC1, normalised
+  int head_ = 0;                    // slot the next frame goes to
   int count_ = 0;
 };
 

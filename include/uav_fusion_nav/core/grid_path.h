@@ -15,14 +15,14 @@
 namespace uav_fusion_nav {
 
 struct GridPathConfig {
-  double resolution_m = 0.1;         //!< metres per grid cell
-  double clearance_m = 1.1;          //!< metres: free cells are at least this far from obstacles
-  double boundary_margin_m = 0.3;    //!< metres: free cells are at least this far inside the arena
-  double min_height_m = 1.0;         //!< metres: obstacles lower than this are flown over
+  double resolution_m = 0.1;       //!< metres per grid cell
+  double clearance_m = 1.1;        //!< metres: free cells are at least this far from obstacles
+  double boundary_margin_m = 0.3;  //!< metres: free cells are at least this far inside the arena
+  double min_height_m = 1.0;       //!< metres: obstacles lower than this are flown over
   /// metres: below this clearance a cell costs extra (0 disables the cost: the pure shortest path)
   double preferred_clearance_m = 0.0;
-  double clearance_weight = 3.0;     //!< extra cost per metre of path at zero excess clearance
-  void validate() const;             //!< throws ConfigError naming the field (prefix "grid.")
+  double clearance_weight = 3.0;  //!< extra cost per metre of path at zero excess clearance
+  void validate() const;          //!< throws ConfigError naming the field (prefix "grid.")
 };
 
 struct GridPath {

@@ -12,13 +12,13 @@
 namespace uav_fusion_nav {
 
 struct LidarDownsamplerConfig {
-  int num_bins = 128;            //!< angular bins over 360 deg; bin 0 starts at angle_min_rad
+  int num_bins = 128;  //!< angular bins over 360 deg; bin 0 starts at angle_min_rad
   double angle_min_rad = -3.14159265358979323846;  //!< radians, start of bin 0 (ccw from +x)
-  double min_range_m = 0.1;      //!< metres, returns closer than this are dropped (self-hits)
-  double max_range_m = 10.0;     //!< metres, farther returns are dropped; empty bins read this
-  double z_min_m = -0.5;         //!< metres, lower edge of the height band kept (cloud frame)
-  double z_max_m = 0.5;          //!< metres, upper edge of the height band kept (cloud frame)
-  double voxel_leaf_m = 0.05;    //!< metres, PCL VoxelGrid leaf size; 0 disables the voxel filter
+  double min_range_m = 0.1;    //!< metres, returns closer than this are dropped (self-hits)
+  double max_range_m = 10.0;   //!< metres, farther returns are dropped; empty bins read this
+  double z_min_m = -0.5;       //!< metres, lower edge of the height band kept (cloud frame)
+  double z_max_m = 0.5;        //!< metres, upper edge of the height band kept (cloud frame)
+  double voxel_leaf_m = 0.05;  //!< metres, PCL VoxelGrid leaf size; 0 disables the voxel filter
 
   /// Throws ConfigError naming the first invalid field.
   void validate() const;
@@ -27,10 +27,10 @@ struct LidarDownsamplerConfig {
 /// Counts of what the last compute() call kept and dropped, for logs and diagnostics.
 struct LidarDownsampleStats {
   size_t input_points = 0;
-  size_t non_finite = 0;       //!< NaN/Inf coordinates
-  size_t out_of_band = 0;      //!< outside [z_min_m, z_max_m]
-  size_t out_of_range = 0;     //!< horizontal range outside [min_range_m, max_range_m]
-  size_t after_voxel = 0;      //!< points binned
+  size_t non_finite = 0;    //!< NaN/Inf coordinates
+  size_t out_of_band = 0;   //!< outside [z_min_m, z_max_m]
+  size_t out_of_range = 0;  //!< horizontal range outside [min_range_m, max_range_m]
+  size_t after_voxel = 0;   //!< points binned
 };
 
 class LidarDownsampler {

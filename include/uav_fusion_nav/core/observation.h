@@ -3,10 +3,10 @@
 // manifest records; the simulator and the nodelets both build it with these functions.
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "uav_fusion_nav/core/depth_preprocessor.h"

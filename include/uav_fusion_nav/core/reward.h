@@ -7,30 +7,36 @@
 namespace uav_fusion_nav {
 
 /// Matches the constants of EpisodeStatus.msg.
-enum class Outcome : uint8_t { kRunning = 0, kSuccess = 1, kCollision = 2, kOutOfBounds = 3, kTimeout = 4 };
+enum class Outcome : uint8_t {
+  kRunning = 0,
+  kSuccess = 1,
+  kCollision = 2,
+  kOutOfBounds = 3,
+  kTimeout = 4
+};
 const char* outcomeName(Outcome o);
 
 struct EpisodeConfig {
-  int max_decisions = 70;       //!< T_max: decisions per episode before a timeout
-  double goal_radius_m = 0.5;   //!< metres: success when the body centre is this close to the goal
-  double d_coll_m = 1.0;        //!< metres: collision when the minimum LiDAR range drops below this
-  double d_pre_m = 1.4;         //!< metres: pre-collision band (d_coll, d_pre) is penalised
+  int max_decisions = 70;      //!< T_max: decisions per episode before a timeout
+  double goal_radius_m = 0.5;  //!< metres: success when the body centre is this close to the goal
+  double d_coll_m = 1.0;       //!< metres: collision when the minimum LiDAR range drops below this
+  double d_pre_m = 1.4;        //!< metres: pre-collision band (d_coll, d_pre) is penalised
   void validate() const;
 };
 
 struct RewardConfig {
-  double c_d = 10.0;     //!< distance progress
-  double c_p = 2.0;      //!< forward motion
-  double c_diff = 5.0;   //!< heading alignment
-  double c_s = 0.5;      //!< action smoothness
-  double c_m = 1.0;      //!< task completion
-  double c_c = 1.0;      //!< collision
-  double c_o = 1.0;      //!< out of bounds
-  double c_f = 1.0;      //!< task failure (timeout)
-  double c_time = 0.01;  //!< time
-  double completion_reward = 200.0;    //!< times c_m, on success
-  double collision_penalty = 100.0;    //!< times c_c, on collision
-  double pre_collision_scale = 50.0;   //!< times c_c / d_o, inside the pre-collision band
+  double c_d = 10.0;                  //!< distance progress
+  double c_p = 2.0;                   //!< forward motion
+  double c_diff = 5.0;                //!< heading alignment
+  double c_s = 0.5;                   //!< action smoothness
+  double c_m = 1.0;                   //!< task completion
+  double c_c = 1.0;                   //!< collision
+  double c_o = 1.0;                   //!< out of bounds
+  double c_f = 1.0;                   //!< task failure (timeout)
+  double c_time = 0.01;               //!< time
+  double completion_reward = 200.0;   //!< times c_m, on success
+  double collision_penalty = 100.0;   //!< times c_c, on collision
+  double pre_collision_scale = 50.0;  //!< times c_c / d_o, inside the pre-collision band
   double out_of_bounds_penalty = 100.0;
   double timeout_penalty = 100.0;
   /// Not in the paper (false there): scale the heading term by max(v, 0) / v_max, so that facing
@@ -66,14 +72,14 @@ struct RewardBreakdown {
 
 /// What the reward of one decision step depends on.
 struct RewardInput {
-  double d_prev_m, d_m;              //!< metres to the goal before and after the step
-  double v_mps, w_radps;             //!< this step's action
-  double v_prev_mps, w_prev_radps;   //!< the previous step's action (0 at the first step)
+  double d_prev_m, d_m;             //!< metres to the goal before and after the step
+  double v_mps, w_radps;            //!< this step's action
+  double v_prev_mps, w_prev_radps;  //!< the previous step's action (0 at the first step)
   double v_max_mps, w_max_radps;
-  double theta_diff_rad;             //!< heading error to the goal after the step
-  double d_o_m;                      //!< minimum LiDAR range after the step
-  int t;                             //!< decision index within the episode, 1-based
-  Outcome outcome;                   //!< outcome after the step
+  double theta_diff_rad;  //!< heading error to the goal after the step
+  double d_o_m;           //!< minimum LiDAR range after the step
+  int t;                  //!< decision index within the episode, 1-based
+  Outcome outcome;        //!< outcome after the step
 };
 
 RewardBreakdown computeReward(const RewardConfig& c, const EpisodeConfig& e, const RewardInput& in);

@@ -20,7 +20,9 @@ class Rng {
  public:
   explicit Rng(uint64_t seed = 0) { reseed(seed); }
   /// Seeds from (seed, stream): e.g. (scenario seed, episode index), or (seed, sensor id).
-  Rng(uint64_t seed, uint64_t stream) { reseed(splitmix64(seed) ^ splitmix64(~stream * 0x9E37ull)); }
+  Rng(uint64_t seed, uint64_t stream) {
+    reseed(splitmix64(seed) ^ splitmix64(~stream * 0x9E37ull));
+  }
 
   void reseed(uint64_t seed) {
     has_spare_ = false;

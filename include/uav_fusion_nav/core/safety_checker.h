@@ -29,28 +29,29 @@ class OcTree;
 namespace uav_fusion_nav {
 
 struct SafetyConfig {
-  bool enabled = true;               //!< false: pass-through (evaluate the raw planner)
-  double resolution_m = 0.1;         //!< metres, OctoMap voxel size (clearances err low by up to one)
-  double max_range_m = 5.0;          //!< metres, beams are inserted up to this range
-  double band_m = 0.6;               //!< metres, points within +-band of the sensor height are mapped, and
-                                     //!< occupied voxels within +-band of the flight altitude count
+  bool enabled = true;        //!< false: pass-through (evaluate the raw planner)
+  double resolution_m = 0.1;  //!< metres, OctoMap voxel size (clearances err low by up to one)
+  double max_range_m = 5.0;   //!< metres, beams are inserted up to this range
+  double band_m = 0.6;        //!< metres, points within +-band of the sensor height are mapped, and
+                              //!< occupied voxels within +-band of the flight altitude count
   /// true: points within the band are mapped onto the sensor's horizontal plane (one voxel layer:
   /// a constant-altitude flight meets whatever lies in its band, at any height there), which cuts
   /// the rays cast and the voxels queried about five-fold; false: the band is mapped in 3D.
   bool planar = true;
   double prob_hit = 0.7, prob_miss = 0.4;
   double clamping_min = 0.12, clamping_max = 0.97;
-  double horizon_s = 0.4;            //!< seconds the command is held in the rollout (then: stop)
+  double horizon_s = 0.4;  //!< seconds the command is held in the rollout (then: stop)
   /// metres from the body centre to mapped obstacles that the rollout must keep: the simulator's
   /// collision distance d_coll (a LiDAR return closer than that ends the episode as a collision)
   double min_clearance_m = 1.0;
-  double margin_m = 0.0;             //!< metres added to min_clearance_m (and to the body radius)
+  double margin_m = 0.0;  //!< metres added to min_clearance_m (and to the body radius)
   /// metres taken off the clearance to the scan's points (ScanPoints): the LiDAR's range noise, as
   /// the next scan's nearest return can fall short of this one's. 2 sigma of the sim's noise
   /// (0.03 m) by default; 0: the points as measured (noiseless).
   double scan_margin_m = 0.06;
   std::vector<double> speed_scales{1.0, 0.5, 0.25, 0.0};  //!< candidate v = scale * requested v
-  std::vector<double> yaw_offsets_radps{0.0, 0.35, -0.35, 0.7, -0.7, 1.0, -1.0};  //!< w = requested + offset
+  std::vector<double> yaw_offsets_radps{0.0,  0.35, -0.35, 0.7,
+                                        -0.7, 1.0,  -1.0};  //!< w = requested + offset
   /// m/s: inside the required clearance, backing off at this speed is a candidate too (0: never)
   double reverse_mps = 0.3;
   void validate() const;
@@ -64,12 +65,19 @@ struct ScanPoints {
   double origin_z_m = 0.0;
 };
 
-enum class SafetyAction : uint8_t { kPassed = 0, kModified = 1, kStopped = 2, kStale = 3, kBypass = 4 };
+enum class SafetyAction : uint8_t {
+  kPassed = 0,
+  kModified = 1,
+  kStopped = 2,
+  kStale = 3,
+  kBypass = 4
+};
 
 struct SafetyResult {
   SafetyAction action = SafetyAction::kPassed;
   VelocityCommand applied;
-  double min_clearance_m = 0.0;  //!< along the applied command's rollout (inf when nothing is mapped nearby)
+  double min_clearance_m =
+      0.0;  //!< along the applied command's rollout (inf when nothing is mapped nearby)
   int candidates_checked = 0;
 };
 
@@ -136,14 +144,14 @@ class SafetyChecker {
   SafetyConfig config_;
   UavConfig uav_;
   std::unique_ptr<octomap::OcTree> tree_;
-  double reach_m_ = 0.0;            // farthest a rollout gets from its start, plus the clearance
-  int window_ = 0;                  // voxel columns across the square of side 2 reach_m_ (bound)
+  double reach_m_ = 0.0;  // farthest a rollout gets from its start, plus the clearance
+  int window_ = 0;        // voxel columns across the square of side 2 reach_m_ (bound)
   // Scratch of check(), reserved once (the point buffers grow to the largest scan once).
   mutable std::vector<Cell> near_;
   mutable std::vector<Point> pts_, scan_;
   mutable std::vector<uint32_t> scan_col_;  // scan_[i]'s column in the window
   mutable std::vector<Column> cols_;
-  mutable std::vector<uint32_t> col_of_;    // window column -> cols_ index + 1 (0: no point)
+  mutable std::vector<uint32_t> col_of_;  // window column -> cols_ index + 1 (0: no point)
 };
 
 }  // namespace uav_fusion_nav

@@ -27,10 +27,10 @@ struct Interval {
 struct RandomShape {
   ObstacleShape shape = ObstacleShape::kCylinder;
   double weight = 1.0;
-  Interval radius_m{0.3, 0.6};    //!< metres, cylinders
-  Interval size_x_m{0.5, 1.5};    //!< metres, boxes
-  Interval size_y_m{0.5, 1.5};    //!< metres, boxes
-  bool square = false;            //!< boxes: size_y = size_x
+  Interval radius_m{0.3, 0.6};  //!< metres, cylinders
+  Interval size_x_m{0.5, 1.5};  //!< metres, boxes
+  Interval size_y_m{0.5, 1.5};  //!< metres, boxes
+  bool square = false;          //!< boxes: size_y = size_x
   Interval yaw_rad{-3.14159, 3.14159};
   Interval height_m{4.0, 6.0};
 };
@@ -39,9 +39,9 @@ struct RandomObstacles {
   int count_min = 0, count_max = 0;  //!< obstacles per episode, uniform in [min, max]
   Region region;                     //!< centres are drawn here
   std::vector<RandomShape> shapes;
-  double min_gap_m = 1.0;            //!< metres between any two obstacles (a lower bound on the gap)
-  double clearance_m = 2.0;          //!< metres from start and goal to any obstacle surface
-  int max_attempts = 200;            //!< per obstacle, before giving up on placing it
+  double min_gap_m = 1.0;    //!< metres between any two obstacles (a lower bound on the gap)
+  double clearance_m = 2.0;  //!< metres from start and goal to any obstacle surface
+  int max_attempts = 200;    //!< per obstacle, before giving up on placing it
   /// Share of the obstacles whose centre is drawn near the straight start-goal segment instead of
   /// in `region`: at a uniform fraction of the segment, offset sideways by on_path_offset_m.
   double on_path_fraction = 0.0;
@@ -53,18 +53,18 @@ struct RandomObstacles {
 struct Structures {
   enum class Kind { kWall, kRow };
   Kind kind = Kind::kWall;
-  int count_min = 0, count_max = 0;   //!< structures per episode
-  bool across = true;                 //!< perpendicular to the start-goal line (else any angle)
-  Interval position{0.3, 0.7};        //!< where it crosses the start-goal segment (fraction)
-  Interval angle_jitter_rad{0.0, 0.0};//!< added to the orientation (signed, uniform)
-  Interval length_m{30.0, 30.0};      //!< metres before clipping to the arena
-  Interval thickness_m{0.2, 0.4};     //!< metres, walls
-  Interval height_m{3.0, 6.0};        //!< metres
+  int count_min = 0, count_max = 0;     //!< structures per episode
+  bool across = true;                   //!< perpendicular to the start-goal line (else any angle)
+  Interval position{0.3, 0.7};          //!< where it crosses the start-goal segment (fraction)
+  Interval angle_jitter_rad{0.0, 0.0};  //!< added to the orientation (signed, uniform)
+  Interval length_m{30.0, 30.0};        //!< metres before clipping to the arena
+  Interval thickness_m{0.2, 0.4};       //!< metres, walls
+  Interval height_m{3.0, 6.0};          //!< metres
   int openings_min = 1, openings_max = 1;  //!< walls: gaps per wall
-  Interval opening_m{2.4, 4.0};       //!< metres, walls: width of each gap
-  Interval gap_m{2.3, 3.5};           //!< metres, rows: free space between neighbouring pillars
-  Interval radius_m{0.1, 0.4};        //!< metres, rows: pillar radius
-  int max_attempts = 50;              //!< per structure
+  Interval opening_m{2.4, 4.0};            //!< metres, walls: width of each gap
+  Interval gap_m{2.3, 3.5};     //!< metres, rows: free space between neighbouring pillars
+  Interval radius_m{0.1, 0.4};  //!< metres, rows: pillar radius
+  int max_attempts = 50;        //!< per structure
 };
 
 /// Walls along the arena boundary (inner faces on it) that every sensor sees: a geofence the
@@ -78,8 +78,8 @@ struct ArenaWalls {
 /// Start and goal drawn anywhere in the arena (any direction), instead of regions or pairs.
 struct AnywhereStartGoal {
   bool enabled = false;
-  double margin_m = 1.5;         //!< metres from the arena boundary
-  Interval distance_m{8.0, 22.0};//!< metres, straight-line start-goal distance
+  double margin_m = 1.5;           //!< metres from the arena boundary
+  Interval distance_m{8.0, 22.0};  //!< metres, straight-line start-goal distance
 };
 
 /// Rejection of layouts the feasibility planner (grid_path.h) cannot fly: the episode is redrawn
@@ -87,8 +87,8 @@ struct AnywhereStartGoal {
 /// no longer than max_path_m, up to max_tries times.
 struct FeasibilityRule {
   bool require = false;
-  double clearance_m = 1.15;   //!< metres from obstacles (at least the simulator's d_coll)
-  double max_path_m = 26.0;    //!< metres: longer shortest paths are rejected
+  double clearance_m = 1.15;  //!< metres from obstacles (at least the simulator's d_coll)
+  double max_path_m = 26.0;   //!< metres: longer shortest paths are rejected
   int max_tries = 50;
 };
 
@@ -107,10 +107,10 @@ struct Scenario {
   /// uniformly from start_region and goal_region.
   std::vector<StartGoalPair> pairs;
   Region start_region, goal_region;
-  double start_jitter_m = 0.0;           //!< metres, uniform +- jitter on the start (x and y)
-  double goal_jitter_m = 0.0;            //!< metres, uniform +- jitter on the goal
-  double yaw_noise_rad = 0.0;            //!< radians, start yaw = bearing to goal + U(-n, n)
-  AnywhereStartGoal anywhere;            //!< if enabled: replaces pairs and regions
+  double start_jitter_m = 0.0;  //!< metres, uniform +- jitter on the start (x and y)
+  double goal_jitter_m = 0.0;   //!< metres, uniform +- jitter on the goal
+  double yaw_noise_rad = 0.0;   //!< radians, start yaw = bearing to goal + U(-n, n)
+  AnywhereStartGoal anywhere;   //!< if enabled: replaces pairs and regions
   std::vector<Structures> structures;
   ArenaWalls arena_walls;
   FeasibilityRule feasibility;
@@ -128,7 +128,7 @@ Scenario loadScenario(const std::string& path);
 
 /// A concrete episode drawn from a scenario.
 struct Episode {
-  Region arena;                  //!< the generating scenario's arena (leaving it: out of bounds)
+  Region arena;  //!< the generating scenario's arena (leaving it: out of bounds)
   std::vector<Obstacle> obstacles;
   double start_x_m = 0, start_y_m = 0, start_yaw_rad = 0;
   double goal_x_m = 0, goal_y_m = 0;

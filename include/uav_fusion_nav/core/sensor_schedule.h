@@ -40,7 +40,9 @@ class SensorSchedule {
 
  private:
   enum { kPhysics, kOdom, kLidar, kCamera, kStreams };
-  double time(int stream) const { return t0_s_ + static_cast<double>(n_[stream]) * period_s_[stream]; }
+  double time(int stream) const {
+    return t0_s_ + static_cast<double>(n_[stream]) * period_s_[stream];
+  }
 
   double t0_s_ = 0.0;
   double period_s_[kStreams];

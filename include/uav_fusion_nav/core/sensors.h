@@ -25,14 +25,14 @@ struct SensorPose {
 };
 
 struct LidarConfig {
-  int rings = 16;                      //!< laser rings, evenly spaced in elevation
-  double elevation_min_deg = -15.0;    //!< degrees, lowest ring
-  double elevation_max_deg = 15.0;     //!< degrees, highest ring
-  double azimuth_resolution_deg = 1.0; //!< degrees between columns (VLP-16: 0.1-0.4)
-  double range_min_m = 0.1;            //!< metres, closer returns are dropped
-  double range_max_m = 100.0;          //!< metres, farther returns are dropped
-  double noise_std_m = 0.03;           //!< metres, Gaussian range noise (VLP-16: +-3 cm)
-  double dropout_prob = 0.0;           //!< probability that a return is lost
+  int rings = 16;                       //!< laser rings, evenly spaced in elevation
+  double elevation_min_deg = -15.0;     //!< degrees, lowest ring
+  double elevation_max_deg = 15.0;      //!< degrees, highest ring
+  double azimuth_resolution_deg = 1.0;  //!< degrees between columns (VLP-16: 0.1-0.4)
+  double range_min_m = 0.1;             //!< metres, closer returns are dropped
+  double range_max_m = 100.0;           //!< metres, farther returns are dropped
+  double noise_std_m = 0.03;            //!< metres, Gaussian range noise (VLP-16: +-3 cm)
+  double dropout_prob = 0.0;            //!< probability that a return is lost
   SensorMount mount{0.0, 0.0, 0.1, 0.0};
   void validate() const;
   int columns() const;
@@ -63,13 +63,13 @@ class Lidar {
 };
 
 struct DepthCameraConfig {
-  int width = 96;                 //!< pixels
-  int height = 64;                //!< pixels
-  double hfov_deg = 87.0;         //!< degrees, horizontal field of view (D435 depth)
-  double vfov_deg = 58.0;         //!< degrees, vertical field of view
-  double range_min_m = 0.3;       //!< metres, closer surfaces read 0 (invalid), as on a D435
-  double range_max_m = 10.0;      //!< metres, farther surfaces read 0 (invalid)
-  double noise_std_at_1m_m = 0.0; //!< metres at 1 m depth; std grows with depth squared (stereo)
+  int width = 96;                  //!< pixels
+  int height = 64;                 //!< pixels
+  double hfov_deg = 87.0;          //!< degrees, horizontal field of view (D435 depth)
+  double vfov_deg = 58.0;          //!< degrees, vertical field of view
+  double range_min_m = 0.3;        //!< metres, closer surfaces read 0 (invalid), as on a D435
+  double range_max_m = 10.0;       //!< metres, farther surfaces read 0 (invalid)
+  double noise_std_at_1m_m = 0.0;  //!< metres at 1 m depth; std grows with depth squared (stereo)
   SensorMount mount{0.1, 0.0, 0.0, 0.0};
   void validate() const;
   double fx() const;  //!< focal length in pixels

@@ -30,7 +30,7 @@ struct SimConfig {
   DepthPreprocessorConfig depth;
   EpisodeConfig episode;
   RewardConfig reward;
-  double distance_max_m = 30.0;       //!< metres, normalisation of d in the state vector
+  double distance_max_m = 30.0;  //!< metres, normalisation of d in the state vector
   void validate() const;
   StateNormalization stateNormalization() const {
     return {distance_max_m, uav.v_max_mps, uav.w_max_radps};
@@ -38,7 +38,8 @@ struct SimConfig {
   /// metres: obstacles lower than this are flown over (below the LiDAR band's floor and the
   /// UAV's underside), for the planners that see the true layout.
   double flownOverBelowM() const {
-    return std::max(0.0, std::min(uav.altitude_m + lidar_bins.z_min_m, uav.altitude_m - uav.radius_m));
+    return std::max(0.0,
+                    std::min(uav.altitude_m + lidar_bins.z_min_m, uav.altitude_m - uav.radius_m));
   }
 };
 
@@ -89,7 +90,9 @@ class Simulator {
   void setScenario(const Scenario& scenario) { scenario_ = scenario; }
 
   /// Copies the current observation into caller-owned arrays (null pointers are skipped).
-  void observation(float* depth, float* lidar, float* state) const { obs_.write(depth, lidar, state); }
+  void observation(float* depth, float* lidar, float* state) const {
+    obs_.write(depth, lidar, state);
+  }
   const ObservationBuilder& observationBuilder() const { return obs_; }
 
   /// Last rendered sensor data: LiDAR points in the LiDAR frame; depth image (camera.width x
@@ -138,15 +141,15 @@ class Simulator {
   std::vector<float> depth_image_;
   Outcome outcome_ = Outcome::kRunning;
   int step_ = 0;
-  int sub_step_ = 0;  // physics steps of the decision under way
+  int sub_step_ = 0;                                      // physics steps of the decision under way
   bool contact_ = false, out_ = false, reached_ = false;  // during the decision under way
   double d_prev_m_ = 0.0;  // progress distance at the decision's start
   StepResult last_result_;
   double sim_time_s_ = 0.0;
   double return_ = 0.0, last_reward_ = 0.0, path_length_m_ = 0.0, d_m_ = 0.0, theta_diff_ = 0.0;
   double v_prev_ = 0.0, w_prev_ = 0.0;
-  GridPathPlanner goal_field_;     // reward.progress geodesic: distances to this episode's goal
-  bool geodesic_ = false;          // this episode's progress is geodesic (its field was built)
+  GridPathPlanner goal_field_;  // reward.progress geodesic: distances to this episode's goal
+  bool geodesic_ = false;       // this episode's progress is geodesic (its field was built)
   double progress_d_m_ = 0.0, progress_theta_ = 0.0;  // what the reward's progress terms see
   RewardBreakdown last_terms_, terms_sum_;
   StageTimes times_;

@@ -17,23 +17,23 @@ namespace uav_fusion_nav {
 /// manifest.json of an exported model directory. Every field is checked on load; an error names
 /// the manifest file and the field.
 struct ModelManifest {
-  std::string path;           //!< the manifest file
+  std::string path;  //!< the manifest file
   std::string model_id, kind, algo, sensors;
-  std::string actor_file;           //!< absolute path of the actor TorchScript
-  std::string depth_encoder_file;   //!< absolute path of the depth CNN (empty for LiDAR-only)
-  LidarDownsamplerConfig lidar;     //!< the bins the model was trained on
-  DepthPreprocessorConfig depth;    //!< the depth stack the model was trained on
+  std::string actor_file;          //!< absolute path of the actor TorchScript
+  std::string depth_encoder_file;  //!< absolute path of the depth CNN (empty for LiDAR-only)
+  LidarDownsamplerConfig lidar;    //!< the bins the model was trained on
+  DepthPreprocessorConfig depth;   //!< the depth stack the model was trained on
   StateNormalization state;
-  int feature_dim = 128;            //!< depth features
-  double decision_period_s = 0.4;   //!< seconds per decision in training
+  int feature_dim = 128;           //!< depth features
+  double decision_period_s = 0.4;  //!< seconds per decision in training
 
   static ModelManifest load(const std::string& manifest_path);
   bool usesDepth() const { return !depth_encoder_file.empty(); }
 };
 
 struct TorchModelConfig {
-  int num_threads = 1;    //!< intra-op threads of LibTorch (process-wide)
-  bool optimize = true;   //!< torch::jit::optimize_for_inference after loading
+  int num_threads = 1;   //!< intra-op threads of LibTorch (process-wide)
+  bool optimize = true;  //!< torch::jit::optimize_for_inference after loading
 };
 
 /// One TorchScript module with fixed input shapes (batch 1) and one float32 output.

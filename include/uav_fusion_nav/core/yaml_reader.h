@@ -43,7 +43,9 @@ class YamlReader {
   void finish() const;
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;
-  std::string fieldPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string fieldPath(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
   const std::string& source() const { return source_; }
   const YAML::Node& node() const { return node_; }
 

@@ -36,13 +36,13 @@ class DecisionNodelet : public nodelet::Nodelet {
  protected:
   /// What the subclass's decider needs; set by initDecider().
   struct Inputs {
-    int num_bins = 128;    //!< beams a scan_128 message must have
-    double bin0_start_rad = -M_PI;  //!< radians: where bin 0 of the scan layout starts
-    bool lidar = true;     //!< subscribe to scan_128
-    bool depth = false;    //!< subscribe to depth_features
-    int feature_dim = 0;   //!< values a DepthFeatures message must have
-    std::string model_id;  //!< the DepthFeatures' model_id must match this
-    std::string planner;   //!< DecisionStats.planner
+    int num_bins = 128;              //!< beams a scan_128 message must have
+    double bin0_start_rad = -M_PI;   //!< radians: where bin 0 of the scan layout starts
+    bool lidar = true;               //!< subscribe to scan_128
+    bool depth = false;              //!< subscribe to depth_features
+    int feature_dim = 0;             //!< values a DepthFeatures message must have
+    std::string model_id;            //!< the DepthFeatures' model_id must match this
+    std::string planner;             //!< DecisionStats.planner
     double decision_period_s = 0.4;  //!< seconds: the period it was trained at (timer mode)
   };
   /// One decision's inputs: the latest scan (may be null if !lidar), features (null if !depth),

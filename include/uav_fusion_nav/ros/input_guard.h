@@ -55,9 +55,9 @@ class InputCounter {
  public:
   using Clock = std::chrono::steady_clock;
   struct Input {
-    uint64_t received = 0;      //!< messages that arrived
-    uint64_t valid = 0;         //!< of which passed their validator
-    Clock::time_point since;    //!< when the topic was subscribed
+    uint64_t received = 0;         //!< messages that arrived
+    uint64_t valid = 0;            //!< of which passed their validator
+    Clock::time_point since;       //!< when the topic was subscribed
     Clock::time_point last_valid;  //!< the newest valid message (meaningless while valid == 0)
   };
   using Inputs = std::map<std::string, Input>;  //!< topic -> counts

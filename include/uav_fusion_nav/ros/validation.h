@@ -47,7 +47,7 @@ inline constexpr const char* kModel = "model_id";
 inline constexpr const char* kValue = "value";               //!< finite but out of range
 inline constexpr const char* kException = "exception";       //!< thrown by a callback
 inline constexpr const char* kNoTransform = "no_transform";  //!< tf could not place it
-inline constexpr const char* kOutOfOrder = "out_of_order";  //!< older than a message already used
+inline constexpr const char* kOutOfOrder = "out_of_order";   //!< older than a message already used
 
 /// A quaternion whose norm differs from 1 by more than this is refused.
 inline constexpr double kQuaternionTolerance = 1e-3;
