@@ -13,7 +13,8 @@
   <arg name="safety_planar" default="true"
        doc="safety filter: map the altitude band onto the sensor plane (false: the band in 3D)"/>
   <arg name="cmd_topic" default="cmd_vel" doc="the command the stack sends to the vehicle"/>
-  <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml" doc="UAV kinematics for the safety rollouts"/>
+  <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml"
+       doc="vehicle and sensor config (config/sim.yaml's layout): the safety filter's kinematics, and the observation the policy refuses to start without (its model must have been trained on the same bins, depth stack, normalisation and decision period)"/>
   <arg name="manager" default="nav_manager"/>
   <arg name="decision_mode" default="sync"
        doc="policy: sync (decide on each set of inputs of one stamp, as behind the lockstep sim) or timer (every trained decision period on the latest inputs: sensors at rates of their own)"/>
@@ -39,6 +40,7 @@
       <param name="num_threads" value="$(arg num_threads)"/>
       <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
       <param name="decision_mode" value="$(arg decision_mode)"/>
+      <rosparam command="load" file="$(arg config)" ns="sim"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="safety_filter"
           args="load uav_fusion_nav/safety_filter $(arg manager)" output="screen" required="true">

@@ -20,9 +20,12 @@
   <arg name="safety_planar" default="true"
        doc="safety filter: map the altitude band onto the sensor plane (false: the band in 3D)"/>
   <arg name="planner" default="policy" doc="policy (the TorchScript model), apf or dwa"/>
+  <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml"
+       doc="simulator config, shared by the sim and the stack (the policy checks its model against it)"/>
 
   <include file="$(find uav_fusion_nav)/launch/sim.launch">
     <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="config" value="$(arg config)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
@@ -37,6 +40,7 @@
   <include if="$(eval planner == 'policy')" file="$(find uav_fusion_nav)/launch/navigation.launch">
     <arg name="ns" value="$(arg ns)"/>
     <arg name="model_dir" value="$(arg model_dir)"/>
+    <arg name="config" value="$(arg config)"/>
     <arg name="episode_sync" value="true"/>
     <!-- free mode: the policy decides every trained period on the latest sensor data -->
     <arg name="decision_mode" value="$(eval 'timer' if mode == 'free' else 'sync')"/>
@@ -47,6 +51,7 @@
   </include>
   <include unless="$(eval planner == 'policy')" file="$(find uav_fusion_nav)/launch/baselines.launch">
     <arg name="planner" value="$(arg planner)"/>
+    <arg name="config" value="$(arg config)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="decision_mode" value="$(eval 'timer' if mode == 'free' else 'sync')"/>
     <arg name="voxel_leaf_m" value="0.0"/>

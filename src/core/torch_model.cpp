@@ -116,6 +116,67 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
   return m;
 }
 
+std::string ModelManifest::sectionsJson(const LidarDownsamplerConfig& lidar,
+                                        const DepthPreprocessorConfig& depth,
+                                        const StateNormalization& state, double decision_period_s) {
+  const json j = {
+      {"observation",
+       {{"lidar",
+         {{"shape", {lidar.num_bins}},
+          {"frame", "base_link"},
+          {"angle_min_rad", lidar.angle_min_rad},
+          {"min_range_m", lidar.min_range_m},
+          {"max_range_m", lidar.max_range_m},
+          {"z_min_m", lidar.z_min_m},
+          {"z_max_m", lidar.z_max_m},
+          {"value", "min horizontal range per bin / max_range_m; empty bin = 1"}}},
+        {"depth",
+         {{"shape", {depth.frames, depth.out_height, depth.out_width}},
+          {"max_range_m", depth.max_range_m},
+          {"value", "depth / max_range_m; invalid (0, NaN, Inf, > max) = 1; oldest frame first"}}},
+        {"state",
+         {{"shape", {kStateSize}},
+          {"layout", {"d", "sin(theta_diff)", "cos(theta_diff)", "v", "w"}},
+          {"distance_max_m", state.distance_max_m},
+          {"v_max_mps", state.v_max_mps},
+          {"w_max_radps", state.w_max_radps},
+          {"value", "d/distance_max; (sin+1)/2; (cos+1)/2; (v/v_max+1)/2; (w/w_max+1)/2"}}},
+        {"decision_period_s", decision_period_s}}},
+      {"action_scaling", {{"v_max_mps", state.v_max_mps}, {"w_max_radps", state.w_max_radps}}}};
+  return j.dump();
+}
+
+std::vector<std::string> ModelManifest::mismatches(const LidarDownsamplerConfig& l,
+                                                   const DepthPreprocessorConfig& d,
+                                                   const StateNormalization& s,
+                                                   double decision_period_s) const {
+  std::vector<std::string> out;
+  auto check = [&](const char* pointer, double model, double running) {
+    if (std::abs(model - running) > 1e-9 * std::max(1.0, std::abs(running))) {
+      std::ostringstream o;
+      o << pointer << ": model " << model << ", running " << running;
+      out.push_back(o.str());
+    }
+  };
+  check("/observation/lidar/shape/0", lidar.num_bins, l.num_bins);
+  check("/observation/lidar/angle_min_rad", lidar.angle_min_rad, l.angle_min_rad);
+  check("/observation/lidar/min_range_m", lidar.min_range_m, l.min_range_m);
+  check("/observation/lidar/max_range_m", lidar.max_range_m, l.max_range_m);
+  check("/observation/lidar/z_min_m", lidar.z_min_m, l.z_min_m);
+  check("/observation/lidar/z_max_m", lidar.z_max_m, l.z_max_m);
+  if (usesDepth()) {
+    check("/observation/depth/shape/0", depth.frames, d.frames);
+    check("/observation/depth/shape/1", depth.out_height, d.out_height);
+    check("/observation/depth/shape/2", depth.out_width, d.out_width);
+    check("/observation/depth/max_range_m", depth.max_range_m, d.max_range_m);
+  }
+  check("/observation/state/distance_max_m", state.distance_max_m, s.distance_max_m);
+  check("/action_scaling/v_max_mps", state.v_max_mps, s.v_max_mps);
+  check("/action_scaling/w_max_radps", state.w_max_radps, s.w_max_radps);
+  check("/observation/decision_period_s", this->decision_period_s, decision_period_s);
+  return out;
+}
+
 struct TorchModel::Impl {
   mutable torch::jit::script::Module module;
   std::vector<std::vector<int64_t>> input_shapes;

@@ -5,6 +5,9 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include <algorithm>
+#include <vector>
+
+#include "uav_fusion_nav/core/simulator.h"
 
 namespace uav_fusion_nav {
 namespace ros_params {
@@ -55,13 +58,38 @@ std::unique_ptr<Policy> loadPolicy(const ros::NodeHandle& pnh, const std::string
   TorchModelConfig tc;
   get(pnh, "model_dir", model_dir);
   get(pnh, "num_threads", tc.num_threads);
+  std::unique_ptr<Policy> policy;
   try {
-    return std::make_unique<Policy>(ModelManifest::load(model_dir + "/manifest.json"), tc);
+    policy = std::make_unique<Policy>(ModelManifest::load(model_dir + "/manifest.json"), tc);
   } catch (const std::exception& e) {
     ROS_FATAL("%s refuses to start: parameter '%s' = '%s': %s", who.c_str(),
               pnh.resolveName("model_dir").c_str(), model_dir.c_str(), e.what());
     throw;
   }
+  // ~sim (optional): the simulator / vehicle config the stack runs with; the model must have
+  // been trained on the same observation (bins, depth stack, normalisation, decision period).
+  if (pnh.hasParam("sim")) {
+    std::vector<std::string> diff;
+    try {
+      const SimConfig sim = parseSimConfig(getTree(pnh, "sim"), "ROS parameters");
+      diff = policy->manifest().mismatches(sim.lidar_bins, sim.depth, sim.stateNormalization(),
+                                           sim.uav.decisionPeriod());
+    } catch (const ConfigError& e) {
+      ROS_FATAL("%s refuses to start: invalid parameter '%s': %s", who.c_str(),
+                paramName(pnh, "sim", e.field()).c_str(), e.reason().c_str());
+      throw;
+    }
+    if (!diff.empty()) {
+      std::string all;
+      for (const auto& d : diff) all += "\n  " + d;
+      ROS_FATAL(
+          "%s refuses to start: the model '%s' was trained on another observation than "
+          "the config in '%s' describes (manifest field: model, running):%s",
+          who.c_str(), model_dir.c_str(), pnh.resolveName("sim").c_str(), all.c_str());
+      throw std::invalid_argument("model and running config disagree");
+    }
+  }
+  return policy;
 }
 
 }  // namespace ros_params

@@ -14,6 +14,7 @@
 #include "uav_fusion_nav/core/planner.h"
 #include "uav_fusion_nav/core/scenario.h"
 #include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/core/torch_model.h"
 #include "uav_fusion_nav/core/yaml_reader.h"
 
 namespace py = pybind11;
@@ -214,9 +215,17 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
       .def_property_readonly("depth_max_range_m",
                              [](const SimConfig& c) { return c.depth.max_range_m; })
       .def_property_readonly("distance_max_m", [](const SimConfig& c) { return c.distance_max_m; })
-      .def_property_readonly("camera_shape", [](const SimConfig& c) {
-        return py::make_tuple(c.camera.height, c.camera.width);
-      });
+      .def_property_readonly(
+          "camera_shape",
+          [](const SimConfig& c) { return py::make_tuple(c.camera.height, c.camera.width); })
+      .def(
+          "manifest_sections",
+          [](const SimConfig& c) {
+            return ModelManifest::sectionsJson(c.lidar_bins, c.depth, c.stateNormalization(),
+                                               c.uav.decisionPeriod());
+          },
+          "The model manifest's observation and action_scaling sections for this config (JSON "
+          "text; ModelManifest::sectionsJson, what the C++ manifest reader reads back)");
   m.def("load_sim_config", &loadSimConfig, py::arg("path"), "Loads and validates config/sim.yaml");
   m.def(
       "parse_sim_config",

@@ -52,6 +52,68 @@ TEST(TorchModel, ManifestCarriesTheTrainingObservationLayout) {
   EXPECT_DOUBLE_EQ(m.decision_period_s, sim.uav.decisionPeriod());
 }
 
+SimConfig unusualConfig() {  // every manifest field away from its default
+  SimConfig c = testing::noiselessConfig();
+  c.lidar_bins.num_bins = 96;
+  c.lidar_bins.angle_min_rad = -3.0;
+  c.lidar_bins.min_range_m = 0.2;
+  c.lidar_bins.max_range_m = 12.5;
+  c.lidar_bins.z_min_m = -0.4;
+  c.lidar_bins.z_max_m = 0.6;
+  c.depth.frames = 3;
+  c.depth.out_height = 48;
+  c.depth.out_width = 56;
+  c.depth.max_range_m = 8.0;
+  c.distance_max_m = 40.0;
+  c.uav.v_max_mps = 1.5;
+  c.uav.w_max_radps = 0.8;
+  c.uav.steps_per_decision = 5;
+  return c;
+}
+
+TEST(TorchModel, WrittenSectionsAreWhatTheReaderReadsBack) {
+  const SimConfig c = unusualConfig();
+  const std::string path = editedCopy("sections", [&](json& m) {
+    const json s = json::parse(ModelManifest::sectionsJson(
+        c.lidar_bins, c.depth, c.stateNormalization(), c.uav.decisionPeriod()));
+    ASSERT_EQ(s.size(), 2u);  // observation and action_scaling, nothing else
+    m["observation"] = s["observation"];
+    m["action_scaling"] = s["action_scaling"];
+  });
+  const ModelManifest m = ModelManifest::load(path);
+  EXPECT_EQ(m.lidar.num_bins, 96);
+  EXPECT_DOUBLE_EQ(m.lidar.angle_min_rad, -3.0);
+  EXPECT_DOUBLE_EQ(m.lidar.min_range_m, 0.2);
+  EXPECT_DOUBLE_EQ(m.lidar.max_range_m, 12.5);
+  EXPECT_DOUBLE_EQ(m.lidar.z_min_m, -0.4);
+  EXPECT_DOUBLE_EQ(m.lidar.z_max_m, 0.6);
+  EXPECT_EQ(m.depth.frames, 3);
+  EXPECT_EQ(m.depth.out_height, 48);
+  EXPECT_EQ(m.depth.out_width, 56);
+  EXPECT_DOUBLE_EQ(m.depth.max_range_m, 8.0);
+  EXPECT_DOUBLE_EQ(m.state.distance_max_m, 40.0);
+  EXPECT_DOUBLE_EQ(m.state.v_max_mps, 1.5);
+  EXPECT_DOUBLE_EQ(m.state.w_max_radps, 0.8);
+  EXPECT_DOUBLE_EQ(m.decision_period_s, c.uav.decisionPeriod());
+  // the model and the config it was written from agree; each setting changed is named
+  EXPECT_TRUE(
+      m.mismatches(c.lidar_bins, c.depth, c.stateNormalization(), c.uav.decisionPeriod()).empty());
+  const SimConfig d = testing::noiselessConfig();
+  const auto diff =
+      m.mismatches(d.lidar_bins, d.depth, d.stateNormalization(), d.uav.decisionPeriod());
+  EXPECT_EQ(diff.size(), 14u);
+  auto named = [&](const std::string& pointer) {
+    for (const auto& s : diff)
+      if (s.rfind(pointer + ": model ", 0) == 0) return true;
+    return false;
+  };
+  for (const char* p : {"/observation/lidar/shape/0", "/observation/lidar/max_range_m",
+                        "/observation/depth/shape/2", "/observation/state/distance_max_m",
+                        "/action_scaling/v_max_mps", "/observation/decision_period_s"}) {
+    EXPECT_TRUE(named(p)) << p;
+  }
+}
+
 /// LibTorch reproduces the Python actor and encoder on the same inputs (the export contract).
 TEST(TorchModel, LibTorchReproducesPythonOnReferenceInputs) {
   for (const std::string sensors : {"fusion", "lidar"}) {

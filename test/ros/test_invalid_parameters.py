@@ -7,8 +7,9 @@ import unittest
 import rospy
 import rostest
 
-# nodelet type, private parameter assignment, parameter the error must name (each case runs under
-# its own node name: private parameters set by rosrun stay on the master after the node exits)
+# nodelet type, private parameter assignment, parameter the error must name, and what else the
+# message must say (each case runs under its own node name: private parameters set by rosrun stay
+# on the master after the node exits)
 CASES = [
     ("lidar_downsample", "_max_range_m:=-2.0", "max_range_m"),
     ("lidar_downsample", "_num_bins:=0", "num_bins"),
@@ -19,6 +20,10 @@ CASES = [
     ("sim", "_odom_rate_hz:=-50.0", "odom_rate_hz"),
     ("policy", "_stale_timeout_s:=-1.0", "stale_timeout_s"),
     ("policy", "_model_dir:=/nonexistent/model", "model_dir"),
+    # ~sim, the config the stack runs with: invalid, or another observation than the model's
+    ("policy", "_sim/uav/dt_s:=-0.1", "sim/uav/dt_s"),
+    ("policy", "_sim/uav/steps_per_decision:=5", "sim", "/observation/decision_period_s"),
+    ("policy", "_sim/lidar_bins/max_range_m:=20.0", "sim", "/observation/lidar/max_range_m"),
     ("safety_filter", "_horizon_s:=-1.0", "horizon_s"),
     ("safety_filter", "_sim/uav/v_max_mps:=0.0", "sim/uav/v_max_mps"),
     ("apf_planner", "_apf/k_w:=-1.0", "apf/k_w"),
@@ -29,7 +34,7 @@ CASES = [
 
 class InvalidParameterTest(unittest.TestCase):
     def test_each_nodelet_refuses_to_start_naming_the_parameter(self):
-        for i, (nodelet, assignment, param) in enumerate(CASES):
+        for i, (nodelet, assignment, param, *says) in enumerate(CASES):
             with self.subTest(nodelet=nodelet, param=assignment):
                 name = f"bad_node_{i}"
                 expected = f"/{name}/{param}"
@@ -51,6 +56,8 @@ class InvalidParameterTest(unittest.TestCase):
                 self.assertNotEqual(proc.returncode, 0, out)
                 self.assertIn(expected, out)
                 self.assertIn("refuses to start", out)
+                for text in says:
+                    self.assertIn(text, out)
 
 
 if __name__ == "__main__":

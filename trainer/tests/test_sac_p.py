@@ -326,6 +326,7 @@ def test_export_roundtrip_and_manifest(tiny_run, tmp_path):
     assert m["sensors"] == "fusion" and set(m["files"]) == {"actor", "depth_encoder"}
     assert m["observation"]["lidar"]["shape"] == [128]
     assert m["observation"]["depth"]["shape"] == [4, 64, 64]
+    assert m["inputs"]["actor"][0] == {"name": "lidar", "shape": [-1, 128]}
     actor = torch.jit.load(str(tmp_path / "model" / "actor.pt"))
     enc = torch.jit.load(str(tmp_path / "model" / "depth_encoder.pt"))
     depth = torch.rand(3, 4, 64, 64)
@@ -367,6 +368,35 @@ def test_oracle_warmup_demonstrates_successful_episodes():
     # the noisy oracle still reaches the goal almost always (uniform random actions: ~never)
     assert outcomes.count("success") >= 10, outcomes
     env.close()
+
+
+def test_export_writes_the_runs_own_observation_through_the_cpp_writer(tiny_run, tmp_path):
+    """The manifest's observation and action sections are the C++ writer's for the run's own
+    sim.yaml (its overrides included), not the repository's config/sim.yaml."""
+    import shutil
+
+    import yaml
+
+    from uav_fusion_nav_trainer.export import export_models, manifest_sections
+
+    d, _, _ = tiny_run
+    run = tmp_path / "run"
+    shutil.copytree(d / "run", run)
+    cfg = yaml.safe_load((run / "sim.yaml").read_text())
+    cfg.setdefault("observation", {})["distance_max_m"] = 42.0  # as a sim_override would
+    cfg["uav"]["steps_per_decision"] = 5
+    (run / "sim.yaml").write_text(yaml.safe_dump(cfg))
+    m = export_models(run, tmp_path / "model")
+    want = manifest_sections(run / "sim.yaml")
+    assert m["observation"] == want["observation"]
+    assert m["action_scaling"] == want["action_scaling"]
+    assert m["observation"]["state"]["distance_max_m"] == 42.0
+    assert m["observation"]["decision_period_s"] == pytest.approx(0.5)
+    on_disk = json.loads((tmp_path / "model" / "manifest.json").read_text())
+    assert on_disk["observation"] == want["observation"]
+    # an explicit --sim-config still wins
+    m2 = export_models(run, tmp_path / "model2", sim_config=d / "run" / "sim.yaml")
+    assert m2["observation"]["state"]["distance_max_m"] == 30.0
 
 
 def test_oracle_warmup_for_a_forward_only_actor_never_reverses():

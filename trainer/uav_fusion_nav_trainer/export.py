@@ -7,8 +7,9 @@ Writes ``actor.pt`` (``forward(lidar [B,128], depth_features [B,128], state [B,5
 absent; scale by ``action_scaling``), ``depth_encoder.pt`` (``forward(depth [B,4,64,64]) ->
 [B,128]`` standardised features, the encoder's ``feature_mean``/``feature_std`` baked in, for
 fusion and depth-only models) and ``manifest.json``: model kind,
-inputs and outputs with shapes, the observation layout and normalisation ranges (from the sim
-config the run trained with), action scaling, versions and the hash of the training config.
+inputs and outputs with shapes, the observation layout and normalisation ranges and the action
+scaling (written by the C++ core from the run's own sim.yaml, overrides applied: the sections the
+nodelets read back), versions and the hash of the training config.
 Each file is scripted, frozen, saved, loaded back and compared with the eager module before the
 export counts as done.
 """
@@ -24,9 +25,10 @@ from pathlib import Path
 from typing import Any
 
 import torch
-import yaml
 
 from .networks import (
+    FEATURE_DIM,
+    STATE_DIM,
     Actor,
     DepthEncoder,
     DeterministicActor,
@@ -55,36 +57,14 @@ def _check_roundtrip(
     return float(diff)
 
 
-def observation_manifest(sim_config: Path) -> dict[str, Any]:
-    """The observation layout and fixed normalisation ranges, from the sim config file."""
-    cfg = yaml.safe_load(Path(sim_config).read_text())
-    bins, depth, uav = cfg["lidar_bins"], cfg["depth"], cfg["uav"]
-    return {
-        "lidar": {
-            "shape": [bins["num_bins"]],
-            "frame": "base_link",
-            "angle_min_rad": bins["angle_min_rad"],
-            "min_range_m": bins["min_range_m"],
-            "max_range_m": bins["max_range_m"],
-            "z_min_m": bins["z_min_m"],
-            "z_max_m": bins["z_max_m"],
-            "value": "min horizontal range per bin / max_range_m; empty bin = 1",
-        },
-        "depth": {
-            "shape": [depth["frames"], depth["out_height"], depth["out_width"]],
-            "max_range_m": depth["max_range_m"],
-            "value": "depth / max_range_m; invalid (0, NaN, Inf, > max) = 1; oldest frame first",
-        },
-        "state": {
-            "shape": [5],
-            "layout": ["d", "sin(theta_diff)", "cos(theta_diff)", "v", "w"],
-            "distance_max_m": cfg["observation"]["distance_max_m"],
-            "v_max_mps": uav["v_max_mps"],
-            "w_max_radps": uav["w_max_radps"],
-            "value": "d/distance_max; (sin+1)/2; (cos+1)/2; (v/v_max+1)/2; (w/w_max+1)/2",
-        },
-        "decision_period_s": uav["dt_s"] * uav["steps_per_decision"],
-    }
+def manifest_sections(sim_config: Path) -> dict[str, Any]:
+    """The manifest's ``observation`` and ``action_scaling`` sections for a run trained on
+    ``sim_config``: written by the C++ core (``ModelManifest::sectionsJson``) from the config as
+    the C++ parser reads it (defaults and validation included), i.e. what the nodelets' manifest
+    reader reads back."""
+    import uav_fusion_nav_sim as sim
+
+    return json.loads(sim.load_sim_config(str(sim_config)).manifest_sections())
 
 
 def _actor_state(run: Path, from_checkpoint: bool, best: bool = False) -> dict[str, Any]:
@@ -137,8 +117,16 @@ def export_models(
         )
     actor.load_state_dict(_actor_state(run, from_checkpoint, best))
     out.mkdir(parents=True, exist_ok=True)
+    # The run's own simulator config (overrides applied) unless one is given: its observation is
+    # the one the model was trained on.
+    if sim_config is None:
+        sim_config = run / "sim.yaml" if (run / "sim.yaml").exists() else default_sim_config()
+    sections = manifest_sections(sim_config)
+    bins = sections["observation"]["lidar"]["shape"][0]
+    depth_shape = sections["observation"]["depth"]["shape"]
     b = 2
-    lidar, feats, state = torch.rand(b, 128), torch.rand(b, 128), torch.rand(b, 5)
+    lidar, feats = torch.rand(b, bins), torch.rand(b, FEATURE_DIM)
+    state = torch.rand(b, STATE_DIM)
     files: dict[str, str] = {}
     diffs: dict[str, float] = {}
     diffs["actor"] = _check_roundtrip(
@@ -149,7 +137,7 @@ def export_models(
         enc = DepthEncoder()
         enc.load_state_dict(torch.load(run / "encoder.pt"))
         diffs["depth_encoder"] = _check_roundtrip(
-            ExportableDepthEncoder(enc), out / "depth_encoder.pt", (torch.rand(b, 4, 64, 64),)
+            ExportableDepthEncoder(enc), out / "depth_encoder.pt", (torch.rand(b, *depth_shape),)
         )
         files["depth_encoder"] = "depth_encoder.pt"
     summary = (
@@ -165,19 +153,18 @@ def export_models(
         "files": files,
         "inputs": {
             "actor": [
-                {"name": "lidar", "shape": [-1, 128]},
-                {"name": "depth_features", "shape": [-1, 128]},
-                {"name": "state", "shape": [-1, 5]},
+                {"name": "lidar", "shape": [-1, bins]},
+                {"name": "depth_features", "shape": [-1, FEATURE_DIM]},
+                {"name": "state", "shape": [-1, STATE_DIM]},
             ],
-            "depth_encoder": [{"name": "depth", "shape": [-1, 4, 64, 64]}],
+            "depth_encoder": [{"name": "depth", "shape": [-1, *depth_shape]}],
         },
         "outputs": {
             "actor": {"name": "action", "shape": [-1, 2], "range": [-1.0, 1.0]},
-            "depth_encoder": {"name": "depth_features", "shape": [-1, 128]},
+            "depth_encoder": {"name": "depth_features", "shape": [-1, FEATURE_DIM]},
         },
         "unused_inputs": {"fusion": [], "depth": ["lidar"], "lidar": ["depth_features"]}[sensors],
-        "observation": observation_manifest(sim_config or default_sim_config()),
-        "action_scaling": {"v_max_mps": 1.0, "w_max_radps": 1.0},
+        **sections,  # observation, action_scaling
         "training": {
             "config_sha256_16": config_hash,
             "seed": cfg["seed"],
@@ -201,8 +188,6 @@ def export_models(
             "step": pick["step"],
             "validation_SR": {k: m["SR"] for k, m in pick["validation"].items()},
         }
-    obs = manifest["observation"]["state"]
-    manifest["action_scaling"] = {"v_max_mps": obs["v_max_mps"], "w_max_radps": obs["w_max_radps"]}
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
     return manifest
 
@@ -212,7 +197,12 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="uav-fusion-export", description=__doc__.split("\n")[0])
     p.add_argument("--run", type=Path, required=True, help="run directory of uav-fusion-train")
     p.add_argument("--out", type=Path, required=True, help="model directory to write")
-    p.add_argument("--sim-config", type=Path, default=None, help="sim config (default: repo's)")
+    p.add_argument(
+        "--sim-config",
+        type=Path,
+        default=None,
+        help="sim config the model was trained on (default: the run's sim.yaml)",
+    )
     p.add_argument(
         "--from-checkpoint",
         action="store_true",

@@ -29,6 +29,21 @@ struct ModelManifest {
 
   static ModelManifest load(const std::string& manifest_path);
   bool usesDepth() const { return !depth_encoder_file.empty(); }
+
+  /// The manifest's "observation" and "action_scaling" sections (JSON text of one object with
+  /// those two keys) for a model trained on these settings: what uav-fusion-export writes, from
+  /// the run's own simulator config, and exactly what load() reads back.
+  static std::string sectionsJson(const LidarDownsamplerConfig& lidar,
+                                  const DepthPreprocessorConfig& depth,
+                                  const StateNormalization& state, double decision_period_s);
+
+  /// Where this model's observation differs from the one built with these settings (the
+  /// running simulator's or stack's): one "field: model X, running Y" entry per difference, with
+  /// the manifest's JSON pointer as the field; empty when they agree.
+  std::vector<std::string> mismatches(const LidarDownsamplerConfig& lidar,
+                                      const DepthPreprocessorConfig& depth,
+                                      const StateNormalization& state,
+                                      double decision_period_s) const;
 };
 
 struct TorchModelConfig {
