@@ -18,6 +18,8 @@
   <arg name="manager" default="nav_manager"/>
   <arg name="decision_mode" default="sync"
        doc="sync (decide on each set of inputs of one stamp) or timer (every decision period of the sim config on the latest inputs)"/>
+  <arg name="episode_sync" default="false"
+       doc="sync mode behind the simulator: each decision waits for the EpisodeStatus of its inputs' stamp and that episode's goal"/>
 
   <group ns="$(arg ns)">
     <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
@@ -32,6 +34,7 @@
       <rosparam command="load" file="$(arg planners_config)"/>
       <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
       <param name="decision_mode" value="$(arg decision_mode)"/>
+      <param name="episode_sync" value="$(arg episode_sync)"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="safety_filter"
           args="load uav_fusion_nav/safety_filter $(arg manager)" output="screen" required="true">

@@ -19,7 +19,7 @@
   <arg name="decision_mode" default="sync"
        doc="policy: sync (decide on each set of inputs of one stamp, as behind the lockstep sim) or timer (every trained decision period on the latest inputs: sensors at rates of their own)"/>
   <arg name="episode_sync" default="false"
-       doc="depth_encoder waits for the EpisodeStatus of each image's stamp (the simulator publishes one per frame)"/>
+       doc="behind the simulator, which publishes an EpisodeStatus per state: depth_encoder waits for the status of each image's stamp, the policy (sync mode) for the status of its inputs' stamp and that episode's goal"/>
 
   <group ns="$(arg ns)">
     <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
@@ -40,6 +40,7 @@
       <param name="num_threads" value="$(arg num_threads)"/>
       <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
       <param name="decision_mode" value="$(arg decision_mode)"/>
+      <param name="episode_sync" value="$(arg episode_sync)"/>
       <rosparam command="load" file="$(arg config)" ns="sim"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="safety_filter"

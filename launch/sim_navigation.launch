@@ -53,6 +53,7 @@
     <arg name="planner" value="$(arg planner)"/>
     <arg name="config" value="$(arg config)"/>
     <arg name="ns" value="$(arg ns)"/>
+    <arg name="episode_sync" value="true"/>
     <arg name="decision_mode" value="$(eval 'timer' if mode == 'free' else 'sync')"/>
     <arg name="voxel_leaf_m" value="0.0"/>
     <arg name="safety" value="$(arg safety)"/>

@@ -27,6 +27,7 @@ void DecisionNodelet::onInit() {
   ros_params::get(pnh, "odom_frame", odom_frame_);
   std::string mode = "sync";
   ros_params::get(pnh, "decision_mode", mode);
+  ros_params::get(pnh, "episode_sync", episode_sync_);
   if (!(stale_timeout_s_ > 0.0) || !(sync_tolerance_s_ >= 0.0)) {
     NODELET_FATAL("%s refuses to start: '%s' must be > 0 and '%s' >= 0", getName().c_str(),
                   pnh.resolveName("stale_timeout_s").c_str(),
@@ -63,6 +64,10 @@ void DecisionNodelet::onInit() {
       nh, "odom", 10, [this](const auto& m) { return checkOdometry(m, odom_frame_); },
       &DecisionNodelet::onOdom, this);
   goal_sub_ = guard_.subscribe(nh, "goal", 1, checkGoal, &DecisionNodelet::onGoal, this);
+  if (episode_sync_ && !timer_mode_) {
+    episode_sub_ =
+        guard_.subscribe(nh, "episode", 10, checkEpisode, &DecisionNodelet::onEpisode, this);
+  }
   watchdog_ =
       nh.createTimer(ros::Duration(stale_timeout_s_ / 2), &DecisionNodelet::onWatchdog, this);
   if (timer_mode_) {
@@ -72,6 +77,7 @@ void DecisionNodelet::onInit() {
   health_ =
       std::make_unique<Health>(getName(), "decision (" + inputs_.planner + ")", nh, pnh, guard_);
   health_->setRole("goal", InputRole::kEvent);
+  if (episode_sub_) health_->setRole("episode", InputRole::kEvent);
   health_->addReport(
       [this, decider = describe()](double window_s, const HealthConfig& c, auto& stat) {
         stat.add("planner", inputs_.planner);
@@ -83,7 +89,8 @@ void DecisionNodelet::onInit() {
   NODELET_INFO("%s: %s, stale after %.2f s, deciding %s", getName().c_str(), describe().c_str(),
                stale_timeout_s_,
                timer_mode_ ? ("every " + std::to_string(inputs_.decision_period_s) + " s").c_str()
-                           : "on each synchronized set of inputs");
+               : episode_sync_ ? "on each synchronized set of inputs, its status and its goal"
+                               : "on each synchronized set of inputs");
 }
 
 void DecisionNodelet::onScan(const sensor_msgs::LaserScanConstPtr& msg) {
@@ -122,6 +129,23 @@ void DecisionNodelet::onGoal(const geometry_msgs::PoseStampedConstPtr& msg) {
   tryDecide();
 }
 
+void DecisionNodelet::onEpisode(const EpisodeStatusConstPtr& msg) {
+  noteStamp(msg->header.stamp);
+  status_stamp_ = msg->header.stamp;
+  if (msg->step == 0) episode_start_stamp_ = msg->header.stamp;
+  tryDecide();
+}
+
+bool DecisionNodelet::episodeReady(const ros::Time& stamp) const {
+  if (!episode_sync_) return true;
+  // Statuses come in order on one topic: the latest one at or after `stamp` with its episode's
+  // start at or before it says which episode the inputs belong to. A goal stamped before that
+  // start is the previous episode's (its successor is still on its way); an unstamped goal
+  // (a user's) always counts.
+  return status_stamp_ >= stamp && episode_start_stamp_ <= stamp &&
+         (goal_.header.stamp.isZero() || goal_.header.stamp >= episode_start_stamp_);
+}
+
 void DecisionNodelet::noteStamp(const ros::Time& stamp) {
   double back_s = 0;
   if (time_.jumpedBack(stamp, &back_s)) resetInputs(back_s);
@@ -134,7 +158,7 @@ void DecisionNodelet::resetInputs(double back_s) {
   feat_.reset();
   odom_.reset();
   tf_buffer_.clear();  // static transforms stay
-  last_decision_stamp_ = ros::Time();
+  last_decision_stamp_ = status_stamp_ = episode_start_stamp_ = ros::Time();
   publish({}, ros::Time::now(), true, 0.0, 0.0, 0.0, Clock::now());
 }
 
@@ -156,7 +180,10 @@ void DecisionNodelet::tryDecide() {
   if (timer_mode_ || !haveInputs()) return;
   ros::Time newest, oldest;
   inputSpan(&newest, &oldest);
-  if ((newest - oldest).toSec() > sync_tolerance_s_ || newest <= last_decision_stamp_) return;
+  if ((newest - oldest).toSec() > sync_tolerance_s_ || newest <= last_decision_stamp_ ||
+      !episodeReady(newest)) {
+    return;
+  }
   decide(newest, oldest);
 }
 

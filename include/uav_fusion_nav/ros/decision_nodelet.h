@@ -7,8 +7,12 @@
 // (stale_timeout_s) and never publishes a non-finite command. Every input passes its validator
 // (InputGuard) or is dropped; its status on /diagnostics (Health) adds the model id and the
 // decision time to the inputs'; time running backwards by more than 1 s (a looping bag) resets the
-// inputs, as at start-up. A subclass only loads its decider (initDecider) and maps one decision's
-// inputs to a command (decide).
+// inputs, as at start-up. With episode_sync (behind the lockstep sim, which stamps an EpisodeStatus
+// with every state and the goal of each episode with its first state) a decision in sync mode also
+// waits for the status of its stamp and for a goal stamped at or after that episode's start: the
+// goal topic and the sensors are separate connections, so the first state of an episode may
+// otherwise be decided on the previous episode's goal. A subclass only loads its decider
+// (initDecider) and maps one decision's inputs to a command (decide).
 #pragma once
 
 #include <geometry_msgs/PoseStamped.h>
@@ -26,6 +30,7 @@
 #include <string>
 
 #include "uav_fusion_nav/DepthFeatures.h"
+#include "uav_fusion_nav/EpisodeStatus.h"
 #include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
@@ -69,6 +74,9 @@ class DecisionNodelet : public nodelet::Nodelet {
   void onFeatures(const DepthFeaturesConstPtr& msg);
   void onOdom(const nav_msgs::OdometryConstPtr& msg);
   void onGoal(const geometry_msgs::PoseStampedConstPtr& msg);
+  void onEpisode(const EpisodeStatusConstPtr& msg);
+  /// episode_sync: the status of `stamp` has arrived and the goal belongs to its episode.
+  bool episodeReady(const ros::Time& stamp) const;
   /// Resets the inputs when `stamp` shows time went backwards.
   void noteStamp(const ros::Time& stamp);
   void resetInputs(double back_s);
@@ -89,18 +97,20 @@ class DecisionNodelet : public nodelet::Nodelet {
   Inputs inputs_;
   bool have_goal_ = false;
   double stale_timeout_s_ = 1.0, sync_tolerance_s_ = 0.05;
-  bool timer_mode_ = false;
+  bool timer_mode_ = false, episode_sync_ = false;
   std::string odom_frame_ = "odom";
   sensor_msgs::LaserScanConstPtr scan_;
   DepthFeaturesConstPtr feat_;
   nav_msgs::OdometryConstPtr odom_;
   geometry_msgs::PoseStamped goal_;
   ros::Time last_decision_stamp_;
+  ros::Time status_stamp_,
+      episode_start_stamp_;  // episode_sync: latest status, its episode's start
   uint64_t decisions_ = 0;
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher cmd_pub_, stats_pub_;
-  ros::Subscriber scan_sub_, feat_sub_, odom_sub_, goal_sub_;
+  ros::Subscriber scan_sub_, feat_sub_, odom_sub_, goal_sub_, episode_sub_;
   ros::Timer watchdog_, decision_timer_;
   DecisionMonitor monitor_;
   std::unique_ptr<Health> health_;  // last: its timer reads the guard and the monitor
