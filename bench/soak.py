@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Benchmark (not a test): soak of the ROS stack in lockstep, with the processes' memory sampled.
 
 Runs sim_navigation.launch (the sim nodelet standalone, the navigation stack in its nodelet
@@ -11,14 +11,13 @@ growth in per cent) and soak.png (RSS against episodes). Growth is measured from
 each the median of the samples in a window of 3 % of the run's episodes around it.
 
 Run (workspace sourced; 10,000 episodes take a few hours on the idle 2-core machine):
-    bench/soak.py --episodes 10000 --out /tmp/soak [--model models/sacp_fusion]
+    .venv/bin/python bench/soak.py --episodes 10000 --out /tmp/soak [--model models/sacp_fusion]
         [--scenario training_broad] [--seed 0] [--sample-s 5] [--no-safety]
 """
 
 import argparse
 import csv
 import json
-import os
 import subprocess
 import sys
 import time
@@ -27,6 +26,8 @@ from urllib.parse import urlparse
 
 import psutil
 from tqdm import tqdm
+
+from uav_fusion_nav_trainer.harness import private_master, sim_navigation_command
 
 ROLES = ("manager", "sim")  # the navigation stack's nodelet manager, the standalone sim nodelet
 
@@ -114,26 +115,18 @@ def main() -> int:
     log = args.out / "episodes.jsonl"
     log.unlink(missing_ok=True)
 
-    port = 11311 + 1 + (os.getpid() % 2000)
-    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}")
-    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
-    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], **quiet)
-    cmd = [
-        "roslaunch",
-        "-p",
-        str(port),
-        "uav_fusion_nav",
-        "sim_navigation.launch",
-        f"model_dir:={Path(args.model).resolve()}",
-        f"scenario:={args.scenario}",
-        f"seed:={args.seed}",
-        f"episodes:={args.episodes}",
-        f"log_dir:={args.out.resolve()}",
-        f"safety:={'false' if args.no_safety else 'true'}",
-    ]
     rows: list[dict] = []
     t0 = time.monotonic()
-    with (args.out / "roslaunch.log").open("w") as launch_log:
+    with private_master() as (port, env), (args.out / "roslaunch.log").open("w") as launch_log:
+        cmd = sim_navigation_command(
+            port,
+            args.scenario,
+            args.seed,
+            args.episodes,
+            args.out.resolve(),
+            safety=not args.no_safety,
+            model_dir=Path(args.model),
+        )
         proc = subprocess.Popen(cmd, env=env, stdout=launch_log, stderr=subprocess.STDOUT)
         bar = tqdm(total=args.episodes, unit="ep", desc="soak")
         procs: dict[str, psutil.Process] = {}
@@ -159,8 +152,6 @@ def main() -> int:
             if proc.poll() is None:
                 proc.terminate()
                 proc.wait(timeout=30)
-            master.terminate()
-            master.wait(timeout=10)
             bar.close()
 
     with (args.out / "memory.csv").open("w", newline="") as f:

@@ -25,6 +25,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,7 +35,7 @@ import torch
 
 from .envs import UavFusionNavEnv
 from .evaluate import torchscript_policy
-from .paths import default_sim_config, repo_root
+from .paths import default_sim_config, master_port, repo_root
 from .records import EpisodeRecord, episode_metrics, load_records
 from .report import summarise, tables_markdown, write_report
 
@@ -215,6 +216,54 @@ def decision_times_ms(
 # -- ROS-in-the-loop --------------------------------------------------------------------------
 
 
+@contextmanager
+def private_master():
+    """Starts ``rosmaster --core`` on :func:`master_port` and yields ``(port, env)``, ``env``
+    being this process's environment pointing ROS_MASTER_URI at it; stops the master on exit."""
+    if shutil.which("roslaunch") is None:
+        raise RuntimeError("roslaunch not found: source .catkin_ws/devel/setup.bash first")
+    port = master_port()
+    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}")
+    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], **quiet)
+    try:
+        yield port, env
+    finally:
+        master.terminate()
+        master.wait(timeout=10)
+
+
+def sim_navigation_command(
+    port: int,
+    scenario: str,
+    seed: int,
+    episodes: int,
+    log_dir: Path,
+    safety: bool,
+    planner: str = "policy",
+    model_dir: Path | None = None,
+) -> list[str]:
+    """``roslaunch`` of sim_navigation.launch (lockstep) on the master of ``port``: the sim's
+    episode log goes to ``log_dir``/episodes.jsonl."""
+    args = [
+        "roslaunch",
+        "-p",
+        str(port),
+        "uav_fusion_nav",
+        "sim_navigation.launch",
+        f"scenario:={scenario}",
+        f"seed:={seed}",
+        f"episodes:={episodes}",
+        f"log_dir:={log_dir}",
+        f"safety:={'true' if safety else 'false'}",
+    ]
+    if planner != "policy":
+        args.append(f"planner:={planner}")
+    if model_dir is not None:
+        args.append(f"model_dir:={Path(model_dir).resolve()}")
+    return args
+
+
 def run_ros(
     method: Method,
     scenario: str,
@@ -228,57 +277,42 @@ def run_ros(
     returns their records, with safety interventions and decision times per episode."""
     if method.kind == ORACLE:
         raise ValueError("the oracle reads the true layout: it runs in-process only")
-    if shutil.which("roslaunch") is None:
-        raise RuntimeError("roslaunch not found: source .catkin_ws/devel/setup.bash first")
     tmp = Path(tempfile.mkdtemp(prefix="ufn_eval_ros_"))
-    port = 11311 + 1 + (os.getpid() % 2000)
-    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}")
-    args = [
-        "roslaunch",
-        "-p",
-        str(port),
-        "uav_fusion_nav",
-        "sim_navigation.launch",
-        f"scenario:={scenario}",
-        f"seed:={seed}",
-        f"episodes:={episodes}",
-        f"log_dir:={tmp}",
-        f"safety:={'true' if safety else 'false'}",
-    ]
-    if method.kind == "planner":
-        args.append(f"planner:={method.target}")
-    else:
-        args.append(f"model_dir:={Path(method.target).resolve()}")
+    planner = method.target if method.kind == "planner" else "policy"
+    model_dir = None if method.kind == "planner" else Path(method.target)
     # The master first, then the listener, then the stack: the listener is subscribed (known to
     # the master) before any node publishes, so it connects to each publisher as it appears.
-    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
-    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], **quiet)
-    ready = tmp / "listener_ready"
-    listener = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "uav_fusion_nav_trainer.ros_listener",
-            str(tmp / "steps.jsonl"),
-            str(ready),
-        ],
-        **quiet,
-    )
-    try:
-        deadline = time.monotonic() + 60.0
-        while not ready.exists():
-            if listener.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError(f"the ROS listener did not start (exit {listener.poll()})")
-            time.sleep(0.05)
-        with (log or tmp / "roslaunch.log").open("w") as f:
-            proc = subprocess.run(
-                args, env=env, stdout=f, stderr=subprocess.STDOUT, timeout=timeout_s
-            )
-        time.sleep(0.5)  # let the listener write what it has received
-    finally:
-        for p in (listener, master):
-            p.terminate()
-            p.wait(timeout=10)
+    with private_master() as (port, env):
+        args = sim_navigation_command(
+            port, scenario, seed, episodes, tmp, safety, planner, model_dir
+        )
+        ready = tmp / "listener_ready"
+        listener = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "uav_fusion_nav_trainer.ros_listener",
+                str(tmp / "steps.jsonl"),
+                str(ready),
+            ],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        try:
+            deadline = time.monotonic() + 60.0
+            while not ready.exists():
+                if listener.poll() is not None or time.monotonic() > deadline:
+                    raise RuntimeError(f"the ROS listener did not start (exit {listener.poll()})")
+                time.sleep(0.05)
+            with (log or tmp / "roslaunch.log").open("w") as f:
+                proc = subprocess.run(
+                    args, env=env, stdout=f, stderr=subprocess.STDOUT, timeout=timeout_s
+                )
+            time.sleep(0.5)  # let the listener write what it has received
+        finally:
+            listener.terminate()
+            listener.wait(timeout=10)
     if proc.returncode != 0:
         raise RuntimeError(f"roslaunch exited with {proc.returncode}; see {log or tmp}")
     lines = (tmp / "episodes.jsonl").read_text().splitlines()

@@ -162,3 +162,9 @@ def resolve_config(config: str | os.PathLike[str] | None) -> Path:
     if not path.is_file():
         raise FileNotFoundError(f"simulator config not found: {path}")
     return path.resolve()
+
+
+def master_port(pid: int | None = None) -> int:
+    """The port of the private ROS master of process ``pid`` (default: this one), 11312-13311:
+    parallel ROS-path evaluations (sweep cells, one process each) never share a master."""
+    return 11311 + 1 + ((os.getpid() if pid is None else pid) % 2000)

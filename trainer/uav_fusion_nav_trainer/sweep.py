@@ -47,6 +47,7 @@ from typing import Any
 import yaml
 
 from . import THREAD_DEFAULTS
+from .paths import master_port
 
 __all__ = ["Cell", "PortBusy", "cell_state", "load_grid", "main", "ros_port", "run_sweep"]
 
@@ -356,7 +357,7 @@ def cell_state(cell: Cell) -> str:
 
 def ros_port(pid: int | None = None) -> int:
     """The ROS master port ``harness.run_ros`` uses in process ``pid`` (default: this one)."""
-    return 11311 + 1 + ((os.getpid() if pid is None else pid) % 2000)
+    return master_port(pid)
 
 
 def hold_ros_port(lock_dir: Path | None = None) -> tuple[int, Any]:
