@@ -14,14 +14,17 @@ from test_policy_nodelet import WAIT_S, PolicyHarness
 
 
 class PolicyTimerTest(PolicyHarness):
-    def run_clock(self, t0, t1):
-        """Advances the clock from t0 to t1 in 0.1 s steps, each seen by the nodelet's timer."""
-        t = t0
-        while t < t1 - 1e-9:
-            t = round(t + 0.1, 6)
-            self.set_time(t)
+    def run_clock(self, t0, t1, each=None):
+        """Advances the clock from t0 to t1 in 0.1 s steps (tick_from's), each seen by the
+        nodelet's timer; `each(t)`, if given, runs after each step. Returns the last time."""
+        tick = self.tick_from(t0)
+        while tick.t[0] < t1 - 1e-9:
+            tick()
+            if each:
+                each(tick.t[0])
             with self.cv:  # a wall-clock moment for the timer callback between two steps
                 self.cv.wait(0.05)
+        return tick.t[0]
 
     def decided(self, since=0):
         with self.cv:
@@ -45,14 +48,12 @@ class PolicyTimerTest(PolicyHarness):
         with self.cv:
             n = len(self.stats)
         self.send(5.0)
-        t = 5.0
-        while t < 7.0:
-            t = round(t + 0.1, 6)
-            self.set_time(t)
+
+        def scan_and_odom(t):
             self.scan.publish(self.inputs(t)[0])
             self.odom.publish(self.inputs(t)[2])
-            with self.cv:
-                self.cv.wait(0.05)
+
+        t = self.run_clock(5.0, 7.0, scan_and_odom)
         got = wait_until(
             self.cv, lambda: [s for s in self.stats[n:] if s.stale], WAIT_S, self.tick_from(t)
         )
