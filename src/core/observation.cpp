@@ -32,10 +32,45 @@ void goalGeometry(double x_m, double y_m, double yaw_rad, double goal_x_m, doubl
   *theta_diff_rad = wrapAngle(std::atan2(dy, dx) - yaw_rad);
 }
 
+void validateLidarFrames(const std::string& field, int frames) {
+  if (frames < 1 || frames > kMaxLidarFrames) {
+    throw ConfigError(field, "value " + std::to_string(frames) +
+                                 " is outside the allowed range [1, " +
+                                 std::to_string(kMaxLidarFrames) + "] (scans in the observation)");
+  }
+}
+
+LidarHistory::LidarHistory(int num_bins, int frames)
+    : num_bins_(num_bins),
+      frames_((validateLidarFrames("observation.lidar_frames", frames), frames)) {
+  if (num_bins < 1) throw ConfigError("num_bins", "must be >= 1");
+  ring_.assign(static_cast<size_t>(frames_) * num_bins_, 0.f);
+}
+
+void LidarHistory::push(const float* bins) {
+  const size_t n = static_cast<size_t>(num_bins_) * sizeof(float);
+  if (empty_) {  // the first scan stands in for the ones before it
+    for (int k = 0; k < frames_; ++k) std::memcpy(ring_.data() + k * num_bins_, bins, n);
+    newest_ = frames_ - 1;
+    empty_ = false;
+    return;
+  }
+  newest_ = (newest_ + 1) % frames_;
+  std::memcpy(ring_.data() + newest_ * num_bins_, bins, n);
+}
+
+void LidarHistory::write(float* out) const {
+  const size_t n = static_cast<size_t>(num_bins_) * sizeof(float);
+  for (int k = 0; k < frames_; ++k) {  // slot newest_ + 1 is the oldest
+    const int slot = (newest_ + 1 + k) % frames_;
+    std::memcpy(out + k * num_bins_, ring_.data() + slot * num_bins_, n);
+  }
+}
+
 ObservationBuilder::ObservationBuilder(const LidarDownsamplerConfig& lidar,
                                        const DepthPreprocessorConfig& depth,
-                                       const StateNormalization& state)
-    : lidar_(lidar), depth_(depth), state_norm_(state) {
+                                       const StateNormalization& state, int lidar_frames)
+    : lidar_(lidar), depth_(depth), state_norm_(state), history_(lidar.num_bins, lidar_frames) {
   state_norm_.validate();
   bins_m_.resize(lidar.num_bins);
   bins_norm_.resize(lidar.num_bins);
@@ -44,6 +79,7 @@ ObservationBuilder::ObservationBuilder(const LidarDownsamplerConfig& lidar,
 void ObservationBuilder::setLidarXyz(const float* xyz, size_t num_points) {
   lidar_.computeXyz(xyz, num_points, bins_m_.data());
   lidar_.normalize(bins_m_.data(), bins_norm_.data());
+  history_.push(bins_norm_.data());
   min_range_m_ = *std::min_element(bins_m_.begin(), bins_m_.end());
 }
 
@@ -53,7 +89,7 @@ void ObservationBuilder::setState(double d_m, double theta_diff_rad, double v_mp
 
 void ObservationBuilder::write(float* depth, float* lidar, float* state) const {
   if (depth) depth_.stack(depth);
-  if (lidar) std::memcpy(lidar, bins_norm_.data(), bins_norm_.size() * sizeof(float));
+  if (lidar) history_.write(lidar);
   if (state) std::memcpy(state, state_, sizeof(state_));
 }
 

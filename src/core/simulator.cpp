@@ -55,6 +55,7 @@ void SimConfig::validate() const {
                           " m), or positions short of a collision have no distance");
   }
   stateNormalization().validate();
+  validateLidarFrames("observation.lidar_frames", lidar_frames);
 }
 
 SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
@@ -151,6 +152,7 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
   {
     YamlReader o = r.child("observation");
     o.get("distance_max_m", c.distance_max_m);
+    o.get("lidar_frames", c.lidar_frames);
     o.finish();
   }
   r.finish();
@@ -168,7 +170,7 @@ Simulator::Simulator(const SimConfig& config, const Scenario& scenario)
       world_(config_.uav),
       lidar_(config_.lidar),
       camera_(config_.camera),
-      obs_(config_.lidar_bins, config_.depth, config_.stateNormalization()),
+      obs_(config_.lidar_bins, config_.depth, config_.stateNormalization(), config_.lidar_frames),
       goal_field_(goalFieldGrid(config_)) {
   depth_image_.resize(static_cast<size_t>(config_.camera.width) * config_.camera.height);
   lidar_xyz_base_.reserve(3 * static_cast<size_t>(config_.lidar.columns()) * config_.lidar.rings);

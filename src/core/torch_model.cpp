@@ -92,7 +92,23 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
   m.actor_file = resolve("/files/actor");
   if (m.sensors != "lidar") m.depth_encoder_file = resolve("/files/depth_encoder");
 
-  m.lidar.num_bins = shapeAt<int>(j, "/observation/lidar/shape", 0, f);
+  // Manifests from before the LiDAR history have no lidar_frames: one scan.
+  if (j.contains("observation") && j["observation"].is_object() &&
+      j["observation"].contains("lidar_frames")) {
+    m.lidar_frames = field<int>(j, "/observation/lidar_frames", f);
+    try {
+      validateLidarFrames("/observation/lidar_frames", m.lidar_frames);
+    } catch (const ConfigError& e) {
+      throw ConfigError(e.field(), f + ": " + e.reason());
+    }
+  }
+  const int lidar_size = shapeAt<int>(j, "/observation/lidar/shape", 0, f);
+  if (lidar_size % m.lidar_frames != 0) {
+    throw ConfigError("/observation/lidar/shape",
+                      f + ": " + std::to_string(lidar_size) + " values are not " +
+                          std::to_string(m.lidar_frames) + " scans (/observation/lidar_frames)");
+  }
+  m.lidar.num_bins = lidar_size / m.lidar_frames;
   m.lidar.angle_min_rad = field<double>(j, "/observation/lidar/angle_min_rad", f);
   m.lidar.min_range_m = field<double>(j, "/observation/lidar/min_range_m", f);
   m.lidar.max_range_m = field<double>(j, "/observation/lidar/max_range_m", f);
@@ -116,20 +132,24 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
   return m;
 }
 
-std::string ModelManifest::sectionsJson(const LidarDownsamplerConfig& lidar,
+std::string ModelManifest::sectionsJson(const LidarDownsamplerConfig& lidar, int lidar_frames,
                                         const DepthPreprocessorConfig& depth,
                                         const StateNormalization& state, double decision_period_s) {
+  validateLidarFrames("observation.lidar_frames", lidar_frames);
   const json j = {
       {"observation",
        {{"lidar",
-         {{"shape", {lidar.num_bins}},
+         {{"shape", {lidar_frames * lidar.num_bins}},
           {"frame", "base_link"},
           {"angle_min_rad", lidar.angle_min_rad},
           {"min_range_m", lidar.min_range_m},
           {"max_range_m", lidar.max_range_m},
           {"z_min_m", lidar.z_min_m},
           {"z_max_m", lidar.z_max_m},
-          {"value", "min horizontal range per bin / max_range_m; empty bin = 1"}}},
+          {"value",
+           "min horizontal range per bin / max_range_m; empty bin = 1; lidar_frames scans of "
+           "num_bins, oldest first, one per decision"}}},
+        {"lidar_frames", lidar_frames},
         {"depth",
          {{"shape", {depth.frames, depth.out_height, depth.out_width}},
           {"max_range_m", depth.max_range_m},
@@ -147,6 +167,7 @@ std::string ModelManifest::sectionsJson(const LidarDownsamplerConfig& lidar,
 }
 
 std::vector<std::string> ModelManifest::mismatches(const LidarDownsamplerConfig& l,
+                                                   int lidar_frames,
                                                    const DepthPreprocessorConfig& d,
                                                    const StateNormalization& s,
                                                    double decision_period_s) const {
@@ -158,7 +179,8 @@ std::vector<std::string> ModelManifest::mismatches(const LidarDownsamplerConfig&
       out.push_back(o.str());
     }
   };
-  check("/observation/lidar/shape/0", lidar.num_bins, l.num_bins);
+  check("/observation/lidar_frames", this->lidar_frames, lidar_frames);
+  check("/observation/lidar/shape/0", lidarSize(), lidar_frames * l.num_bins);
   check("/observation/lidar/angle_min_rad", lidar.angle_min_rad, l.angle_min_rad);
   check("/observation/lidar/min_range_m", lidar.min_range_m, l.min_range_m);
   check("/observation/lidar/max_range_m", lidar.max_range_m, l.max_range_m);
@@ -252,7 +274,7 @@ void TorchModel::forward(const std::vector<const float*>& inputs, float* output)
 
 Policy::Policy(const ModelManifest& manifest, const TorchModelConfig& config)
     : manifest_(manifest) {
-  const int64_t f = manifest_.feature_dim, l = manifest_.lidar.num_bins;
+  const int64_t f = manifest_.feature_dim, l = manifest_.lidarSize();
   if (manifest_.usesDepth()) {
     encoder_ = std::make_unique<TorchModel>(
         manifest_.depth_encoder_file,

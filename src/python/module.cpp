@@ -73,7 +73,7 @@ class PyBatch {
     const py::ssize_t n = num_envs;
     const py::ssize_t f = config.depth.frames, h = config.depth.out_height,
                       w = config.depth.out_width;
-    const py::ssize_t l = config.lidar_bins.num_bins;
+    const py::ssize_t l = config.lidarSize();  // lidar_frames scans, oldest first
     depth = zeros<float>({n, f, h, w});
     lidar = zeros<float>({n, l});
     state = zeros<float>({n, kStateSize});
@@ -133,6 +133,8 @@ class PyBatch {
 
 /// A classical planner on batches of the env's normalised observations (the same C++ planner the
 /// apf_planner / dwa_planner nodelets run): one instance per row, so stateful planners stay apart.
+/// With observation.lidar_frames > 1 it plans on the newest scan (the last num_bins values), as
+/// the planner nodelets plan on the latest scan_128.
 class PyPlanner {
  public:
   PyPlanner(const std::string& kind, const std::string& config_path, const SimConfig& sim)
@@ -144,13 +146,15 @@ class PyPlanner {
     planners_.push_back(makePlanner(kind_, node_, source_, sim_.uav));
   }
 
-  /// lidar [B, bins] and state [B, 5] (normalised, as the env returns them) -> actions [B, 2] in
-  /// [-1, 1] (command / (v_max, w_max)), the env's action convention.
+  /// lidar [B, lidar_size] and state [B, 5] (normalised, as the env returns them) -> actions
+  /// [B, 2] in [-1, 1] (command / (v_max, w_max)), the env's action convention.
   py::array_t<float> act(py::array_t<float, py::array::c_style | py::array::forcecast> lidar,
                          py::array_t<float, py::array::c_style | py::array::forcecast> state) {
-    const int bins = sim_.lidar_bins.num_bins;
-    if (lidar.ndim() != 2 || lidar.shape(1) != bins) {
-      throw std::invalid_argument("lidar must be [B, " + std::to_string(bins) + "]");
+    const int bins = sim_.lidar_bins.num_bins, size = sim_.lidarSize();
+    if (lidar.ndim() != 2 || lidar.shape(1) != size) {
+      throw std::invalid_argument("lidar must be [B, " + std::to_string(size) + "] (" +
+                                  std::to_string(sim_.lidar_frames) + " scans of " +
+                                  std::to_string(bins) + " bins)");
     }
     if (state.ndim() != 2 || state.shape(1) != kStateSize || state.shape(0) != lidar.shape(0)) {
       throw std::invalid_argument("state must be [B, 5] with the lidar's B");
@@ -163,8 +167,8 @@ class PyPlanner {
     float* o = out.mutable_data();
     const StateNormalization norm = sim_.stateNormalization();
     for (py::ssize_t i = 0; i < n; ++i) {
-      const PlannerInput in = plannerInputFromObservation(lidar.data(i, 0), state.data(i, 0),
-                                                          sim_.lidar_bins, norm, ranges_.data());
+      const PlannerInput in = plannerInputFromObservation(
+          lidar.data(i, size - bins), state.data(i, 0), sim_.lidar_bins, norm, ranges_.data());
       const VelocityCommand c = planners_[i]->plan(in);
       o[2 * i] = static_cast<float>(c.v_mps / sim_.uav.v_max_mps);
       o[2 * i + 1] = static_cast<float>(c.w_radps / sim_.uav.w_max_radps);
@@ -203,7 +207,14 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
                                return py::make_tuple(c.depth.frames, c.depth.out_height,
                                                      c.depth.out_width);
                              })
-      .def_property_readonly("lidar_size", [](const SimConfig& c) { return c.lidar_bins.num_bins; })
+      .def_property_readonly("lidar_size", &SimConfig::lidarSize,
+                             "Floats of the LiDAR observation: lidar_frames x lidar_bins")
+      .def_property_readonly(
+          "lidar_bins", [](const SimConfig& c) { return c.lidar_bins.num_bins; },
+          "Bins of one scan")
+      .def_property_readonly(
+          "lidar_frames", [](const SimConfig& c) { return c.lidar_frames; },
+          "Scans in the LiDAR observation, oldest first (observation.lidar_frames)")
       .def_property_readonly("v_max_mps", [](const SimConfig& c) { return c.uav.v_max_mps; })
       .def_property_readonly("w_max_radps", [](const SimConfig& c) { return c.uav.w_max_radps; })
       .def_property_readonly("max_decisions",
@@ -221,8 +232,8 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
       .def(
           "manifest_sections",
           [](const SimConfig& c) {
-            return ModelManifest::sectionsJson(c.lidar_bins, c.depth, c.stateNormalization(),
-                                               c.uav.decisionPeriod());
+            return ModelManifest::sectionsJson(c.lidar_bins, c.lidar_frames, c.depth,
+                                               c.stateNormalization(), c.uav.decisionPeriod());
           },
           "The model manifest's observation and action_scaling sections for this config (JSON "
           "text; ModelManifest::sectionsJson, what the C++ manifest reader reads back)");
@@ -284,7 +295,7 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
            [](const Simulator& s) {
              const auto& c = s.config();
              auto depth = zeros<float>({c.depth.frames, c.depth.out_height, c.depth.out_width});
-             auto lidar = zeros<float>({c.lidar_bins.num_bins});
+             auto lidar = zeros<float>({c.lidarSize()});
              auto state = zeros<float>({kStateSize});
              s.observation(depth.mutable_data(), lidar.mutable_data(), state.mutable_data());
              py::dict d;

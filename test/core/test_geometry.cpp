@@ -183,5 +183,88 @@ TEST(ObservationBuilder, InvalidNormalisationIsRefusedNamingTheField) {
   }
 }
 
+ObservationBuilder historyBuilder(int frames, LidarDownsamplerConfig* lidar_out) {
+  LidarDownsamplerConfig lidar;
+  lidar.num_bins = 8;
+  lidar.voxel_leaf_m = 0.0;
+  DepthPreprocessorConfig depth;
+  depth.out_width = 8;
+  depth.out_height = 8;
+  depth.frames = 3;
+  *lidar_out = lidar;
+  return ObservationBuilder(lidar, depth, StateNormalization{}, frames);
+}
+
+/// Pushes a scan whose 8 bins all read `metres` (bin i: metres + 0.1 i, so frames and bins differ).
+void pushScan(ObservationBuilder& b, const LidarDownsamplerConfig& c, float metres) {
+  std::vector<float> r(8);
+  for (int i = 0; i < 8; ++i) r[i] = metres + 0.1f * i;
+  const std::vector<float> xyz = ringXyz(c, r);
+  b.setLidarXyz(xyz.data(), xyz.size() / 3);
+}
+
+TEST(ObservationBuilder, LidarHistoryIsOldestFirstAndTheFirstScanAfterResetFillsIt) {
+  LidarDownsamplerConfig c;
+  ObservationBuilder b = historyBuilder(3, &c);
+  ASSERT_EQ(b.lidarSize(), 3 * 8);
+  ASSERT_EQ(b.lidarFrames(), 3);
+  std::vector<float> lidar(24, -1.f);
+  // frame f of the written observation holds the scan of `metres[f]`
+  auto expectFrames = [&](const std::vector<float>& metres, const char* when) {
+    b.write(nullptr, lidar.data(), nullptr);
+    for (int f = 0; f < 3; ++f)
+      for (int i = 0; i < 8; ++i)
+        EXPECT_NEAR(lidar[f * 8 + i], (metres[f] + 0.1f * i) / 10.f, 1e-6)
+            << when << ": frame " << f << " bin " << i;
+  };
+  pushScan(b, c, 1.f);  // the first scan stands in for the two before it
+  expectFrames({1.f, 1.f, 1.f}, "decision 1");
+  pushScan(b, c, 2.f);
+  expectFrames({1.f, 1.f, 2.f}, "decision 2");
+  pushScan(b, c, 3.f);
+  expectFrames({1.f, 2.f, 3.f}, "decision 3");
+  pushScan(b, c, 4.f);  // the ring wraps: the oldest (1 m) is dropped
+  expectFrames({2.f, 3.f, 4.f}, "decision 4");
+  // the reward's d_o and the planners read the newest scan only
+  EXPECT_NEAR(b.minRange(), 4.f, 1e-5);
+  EXPECT_NEAR(b.binsM()[7], 4.7f, 1e-5);
+  b.reset();  // a new episode: nothing of the old one survives, the next scan fills all three
+  pushScan(b, c, 5.f);
+  expectFrames({5.f, 5.f, 5.f}, "after reset");
+  pushScan(b, c, 6.f);
+  expectFrames({5.f, 5.f, 6.f}, "after reset + 1");
+}
+
+TEST(ObservationBuilder, InvalidLidarFramesAreRefusedNamingTheField) {
+  for (int frames : {0, -1, kMaxLidarFrames + 1}) {
+    try {
+      ObservationBuilder(LidarDownsamplerConfig{}, DepthPreprocessorConfig{}, StateNormalization{},
+                         frames);
+      FAIL() << "accepted lidar_frames = " << frames;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.field(), "observation.lidar_frames") << e.what();
+    }
+    SimConfig sim;
+    sim.lidar_frames = frames;
+    try {
+      sim.validate();
+      FAIL() << "SimConfig accepted lidar_frames = " << frames;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.field(), "observation.lidar_frames") << e.what();
+    }
+  }
+  // the YAML parser reads the key and refuses a bad value naming it (and the source)
+  EXPECT_EQ(parseSimConfig(YAML::Load("observation: {lidar_frames: 16}"), "<t>").lidarSize(),
+            16 * 128);
+  try {
+    parseSimConfig(YAML::Load("observation: {lidar_frames: 17}"), "<t>");
+    FAIL() << "parsed lidar_frames = 17";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "observation.lidar_frames") << e.what();
+    EXPECT_NE(std::string(e.what()).find("<t>"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(SimConfig{}.lidar_frames, 1);  // the default: today's observation
+}
+
 }  // namespace
 }  // namespace uav_fusion_nav

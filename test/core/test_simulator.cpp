@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -424,6 +426,75 @@ TEST(Config, BadScenarioFileNamesFileFieldAndValue) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/scenario.yaml"), std::string::npos);
+  }
+}
+
+
+/// FNV-1a over the bytes of `v` (pins a float sequence bit for bit).
+uint64_t fnv1a(const std::vector<float>& v) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
+  for (size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+
+TEST(Simulator, OneLidarFrameIsTodaysObservationBitForBit) {
+  // lidar_frames 1 (the default) is the observation from before the LiDAR history: the latest
+  // scan's normalised bins. The golden is the LiDAR observation of these 13 decisions (with
+  // noise) recorded with the bindings built before the history existed (commit ecb146c).
+  const SimConfig c = loadSimConfig(sourcePath("config/sim.yaml"));
+  ASSERT_EQ(c.lidar_frames, 1);
+  Simulator sim(c, loadScenario(sourcePath("scenarios/training.yaml")));
+  LidarDownsampler bins(c.lidar_bins);
+  sim.reset(7, 3);
+  std::vector<float> seq, l(128), want(128);
+  for (int k = 0;; ++k) {
+    ASSERT_EQ(sim.observationBuilder().lidarSize(), 128);
+    sim.observation(nullptr, l.data(), nullptr);
+    bins.normalize(sim.observationBuilder().binsM().data(), want.data());
+    ASSERT_EQ(std::memcmp(l.data(), want.data(), 128 * sizeof(float)), 0) << "decision " << k;
+    seq.insert(seq.end(), l.begin(), l.end());
+    if (k == 12) break;
+    sim.step(0.8, 0.4 * std::sin(0.3 * k));
+    ASSERT_EQ(sim.outcome(), Outcome::kRunning);
+  }
+  EXPECT_EQ(fnv1a(seq), 0x9ad9f6cc57b6152aull);
+}
+
+TEST(Simulator, LidarHistoryIsTheOneFrameSequenceOldestFirstAndRefilledAtReset) {
+  // The same episodes flown with one and with three LiDAR frames: the three-frame observation of
+  // decision t is the one-frame observations of t-2, t-1, t (the episode's first where t < 2),
+  // and depth, state and rewards are unchanged.
+  SimConfig c1 = loadSimConfig(sourcePath("config/sim.yaml"));  // with noise
+  SimConfig c3 = c1;
+  c3.lidar_frames = 3;
+  const Scenario sc = loadScenario(sourcePath("scenarios/training.yaml"));
+  Simulator a(c1, sc), b(c3, sc);
+  ASSERT_EQ(b.observationBuilder().lidarSize(), 3 * 128);
+  const size_t ds = a.observationBuilder().depthSize();
+  std::vector<float> da(ds), db(ds), la(128), lb(3 * 128), sa(5), sb(5);
+  for (uint64_t index : {3u, 4u}) {  // the second reset must forget the first episode
+    a.reset(7, index);
+    b.reset(7, index);
+    std::vector<std::vector<float>> rec;  // a's observations of this episode
+    for (int t = 0; t <= 6 && a.outcome() == Outcome::kRunning; ++t) {
+      if (t > 0) {
+        const double w = 0.4 * std::sin(0.3 * t);
+        const StepResult ra = a.step(0.8, w), rb = b.step(0.8, w);
+        ASSERT_EQ(ra.reward, rb.reward) << "decision " << t;
+      }
+      a.observation(da.data(), la.data(), sa.data());
+      b.observation(db.data(), lb.data(), sb.data());
+      rec.push_back(la);
+      ASSERT_EQ(std::memcmp(da.data(), db.data(), ds * sizeof(float)), 0) << "decision " << t;
+      ASSERT_EQ(std::memcmp(sa.data(), sb.data(), 5 * sizeof(float)), 0) << "decision " << t;
+      for (int f = 0; f < 3; ++f) {
+        const std::vector<float>& want = rec[std::max(0, t - 2 + f)];
+        ASSERT_EQ(std::memcmp(lb.data() + 128 * f, want.data(), 128 * sizeof(float)), 0)
+            << "episode " << index << " decision " << t << " frame " << f;
+      }
+    }
+    ASSERT_GE(rec.size(), 5u);
   }
 }
 

@@ -68,6 +68,7 @@ SimConfig unusualConfig() {  // every manifest field away from its default
   c.uav.v_max_mps = 1.5;
   c.uav.w_max_radps = 0.8;
   c.uav.steps_per_decision = 5;
+  c.lidar_frames = 3;
   return c;
 }
 
@@ -75,13 +76,18 @@ TEST(TorchModel, WrittenSectionsAreWhatTheReaderReadsBack) {
   const SimConfig c = unusualConfig();
   const std::string path = editedCopy("sections", [&](json& m) {
     const json s = json::parse(ModelManifest::sectionsJson(
-        c.lidar_bins, c.depth, c.stateNormalization(), c.uav.decisionPeriod()));
+        c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(), c.uav.decisionPeriod()));
     ASSERT_EQ(s.size(), 2u);  // observation and action_scaling, nothing else
+    // the actor's LiDAR input: three scans of 96 bins
+    ASSERT_EQ(s["observation"]["lidar"]["shape"], json::array({3 * 96}));
+    ASSERT_EQ(s["observation"]["lidar_frames"], 3);
     m["observation"] = s["observation"];
     m["action_scaling"] = s["action_scaling"];
   });
   const ModelManifest m = ModelManifest::load(path);
   EXPECT_EQ(m.lidar.num_bins, 96);
+  EXPECT_EQ(m.lidar_frames, 3);
+  EXPECT_EQ(m.lidarSize(), 3 * 96);
   EXPECT_DOUBLE_EQ(m.lidar.angle_min_rad, -3.0);
   EXPECT_DOUBLE_EQ(m.lidar.min_range_m, 0.2);
   EXPECT_DOUBLE_EQ(m.lidar.max_range_m, 12.5);
@@ -96,27 +102,73 @@ TEST(TorchModel, WrittenSectionsAreWhatTheReaderReadsBack) {
   EXPECT_DOUBLE_EQ(m.state.w_max_radps, 0.8);
   EXPECT_DOUBLE_EQ(m.decision_period_s, c.uav.decisionPeriod());
   // the model and the config it was written from agree; each setting changed is named
-  EXPECT_TRUE(
-      m.mismatches(c.lidar_bins, c.depth, c.stateNormalization(), c.uav.decisionPeriod()).empty());
+  EXPECT_TRUE(m.mismatches(c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(),
+                           c.uav.decisionPeriod())
+                  .empty());
   const SimConfig d = testing::noiselessConfig();
-  const auto diff =
-      m.mismatches(d.lidar_bins, d.depth, d.stateNormalization(), d.uav.decisionPeriod());
-  EXPECT_EQ(diff.size(), 14u);
+  const auto diff = m.mismatches(d.lidar_bins, d.lidar_frames, d.depth, d.stateNormalization(),
+                                 d.uav.decisionPeriod());
+  EXPECT_EQ(diff.size(), 15u);
   auto named = [&](const std::string& pointer) {
     for (const auto& s : diff)
       if (s.rfind(pointer + ": model ", 0) == 0) return true;
     return false;
   };
-  for (const char* p : {"/observation/lidar/shape/0", "/observation/lidar/max_range_m",
+  for (const char* p : {"/observation/lidar_frames", "/observation/lidar/shape/0",
+                        "/observation/lidar/max_range_m",
                         "/observation/depth/shape/2", "/observation/state/distance_max_m",
                         "/action_scaling/v_max_mps", "/observation/decision_period_s"}) {
     EXPECT_TRUE(named(p)) << p;
   }
 }
 
-/// LibTorch reproduces the Python actor and encoder on the same inputs (the export contract).
+TEST(TorchModel, LidarFramesAloneDifferingIsAMismatchAndOldManifestsReadOneFrame) {
+  // Only the number of scans differs: the model was trained on another observation.
+  SimConfig c = testing::noiselessConfig();
+  const ModelManifest one = ModelManifest::load(modelDir("fusion") + "/manifest.json");
+  EXPECT_EQ(one.lidar_frames, 1);
+  EXPECT_TRUE(one.mismatches(c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(),
+                             c.uav.decisionPeriod())
+                  .empty());
+  const auto diff = one.mismatches(c.lidar_bins, 3, c.depth, c.stateNormalization(),
+                                   c.uav.decisionPeriod());
+  ASSERT_EQ(diff.size(), 2u);
+  EXPECT_EQ(diff[0], "/observation/lidar_frames: model 1, running 3");
+  EXPECT_EQ(diff[1], "/observation/lidar/shape/0: model 128, running 384");
+  // A manifest written before the LiDAR history (no lidar_frames) is a one-scan model.
+  const ModelManifest old = ModelManifest::load(
+      editedCopy("no_frames", [](json& m) { m["observation"].erase("lidar_frames"); }));
+  EXPECT_EQ(old.lidar_frames, 1);
+  EXPECT_EQ(old.lidar.num_bins, 128);
+}
+
+TEST(TorchModel, InvalidLidarFramesInAManifestAreNamed) {
+  for (const json& bad : {json(0), json(17), json("three")}) {
+    const std::string path =
+        editedCopy("bad_frames", [&](json& m) { m["observation"]["lidar_frames"] = bad; });
+    try {
+      ModelManifest::load(path);
+      FAIL() << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.field(), "/observation/lidar_frames") << e.what();
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+  }
+  // 128 values are not 3 scans of whole bins
+  const std::string path =
+      editedCopy("bad_split", [](json& m) { m["observation"]["lidar_frames"] = 3; });
+  try {
+    ModelManifest::load(path);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "/observation/lidar/shape") << e.what();
+  }
+}
+
+/// LibTorch reproduces the Python actor and encoder on the same inputs (the export contract);
+/// lidar_history is a fusion model on three LiDAR frames ([1, 384]).
 TEST(TorchModel, LibTorchReproducesPythonOnReferenceInputs) {
-  for (const std::string sensors : {"fusion", "lidar"}) {
+  for (const std::string sensors : {"fusion", "lidar", "lidar_history"}) {
     const ModelManifest m = ModelManifest::load(modelDir(sensors) + "/manifest.json");
     Policy policy(m, {});
     const json ref = readJson(modelDir(sensors) + "/reference.json");

@@ -18,7 +18,7 @@ namespace uav_fusion_nav {
 /// Caller-owned output arrays, C-contiguous, first dimension num_envs. All are required.
 struct BatchBuffers {
   float* depth = nullptr;             //!< [N, frames, H, W]
-  float* lidar = nullptr;             //!< [N, bins]
+  float* lidar = nullptr;             //!< [N, lidar_frames x bins], oldest scan first
   float* state = nullptr;             //!< [N, 5]
   float* reward = nullptr;            //!< [N]
   float* terms = nullptr;             //!< [N, 9] reward terms of the step (RewardBreakdown order)
@@ -26,7 +26,7 @@ struct BatchBuffers {
   uint8_t* truncated = nullptr;       //!< [N] timeout
   uint8_t* outcome = nullptr;         //!< [N] Outcome of the step (0 while running)
   float* final_depth = nullptr;       //!< [N, frames, H, W] last observation of a finished episode
-  float* final_lidar = nullptr;       //!< [N, bins]
+  float* final_lidar = nullptr;       //!< [N, lidar_frames x bins]
   float* final_state = nullptr;       //!< [N, 5]
   int32_t* steps = nullptr;           //!< [N] decisions of the (finished or running) episode
   float* episode_return = nullptr;    //!< [N] return of the (finished or running) episode

@@ -42,7 +42,8 @@ struct Point2 {
 /// `points` (cleared; no allocation once it has the capacity of num_bins).
 void obstaclePoints(const PlannerInput& in, std::vector<Point2>* points);
 
-/// Undoes the observation's normalisation: normalised LiDAR bins and state vector -> PlannerInput.
+/// Undoes the observation's normalisation: normalised LiDAR bins (one scan: with lidar_frames > 1
+/// pass the newest, the last num_bins values) and state vector -> PlannerInput.
 /// `ranges_m` receives the bins in metres and must hold lidar.num_bins values; the result points
 /// into it.
 PlannerInput plannerInputFromObservation(const float* lidar_norm, const float* state_norm,

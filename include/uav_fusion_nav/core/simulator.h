@@ -31,7 +31,12 @@ struct SimConfig {
   EpisodeConfig episode;
   RewardConfig reward;
   double distance_max_m = 30.0;  //!< metres, normalisation of d in the state vector
+  /// scans in the observation's LiDAR part, oldest first (observation.lidar_frames; 1 = the
+  /// latest only, the paper's), one per decision
+  int lidar_frames = 1;
   void validate() const;
+  /// Floats of the observation's LiDAR part: lidar_frames x lidar_bins.num_bins.
+  int lidarSize() const { return lidar_frames * lidar_bins.num_bins; }
   StateNormalization stateNormalization() const {
     return {distance_max_m, uav.v_max_mps, uav.w_max_radps};
   }

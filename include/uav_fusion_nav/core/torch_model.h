@@ -22,6 +22,7 @@ struct ModelManifest {
   std::string actor_file;          //!< absolute path of the actor TorchScript
   std::string depth_encoder_file;  //!< absolute path of the depth CNN (empty for LiDAR-only)
   LidarDownsamplerConfig lidar;    //!< the bins the model was trained on
+  int lidar_frames = 1;            //!< scans in its LiDAR input, oldest first (absent: 1)
   DepthPreprocessorConfig depth;   //!< the depth stack the model was trained on
   StateNormalization state;
   int feature_dim = 128;           //!< depth features
@@ -29,18 +30,21 @@ struct ModelManifest {
 
   static ModelManifest load(const std::string& manifest_path);
   bool usesDepth() const { return !depth_encoder_file.empty(); }
+  /// Floats of the actor's LiDAR input: lidar_frames x lidar.num_bins.
+  int lidarSize() const { return lidar_frames * lidar.num_bins; }
 
   /// The manifest's "observation" and "action_scaling" sections (JSON text of one object with
   /// those two keys) for a model trained on these settings: what uav-fusion-export writes, from
-  /// the run's own simulator config, and exactly what load() reads back.
-  static std::string sectionsJson(const LidarDownsamplerConfig& lidar,
+  /// the run's own simulator config, and exactly what load() reads back. The LiDAR shape is
+  /// [lidar_frames x num_bins] and observation.lidar_frames says how many scans that is.
+  static std::string sectionsJson(const LidarDownsamplerConfig& lidar, int lidar_frames,
                                   const DepthPreprocessorConfig& depth,
                                   const StateNormalization& state, double decision_period_s);
 
   /// Where this model's observation differs from the one built with these settings (the
   /// running simulator's or stack's): one "field: model X, running Y" entry per difference, with
   /// the manifest's JSON pointer as the field; empty when they agree.
-  std::vector<std::string> mismatches(const LidarDownsamplerConfig& lidar,
+  std::vector<std::string> mismatches(const LidarDownsamplerConfig& lidar, int lidar_frames,
                                       const DepthPreprocessorConfig& depth,
                                       const StateNormalization& state,
                                       double decision_period_s) const;
@@ -81,9 +85,10 @@ class Policy {
 
   /// Depth stack (frames x H x W, normalised) -> features (feature_dim floats).
   void encodeDepth(const float* stack, float* features) const;
-  /// Normalised lidar bins, depth features (ignored by LiDAR-only models; may be null then) and
-  /// normalised state -> deterministic action scaled to (v_max, w_max). Throws
-  /// std::runtime_error if the model returns a non-finite action.
+  /// Normalised lidar bins (manifest().lidarSize() floats: lidar_frames scans, oldest first), depth
+  /// features (ignored by LiDAR-only models; may be null then) and normalised state ->
+  /// deterministic action scaled to (v_max, w_max). Throws std::runtime_error if the model returns
+  /// a non-finite action.
   VelocityCommand act(const float* lidar, const float* depth_features, const float* state) const;
 
   const ModelManifest& manifest() const { return manifest_; }
