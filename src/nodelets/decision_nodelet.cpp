@@ -159,6 +159,7 @@ void DecisionNodelet::resetInputs(double back_s) {
   odom_.reset();
   tf_buffer_.clear();  // static transforms stay
   last_decision_stamp_ = status_stamp_ = episode_start_stamp_ = ros::Time();
+  restart_pending_ = true;
   publish({}, ros::Time::now(), true, 0.0, 0.0, 0.0, Clock::now());
 }
 
@@ -213,6 +214,11 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
                goal_.pose.position.y, &d.goal_distance_m, &d.goal_bearing_rad);
   d.v_mps = odom_->twist.twist.linear.x;
   d.w_radps = odom_->twist.twist.angular.z;
+  // episodeReady() made episode_start_stamp_ the start of the episode of these inputs
+  d.restart = restart_pending_ ||
+              (episode_sync_ && !timer_mode_ && episode_start_stamp_ != decided_episode_start_);
+  restart_pending_ = false;
+  decided_episode_start_ = episode_start_stamp_;
   const auto t1 = Clock::now();
   VelocityCommand c;
   try {

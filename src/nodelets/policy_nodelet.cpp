@@ -1,6 +1,9 @@
 // scan_128 + depth_features + odom + goal -> cmd_vel_raw: the TorchScript SAC-P actor
-// (core::Policy) on the observation the core normalises exactly as in training. Synchronisation,
-// the goal's frame, the watchdog and the stats are the shared DecisionNodelet's.
+// (core::Policy) on the observation the core normalises exactly as in training. For a model with
+// observation.lidar_frames K > 1 the LiDAR input is the K scans it decided on, oldest first, in
+// the core's LidarHistory (the simulator's observation keeps its history in one too), started
+// over on Decision::restart. Synchronisation, the goal's frame, the watchdog and the stats are
+// the shared DecisionNodelet's.
 #include <algorithm>
 #include <memory>
 #include <pluginlib/class_list_macros.hpp>
@@ -21,6 +24,8 @@ class PolicyNodelet : public DecisionNodelet {
     const ModelManifest& m = policy_->manifest();
     lidar_ = std::make_unique<LidarDownsampler>(m.lidar);
     lidar_norm_.assign(m.lidar.num_bins, 1.f);
+    history_ = std::make_unique<LidarHistory>(m.lidar.num_bins, m.lidar_frames);
+    lidar_in_.assign(m.lidarSize(), 1.f);
     Inputs in;
     in.num_bins = m.lidar.num_bins;
     in.bin0_start_rad = m.lidar.angle_min_rad;
@@ -34,25 +39,32 @@ class PolicyNodelet : public DecisionNodelet {
   }
 
   VelocityCommand decide(const Decision& d) override {
-    if (d.scan) lidar_->normalize(d.scan->ranges.data(), lidar_norm_.data());
+    if (d.restart) history_->reset();
+    if (d.scan) {
+      lidar_->normalize(d.scan->ranges.data(), lidar_norm_.data());
+      history_->push(lidar_norm_.data());
+      history_->write(lidar_in_.data());
+    }
     float state[kStateSize];
     normalizeState(policy_->manifest().state, d.goal_distance_m, d.goal_bearing_rad, d.v_mps,
                    d.w_radps, state);
-    return policy_->act(lidar_norm_.data(), d.features, state);
+    return policy_->act(lidar_in_.data(), d.features, state);
   }
 
   std::string describe() const override {
     const ModelManifest& m = policy_->manifest();
     char buf[256];
-    std::snprintf(buf, sizeof(buf), "model '%s' (%s, %s), v_max %.2f m/s, w_max %.2f rad/s",
-                  m.model_id.c_str(), m.algo.c_str(), m.sensors.c_str(), m.state.v_max_mps,
-                  m.state.w_max_radps);
+    std::snprintf(buf, sizeof(buf),
+                  "model '%s' (%s, %s, %d LiDAR frame(s)), v_max %.2f m/s, w_max %.2f rad/s",
+                  m.model_id.c_str(), m.algo.c_str(), m.sensors.c_str(), m.lidar_frames,
+                  m.state.v_max_mps, m.state.w_max_radps);
     return buf;
   }
 
   std::unique_ptr<Policy> policy_;
   std::unique_ptr<LidarDownsampler> lidar_;
-  std::vector<float> lidar_norm_;
+  std::unique_ptr<LidarHistory> history_;
+  std::vector<float> lidar_norm_, lidar_in_;  // the latest scan; the actor's LiDAR input
 };
 
 }  // namespace uav_fusion_nav

@@ -56,6 +56,11 @@ class DecisionNodelet : public nodelet::Nodelet {
     const sensor_msgs::LaserScan* scan = nullptr;
     const float* features = nullptr;
     double goal_distance_m = 0, goal_bearing_rad = 0, v_mps = 0, w_radps = 0;
+    /// The first decision since start-up, since time went back, or (episode_sync) of an
+    /// episode (EpisodeStatus step 0): a decider that keeps a history starts it over here, as
+    /// the simulator's observation does at reset. Without episode_sync (a real robot) episodes
+    /// are not seen: only start-up and time jumps.
+    bool restart = false;
   };
 
   /// Loads the model or planner from the private parameters; throws (after NODELET_FATAL) to
@@ -104,6 +109,8 @@ class DecisionNodelet : public nodelet::Nodelet {
   nav_msgs::OdometryConstPtr odom_;
   geometry_msgs::PoseStamped goal_;
   ros::Time last_decision_stamp_;
+  bool restart_pending_ = true;      // the next decision is a Decision::restart
+  ros::Time decided_episode_start_;  // episode_sync: the start of the last decision's episode
   ros::Time status_stamp_,
       episode_start_stamp_;  // episode_sync: latest status, its episode's start
   uint64_t decisions_ = 0;
