@@ -97,6 +97,7 @@ def test_every_shipped_config_loads_and_its_sim_overrides_parse_in_the_simulator
     merged = merged_sim_config(tcfg)
     parsed = sim.parse_sim_config(yaml.safe_dump(merged))  # the C++ parser refuses unknown keys
     assert parsed.max_decisions == merged["episode"]["max_decisions"]
+    assert parsed.lidar_frames == merged["observation"].get("lidar_frames", 1)
 
 
 def test_merged_sim_config_refuses_a_misspelt_override():

@@ -175,6 +175,58 @@ def test_observation_shapes_follow_the_config(custom_config: Path) -> None:
     assert obs["depth"].shape == (2, 2, 24, 32)
 
 
+@pytest.fixture(scope="module")
+def history_config(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The shipped sim config with a LiDAR history of three scans."""
+    data = yaml.safe_load(paths.default_sim_config().read_text())
+    data["observation"]["lidar_frames"] = 3
+    path = tmp_path_factory.mktemp("config") / "sim_history.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_lidar_history_widens_the_lidar_observation_oldest_scan_first(
+    history_config: Path,
+) -> None:
+    cfg = sim.load_sim_config(str(history_config))
+    assert (cfg.lidar_frames, cfg.lidar_bins, cfg.lidar_size) == (3, 128, 384)
+    env3, env1 = UavFusionNavEnv(config=history_config), UavFusionNavEnv()
+    assert env3.observation_space["lidar"].shape == (384,)
+    assert env1.observation_space["lidar"].shape == (128,)  # the default: one scan
+    o3, _ = env3.reset(seed=5)
+    o1, _ = env1.reset(seed=5)
+    assert env3.observation_space.contains(o3)
+    scans = [o1["lidar"]]  # the one-scan env's observations are the history's frames
+    for t in range(5):
+        want = np.concatenate([scans[max(0, len(scans) - 3 + k)] for k in range(3)])
+        assert np.array_equal(o3["lidar"], want), f"decision {t}"
+        assert np.array_equal(o3["depth"], o1["depth"]) and np.array_equal(o3["state"], o1["state"])
+        a = np.array([0.8, 0.3 * (-1) ** t], np.float32)
+        o3, *_ = env3.step(a)
+        o1, *_ = env1.step(a)
+        scans.append(o1["lidar"])
+    assert not np.array_equal(o3["lidar"][:128], o3["lidar"][256:])  # the UAV moved
+    vec = UavFusionNavVecEnv(2, config=history_config, sensors="lidar")
+    obs, _ = vec.reset(seed=5)
+    assert obs["lidar"].shape == (2, 384) and vec.batch.final_lidar.shape == (2, 384)
+    assert vec.observation_space.contains(obs)
+
+
+def test_planners_plan_on_the_newest_scan_of_a_lidar_history(history_config: Path) -> None:
+    planners = str(paths.repo_root() / "config/planners.yaml")
+    one = sim.load_sim_config(str(paths.default_sim_config()))
+    three = sim.load_sim_config(str(history_config))
+    rng = np.random.default_rng(0)
+    scans = rng.uniform(0.05, 1.0, (4, 3, 128)).astype(np.float32)
+    state = rng.uniform(0, 1, (4, 5)).astype(np.float32)
+    for kind in ("apf", "dwa"):
+        want = sim.Planner(kind, planners, one).act(scans[:, 2], state)
+        got = sim.Planner(kind, planners, three).act(scans.reshape(4, 384), state)
+        np.testing.assert_array_equal(got, want, err_msg=kind)
+        with pytest.raises(ValueError, match="384"):
+            sim.Planner(kind, planners, three).act(scans[:, 2], state)
+
+
 @pytest.mark.parametrize("bad", ["camera", "FUSION", "", None])
 def test_invalid_sensors_raise(bad: object) -> None:
     for make in (lambda: UavFusionNavEnv(sensors=bad), lambda: UavFusionNavVecEnv(2, sensors=bad)):

@@ -639,3 +639,89 @@ def test_forward_only_export_round_trip(tmp_path):
         want = actor.deterministic(obs)
     torch.testing.assert_close(got, want, atol=1e-6, rtol=0)
     assert bool((got[:, 0] == 0).all()) and bool((got[:, 1].abs() < 1).all())
+
+
+def _lidar_encoder_before_frames(enc, lidar):
+    """The LiDAR branch as it was before the LiDAR history (one scan per row), on ``enc``'s
+    weights: the reference that ``frames = 1`` must reproduce bit for bit."""
+    from uav_fusion_nav_trainer.networks import bin_offsets, free_travel
+
+    channels = [lidar]
+    if enc.clearance > 0:
+        channels.append(free_travel(lidar, enc.clearance, *bin_offsets(lidar.shape[1])))
+    if enc.proximity > 0:
+        p = enc.proximity
+        channels += [torch.clamp(p / torch.clamp(c, min=1e-3), max=1.0) for c in channels]
+    return torch.relu(enc.fc(torch.cat(channels, dim=1)))
+
+
+@pytest.mark.parametrize("proximity,clearance", [(0.0, 0.0), (0.1, 0.0), (0.0, 0.1), (0.1, 0.1)])
+def test_lidar_frames_one_is_the_encoder_from_before_the_history(proximity, clearance):
+    from uav_fusion_nav_trainer.networks import LidarEncoder
+
+    torch.manual_seed(3)
+    enc = LidarEncoder(proximity=proximity, clearance=clearance, frames=1)
+    # the same parameters as before: one fc of 128 x channels inputs, the same state dict keys
+    channels = (2 if proximity > 0 else 1) * (2 if clearance > 0 else 1)
+    assert enc.fc.in_features == 128 * channels
+    assert list(enc.state_dict()) == ["fc.weight", "fc.bias"]
+    lidar = 0.05 + 0.95 * torch.rand(5, 128)
+    assert torch.equal(enc(lidar), _lidar_encoder_before_frames(enc, lidar))
+    # an actor's state dict from before the history loads strictly into a frames = 1 actor
+    old = Actor("fusion", True, lidar_proximity=proximity, lidar_clearance=clearance)
+    new = Actor(
+        "fusion", True, lidar_proximity=proximity, lidar_clearance=clearance, lidar_frames=1
+    )
+    new.load_state_dict(old.state_dict())
+    obs = make_obs(4, depth_features=True)
+    assert torch.equal(new.deterministic(obs), old.deterministic(obs))
+
+
+def test_lidar_frames_three_shapes_per_frame_features_and_frame_order():
+    from uav_fusion_nav_trainer.networks import (
+        LidarEncoder,
+        bin_offsets,
+        free_travel,
+        lidar_free_travel,
+    )
+
+    torch.manual_seed(4)
+    enc = LidarEncoder(proximity=0.1, clearance=0.1, frames=3)
+    assert enc.fc.in_features == 3 * 4 * 128  # one linear layer over all frames' channels
+    frames = [0.05 + 0.95 * torch.rand(2, 128) for _ in range(3)]
+    lidar = torch.cat(frames, dim=1)  # [B, 384], oldest first
+    out = enc(lidar)
+    assert out.shape == (2, 128)
+    # free travel is per scan (a bin of scan 1 never closes a ray of scan 0), and the cached
+    # channel is that per-scan one
+    free = lidar_free_travel(lidar, 0.1, 3, *bin_offsets(128))
+    for k in range(3):
+        want = free_travel(frames[k], 0.1, *bin_offsets(128))
+        torch.testing.assert_close(free[:, 128 * k : 128 * (k + 1)], want, rtol=0, atol=0)
+    assert torch.equal(enc(lidar, free), out)
+    # frame k's channels meet frame k's columns of the fc: scan 0 and scan 2 exchanged is
+    # another input (the network sees the order, i.e. the motion)
+    swapped = torch.cat([frames[2], frames[1], frames[0]], dim=1)
+    assert not torch.allclose(enc(swapped), out)
+    with pytest.raises(RuntimeError):  # one scan where three are expected: no silent reshape
+        enc(torch.rand(2, 128))
+    with pytest.raises(ValueError, match="frames"):
+        LidarEncoder(frames=0)
+
+
+def test_lidar_history_actor_and_critic_export_with_three_frame_inputs(tmp_path):
+    torch.manual_seed(5)
+    actor = Actor("fusion", True, lidar_proximity=0.1, lidar_clearance=0.1, lidar_frames=3)
+    critic = Critic("fusion", True, lidar_proximity=0.1, lidar_clearance=0.1, lidar_frames=3)
+    obs = make_obs(4, depth_features=True)
+    obs["lidar"] = torch.rand(4, 3 * 128)
+    a, logp, _ = actor(obs)
+    q1, q2 = critic(obs, a)
+    assert a.shape == (4, 2) and logp.shape == (4,) and q1.shape == q2.shape == (4,)
+    exp = to_torchscript(ExportableActor(actor, "depth_features"), freeze=True)
+    exp.save(str(tmp_path / "actor.pt"))
+    loaded = torch.jit.load(str(tmp_path / "actor.pt"))
+    want = actor.deterministic(obs)
+    got = loaded(obs["lidar"], obs["depth_features"], obs["state"])
+    torch.testing.assert_close(got, want, rtol=0, atol=1e-6)
+    assert loaded(obs["lidar"][:1], obs["depth_features"][:1], obs["state"][:1]).shape == (1, 2)

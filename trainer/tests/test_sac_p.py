@@ -521,3 +521,61 @@ train: {num_envs: 4, total_steps: 200, learning_starts: 64, updates_per_step: 0.
     assert size + waiting.sum() == 200 and waiting.max() <= 2
     k = buf["nsteps"][:size]
     assert set(np.unique(k)) <= {1, 2, 3} and (k == 3).mean() > 0.8
+
+
+def test_lidar_history_run_trains_on_three_scans_and_exports_them(tmp_path):
+    """sim_overrides' observation.lidar_frames reaches the networks, the replay buffer (free
+    travel cached per scan) and the export (manifest written by the C++ writer; the actor takes
+    [1, 3 x 128])."""
+    from uav_fusion_nav_trainer.export import export_models
+    from uav_fusion_nav_trainer.networks import bin_offsets, lidar_free_travel
+
+    proc, out = _train_lidar(
+        tmp_path,
+        """
+algo: sacp
+sac: {batch_size: 16, buffer_size: 1000, hidden: [32, 32], lidar_proximity: 0.1,
+      lidar_clearance: 0.1}
+train: {scenario: broad/clutter, num_envs: 4, total_steps: 240, learning_starts: 64,
+        updates_per_step: 0.25, eval_every: 100000, eval_episodes: 4, checkpoint_every: 240,
+        log_every: 120, sim_overrides: {observation: {lidar_frames: 3}}}
+""",
+        "--seed",
+        "3",
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    buf = _replay(out)
+    lidar = torch.from_numpy(buf["obs"]["lidar"][:240])
+    assert lidar.shape == (240, 384)
+    # next_obs is the same episode's next observation (a finished episode's final one): the
+    # newest scan of obs is the middle one of next_obs, in every transition
+    nxt = torch.from_numpy(buf["next_obs"]["lidar"][:240])
+    assert torch.equal(nxt[:, 128:256], lidar[:, 256:])
+    assert not torch.equal(nxt[:, 256:], lidar[:, 256:])  # and a new scan came in
+    cached = torch.from_numpy(buf["obs"]["lidar_free"][:240])
+    torch.testing.assert_close(cached, lidar_free_travel(lidar, 0.1, 3, *bin_offsets(128)))
+    m = export_models(out, tmp_path / "model")
+    assert m["observation"]["lidar_frames"] == 3
+    assert m["observation"]["lidar"]["shape"] == [384]
+    assert m["inputs"]["actor"][0] == {"name": "lidar", "shape": [-1, 384]}
+    actor = torch.jit.load(str(tmp_path / "model" / "actor.pt"))
+    assert actor(torch.rand(1, 384), torch.rand(1, 128), torch.rand(1, 5)).shape == (1, 2)
+    with pytest.raises(RuntimeError):
+        actor(torch.rand(1, 128), torch.rand(1, 128), torch.rand(1, 5))
+
+
+def test_lidar_history_is_refused_for_algorithms_without_it():
+    from uav_fusion_nav_trainer.learners import build_learner, replay_spec
+    from uav_fusion_nav_trainer.td3 import TD3Config
+    from uav_fusion_nav_trainer.train import TrainConfig
+
+    with pytest.raises(ValueError, match="lidar_frames 3"):
+        build_learner(
+            "td3",
+            TD3Config(),
+            TrainConfig(),
+            "lidar",
+            replay_spec("lidar", False, False, 384),
+            0,
+            3,
+        )

@@ -2,11 +2,12 @@
 
     uav-fusion-export --run runs/sacp_s0 --out models/sacp_fusion
 
-Writes ``actor.pt`` (``forward(lidar [B,128], depth_features [B,128], state [B,5]) -> action
-[B,2]`` in [-1, 1], ``clamp(g tanh(mean), -1, 1)`` with the run's ``agent.action_gain`` g, 1 if
-absent; scale by ``action_scaling``), ``depth_encoder.pt`` (``forward(depth [B,4,64,64]) ->
-[B,128]`` standardised features, the encoder's ``feature_mean``/``feature_std`` baked in, for
-fusion and depth-only models) and ``manifest.json``: model kind,
+Writes ``actor.pt`` (``forward(lidar [B,K*128], depth_features [B,128], state [B,5]) -> action
+[B,2]`` in [-1, 1]; K is the run's ``observation.lidar_frames``, the K latest scans oldest first;
+``clamp(g tanh(mean), -1, 1)`` with the run's ``agent.action_gain`` g, 1 if absent; scale by
+``action_scaling``), ``depth_encoder.pt`` (``forward(depth [B,4,64,64]) -> [B,128]``
+standardised features, the encoder's ``feature_mean``/``feature_std`` baked in, for fusion and
+depth-only models) and ``manifest.json``: model kind,
 inputs and outputs with shapes, the observation layout and normalisation ranges and the action
 scaling (written by the C++ core from the run's own sim.yaml, overrides applied: the sections the
 nodelets read back), versions and the hash of the training config.
@@ -101,6 +102,12 @@ def export_models(
     sensors = cfg["sensors"]
     agent_cfg = cfg.get("agent", cfg.get("sac"))
     hidden = tuple(agent_cfg["hidden"])
+    # The run's own simulator config (overrides applied) unless one is given: its observation is
+    # the one the model was trained on (the LiDAR history's frames included).
+    if sim_config is None:
+        sim_config = run / "sim.yaml" if (run / "sim.yaml").exists() else default_sim_config()
+    sections = manifest_sections(sim_config)
+    lidar_frames = int(sections["observation"]["lidar_frames"])
     # TD3 and DDPG have a deterministic actor; SAC-P, SAC and PPO the squashed Gaussian (with
     # SAC-P's action gain; runs from before it, and PPO, have none: gain 1, plain tanh).
     if cfg["algo"] in ("td3", "ddpg"):
@@ -114,15 +121,13 @@ def export_models(
             lidar_proximity=float(agent_cfg.get("lidar_proximity", 0.0)),
             lidar_clearance=float(agent_cfg.get("lidar_clearance", 0.0)),
             forward_only=bool(agent_cfg.get("forward_only", False)),
+            lidar_frames=lidar_frames,
         )
+    if lidar_frames != 1 and cfg["algo"] in ("td3", "ddpg"):
+        raise ValueError(f"{run}: a {cfg['algo']} actor has no LiDAR history (lidar_frames 1)")
     actor.load_state_dict(_actor_state(run, from_checkpoint, best))
     out.mkdir(parents=True, exist_ok=True)
-    # The run's own simulator config (overrides applied) unless one is given: its observation is
-    # the one the model was trained on.
-    if sim_config is None:
-        sim_config = run / "sim.yaml" if (run / "sim.yaml").exists() else default_sim_config()
-    sections = manifest_sections(sim_config)
-    bins = sections["observation"]["lidar"]["shape"][0]
+    bins = sections["observation"]["lidar"]["shape"][0]  # lidar_frames x bins of a scan
     depth_shape = sections["observation"]["depth"]["shape"]
     b = 2
     lidar, feats = torch.rand(b, bins), torch.rand(b, FEATURE_DIM)

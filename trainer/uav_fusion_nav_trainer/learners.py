@@ -190,13 +190,16 @@ class OnPolicyLearner:
         self.rollout.t = 0
 
 
-def replay_spec(sensors: str, depth_features: bool, lidar_free: bool) -> dict[str, FieldSpec]:
+def replay_spec(
+    sensors: str, depth_features: bool, lidar_free: bool, lidar_size: int = 128
+) -> dict[str, FieldSpec]:
     """The observation fields a learner stores: the frozen CNN's ``depth_features`` where the
-    run has an encoder, ``lidar`` unless depth-only, the cached ``lidar_free`` with a LiDAR
-    clearance (:class:`~uav_fusion_nav_trainer.train.FeatureObs` says which)."""
+    run has an encoder, ``lidar`` (``lidar_size``: the sim config's ``lidar_size``, frames x
+    bins) unless depth-only, the cached ``lidar_free`` with a LiDAR clearance
+    (:class:`~uav_fusion_nav_trainer.train.FeatureObs` says which)."""
     spec = {
         k: v
-        for k, v in default_obs_spec(depth_features=True).items()
+        for k, v in default_obs_spec(depth_features=True, lidar_dim=lidar_size).items()
         if k != "depth_features" or depth_features
     }
     if sensors == "depth":
@@ -213,14 +216,21 @@ def build_learner(
     sensors: str,
     spec: dict[str, FieldSpec],
     seed: int,
+    lidar_frames: int = 1,
 ) -> tuple[SACP | TD3 | PPO, OffPolicyLearner | OnPolicyLearner]:
     """The agent of ``algo`` (on depth features) and its learner: PPO's rollout of ``spec``'s
-    shapes, or the replay buffer of ``spec`` (prioritized for SAC-P, uniform for SAC, TD3, DDPG)."""
+    shapes, or the replay buffer of ``spec`` (prioritized for SAC-P, uniform for SAC, TD3, DDPG).
+    ``lidar_frames`` (the sim config's ``observation.lidar_frames``): SAC-P and SAC only."""
+    if lidar_frames != 1 and algo not in ("sacp", "sac"):
+        raise ValueError(
+            f"observation.lidar_frames {lidar_frames}: the LiDAR history is built for sacp and "
+            f"sac only, not {algo}"
+        )
     if algo == "ppo":
         agent = PPO(agent_cfg, sensors, depth_features=True)
         return agent, OnPolicyLearner(agent, {k: v.shape for k, v in spec.items()}, tcfg.num_envs)
     if algo in ("sacp", "sac"):
-        agent = SACP(agent_cfg, sensors, depth_features=True)
+        agent = SACP(agent_cfg, sensors, depth_features=True, lidar_frames=lidar_frames)
         prioritized = agent_cfg.prioritized
     else:
         agent = TD3(agent_cfg, sensors, depth_features=True)

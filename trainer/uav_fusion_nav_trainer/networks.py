@@ -5,7 +5,8 @@ Observation (a dict of float32 tensors, batch first):
 - ``"depth"``: ``[B, 4, 64, 64]``, four consecutive normalised depth frames, or
   ``"depth_features"``: ``[B, 128]``, the output of a frozen :class:`DepthEncoder` (linear
   features standardised per unit by the encoder's ``feature_mean``/``feature_std`` buffers);
-- ``"lidar"``: ``[B, 128]`` down-sampled, normalised ranges;
+- ``"lidar"``: ``[B, 128]`` down-sampled, normalised ranges (``[B, K * 128]`` with K LiDAR
+  frames, ``observation.lidar_frames`` of the sim config: the K latest scans, oldest first);
 - ``"state"``: ``[B, 5]`` = ``[d, sin(theta_diff), cos(theta_diff), v, w]``.
 
 :class:`FusionEncoder` maps each branch to 128 features and concatenates them in the fixed order
@@ -51,6 +52,7 @@ __all__ = [
     "StateEncoder",
     "ValueFunction",
     "count_parameters",
+    "lidar_free_travel",
     "mlp",
     "soft_update",
     "squash_action",
@@ -241,6 +243,22 @@ def free_travel(
     return torch.clamp(travel.min(dim=1).values, max=1.0)
 
 
+def lidar_free_travel(
+    lidar: torch.Tensor,
+    clearance: float,
+    frames: int,
+    cos_delta: torch.Tensor,
+    sin_delta: torch.Tensor,
+) -> torch.Tensor:
+    """:func:`free_travel` of each of ``frames`` scans: ``[B, K * N]`` (K scans of N bins,
+    oldest first) -> ``[B, K * N]``, computed on ``[B * K, N]`` (frames = 1: :func:`free_travel`
+    itself)."""
+    b = lidar.shape[0]
+    n = cos_delta.shape[0]
+    free = free_travel(lidar.reshape(b * frames, n), clearance, cos_delta, sin_delta)
+    return free.reshape(b, frames * n)
+
+
 class LidarEncoder(nn.Module):
     """FC 128 -> 128 + ReLU over the down-sampled LiDAR ranges (the paper's).
 
@@ -258,6 +276,13 @@ class LidarEncoder(nn.Module):
       (asin(1 / 3) = 19.5 deg either side at 3 m), and a gap narrower than twice the clearance
       closes; with ``proximity`` the free travel gets its proximity channel too. The returns are
       a min per bin, so this is exact up to the bin width (2.8 deg).
+
+    **LiDAR history** (``frames`` K > 1; ``observation.lidar_frames`` of the sim config): the
+    input is ``[B, K * in_dim]``, the K latest scans oldest first. The per-bin channels above are
+    computed per scan (``[B, K * N] -> [B * K, N]``), then one linear layer reads all of them
+    (frame-major: scan 0's channels, then scan 1's, ...), so the network can compare scans (motion,
+    closing speed). ``frames = 1`` is the module above exactly: same parameters, same state
+    dict, same outputs.
     """
 
     def __init__(
@@ -266,36 +291,47 @@ class LidarEncoder(nn.Module):
         out_dim: int = FEATURE_DIM,
         proximity: float = 0.0,
         clearance: float = 0.0,
+        frames: int = 1,
     ) -> None:
-        """One linear layer ``in_dim x channels -> out_dim``."""
+        """One linear layer ``frames x in_dim x channels -> out_dim`` (``in_dim``: bins of a
+        scan)."""
         super().__init__()
         for name, v in (("proximity", proximity), ("clearance", clearance)):
             if not (math.isfinite(v) and v >= 0.0):
                 raise ValueError(f"lidar {name} must be finite and >= 0, got {v!r}")
+        if not (isinstance(frames, int) and 1 <= frames <= 16):
+            raise ValueError(f"lidar frames must be an int in [1, 16], got {frames!r}")
         self.proximity = float(proximity)
         self.clearance = float(clearance)
+        self.in_dim = int(in_dim)
+        self.frames = int(frames)
         cos_delta, sin_delta = bin_offsets(in_dim)
         self.register_buffer("cos_delta", cos_delta, persistent=False)  # not in the state dict
         self.register_buffer("sin_delta", sin_delta, persistent=False)
         per_range = 2 if proximity > 0 else 1
-        self.fc = nn.Linear(in_dim * per_range * (2 if clearance > 0 else 1), out_dim)
+        self.fc = nn.Linear(frames * in_dim * per_range * (2 if clearance > 0 else 1), out_dim)
 
     def forward(
         self,
         lidar: torch.Tensor,
         free: Optional[torch.Tensor] = None,  # noqa: UP007 (TorchScript reads no X | None)
     ) -> torch.Tensor:
-        """``[B, 128]`` -> ``[B, 128]``; ``free``: :func:`free_travel` of ``lidar`` if already
-        computed (the trainer caches it in the replay buffer), else computed here."""
-        channels = [lidar]
+        """``[B, K * 128]`` -> ``[B, 128]``; ``free``: :func:`lidar_free_travel` of ``lidar`` if
+        already computed (the trainer caches it in the replay buffer), else computed here."""
+        b = lidar.shape[0]
+        x = lidar.reshape(b * self.frames, self.in_dim)  # one row per scan
+        channels = [x]
         if self.clearance > 0:
             if free is None:
-                free = free_travel(lidar, self.clearance, self.cos_delta, self.sin_delta)
-            channels.append(free)
+                f = free_travel(x, self.clearance, self.cos_delta, self.sin_delta)
+            else:
+                f = free.reshape(b * self.frames, self.in_dim)
+            channels.append(f)
         if self.proximity > 0:
             p = self.proximity
             channels += [torch.clamp(p / torch.clamp(c, min=1e-3), max=1.0) for c in channels]
-        return F.relu(self.fc(torch.cat(channels, dim=1)))
+        h = torch.cat(channels, dim=1)  # [B * K, N * channels]
+        return F.relu(self.fc(h.reshape(b, self.frames * h.shape[1])))
 
 
 class StateEncoder(nn.Module):
@@ -318,6 +354,7 @@ class FusionEncoder(nn.Module):
     ``"lidar"`` (lidar + state, 256). ``depth_features=True``: the depth input is already the
     128-d output of a pre-trained, frozen :class:`DepthEncoder` (read from key
     ``"depth_features"``, e.g. cached in the replay buffer) and the depth branch is the identity.
+    ``lidar_frames``: scans in the ``"lidar"`` input (:class:`LidarEncoder`'s ``frames``).
     """
 
     def __init__(
@@ -330,9 +367,10 @@ class FusionEncoder(nn.Module):
         feature_dim: int = FEATURE_DIM,
         lidar_proximity: float = 0.0,
         lidar_clearance: float = 0.0,
+        lidar_frames: int = 1,
     ) -> None:
-        """Build the branches that ``sensors`` selects (``lidar_proximity``, ``lidar_clearance``:
-        see :class:`LidarEncoder`)."""
+        """Build the branches that ``sensors`` selects (``lidar_proximity``, ``lidar_clearance``,
+        ``lidar_frames``: see :class:`LidarEncoder`)."""
         super().__init__()
         if sensors not in SENSORS:
             raise ValueError(f"sensors must be one of {SENSORS}, got {sensors!r}")
@@ -340,7 +378,7 @@ class FusionEncoder(nn.Module):
         self.depth_features = bool(depth_features)
         self.depth_key = "depth_features" if depth_features else "depth"
         self.lidar: LidarEncoder | None = (
-            LidarEncoder(lidar_dim, feature_dim, lidar_proximity, lidar_clearance)
+            LidarEncoder(lidar_dim, feature_dim, lidar_proximity, lidar_clearance, lidar_frames)
             if sensors in ("fusion", "lidar")
             else None
         )
@@ -440,11 +478,13 @@ class Actor(nn.Module):
         lidar_proximity: float = 0.0,
         lidar_clearance: float = 0.0,
         forward_only: bool = False,
+        lidar_frames: int = 1,
     ) -> None:
         """Build the encoder (see :class:`FusionEncoder`) and the policy MLP.
 
         ``action_gain``: the gain ``g >= 1`` of the class docstring (1.0: plain tanh).
-        ``lidar_proximity``, ``lidar_clearance``: see :class:`LidarEncoder` (0: the paper's).
+        ``lidar_proximity``, ``lidar_clearance``, ``lidar_frames``: see :class:`LidarEncoder`
+        (0, 0, 1: the paper's).
         ``forward_only``: speeds in [0, 1] (class docstring; False: [-1, 1], the paper's).
         """
         super().__init__()
@@ -455,6 +495,7 @@ class Actor(nn.Module):
             depth_features,
             lidar_proximity=lidar_proximity,
             lidar_clearance=lidar_clearance,
+            lidar_frames=lidar_frames,
         )
         self.trunk = mlp(self.encoder.out_dim, hidden)
         self.mean_head = nn.Linear(hidden[-1], action_dim)
@@ -549,6 +590,7 @@ class Critic(nn.Module):
         hidden: tuple[int, ...] = (256, 256),
         lidar_proximity: float = 0.0,
         lidar_clearance: float = 0.0,
+        lidar_frames: int = 1,
     ) -> None:
         """Build the encoder (see :class:`FusionEncoder`) and the two Q heads."""
         super().__init__()
@@ -557,6 +599,7 @@ class Critic(nn.Module):
             depth_features,
             lidar_proximity=lidar_proximity,
             lidar_clearance=lidar_clearance,
+            lidar_frames=lidar_frames,
         )
         in_dim = self.encoder.out_dim + action_dim
         self.q1_head = mlp(in_dim, hidden, 1)
@@ -602,7 +645,8 @@ class ExportableActor(nn.Module):
     [0, 1] for a ``forward_only`` actor, i.e. exactly ``actor.deterministic``; gain and mapping
     are constants of the frozen TorchScript graph.
 
-    ``forward(lidar [B, 128], depth, state [B, 5]) -> [B, 2]``. ``depth`` is the stack
+    ``forward(lidar [B, K * 128], depth, state [B, 5]) -> [B, 2]`` (K: the actor's LiDAR
+    frames, 1 by default). ``depth`` is the stack
     ``[B, 4, 64, 64]`` when ``depth_input == "depth"``, or ``[B, 128]`` depth features when
     ``depth_input == "depth_features"``. Exporting an end-to-end actor with
     ``depth_input="depth_features"`` drops its CNN: pair it with

@@ -83,12 +83,19 @@ class SACP:
     """Networks, optimisers and the update of SAC-P (see the module docstring)."""
 
     def __init__(
-        self, cfg: SACPConfig, sensors: str = "fusion", depth_features: bool = True
+        self,
+        cfg: SACPConfig,
+        sensors: str = "fusion",
+        depth_features: bool = True,
+        lidar_frames: int = 1,
     ) -> None:
-        """Build actor, twin critic, target critic and the learned temperature."""
+        """Build actor, twin critic, target critic and the learned temperature. ``lidar_frames``:
+        scans in the LiDAR observation (the sim config's ``observation.lidar_frames``, not a
+        hyper-parameter of this section: the observation is the simulator's)."""
         self.cfg = cfg
         self.sensors = sensors
         self.depth_features = depth_features
+        self.lidar_frames = lidar_frames
         hidden = tuple(cfg.hidden)
         self.actor = Actor(
             sensors,
@@ -99,9 +106,16 @@ class SACP:
             cfg.lidar_proximity,
             cfg.lidar_clearance,
             cfg.forward_only,
+            lidar_frames,
         )
         self.critic = Critic(
-            sensors, depth_features, ACTION_DIM, hidden, cfg.lidar_proximity, cfg.lidar_clearance
+            sensors,
+            depth_features,
+            ACTION_DIM,
+            hidden,
+            cfg.lidar_proximity,
+            cfg.lidar_clearance,
+            lidar_frames,
         )
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = torch.tensor(float(np.log(cfg.init_alpha)), requires_grad=True)

@@ -46,7 +46,7 @@ from .learners import (
     replay_spec,
     uses_oracle_warmup,
 )
-from .networks import DepthEncoder, bin_offsets, free_travel
+from .networks import DepthEncoder, bin_offsets, lidar_free_travel
 from .paths import default_sim_config
 from .ppo import PPO, PPOConfig
 from .runlog import RunLog, TrainStats
@@ -159,16 +159,31 @@ def merged_sim_config(tcfg: TrainConfig) -> dict:
     return sim_cfg
 
 
+def sim_lidar_layout(sim_config: str | Path) -> tuple[int, int]:
+    """``(lidar_frames, lidar_size)`` of a sim config file, as the C++ parser reads it."""
+    import uav_fusion_nav_sim as sim
+
+    c = sim.load_sim_config(str(sim_config))
+    return int(c.lidar_frames), int(c.lidar_size)
+
+
 class FeatureObs:
     """Env observation -> the agent's observation (depth stack replaced by frozen CNN features;
     with a LiDAR clearance, the bins' free travel computed once here and cached in the replay
-    buffer as ``lidar_free`` instead of in every forward pass of an update)."""
+    buffer as ``lidar_free`` instead of in every forward pass of an update; per scan with
+    ``lidar_frames`` > 1)."""
 
     def __init__(
-        self, encoder: DepthEncoder | None, sensors: str, lidar_clearance: float = 0.0
+        self,
+        encoder: DepthEncoder | None,
+        sensors: str,
+        lidar_clearance: float = 0.0,
+        lidar_frames: int = 1,
     ) -> None:
-        """``encoder`` is None for LiDAR-only agents."""
+        """``encoder`` is None for LiDAR-only agents; ``lidar_frames``: scans in the LiDAR
+        observation (the sim config's ``observation.lidar_frames``)."""
         self.sensors = sensors
+        self.lidar_frames = lidar_frames
         self.lidar_clearance = lidar_clearance if sensors in ("fusion", "lidar") else 0.0
         self.encoder = None
         if encoder is not None and sensors in ("fusion", "depth"):
@@ -182,8 +197,9 @@ class FeatureObs:
             out["depth_features"] = self.encoder(torch.from_numpy(obs["depth"])).numpy()
         if self.lidar_clearance > 0:
             lidar = torch.from_numpy(obs["lidar"])
-            tables = bin_offsets(lidar.shape[1])
-            out["lidar_free"] = free_travel(lidar, self.lidar_clearance, *tables).numpy()
+            k = self.lidar_frames
+            tables = bin_offsets(lidar.shape[1] // k)
+            out["lidar_free"] = lidar_free_travel(lidar, self.lidar_clearance, k, *tables).numpy()
         return out
 
     def final(self, fnext: dict[str, np.ndarray], info: dict[str, Any]) -> dict[str, np.ndarray]:
@@ -283,9 +299,15 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     tcfg.sim_config = run.write_sim_config(merged_sim_config(tcfg))
     encoder = depth_encoder(args.sensors, enc_cfg, args.encoder, run.out, args.seed, args.quiet)
     lidar_clearance = float(getattr(agent_cfg, "lidar_clearance", 0.0))
-    features = FeatureObs(encoder, args.sensors, lidar_clearance)
-    spec = replay_spec(args.sensors, features.encoder is not None, features.lidar_clearance > 0)
-    agent, learner = build_learner(algo, agent_cfg, tcfg, args.sensors, spec, args.seed)
+    # the observation's LiDAR history is the simulator's (sim_overrides: observation.lidar_frames)
+    lidar_frames, lidar_size = sim_lidar_layout(tcfg.sim_config)
+    features = FeatureObs(encoder, args.sensors, lidar_clearance, lidar_frames)
+    spec = replay_spec(
+        args.sensors, features.encoder is not None, features.lidar_clearance > 0, lidar_size
+    )
+    agent, learner = build_learner(
+        algo, agent_cfg, tcfg, args.sensors, spec, args.seed, lidar_frames
+    )
     step, stats = 0, TrainStats()
     if args.resume and (ck := run.load_checkpoint(learner)) is not None:
         step, rng, stats = ck["step"], ck["rng"], TrainStats(ck["episodes"], ck["history"])
