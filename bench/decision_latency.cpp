@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   Rng rng(1);
   std::vector<float> depth(static_cast<size_t>(m.depth.frames) * m.depth.out_height *
                            m.depth.out_width);
-  std::vector<float> lidar(m.lidar.num_bins), feats(m.feature_dim), state(5);
+  std::vector<float> lidar(m.lidarSize()), feats(m.feature_dim), state(5);  // all LiDAR frames
   for (float& x : depth) x = static_cast<float>(rng.uniform());
   for (float& x : lidar) x = static_cast<float>(rng.uniform());
   for (float& x : state) x = static_cast<float>(rng.uniform());

@@ -429,7 +429,6 @@ TEST(Config, BadScenarioFileNamesFileFieldAndValue) {
   }
 }
 
-
 /// FNV-1a over the bytes of `v` (pins a float sequence bit for bit).
 uint64_t fnv1a(const std::vector<float>& v) {
   uint64_t h = 0xcbf29ce484222325ull;

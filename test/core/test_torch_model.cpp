@@ -114,10 +114,10 @@ TEST(TorchModel, WrittenSectionsAreWhatTheReaderReadsBack) {
       if (s.rfind(pointer + ": model ", 0) == 0) return true;
     return false;
   };
-  for (const char* p : {"/observation/lidar_frames", "/observation/lidar/shape/0",
-                        "/observation/lidar/max_range_m",
-                        "/observation/depth/shape/2", "/observation/state/distance_max_m",
-                        "/action_scaling/v_max_mps", "/observation/decision_period_s"}) {
+  for (const char* p :
+       {"/observation/lidar_frames", "/observation/lidar/shape/0", "/observation/lidar/max_range_m",
+        "/observation/depth/shape/2", "/observation/state/distance_max_m",
+        "/action_scaling/v_max_mps", "/observation/decision_period_s"}) {
     EXPECT_TRUE(named(p)) << p;
   }
 }
@@ -130,8 +130,8 @@ TEST(TorchModel, LidarFramesAloneDifferingIsAMismatchAndOldManifestsReadOneFrame
   EXPECT_TRUE(one.mismatches(c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(),
                              c.uav.decisionPeriod())
                   .empty());
-  const auto diff = one.mismatches(c.lidar_bins, 3, c.depth, c.stateNormalization(),
-                                   c.uav.decisionPeriod());
+  const auto diff =
+      one.mismatches(c.lidar_bins, 3, c.depth, c.stateNormalization(), c.uav.decisionPeriod());
   ASSERT_EQ(diff.size(), 2u);
   EXPECT_EQ(diff[0], "/observation/lidar_frames: model 1, running 3");
   EXPECT_EQ(diff[1], "/observation/lidar/shape/0: model 128, running 384");

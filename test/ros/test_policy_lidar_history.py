@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """rostest: the policy nodelet with a model on K = 3 LiDAR frames decides on the three scans it
 decided on, oldest first, as the simulator's observation stacks them: the first decision (and the
-first of each episode, and the first after time ran backwards) fills all three with its scan.
+first after time ran backwards, and with ~episode_sync the first of each episode) fills all three
+with its scan. Without episode_sync an episode start is not seen: the history goes on.
 
 Each decision is compared with the TorchScript actor on the concatenation of the scans the test
 expects; that the expectation is sharp is checked too (the reversed order, or a history that was
@@ -31,8 +32,10 @@ class PolicyLidarHistoryTest(PolicyHarness):
     @classmethod
     def setUpClass(cls):
         super().setUpClass()
+        cls.episode_sync = rospy.get_param("~episode_sync")
         cls.episode = rospy.Publisher("episode", EpisodeStatus, queue_size=10)
-        wait_connected(publishers=(cls.episode,), tick=lambda: cls.set_time(1.0))
+        if cls.episode_sync:  # without it the nodelet does not subscribe
+            wait_connected(publishers=(cls.episode,), tick=lambda: cls.set_time(1.0))
 
     status = PolicyEpisodeSyncTest.status
 
@@ -68,9 +71,12 @@ class PolicyLidarHistoryTest(PolicyHarness):
         self.assert_command(self.decide(2.2, 4, 3), self.want(2, 3, 4), (4, 3, 2), "decision 4")
 
     def test_2_an_episode_start_fills_the_history_with_its_first_scan(self):
-        # step 0 at t = 2.6: nothing of the last episode's scans (2, 3, 4) survives
-        self.assert_command(self.decide(2.6, 5, 0), self.want(5, 5, 5), (3, 4, 5), "first")
-        self.assert_command(self.decide(3.0, 6, 1), self.want(5, 5, 6), (4, 5, 6), "second")
+        # step 0 at t = 2.6: with episode_sync nothing of the last episode's scans (2, 3, 4)
+        # survives; without it the episode start is not seen
+        new, old = ((5, 5, 5), (3, 4, 5)) if self.episode_sync else ((3, 4, 5), (5, 5, 5))
+        self.assert_command(self.decide(2.6, 5, 0), self.want(*new), old, "first")
+        new, old = ((5, 5, 6), (4, 5, 6)) if self.episode_sync else ((4, 5, 6), (5, 5, 6))
+        self.assert_command(self.decide(3.0, 6, 1), self.want(*new), old, "second")
 
     def test_3_time_running_backwards_starts_the_history_over(self):
         # 1.5 s back (a looping bag, a restarted sim), mid-episode (step 7): the nodelet starts

@@ -688,13 +688,17 @@ def test_lidar_frames_three_shapes_per_frame_features_and_frame_order():
     torch.manual_seed(4)
     enc = LidarEncoder(proximity=0.1, clearance=0.1, frames=3)
     assert enc.fc.in_features == 3 * 4 * 128  # one linear layer over all frames' channels
-    frames = [0.05 + 0.95 * torch.rand(2, 128) for _ in range(3)]
+    # ranges beyond the clearance, a third of the bins empty: free travel varies per bin and scan
+    frames = [
+        torch.where(torch.rand(2, 128) < 0.3, 1.0, 0.3 + 0.7 * torch.rand(2, 128)) for _ in "abc"
+    ]
     lidar = torch.cat(frames, dim=1)  # [B, 384], oldest first
     out = enc(lidar)
     assert out.shape == (2, 128)
     # free travel is per scan (a bin of scan 1 never closes a ray of scan 0), and the cached
     # channel is that per-scan one
     free = lidar_free_travel(lidar, 0.1, 3, *bin_offsets(128))
+    assert 0.0 < float(free.min()) and float(free.std()) > 0.05  # not a degenerate input
     for k in range(3):
         want = free_travel(frames[k], 0.1, *bin_offsets(128))
         torch.testing.assert_close(free[:, 128 * k : 128 * (k + 1)], want, rtol=0, atol=0)
