@@ -69,3 +69,5 @@ reward:                       # paper Table 3
   geodesic_clearance_m: 0.8       # m, the geodesic field keeps this far from obstacles (< d_coll_m)
 observation:
   distance_max_m: 30.0
+  lidar_frames: 1             # scans in the LiDAR observation, oldest first, one per decision (1-16;
+                              # 1 = the paper's: the latest scan only); the manifest records it

@@ -10,7 +10,8 @@ Two environments share one observation and action convention:
 Observations
     A dict of float32 arrays in ``[0, 1]``, built by the simulator's one observation builder:
     ``"depth"`` (``SimConfig.depth_shape``, frames x height x width, 4 x 64 x 64 by default),
-    ``"lidar"`` (``SimConfig.lidar_size`` bins, 128 by default) and ``"state"``
+    ``"lidar"`` (``SimConfig.lidar_size`` values: 128 bins by default, K x 128 with the sim
+    config's ``observation.lidar_frames`` K, the last K scans oldest first) and ``"state"``
     (``STATE_SIZE`` = 5). The ``sensors`` argument selects the paper's ablation: ``"fusion"``
     (all three keys), ``"depth"`` (depth + state) or ``"lidar"`` (lidar + state).
 
