@@ -12,7 +12,8 @@ each the median of the samples in a window of 3 % of the run's episodes around i
 
 Run (workspace sourced; 10,000 episodes take a few hours on the idle 2-core machine):
     .venv/bin/python bench/soak.py --episodes 10000 --out /tmp/soak [--model models/sacp_fusion]
-        [--scenario training_broad] [--seed 0] [--sample-s 5] [--no-safety]
+        [--scenario training_broad] [--seed 0] [--sample-s 5] [--no-safety] [--config YAML]
+        [--perfect-sensing]
 """
 
 import argparse
@@ -25,9 +26,11 @@ from pathlib import Path
 from urllib.parse import urlparse
 
 import psutil
+import yaml
 from tqdm import tqdm
 
 from uav_fusion_nav_trainer.harness import private_master, sim_navigation_command
+from uav_fusion_nav_trainer.paths import default_sim_config
 
 ROLES = ("manager", "sim")  # the navigation stack's nodelet manager, the standalone sim nodelet
 
@@ -104,6 +107,15 @@ def main() -> int:
     p.add_argument("--sample-s", type=float, default=5.0, help="s of wall time between samples")
     p.add_argument("--warmup", type=int, default=None, help="episodes (default: 10 %% of the run)")
     p.add_argument("--no-safety", action="store_true", help="safety filter as pass-through")
+    p.add_argument(
+        "--config", type=Path, help="sim config of the sim and the stack (default config/sim.yaml)"
+    )
+    p.add_argument(
+        "--perfect-sensing",
+        action="store_true",
+        help="the config with LiDAR and depth noise 0 (OUT/sim_perfect_sensing.yaml): the safety "
+        "filter's guarantee holds for exact ranges, the sim's collision test reads the noisy ones",
+    )
     p.add_argument("--out", type=Path, required=True, help="output directory")
     args = p.parse_args()
     if args.episodes < 10 or args.sample_s <= 0:
@@ -112,6 +124,12 @@ def main() -> int:
     if not 0 <= warmup < args.episodes:
         p.error("--warmup must be in [0, episodes)")
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.perfect_sensing:
+        cfg = yaml.safe_load((args.config or default_sim_config()).read_text())
+        cfg["lidar"]["noise_std_m"] = 0.0
+        cfg["camera"]["noise_std_at_1m_m"] = 0.0
+        args.config = args.out / "sim_perfect_sensing.yaml"
+        args.config.write_text(yaml.safe_dump(cfg, sort_keys=False))
     log = args.out / "episodes.jsonl"
     log.unlink(missing_ok=True)
 
@@ -126,6 +144,7 @@ def main() -> int:
             args.out.resolve(),
             safety=not args.no_safety,
             model_dir=Path(args.model),
+            config=args.config,
         )
         proc = subprocess.Popen(cmd, env=env, stdout=launch_log, stderr=subprocess.STDOUT)
         bar = tqdm(total=args.episodes, unit="ep", desc="soak")

@@ -242,9 +242,11 @@ def sim_navigation_command(
     safety: bool,
     planner: str = "policy",
     model_dir: Path | None = None,
+    config: Path | None = None,
 ) -> list[str]:
     """``roslaunch`` of sim_navigation.launch (lockstep) on the master of ``port``: the sim's
-    episode log goes to ``log_dir``/episodes.jsonl."""
+    episode log goes to ``log_dir``/episodes.jsonl; ``config`` the sim config of the sim and the
+    stack (default the launch file's, config/sim.yaml)."""
     args = [
         "roslaunch",
         "-p",
@@ -261,6 +263,8 @@ def sim_navigation_command(
         args.append(f"planner:={planner}")
     if model_dir is not None:
         args.append(f"model_dir:={Path(model_dir).resolve()}")
+    if config is not None:
+        args.append(f"config:={Path(config).resolve()}")
     return args
 
 
