@@ -55,6 +55,7 @@ add_library(uav_fusion_nav_core
   src/core/apf_planner.cpp
   src/core/batch_simulator.cpp
   src/core/config_error.cpp
+  src/core/decider.cpp
   src/core/depth_preprocessor.cpp
   src/core/dwa_planner.cpp
   src/core/geometry.cpp
@@ -150,6 +151,7 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   catkin_add_gtest(test_core
     test/core/test_config_error.cpp
+    test/core/test_decider.cpp
     test/core/test_depth_preprocessor.cpp
     test/core/test_geometry.cpp
     test/core/test_lidar_downsampler.cpp

@@ -25,6 +25,15 @@ void normalizeState(const StateNormalization& n, double d_m, double theta_diff_r
   out[4] = unit(0.5 * (w_radps / n.w_max_radps + 1.0));
 }
 
+VelocityCommand actionToCommand(const StateNormalization& n, double a_v, double a_w) {
+  return {std::clamp(a_v, -1.0, 1.0) * n.v_max_mps, std::clamp(a_w, -1.0, 1.0) * n.w_max_radps};
+}
+
+void commandToAction(const StateNormalization& n, const VelocityCommand& c, float* action) {
+  action[0] = static_cast<float>(c.v_mps / n.v_max_mps);
+  action[1] = static_cast<float>(c.w_radps / n.w_max_radps);
+}
+
 void goalGeometry(double x_m, double y_m, double yaw_rad, double goal_x_m, double goal_y_m,
                   double* d_m, double* theta_diff_rad) {
   const double dx = goal_x_m - x_m, dy = goal_y_m - y_m;

@@ -303,8 +303,7 @@ VelocityCommand Policy::act(const float* lidar, const float* depth_features,
   if (!std::isfinite(a[0]) || !std::isfinite(a[1])) {
     throw std::runtime_error("policy '" + manifest_.model_id + "' returned a non-finite action");
   }
-  return {std::clamp(static_cast<double>(a[0]), -1.0, 1.0) * manifest_.state.v_max_mps,
-          std::clamp(static_cast<double>(a[1]), -1.0, 1.0) * manifest_.state.w_max_radps};
+  return actionToCommand(manifest_.state, a[0], a[1]);
 }
 
 }  // namespace uav_fusion_nav

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "uav_fusion_nav/core/depth_preprocessor.h"
+#include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/core/lidar_downsampler.h"
 
 namespace uav_fusion_nav {
@@ -25,6 +26,12 @@ struct StateNormalization {
 };
 
 constexpr int kStateSize = 5;
+
+/// The action convention of the policy and the env, in one place: an action (a_v, a_w) in
+/// [-1, 1]^2 (clamped) -> the command (a_v * v_max_mps, a_w * w_max_radps).
+VelocityCommand actionToCommand(const StateNormalization& n, double a_v, double a_w);
+/// The inverse for a command within the limits: action[0..1] = (v / v_max, w / w_max) as float.
+void commandToAction(const StateNormalization& n, const VelocityCommand& c, float* action);
 
 /// Writes [d, sin(theta), cos(theta), v, w] normalised to [0, 1] (clamped) into out[5].
 /// theta_diff_rad is the bearing of the goal relative to the heading (positive to the left).

@@ -1,0 +1,140 @@
+// The one decision interface: every decision maker of the stack, the learned policy and the
+// classical planners (APF, DWA), is a Decider that maps the observation ObservationBuilder writes
+// (normalised LiDAR scans, depth stack or its features, state vector) to a velocity command in
+// m/s and rad/s. makeDecider builds one by kind; the decision nodelets, the evaluation harness
+// (through the Python bindings) and the benchmarks all call it. The feasibility oracle is not a
+// Decider: it reads the episode's true layout, not the observation (oracle_planner.h).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "uav_fusion_nav/core/geometry.h"
+#include "uav_fusion_nav/core/lidar_downsampler.h"
+#include "uav_fusion_nav/core/observation.h"
+#include "uav_fusion_nav/core/planner.h"
+#include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/core/torch_model.h"
+
+namespace uav_fusion_nav {
+
+/// One decision's observation: views of the arrays ObservationBuilder::write fills (the
+/// simulator's and the env's observation), each normalised to [0, 1].
+struct Observation {
+  const float* lidar = nullptr;  //!< lidar_frames x num_bins, oldest scan first
+  const float* state = nullptr;  //!< [d, sin, cos, v, w] (normalizeState)
+  /// Depth features (feature_dim floats, the depth CNN's output, as the depth_encoder nodelet
+  /// publishes them); null: the decider encodes `depth` itself.
+  const float* depth_features = nullptr;
+  const float* depth = nullptr;  //!< depth stack (frames x H x W); read only without features
+};
+
+/// What a decider reads and how its command scales: the contract a caller sizes its inputs by.
+struct DeciderInfo {
+  std::string kind;      //!< "policy", "apf" or "dwa"
+  std::string label;     //!< for statistics: the model's algorithm (e.g. "sacp") or the kind
+  std::string model_id;  //!< the model's id (empty for a planner)
+  LidarDownsamplerConfig lidar;    //!< the bins of one scan (layout and normalisation)
+  int lidar_frames = 1;            //!< scans in Observation::lidar
+  DepthPreprocessorConfig depth;   //!< the depth stack, when uses_depth
+  StateNormalization state;        //!< the state's ranges; v_max, w_max also scale the action
+  bool uses_lidar = true;          //!< reads Observation::lidar
+  bool uses_depth = false;         //!< reads depth features (or the stack)
+  int feature_dim = 0;             //!< depth features, when uses_depth
+  double decision_period_s = 0.4;  //!< seconds per decision it was trained or tuned at
+  int lidarSize() const { return lidar_frames * lidar.num_bins; }
+  size_t depthSize() const {
+    return static_cast<size_t>(depth.frames) * depth.out_height * depth.out_width;
+  }
+};
+
+class Decider {
+ public:
+  virtual ~Decider() = default;
+  /// One decision: a command within the limits (info().state's v_max, w_max), always finite.
+  /// Throws std::invalid_argument for a missing input it needs and std::runtime_error if the
+  /// decision failed (a non-finite model output).
+  virtual VelocityCommand decide(const Observation& obs) = 0;
+  const DeciderInfo& info() const { return info_; }
+  /// A line for logs: what decides, on which inputs.
+  virtual std::string describe() const = 0;
+
+ protected:
+  DeciderInfo info_;
+};
+
+/// The exported SAC-P policy (depth CNN + actor, core::Policy) on the observation.
+class PolicyDecider : public Decider {
+ public:
+  explicit PolicyDecider(std::shared_ptr<const Policy> policy);
+  VelocityCommand decide(const Observation& obs) override;
+  std::string describe() const override;
+
+ private:
+  std::shared_ptr<const Policy> policy_;
+  std::vector<float> features_;  // the CNN's output when the observation brings the stack
+};
+
+/// A classical planner (core::Planner) on the observation undone to metres: the newest scan and
+/// the state (plannerInputFromObservation), whatever path the observation came by.
+class PlannerDecider : public Decider {
+ public:
+  /// `sim`: the observation layout (bins, LiDAR frames, normalisation) and the decision period.
+  PlannerDecider(std::unique_ptr<Planner> planner, const SimConfig& sim);
+  VelocityCommand decide(const Observation& obs) override;
+  std::string describe() const override;
+
+ private:
+  std::unique_ptr<Planner> planner_;
+  std::vector<float> ranges_m_;
+};
+
+/// What makeDecider builds a decider from.
+struct DeciderSpec {
+  std::string kind = "policy";  //!< "policy", "apf" or "dwa"
+  /// policy: the exported model directory (manifest.json, actor.pt, depth_encoder.pt); the
+  /// observation layout and the limits are the manifest's.
+  std::string model_dir;
+  TorchModelConfig torch;  //!< policy: LibTorch settings
+  /// policy: an already loaded model (the nodelets load and check theirs); model_dir is unused.
+  std::shared_ptr<const Policy> policy;
+  /// apf, dwa: the planner's parameters (config/planners.yaml's section; null: the defaults).
+  YAML::Node params;
+  std::string params_source = "<defaults>";  //!< names `params` in error messages
+  /// apf, dwa: the observation layout, the UAV's limits and the decision period.
+  SimConfig sim;
+};
+
+/// The decider `spec.kind` names. Throws std::invalid_argument for an unknown kind, ConfigError
+/// naming the field for invalid planner parameters or manifest, std::runtime_error if a model
+/// does not load.
+std::unique_ptr<Decider> makeDecider(const DeciderSpec& spec);
+
+/// Builds a decider's Observation from decoded sensor messages, as the decision nodelets get them:
+/// one scan in metres per decision (normalised and kept in the LiDAR history the observation
+/// needs, like ObservationBuilder does in the simulator), the depth features and the goal
+/// geometry with the UAV's speeds. Fixed buffers: assemble() never allocates.
+class ObservationAssembler {
+ public:
+  explicit ObservationAssembler(const DeciderInfo& info);
+  /// A new episode, start-up or a time jump: the next scan fills the LiDAR history.
+  void restart() { history_.reset(); }
+  /// `bins_m`: the scan (num_bins metres; ignored and may be null when the decider reads no
+  /// LiDAR); `features`: may be null when it reads no depth. The result points into this object
+  /// and `features`, valid until the next call.
+  Observation assemble(const float* bins_m, const float* features, double goal_distance_m,
+                       double goal_bearing_rad, double v_mps, double w_radps);
+
+ private:
+  LidarDownsampler downsampler_;
+  StateNormalization state_norm_;
+  LidarHistory history_;
+  bool uses_lidar_;
+  std::vector<float> scan_norm_, lidar_in_;  // the newest scan; the LiDAR input
+  float state_[kStateSize] = {0, 0, 0, 0, 0};
+};
+
+}  // namespace uav_fusion_nav

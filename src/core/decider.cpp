@@ -1,0 +1,122 @@
+#include "uav_fusion_nav/core/decider.h"
+
+#include <cstdio>
+#include <stdexcept>
+#include <utility>
+
+namespace uav_fusion_nav {
+
+namespace {
+void require(const float* p, const char* what, const std::string& who) {
+  if (!p) throw std::invalid_argument(who + ": the observation has no " + what);
+}
+}  // namespace
+
+PolicyDecider::PolicyDecider(std::shared_ptr<const Policy> policy) : policy_(std::move(policy)) {
+  if (!policy_) throw std::invalid_argument("PolicyDecider: no policy");
+  const ModelManifest& m = policy_->manifest();
+  info_.kind = "policy";
+  info_.label = m.algo;
+  info_.model_id = m.model_id;
+  info_.lidar = m.lidar;
+  info_.lidar_frames = m.lidar_frames;
+  info_.depth = m.depth;
+  info_.state = m.state;
+  info_.uses_lidar = m.sensors != "depth";
+  info_.uses_depth = m.sensors != "lidar";
+  info_.feature_dim = m.feature_dim;
+  info_.decision_period_s = m.decision_period_s;
+  features_.assign(m.feature_dim, 0.f);
+}
+
+VelocityCommand PolicyDecider::decide(const Observation& obs) {
+  const std::string who = "policy '" + info_.model_id + "'";
+  if (info_.uses_lidar) require(obs.lidar, "LiDAR scans", who);
+  require(obs.state, "state", who);
+  const float* features = obs.depth_features;
+  if (info_.uses_depth && !features) {
+    require(obs.depth, "depth features or depth stack", who);
+    policy_->encodeDepth(obs.depth, features_.data());
+    features = features_.data();
+  }
+  return policy_->act(obs.lidar, features, obs.state);
+}
+
+std::string PolicyDecider::describe() const {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf),
+                "model '%s' (%s, %s, %d LiDAR frame(s)), v_max %.2f m/s, w_max %.2f rad/s",
+                info_.model_id.c_str(), info_.label.c_str(), policy_->manifest().sensors.c_str(),
+                info_.lidar_frames, info_.state.v_max_mps, info_.state.w_max_radps);
+  return buf;
+}
+
+PlannerDecider::PlannerDecider(std::unique_ptr<Planner> planner, const SimConfig& sim)
+    : planner_(std::move(planner)) {
+  if (!planner_) throw std::invalid_argument("PlannerDecider: no planner");
+  info_.kind = planner_->name();
+  info_.label = info_.kind;
+  info_.lidar = sim.lidar_bins;
+  info_.lidar_frames = sim.lidar_frames;
+  info_.depth = sim.depth;
+  info_.state = sim.stateNormalization();
+  info_.decision_period_s = sim.uav.decisionPeriod();
+  ranges_m_.assign(sim.lidar_bins.num_bins, 0.f);
+}
+
+VelocityCommand PlannerDecider::decide(const Observation& obs) {
+  require(obs.lidar, "LiDAR scans", info_.kind);
+  require(obs.state, "state", info_.kind);
+  // The newest scan is the last one (oldest first).
+  const float* newest = obs.lidar + (info_.lidar_frames - 1) * info_.lidar.num_bins;
+  return planner_->plan(
+      plannerInputFromObservation(newest, obs.state, info_.lidar, info_.state, ranges_m_.data()));
+}
+
+std::string PlannerDecider::describe() const {
+  return info_.kind + " planner on the newest of " + std::to_string(info_.lidar_frames) +
+         " scan(s) of " + std::to_string(info_.lidar.num_bins) + " bins";
+}
+
+std::unique_ptr<Decider> makeDecider(const DeciderSpec& spec) {
+  if (spec.kind == "policy") {
+    std::shared_ptr<const Policy> policy = spec.policy;
+    if (!policy) {
+      policy = std::make_shared<const Policy>(
+          ModelManifest::load(spec.model_dir + "/manifest.json"), spec.torch);
+    }
+    return std::make_unique<PolicyDecider>(std::move(policy));
+  }
+  if (spec.kind == "apf" || spec.kind == "dwa") {
+    spec.sim.validate();
+    return std::make_unique<PlannerDecider>(
+        makePlanner(spec.kind, spec.params, spec.params_source, spec.sim.uav), spec.sim);
+  }
+  throw std::invalid_argument("unknown decider '" + spec.kind + "' (known: policy, apf, dwa)");
+}
+
+ObservationAssembler::ObservationAssembler(const DeciderInfo& info)
+    : downsampler_(info.lidar),
+      state_norm_(info.state),
+      history_(info.lidar.num_bins, info.lidar_frames),
+      uses_lidar_(info.uses_lidar),
+      scan_norm_(info.lidar.num_bins, 1.f),
+      lidar_in_(info.lidarSize(), 1.f) {}
+
+Observation ObservationAssembler::assemble(const float* bins_m, const float* features,
+                                           double goal_distance_m, double goal_bearing_rad,
+                                           double v_mps, double w_radps) {
+  if (uses_lidar_ && bins_m) {
+    downsampler_.normalize(bins_m, scan_norm_.data());
+    history_.push(scan_norm_.data());
+    history_.write(lidar_in_.data());
+  }
+  normalizeState(state_norm_, goal_distance_m, goal_bearing_rad, v_mps, w_radps, state_);
+  Observation obs;
+  obs.lidar = lidar_in_.data();
+  obs.state = state_;
+  obs.depth_features = features;
+  return obs;
+}
+
+}  // namespace uav_fusion_nav

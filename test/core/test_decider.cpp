@@ -1,0 +1,189 @@
+// The one decision interface: makeDecider's policy and planners on the simulator's observation
+// decide exactly as the components they wrap, the nodelets' ObservationAssembler rebuilds the
+// simulator's observation from decoded messages, and the action scaling's two directions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "test_helpers.h"
+#include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/decider.h"
+#include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/core/yaml_reader.h"
+
+namespace uav_fusion_nav {
+namespace {
+
+using testing::cylinder;
+using testing::fixedScenario;
+using testing::noiselessConfig;
+
+std::string modelDir(const std::string& name) { return std::string(UFN_TEST_MODELS) + "/" + name; }
+
+DeciderSpec plannerSpec(const std::string& kind, const SimConfig& sim) {
+  DeciderSpec spec;
+  spec.kind = kind;
+  spec.params_source = testing::sourcePath("config/planners.yaml");
+  spec.params = loadYamlFile(spec.params_source)[kind];
+  spec.sim = sim;
+  return spec;
+}
+
+TEST(Decider, PolicyDecidesAsThePolicyOnTheStackOrOnItsFeatures) {
+  for (const std::string name : {"fusion", "lidar", "lidar_history"}) {
+    DeciderSpec spec;
+    spec.kind = "policy";
+    spec.model_dir = modelDir(name);
+    const std::unique_ptr<Decider> decider = makeDecider(spec);
+    const ModelManifest m = ModelManifest::load(spec.model_dir + "/manifest.json");
+    const Policy policy(m, {});
+    const DeciderInfo& info = decider->info();
+    EXPECT_EQ(info.kind, "policy");
+    EXPECT_EQ(info.label, m.algo);
+    EXPECT_EQ(info.model_id, m.model_id);
+    EXPECT_EQ(info.lidarSize(), m.lidarSize()) << name;
+    EXPECT_EQ(info.uses_depth, m.usesDepth()) << name;
+    EXPECT_DOUBLE_EQ(info.decision_period_s, m.decision_period_s);
+
+    nlohmann::json ref;
+    std::ifstream(spec.model_dir + "/reference.json") >> ref;
+    const auto lidar = ref["lidar"].get<std::vector<float>>();
+    const auto depth = ref["depth"].get<std::vector<float>>();
+    const auto feats = ref["depth_features"].get<std::vector<float>>();
+    const auto state = ref["state"].get<std::vector<float>>();
+    std::vector<float> encoded(m.feature_dim, 0.f);
+    if (m.usesDepth()) policy.encodeDepth(depth.data(), encoded.data());
+    // the stack (in-process: the decider runs the CNN) and the features (the nodelet's input)
+    Observation obs;
+    obs.lidar = lidar.data();
+    obs.state = state.data();
+    obs.depth = depth.data();
+    const VelocityCommand from_stack = decider->decide(obs);
+    const VelocityCommand want_stack = policy.act(lidar.data(), encoded.data(), state.data());
+    EXPECT_EQ(from_stack.v_mps, want_stack.v_mps) << name;
+    EXPECT_EQ(from_stack.w_radps, want_stack.w_radps) << name;
+    obs.depth_features = feats.data();
+    const VelocityCommand from_feats = decider->decide(obs);
+    const VelocityCommand want_feats = policy.act(lidar.data(), feats.data(), state.data());
+    EXPECT_EQ(from_feats.v_mps, want_feats.v_mps) << name;
+    EXPECT_EQ(from_feats.w_radps, want_feats.w_radps) << name;
+    const auto action = ref["action"].get<std::vector<float>>();  // what Python computed
+    EXPECT_NEAR(from_feats.v_mps, action[0] * m.state.v_max_mps, 1e-5) << name;
+    EXPECT_NEAR(from_feats.w_radps, action[1] * m.state.w_max_radps, 1e-5) << name;
+
+    obs.depth = obs.depth_features = nullptr;
+    if (m.usesDepth()) {
+      EXPECT_THROW(decider->decide(obs), std::invalid_argument) << name;
+    } else {
+      EXPECT_NO_THROW(decider->decide(obs)) << name;  // a LiDAR-only model needs no depth
+    }
+    obs.state = nullptr;
+    EXPECT_THROW(decider->decide(obs), std::invalid_argument) << name;
+  }
+}
+
+TEST(Decider, PlannersDecideAsThePlannerOnTheNewestScan) {
+  SimConfig sim = noiselessConfig();
+  sim.lidar_frames = 3;
+  const int bins = sim.lidar_bins.num_bins;
+  std::mt19937 gen(4);
+  std::uniform_real_distribution<float> unit(0.05f, 1.f);
+  for (const std::string kind : {"apf", "dwa"}) {
+    const std::unique_ptr<Decider> decider = makeDecider(plannerSpec(kind, sim));
+    EXPECT_EQ(decider->info().kind, kind);
+    EXPECT_EQ(decider->info().label, kind);
+    EXPECT_EQ(decider->info().lidarSize(), 3 * bins);
+    EXPECT_FALSE(decider->info().uses_depth);
+    const DeciderSpec spec = plannerSpec(kind, sim);
+    const std::unique_ptr<Planner> planner = makePlanner(kind, spec.params, "x", sim.uav);
+    std::vector<float> ranges(bins);
+    int differ = 0;
+    for (int trial = 0; trial < 50; ++trial) {
+      std::vector<float> lidar(3 * bins), state(kStateSize);
+      for (float& x : lidar) x = unit(gen);
+      for (float& x : state) x = unit(gen);
+      Observation obs;
+      obs.lidar = lidar.data();
+      obs.state = state.data();
+      const VelocityCommand got = decider->decide(obs);
+      const VelocityCommand want = planner->plan(
+          plannerInputFromObservation(lidar.data() + 2 * bins, state.data(), sim.lidar_bins,
+                                      sim.stateNormalization(), ranges.data()));
+      EXPECT_EQ(got.v_mps, want.v_mps) << kind << " " << trial;
+      EXPECT_EQ(got.w_radps, want.w_radps) << kind << " " << trial;
+      const VelocityCommand oldest = planner->plan(plannerInputFromObservation(
+          lidar.data(), state.data(), sim.lidar_bins, sim.stateNormalization(), ranges.data()));
+      differ += oldest.v_mps != want.v_mps || oldest.w_radps != want.w_radps;
+    }
+    EXPECT_GT(differ, 0) << kind << ": the scans never mattered";
+  }
+}
+
+TEST(Decider, FactoryRefusesUnknownKindsAndNamesBadParameters) {
+  DeciderSpec spec;
+  spec.kind = "rrt";
+  EXPECT_THROW(makeDecider(spec), std::invalid_argument);
+  spec = plannerSpec("dwa", noiselessConfig());
+  spec.params = YAML::Load("{v_samples: 1}");
+  try {
+    makeDecider(spec);
+    FAIL() << "accepted v_samples 1";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "v_samples");
+  }
+  spec = DeciderSpec();
+  spec.kind = "policy";
+  spec.model_dir = "/nonexistent";
+  EXPECT_THROW(makeDecider(spec), ConfigError);
+}
+
+/// The nodelets' path (scan in metres, goal geometry, speeds) gives the simulator's observation
+/// bit for bit, history included, once restarted where the simulator resets.
+TEST(ObservationAssembler, RebuildsTheSimulatorsObservationFromDecodedInputs) {
+  SimConfig c = noiselessConfig();
+  c.lidar_frames = 3;
+  Simulator sim(c, fixedScenario({cylinder(4.0, 0.5, 0.4), cylinder(2.5, -1.5, 0.3)}, 0, 0, 8, 0));
+  ObservationAssembler assembler(makeDecider(plannerSpec("apf", c))->info());
+  std::vector<float> lidar(c.lidarSize());
+  float state[kStateSize];
+  int checked = 0;
+  for (int episode = 0; episode < 2; ++episode) {
+    sim.reset(1, episode);
+    assembler.restart();
+    for (int step = 0; step < 12 && sim.outcome() == Outcome::kRunning; ++step) {
+      sim.observation(nullptr, lidar.data(), state);
+      const UavState u = sim.uavState();
+      double d = 0, theta = 0;
+      goalGeometry(u.x_m, u.y_m, u.yaw_rad, sim.episode().goal_x_m, sim.episode().goal_y_m, &d,
+                   &theta);
+      const Observation obs = assembler.assemble(sim.observationBuilder().binsM().data(), nullptr,
+                                                 d, theta, u.v_mps, u.w_radps);
+      for (int i = 0; i < c.lidarSize(); ++i) ASSERT_EQ(obs.lidar[i], lidar[i]) << step << " " << i;
+      for (int i = 0; i < kStateSize; ++i) ASSERT_EQ(obs.state[i], state[i]) << step << " " << i;
+      sim.step(0.6, 0.5 * std::sin(step));  // turn, so that the scans differ
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 20);
+}
+
+TEST(ActionScaling, ClampsAndInvertsWithinTheLimits) {
+  const StateNormalization n{30.0, 1.5, 0.8};
+  const VelocityCommand c = actionToCommand(n, 0.5, -2.0);
+  EXPECT_DOUBLE_EQ(c.v_mps, 0.75);
+  EXPECT_DOUBLE_EQ(c.w_radps, -0.8);  // clamped to -1
+  float a[2];
+  commandToAction(n, c, a);
+  EXPECT_FLOAT_EQ(a[0], 0.5f);
+  EXPECT_FLOAT_EQ(a[1], -1.f);
+}
+
+}  // namespace
+}  // namespace uav_fusion_nav
