@@ -40,7 +40,17 @@ void DecisionNodelet::onInit() {
     throw std::invalid_argument("invalid parameter decision_mode");
   }
   timer_mode_ = mode == "timer";
-  inputs_ = initDecider(pnh);
+  decider_ = loadDecider(pnh);
+  const DeciderInfo& info = decider_->info();
+  assembler_ = std::make_unique<ObservationAssembler>(info);
+  inputs_.num_bins = info.lidar.num_bins;
+  inputs_.bin0_start_rad = info.lidar.angle_min_rad;
+  inputs_.lidar = info.uses_lidar;
+  inputs_.depth = info.uses_depth;
+  inputs_.feature_dim = info.feature_dim;
+  inputs_.model_id = info.model_id;
+  inputs_.planner = info.label;
+  inputs_.decision_period_s = info.decision_period_s;
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
   cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel_raw", 1);
   stats_pub_ = nh.advertise<DecisionStats>("decision_stats", 10);
@@ -79,15 +89,15 @@ void DecisionNodelet::onInit() {
   health_->setRole("goal", InputRole::kEvent);
   if (episode_sub_) health_->setRole("episode", InputRole::kEvent);
   health_->addReport(
-      [this, decider = describe()](double window_s, const HealthConfig& c, auto& stat) {
+      [this, decider = decider_->describe()](double window_s, const HealthConfig& c, auto& stat) {
         stat.add("planner", inputs_.planner);
         if (!inputs_.model_id.empty()) stat.add("model id", inputs_.model_id);
         stat.add("decider", decider);
         monitor_.report(window_s, c, stat);
       });
   health_->start();
-  NODELET_INFO("%s: %s, stale after %.2f s, deciding %s", getName().c_str(), describe().c_str(),
-               stale_timeout_s_,
+  NODELET_INFO("%s: %s, stale after %.2f s, deciding %s", getName().c_str(),
+               decider_->describe().c_str(), stale_timeout_s_,
                timer_mode_ ? ("every " + std::to_string(inputs_.decision_period_s) + " s").c_str()
                : episode_sync_ ? "on each synchronized set of inputs, its status and its goal"
                                : "on each synchronized set of inputs");
@@ -206,23 +216,25 @@ void DecisionNodelet::onDecisionTimer(const ros::TimerEvent&) {
 
 void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   const auto t0 = Clock::now();
-  Decision d;
-  d.scan = inputs_.lidar ? scan_.get() : nullptr;
-  d.features = inputs_.depth ? feat_->features.data() : nullptr;
   const auto& p = odom_->pose.pose;
+  double goal_distance_m = 0, goal_bearing_rad = 0;
   goalGeometry(p.position.x, p.position.y, tf2::getYaw(p.orientation), goal_.pose.position.x,
-               goal_.pose.position.y, &d.goal_distance_m, &d.goal_bearing_rad);
-  d.v_mps = odom_->twist.twist.linear.x;
-  d.w_radps = odom_->twist.twist.angular.z;
+               goal_.pose.position.y, &goal_distance_m, &goal_bearing_rad);
   // episodeReady() made episode_start_stamp_ the start of the episode of these inputs
-  d.restart = restart_pending_ ||
-              (episode_sync_ && !timer_mode_ && episode_start_stamp_ != decided_episode_start_);
+  if (restart_pending_ ||
+      (episode_sync_ && !timer_mode_ && episode_start_stamp_ != decided_episode_start_)) {
+    assembler_->restart();  // as the simulator's observation starts over at reset
+  }
   restart_pending_ = false;
   decided_episode_start_ = episode_start_stamp_;
+  const Observation obs = assembler_->assemble(
+      inputs_.lidar ? scan_->ranges.data() : nullptr,
+      inputs_.depth ? feat_->features.data() : nullptr, goal_distance_m, goal_bearing_rad,
+      odom_->twist.twist.linear.x, odom_->twist.twist.angular.z);
   const auto t1 = Clock::now();
   VelocityCommand c;
   try {
-    c = decide(d);
+    c = decider_->decide(obs);
     if (!std::isfinite(c.v_mps) || !std::isfinite(c.w_radps)) {
       throw std::runtime_error("non-finite command (" + std::to_string(c.v_mps) + ", " +
                                std::to_string(c.w_radps) + ")");

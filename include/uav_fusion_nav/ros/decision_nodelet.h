@@ -11,8 +11,10 @@
 // with every state and the goal of each episode with its first state) a decision in sync mode also
 // waits for the status of its stamp and for a goal stamped at or after that episode's start: the
 // goal topic and the sensors are separate connections, so the first state of an episode may
-// otherwise be decided on the previous episode's goal. A subclass only loads its decider
-// (initDecider) and maps one decision's inputs to a command (decide).
+// otherwise be decided on the previous episode's goal. Each decision's inputs become the
+// decider's Observation (core ObservationAssembler: normalised, with the LiDAR history it
+// reads) and the core Decider maps it to the command; a subclass only loads its decider
+// (loadDecider).
 #pragma once
 
 #include <geometry_msgs/PoseStamped.h>
@@ -31,6 +33,7 @@
 
 #include "uav_fusion_nav/DepthFeatures.h"
 #include "uav_fusion_nav/EpisodeStatus.h"
+#include "uav_fusion_nav/core/decider.h"
 #include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
@@ -39,7 +42,13 @@ namespace uav_fusion_nav {
 
 class DecisionNodelet : public nodelet::Nodelet {
  protected:
-  /// What the subclass's decider needs; set by initDecider().
+  /// Loads the decider (core makeDecider) from the private parameters; throws (after
+  /// NODELET_FATAL) to refuse to start.
+  virtual std::unique_ptr<Decider> loadDecider(ros::NodeHandle& pnh) = 0;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  /// What the decider reads (from its DeciderInfo), for the subscriptions and validators.
   struct Inputs {
     int num_bins = 128;              //!< beams a scan_128 message must have
     double bin0_start_rad = -M_PI;   //!< radians: where bin 0 of the scan layout starts
@@ -50,29 +59,6 @@ class DecisionNodelet : public nodelet::Nodelet {
     std::string planner;             //!< DecisionStats.planner
     double decision_period_s = 0.4;  //!< seconds: the period it was trained at (timer mode)
   };
-  /// One decision's inputs: the latest scan (may be null if !lidar), features (null if !depth),
-  /// and the goal's distance (m) and bearing (rad) with the UAV's speeds (m/s, rad/s).
-  struct Decision {
-    const sensor_msgs::LaserScan* scan = nullptr;
-    const float* features = nullptr;
-    double goal_distance_m = 0, goal_bearing_rad = 0, v_mps = 0, w_radps = 0;
-    /// The first decision since start-up, since time went back, or (episode_sync) of an
-    /// episode (EpisodeStatus step 0): a decider that keeps a history starts it over here, as
-    /// the simulator's observation does at reset. Without episode_sync (a real robot) episodes
-    /// are not seen: only start-up and time jumps.
-    bool restart = false;
-  };
-
-  /// Loads the model or planner from the private parameters; throws (after NODELET_FATAL) to
-  /// refuse to start.
-  virtual Inputs initDecider(ros::NodeHandle& pnh) = 0;
-  /// The command for one decision; may throw std::exception (zero velocity is sent then).
-  virtual VelocityCommand decide(const Decision& d) = 0;
-  /// A line for the start-up log.
-  virtual std::string describe() const = 0;
-
- private:
-  using Clock = std::chrono::steady_clock;
 
   void onInit() override;
   void onScan(const sensor_msgs::LaserScanConstPtr& msg);
@@ -99,6 +85,8 @@ class DecisionNodelet : public nodelet::Nodelet {
 
   InputGuard guard_;  // before the subscribers, which call into it
   TimeJumpDetector time_;
+  std::unique_ptr<Decider> decider_;
+  std::unique_ptr<ObservationAssembler> assembler_;  // the decider's observation, LiDAR history
   Inputs inputs_;
   bool have_goal_ = false;
   double stale_timeout_s_ = 1.0, sync_tolerance_s_ = 0.05;
@@ -109,7 +97,10 @@ class DecisionNodelet : public nodelet::Nodelet {
   nav_msgs::OdometryConstPtr odom_;
   geometry_msgs::PoseStamped goal_;
   ros::Time last_decision_stamp_;
-  bool restart_pending_ = true;      // the next decision is a Decision::restart
+  // The next decision starts the observation's history over (start-up, a time jump; with
+  // episode_sync each episode's first decision too). Without episode_sync (a real robot) episodes
+  // are not seen: only start-up and time jumps.
+  bool restart_pending_ = true;
   ros::Time decided_episode_start_;  // episode_sync: the start of the last decision's episode
   ros::Time status_stamp_,
       episode_start_stamp_;  // episode_sync: latest status, its episode's start
