@@ -55,7 +55,7 @@ def evaluate(planner: str, params: dict, episodes: int, seed: int, cfg) -> dict[
     """Success, collision, ... rates of one parameter set on the training scenario."""
     with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as f:
         yaml.safe_dump({planner: params}, f)
-    p = sim.Planner(planner, f.name, cfg)
+    p = sim.Decider(planner, cfg, planners=f.name)
     Path(f.name).unlink()
     return run_episodes(
         lambda o: p.act(o["lidar"], o["state"]), "training", seed, episodes, 8, "lidar"

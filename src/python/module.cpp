@@ -10,8 +10,8 @@
 
 #include "uav_fusion_nav/core/batch_simulator.h"
 #include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/decider.h"
 #include "uav_fusion_nav/core/oracle_planner.h"
-#include "uav_fusion_nav/core/planner.h"
 #include "uav_fusion_nav/core/scenario.h"
 #include "uav_fusion_nav/core/simulator.h"
 #include "uav_fusion_nav/core/torch_model.h"
@@ -131,59 +131,101 @@ class PyBatch {
   py::array_t<uint64_t> episode_index;
 };
 
-/// A classical planner on batches of the env's normalised observations (the same C++ planner the
-/// apf_planner / dwa_planner nodelets run): one instance per row, so stateful planners stay apart.
-/// With observation.lidar_frames > 1 it plans on the newest scan (the last num_bins values), as
-/// the planner nodelets plan on the latest scan_128.
-class PyPlanner {
+using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+
+/// The core Decider (makeDecider: "policy", "apf", "dwa"), the one the decision nodelets run, on
+/// the env's normalised observations: decide() for one observation in m/s, act() for a batch in
+/// the env's [-1, 1] actions (one decider per row, so that deciders with state stay apart).
+class PyDecider {
  public:
-  PyPlanner(const std::string& kind, const std::string& config_path, const SimConfig& sim)
-      : kind_(kind), sim_(sim), ranges_(sim.lidar_bins.num_bins) {
-    const YAML::Node root = loadYamlFile(config_path);
-    if (!root[kind]) throw ConfigError(kind, config_path + ": no '" + kind + "' section");
-    node_ = root[kind];
-    source_ = config_path;
-    planners_.push_back(makePlanner(kind_, node_, source_, sim_.uav));
+  PyDecider(const std::string& kind, const SimConfig& sim, const std::string& planners,
+            const std::string& model_dir, int num_threads) {
+    spec_.kind = kind;
+    spec_.sim = sim;
+    spec_.model_dir = model_dir;
+    spec_.torch.num_threads = num_threads;
+    if (kind == "apf" || kind == "dwa") {
+      if (planners.empty()) throw std::invalid_argument(kind + ": needs planners=<yaml file>");
+      const YAML::Node root = loadYamlFile(planners);
+      if (!root[kind]) throw ConfigError(kind, planners + ": no '" + kind + "' section");
+      spec_.params = root[kind];
+      spec_.params_source = planners;
+    } else if (kind == "policy" && model_dir.empty()) {
+      throw std::invalid_argument("policy: needs model_dir=<exported model directory>");
+    }
+    deciders_.push_back(makeDecider(spec_));
   }
 
-  /// lidar [B, lidar_size] and state [B, 5] (normalised, as the env returns them) -> actions
-  /// [B, 2] in [-1, 1] (command / (v_max, w_max)), the env's action convention.
-  py::array_t<float> act(py::array_t<float, py::array::c_style | py::array::forcecast> lidar,
-                         py::array_t<float, py::array::c_style | py::array::forcecast> state) {
-    const int bins = sim_.lidar_bins.num_bins, size = sim_.lidarSize();
-    if (lidar.ndim() != 2 || lidar.shape(1) != size) {
-      throw std::invalid_argument("lidar must be [B, " + std::to_string(size) + "] (" +
-                                  std::to_string(sim_.lidar_frames) + " scans of " +
-                                  std::to_string(bins) + " bins)");
+  /// One observation (the env's arrays of one env) -> (v m/s, w rad/s).
+  py::tuple decide(const FloatArray& lidar, const FloatArray& state, const py::object& depth,
+                   const py::object& depth_features) {
+    FloatArray d, f;
+    const Observation obs = observation(0, lidar, state, depth, depth_features, &d, &f, 1);
+    VelocityCommand c;
+    {
+      py::gil_scoped_release release;
+      c = deciders_[0]->decide(obs);
     }
-    if (state.ndim() != 2 || state.shape(1) != kStateSize || state.shape(0) != lidar.shape(0)) {
-      throw std::invalid_argument("state must be [B, 5] with the lidar's B");
+    return py::make_tuple(c.v_mps, c.w_radps);
+  }
+
+  /// A batch of observations (lidar [B, lidar_size], state [B, 5], depth [B, frames, H, W] or
+  /// depth_features [B, feature_dim] for a policy that uses depth) -> actions [B, 2] in [-1, 1].
+  py::array_t<float> act(const FloatArray& lidar, const FloatArray& state, const py::object& depth,
+                         const py::object& depth_features) {
+    if (lidar.ndim() != 2 || state.ndim() != 2 || state.shape(0) != lidar.shape(0)) {
+      throw std::invalid_argument("lidar [B, lidar_size] and state [B, 5] with the same B");
     }
     const py::ssize_t n = lidar.shape(0);
-    while (static_cast<py::ssize_t>(planners_.size()) < n) {
-      planners_.push_back(makePlanner(kind_, node_, source_, sim_.uav));
-    }
+    while (static_cast<py::ssize_t>(deciders_.size()) < n) deciders_.push_back(makeDecider(spec_));
+    FloatArray d, f;
     py::array_t<float> out({n, py::ssize_t{2}});
     float* o = out.mutable_data();
-    const StateNormalization norm = sim_.stateNormalization();
     for (py::ssize_t i = 0; i < n; ++i) {
-      const PlannerInput in = plannerInputFromObservation(
-          lidar.data(i, size - bins), state.data(i, 0), sim_.lidar_bins, norm, ranges_.data());
-      const VelocityCommand c = planners_[i]->plan(in);
-      o[2 * i] = static_cast<float>(c.v_mps / sim_.uav.v_max_mps);
-      o[2 * i + 1] = static_cast<float>(c.w_radps / sim_.uav.w_max_radps);
+      const Observation obs = observation(i, lidar, state, depth, depth_features, &d, &f, n);
+      commandToAction(deciders_[i]->info().state, deciders_[i]->decide(obs), o + 2 * i);
     }
     return out;
   }
 
-  const std::string& kind() const { return kind_; }
+  const DeciderInfo& info() const { return deciders_[0]->info(); }
+  std::string describe() const { return deciders_[0]->describe(); }
 
  private:
-  std::string kind_, source_;
-  SimConfig sim_;
-  YAML::Node node_;
-  std::vector<float> ranges_;
-  std::vector<std::unique_ptr<Planner>> planners_;
+  /// Row `i` of `rows` observations (a single one when rows == 1 and the arrays have no batch
+  /// axis), checked against the decider's layout; `d`, `f` keep the depth arrays alive.
+  Observation observation(py::ssize_t i, const FloatArray& lidar, const FloatArray& state,
+                          const py::object& depth, const py::object& depth_features, FloatArray* d,
+                          FloatArray* f, py::ssize_t rows) const {
+    const DeciderInfo& info = deciders_[0]->info();
+    const size_t lidar_size = info.lidarSize();
+    auto check = [rows](const FloatArray& a, size_t per_row, const std::string& what) {
+      if (static_cast<size_t>(a.size()) != per_row * rows || (rows > 1 && a.shape(0) != rows)) {
+        throw std::invalid_argument(what + " must hold " + std::to_string(per_row) +
+                                    " floats per observation");
+      }
+    };
+    check(lidar, lidar_size,
+          "lidar (" + std::to_string(info.lidar_frames) + " scans of " +
+              std::to_string(info.lidar.num_bins) + " bins)");
+    check(state, kStateSize, "state");
+    Observation obs;
+    obs.lidar = lidar.data() + i * lidar_size;
+    obs.state = state.data() + i * kStateSize;
+    if (!depth_features.is_none()) {
+      *f = depth_features.cast<FloatArray>();
+      check(*f, info.feature_dim, "depth_features");
+      obs.depth_features = f->data() + i * info.feature_dim;
+    } else if (!depth.is_none()) {
+      *d = depth.cast<FloatArray>();
+      check(*d, info.depthSize(), "depth");
+      obs.depth = d->data() + i * info.depthSize();
+    }
+    return obs;
+  }
+
+  DeciderSpec spec_;
+  std::vector<std::unique_ptr<Decider>> deciders_;
 };
 
 }  // namespace
@@ -378,14 +420,27 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
           },
           py::return_value_policy::reference_internal);
 
-  py::class_<PyPlanner>(m, "Planner", "A classical planner (APF or DWA) of the C++ core")
-      .def(py::init<const std::string&, const std::string&, const SimConfig&>(), py::arg("kind"),
-           py::arg("config"), py::arg("sim_config"),
-           "kind 'apf' or 'dwa'; config: a planners YAML file (config/planners.yaml); sim_config: "
-           "the SimConfig whose observation normalisation and UAV limits apply")
-      .def("act", &PyPlanner::act, py::arg("lidar"), py::arg("state"),
-           "Normalised observations [B, bins], [B, 5] -> actions [B, 2] in [-1, 1]")
-      .def_property_readonly("kind", &PyPlanner::kind);
+  py::class_<PyDecider>(m, "Decider",
+                        "A decider of the C++ core (makeDecider): the policy, APF or DWA, as the "
+                        "decision nodelets run it")
+      .def(py::init<const std::string&, const SimConfig&, const std::string&, const std::string&,
+                    int>(),
+           py::arg("kind"), py::arg("sim_config"), py::arg("planners") = "",
+           py::arg("model_dir") = "", py::arg("num_threads") = 1,
+           "kind 'policy' (model_dir: an exported model directory; its manifest gives the "
+           "observation and limits), 'apf' or 'dwa' (planners: a planners YAML file, "
+           "config/planners.yaml; sim_config: the observation layout and UAV limits)")
+      .def("decide", &PyDecider::decide, py::arg("lidar"), py::arg("state"),
+           py::arg("depth") = py::none(), py::arg("depth_features") = py::none(),
+           "One observation (the env's arrays of one env) -> (v m/s, w rad/s)")
+      .def("act", &PyDecider::act, py::arg("lidar"), py::arg("state"),
+           py::arg("depth") = py::none(), py::arg("depth_features") = py::none(),
+           "Batches of observations [B, ...] -> actions [B, 2] in [-1, 1] (command / limits)")
+      .def_property_readonly("kind", [](const PyDecider& d) { return d.info().kind; })
+      .def_property_readonly("label", [](const PyDecider& d) { return d.info().label; })
+      .def_property_readonly("lidar_size", [](const PyDecider& d) { return d.info().lidarSize(); })
+      .def_property_readonly("uses_depth", [](const PyDecider& d) { return d.info().uses_depth; })
+      .def("describe", &PyDecider::describe);
 
   py::class_<OraclePlanner>(m, "Oracle",
                             "The feasibility oracle: plans on the true layout, tracks the path")
@@ -423,9 +478,9 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
       .def(
           "act",
           [](OraclePlanner& o, const Simulator& sim) {
-            const VelocityCommand c = o.command(sim.uavState());
-            const UavConfig& u = sim.config().uav;
-            return py::make_tuple(c.v_mps / u.v_max_mps, c.w_radps / u.w_max_radps);
+            float a[2];
+            commandToAction(sim.config().stateNormalization(), o.command(sim.uavState()), a);
+            return py::make_tuple(a[0], a[1]);
           },
           py::arg("simulator"), "The action in [-1, 1] for the simulator's current state")
       .def_property_readonly("found", [](const OraclePlanner& o) { return o.path().found; })

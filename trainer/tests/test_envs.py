@@ -220,11 +220,11 @@ def test_planners_plan_on_the_newest_scan_of_a_lidar_history(history_config: Pat
     scans = rng.uniform(0.05, 1.0, (4, 3, 128)).astype(np.float32)
     state = rng.uniform(0, 1, (4, 5)).astype(np.float32)
     for kind in ("apf", "dwa"):
-        want = sim.Planner(kind, planners, one).act(scans[:, 2], state)
-        got = sim.Planner(kind, planners, three).act(scans.reshape(4, 384), state)
+        want = sim.Decider(kind, one, planners=planners).act(scans[:, 2], state)
+        got = sim.Decider(kind, three, planners=planners).act(scans.reshape(4, 384), state)
         np.testing.assert_array_equal(got, want, err_msg=kind)
         with pytest.raises(ValueError, match="384"):
-            sim.Planner(kind, planners, three).act(scans[:, 2], state)
+            sim.Decider(kind, three, planners=planners).act(scans[:, 2], state)
 
 
 @pytest.mark.parametrize("bad", ["camera", "FUSION", "", None])

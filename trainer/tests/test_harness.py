@@ -10,7 +10,15 @@ import numpy as np
 import pytest
 import uav_fusion_nav_sim as sim
 
-from uav_fusion_nav_trainer.harness import main, parse_method, run_in_process, run_ros
+from uav_fusion_nav_trainer.envs import UavFusionNavEnv
+from uav_fusion_nav_trainer.harness import (
+    main,
+    make_decider,
+    make_policy,
+    parse_method,
+    run_in_process,
+    run_ros,
+)
 from uav_fusion_nav_trainer.paths import repo_root, resolve_scenario
 from uav_fusion_nav_trainer.records import EpisodeRecord, aggregate, episode_metrics, load_records
 from uav_fusion_nav_trainer.report import summarise, tables_markdown
@@ -106,6 +114,32 @@ def test_episodes_are_the_same_whatever_the_batching():
         assert r.start == list(ep["start"]) and r.goal == list(ep["goal"])
     assert a[0].trajectory and len(a[0].trajectory) == a[0].steps + 1
     assert a[0].obstacles and a[1].trajectory is None
+
+
+def test_the_bound_decider_gives_the_harness_commands_one_observation_at_a_time():
+    # The harness's batch path (planners: the bound core Decider; models: the TorchScript files in
+    # PyTorch, batched) against the bound Decider on one observation at a time, in m/s, as a
+    # nodelet decides: the same commands (the planners bit for bit).
+    env = UavFusionNavEnv(scenario="mission_1", sensors="fusion")
+    obs, _ = env.reset(seed=2, options={"episode_index": 0})
+    seen = []
+    for t in range(12):
+        seen.append(obs)
+        obs, *_ = env.step(np.array([0.9, 0.4 * math.sin(t)], np.float32))
+    env.close()
+    batch = {k: np.stack([o[k] for o in seen]) for k in seen[0]}
+    scale = np.array([env.sim_config.v_max_mps, env.sim_config.w_max_radps])
+    for spec in ("apf", "dwa", str(repo_root() / "models/sacp_fusion")):
+        method = parse_method(spec)
+        decider = make_decider(method, env.sim_config)
+        want = make_policy(method, env.sim_config)(batch)
+        got = np.array([decider.decide(o["lidar"], o["state"], depth=o["depth"]) for o in seen])
+        assert np.abs(got).max() > 0.05, spec  # the commands are not trivially zero
+        if method.kind == "planner":
+            np.testing.assert_array_equal((got / scale).astype(np.float32), want, err_msg=spec)
+        else:
+            np.testing.assert_allclose(got / scale, want, atol=1e-5, err_msg=spec)
+            assert decider.kind == "policy" and decider.uses_depth
 
 
 def test_cli_writes_jsonl_tables_and_figures_and_redraws(tmp_path):

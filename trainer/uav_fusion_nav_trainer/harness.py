@@ -7,8 +7,9 @@ same episodes (start, goal, obstacle layout, sensor noise).
 
 - In-process: :class:`UavFusionNavEnv` instances (the C++ simulator through the bindings) stepped
   together so the model runs batched; the deployment files themselves (``actor.pt``,
-  ``depth_encoder.pt``) or the C++ planners (``uav_fusion_nav_sim.Planner``) decide. Decision
-  time (ASDT) is measured separately at batch size 1, as a deployment decides.
+  ``depth_encoder.pt``, batched in PyTorch) or the C++ planners (the core's Decider,
+  ``uav_fusion_nav_sim.Decider``) decide. Decision time (ASDT) is measured separately on the
+  core's Decider at batch size 1, as a deployment decides.
 - ROS-in-the-loop: ``roslaunch uav_fusion_nav sim_navigation.launch`` (lockstep, the full nodelet
   stack) per (method, scenario, seed); the sim's episode log gives the outcomes, a listener
   counts safety-filter interventions and decision times (``decision_stats``).
@@ -91,13 +92,25 @@ def parse_method(spec: str) -> Method:
     return Method(name, "model", str(p))
 
 
-def make_policy(method: Method, sim_config: Any) -> Callable[[dict[str, np.ndarray]], np.ndarray]:
-    """Batch policy: env observation dict -> actions in [-1, 1]."""
-    if method.kind == "planner":
-        import uav_fusion_nav_sim as sim
+def make_decider(method: Method, sim_config: Any) -> Any:
+    """The C++ core's Decider of a model or planner (``uav_fusion_nav_sim.Decider``), the one the
+    decision nodelets run."""
+    import uav_fusion_nav_sim as sim
 
-        planner = sim.Planner(method.target, str(repo_root() / "config/planners.yaml"), sim_config)
-        return lambda obs: planner.act(obs["lidar"], obs["state"])
+    if method.kind == "planner":
+        planners = str(repo_root() / "config/planners.yaml")
+        return sim.Decider(method.target, sim_config, planners=planners)
+    return sim.Decider("policy", sim_config, model_dir=str(Path(method.target).resolve()))
+
+
+def make_policy(method: Method, sim_config: Any) -> Callable[[dict[str, np.ndarray]], np.ndarray]:
+    """Batch policy: env observation dict -> actions in [-1, 1]. A planner is the core's Decider;
+    a model runs its TorchScript files in PyTorch, batched over the envs in flight (the depth CNN
+    at batch 8 costs far less than 8 batch-1 calls), and gives the bound Decider's commands
+    (trainer/tests/test_harness.py)."""
+    if method.kind == "planner":
+        decider = make_decider(method, sim_config)
+        return lambda obs: decider.act(obs["lidar"], obs["state"])
     return torchscript_policy(Path(method.target))
 
 
@@ -192,17 +205,16 @@ def run_in_process(
 def decision_times_ms(
     method: Method, scenario: str, seed: int, decisions: int = 200, sim_config: str | None = None
 ) -> np.ndarray:
-    """Wall time of single decisions (batch size 1, after 20 warm-up calls), in milliseconds,
-    on the observations of the method's own episodes."""
+    """Wall time of single decisions (after 20 warm-up calls), in milliseconds, on the
+    observations of the method's own episodes: the core's Decider, as a deployment decides."""
     cfg_path = sim_config or str(default_sim_config())
     env = UavFusionNavEnv(scenario=scenario, config=cfg_path, sensors="fusion")
-    policy = make_policy(method, env.sim_config)
+    decider = make_decider(method, env.sim_config)
     obs, _ = env.reset(seed=seed, options={"episode_index": 0})
     times = []
     for k in range(decisions + 20):
-        batch = {key: v[None] for key, v in obs.items()}
         t0 = time.perf_counter()
-        a = policy(batch)
+        a = decider.act(obs["lidar"][None], obs["state"][None], depth=obs["depth"][None])
         dt = time.perf_counter() - t0
         if k >= 20:
             times.append(1e3 * dt)
