@@ -31,17 +31,31 @@ class PolicyTimerTest(PolicyHarness):
             return [s for s in self.stats[since:] if not s.stale]
 
     def test_1_decides_on_the_latest_inputs_once_per_period(self):
-        # 0.2 s between the scan and the odometry: no set in sync mode (tolerance 0.05 s)
-        self.send_spread(1.0, 1.1, 1.2)
-        tick = self.tick_from(1.2)
-        d = wait_until(self.cv, lambda: self.decisions_of(rospy.Time.from_sec(1.2)), WAIT_S, tick)
+        # 0.2 s between the scan and the odometry: no set in sync mode (tolerance 0.05 s). Each
+        # tick sends a new such set at the new clock time, so whenever the nodelet's timer fires
+        # (its phase and a loaded machine's delivery delay are not the test's), the latest set is
+        # fresh (0.2 s < stale_timeout_s 0.5 s).
+        sent = []
+
+        def tick_and_send():
+            t = round((sent[-1] if sent else 1.0) + 0.1, 6)
+            self.send_spread(t - 0.2, t - 0.1, t)
+            sent.append(t)
+
+        def decided_on_a_set():
+            return [d for t in sent for d in self.decisions_of(rospy.Time.from_sec(t))]
+
+        d = wait_until(self.cv, decided_on_a_set, WAIT_S, tick_and_send)
         self.assertTrue(d, "no decision on inputs 0.2 s apart")
         self.assertFalse(d[0].stale)
-        # the clock runs on for a second with no new input: no second decision on the same inputs
+        # the clock runs on for a second with no new input: the timer fires about twice more, but
+        # decides at most once more (on the newest set, if still fresh and not yet decided) and
+        # never twice on the same set
         n = len(self.decided())
-        self.run_clock(tick.t[0], tick.t[0] + 1.0)
-        self.assertEqual(len(self.decided()), n, "decided again on unchanged inputs")
-        self.assertEqual(len(self.decisions_of(rospy.Time.from_sec(1.2))), 1)
+        self.run_clock(sent[-1], sent[-1] + 1.0)
+        self.assertLessEqual(len(self.decided()) - n, 1, "decided again on unchanged inputs")
+        for t in sent:
+            self.assertLessEqual(len(self.decisions_of(rospy.Time.from_sec(t))), 1, f"set of {t}")
 
     def test_2_a_stale_input_means_no_decision_and_the_watchdog_stops(self):
         # scan and odometry keep coming every 0.1 s, the depth features stop at t = 5.0
