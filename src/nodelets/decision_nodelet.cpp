@@ -41,32 +41,25 @@ void DecisionNodelet::onInit() {
   }
   timer_mode_ = mode == "timer";
   decider_ = loadDecider(pnh);
-  const DeciderInfo& info = decider_->info();
-  assembler_ = std::make_unique<ObservationAssembler>(info);
-  inputs_.num_bins = info.lidar.num_bins;
-  inputs_.bin0_start_rad = info.lidar.angle_min_rad;
-  inputs_.lidar = info.uses_lidar;
-  inputs_.depth = info.uses_depth;
-  inputs_.feature_dim = info.feature_dim;
-  inputs_.model_id = info.model_id;
-  inputs_.planner = info.label;
-  inputs_.decision_period_s = info.decision_period_s;
+  assembler_ = std::make_unique<ObservationAssembler>(info());
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
   cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel_raw", 1);
   stats_pub_ = nh.advertise<DecisionStats>("decision_stats", 10);
   guard_.setOwner(getName());
   using namespace validation;
-  if (inputs_.lidar) {
+  if (info().uses_lidar) {
     scan_sub_ = guard_.subscribe(
         nh, "scan_128", 2,
-        [this](const auto& m) { return checkScan(m, inputs_.num_bins, inputs_.bin0_start_rad); },
+        [this](const auto& m) {
+          return checkScan(m, info().lidar.num_bins, info().lidar.angle_min_rad);
+        },
         &DecisionNodelet::onScan, this);
   }
-  if (inputs_.depth) {
+  if (info().uses_depth) {
     feat_sub_ = guard_.subscribe(
         nh, "depth_features", 2,
         [this](const auto& m) {
-          return checkDepthFeatures(m, inputs_.model_id, static_cast<size_t>(inputs_.feature_dim));
+          return checkDepthFeatures(m, info().model_id, static_cast<size_t>(info().feature_dim));
         },
         &DecisionNodelet::onFeatures, this);
   }
@@ -81,24 +74,23 @@ void DecisionNodelet::onInit() {
   watchdog_ =
       nh.createTimer(ros::Duration(stale_timeout_s_ / 2), &DecisionNodelet::onWatchdog, this);
   if (timer_mode_) {
-    decision_timer_ = nh.createTimer(ros::Duration(inputs_.decision_period_s),
+    decision_timer_ = nh.createTimer(ros::Duration(info().decision_period_s),
                                      &DecisionNodelet::onDecisionTimer, this);
   }
-  health_ =
-      std::make_unique<Health>(getName(), "decision (" + inputs_.planner + ")", nh, pnh, guard_);
+  health_ = std::make_unique<Health>(getName(), "decision (" + info().label + ")", nh, pnh, guard_);
   health_->setRole("goal", InputRole::kEvent);
   if (episode_sub_) health_->setRole("episode", InputRole::kEvent);
   health_->addReport(
       [this, decider = decider_->describe()](double window_s, const HealthConfig& c, auto& stat) {
-        stat.add("planner", inputs_.planner);
-        if (!inputs_.model_id.empty()) stat.add("model id", inputs_.model_id);
+        stat.add("planner", info().label);
+        if (!info().model_id.empty()) stat.add("model id", info().model_id);
         stat.add("decider", decider);
         monitor_.report(window_s, c, stat);
       });
   health_->start();
   NODELET_INFO("%s: %s, stale after %.2f s, deciding %s", getName().c_str(),
                decider_->describe().c_str(), stale_timeout_s_,
-               timer_mode_ ? ("every " + std::to_string(inputs_.decision_period_s) + " s").c_str()
+               timer_mode_ ? ("every " + std::to_string(info().decision_period_s) + " s").c_str()
                : episode_sync_ ? "on each synchronized set of inputs, its status and its goal"
                                : "on each synchronized set of inputs");
 }
@@ -174,7 +166,7 @@ void DecisionNodelet::resetInputs(double back_s) {
 }
 
 bool DecisionNodelet::haveInputs() const {
-  return odom_ && have_goal_ && (!inputs_.lidar || scan_) && (!inputs_.depth || feat_);
+  return odom_ && have_goal_ && (!info().uses_lidar || scan_) && (!info().uses_depth || feat_);
 }
 
 void DecisionNodelet::inputSpan(ros::Time* newest, ros::Time* oldest) const {
@@ -183,8 +175,8 @@ void DecisionNodelet::inputSpan(ros::Time* newest, ros::Time* oldest) const {
     *newest = std::max(*newest, t);
     *oldest = std::min(*oldest, t);
   };
-  if (inputs_.lidar) widen(scan_->header.stamp);
-  if (inputs_.depth) widen(feat_->header.stamp);
+  if (info().uses_lidar) widen(scan_->header.stamp);
+  if (info().uses_depth) widen(feat_->header.stamp);
 }
 
 void DecisionNodelet::tryDecide() {
@@ -228,8 +220,8 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   restart_pending_ = false;
   decided_episode_start_ = episode_start_stamp_;
   const Observation obs = assembler_->assemble(
-      inputs_.lidar ? scan_->ranges.data() : nullptr,
-      inputs_.depth ? feat_->features.data() : nullptr, goal_distance_m, goal_bearing_rad,
+      info().uses_lidar ? scan_->ranges.data() : nullptr,
+      info().uses_depth ? feat_->features.data() : nullptr, goal_distance_m, goal_bearing_rad,
       odom_->twist.twist.linear.x, odom_->twist.twist.angular.z);
   const auto t1 = Clock::now();
   VelocityCommand c;
@@ -272,7 +264,7 @@ void DecisionNodelet::publish(const VelocityCommand& c, const ros::Time& stamp, 
   cmd_pub_.publish(cmd);
   DecisionStats s;
   s.header.stamp = stamp;
-  s.planner = inputs_.planner;
+  s.planner = info().label;
   s.decision_index = decisions_++;
   s.preprocess_ms = static_cast<float>(pre_ms);
   s.inference_ms = static_cast<float>(inf_ms);

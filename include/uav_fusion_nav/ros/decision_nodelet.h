@@ -48,17 +48,8 @@ class DecisionNodelet : public nodelet::Nodelet {
 
  private:
   using Clock = std::chrono::steady_clock;
-  /// What the decider reads (from its DeciderInfo), for the subscriptions and validators.
-  struct Inputs {
-    int num_bins = 128;              //!< beams a scan_128 message must have
-    double bin0_start_rad = -M_PI;   //!< radians: where bin 0 of the scan layout starts
-    bool lidar = true;               //!< subscribe to scan_128
-    bool depth = false;              //!< subscribe to depth_features
-    int feature_dim = 0;             //!< values a DepthFeatures message must have
-    std::string model_id;            //!< the DepthFeatures' model_id must match this
-    std::string planner;             //!< DecisionStats.planner
-    double decision_period_s = 0.4;  //!< seconds: the period it was trained at (timer mode)
-  };
+  /// What the decider reads: its subscriptions, validators, timer period and labels.
+  const DeciderInfo& info() const { return decider_->info(); }
 
   void onInit() override;
   void onScan(const sensor_msgs::LaserScanConstPtr& msg);
@@ -87,7 +78,6 @@ class DecisionNodelet : public nodelet::Nodelet {
   TimeJumpDetector time_;
   std::unique_ptr<Decider> decider_;
   std::unique_ptr<ObservationAssembler> assembler_;  // the decider's observation, LiDAR history
-  Inputs inputs_;
   bool have_goal_ = false;
   double stale_timeout_s_ = 1.0, sync_tolerance_s_ = 0.05;
   bool timer_mode_ = false, episode_sync_ = false;
