@@ -278,7 +278,18 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
                                                c.stateNormalization(), c.uav.decisionPeriod());
           },
           "The model manifest's observation and action_scaling sections for this config (JSON "
-          "text; ModelManifest::sectionsJson, what the C++ manifest reader reads back)");
+          "text; ModelManifest::sectionsJson, what the C++ manifest reader reads back)")
+      .def(
+          "model_mismatches",
+          [](const SimConfig& c, const std::string& manifest_path) {
+            return ModelManifest::load(manifest_path)
+                .mismatches(c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(),
+                            c.uav.decisionPeriod());
+          },
+          py::arg("manifest_path"),
+          "Where the model of manifest_path was trained on another observation than this config "
+          "(ModelManifest::mismatches, the policy nodelet's start-up check): one 'field: model X, "
+          "running Y' per difference; empty when they agree. Raises on an unreadable manifest.");
   m.def("load_sim_config", &loadSimConfig, py::arg("path"), "Loads and validates config/sim.yaml");
   m.def(
       "parse_sim_config",

@@ -228,3 +228,21 @@ def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(t
     for r, q in same:
         assert (r.outcome, r.steps) == (q.outcome, q.steps), (r, q)
         assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)
+
+
+def test_a_model_trained_on_another_observation_is_refused_naming_the_field(tmp_path):
+    # the shipped model was trained on one LiDAR scan per observation and a 0.4 s decision
+    cfg = (repo_root() / "config/sim.yaml").read_text()
+    assert "  lidar_frames: 1 " in cfg
+    other = tmp_path / "sim.yaml"
+    other.write_text(cfg.replace("  lidar_frames: 1 ", "  lidar_frames: 3 ", 1))
+    model = parse_method(str(repo_root() / "models/sacp_fusion"))
+    with pytest.raises(ValueError, match=r"lidar_frames: model 1, running 3.*--sim-config"):
+        run_in_process(model, "mission_1", 0, 1, num_envs=1, sim_config=str(other))
+    # the config it was trained on passes the check
+    assert (
+        sim.load_sim_config(str(repo_root() / "config/sim.yaml")).model_mismatches(
+            str(repo_root() / "models/sacp_fusion/manifest.json")
+        )
+        == []
+    )

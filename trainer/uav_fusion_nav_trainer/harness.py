@@ -111,6 +111,14 @@ def make_policy(method: Method, sim_config: Any) -> Callable[[dict[str, np.ndarr
     if method.kind == "planner":
         decider = make_decider(method, sim_config)
         return lambda obs: decider.act(obs["lidar"], obs["state"])
+    # the policy nodelet's start-up check, on the in-process path too
+    mismatches = sim_config.model_mismatches(str(Path(method.target) / "manifest.json"))
+    if mismatches:
+        raise ValueError(
+            f"method {method.name}: the model was trained on another observation than the sim "
+            f"config ({'; '.join(mismatches)}); evaluate it with its run's sim.yaml "
+            "(--sim-config RUN/sim.yaml)"
+        )
     return torchscript_policy(Path(method.target))
 
 
