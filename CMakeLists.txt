@@ -58,6 +58,7 @@ add_library(uav_fusion_nav_core
   src/core/decider.cpp
   src/core/depth_preprocessor.cpp
   src/core/dwa_planner.cpp
+  src/core/episode_summary.cpp
   src/core/geometry.cpp
   src/core/grid_path.cpp
   src/core/lidar_downsampler.cpp

@@ -21,6 +21,7 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include "uav_fusion_nav/ResetEpisode.h"
+#include "uav_fusion_nav/core/episode_summary.h"
 #include "uav_fusion_nav/core/sensor_schedule.h"
 #include "uav_fusion_nav/core/simulator.h"
 #include "uav_fusion_nav/ros/conversions.h"
@@ -198,22 +199,11 @@ class SimNodelet : public nodelet::Nodelet {
         static_cast<unsigned long>(index_), sim_->scenario().name.c_str(), outcomeName(o),
         sim_->stepCount(), sim_->episodeReturn(), sim_->pathLength(), successes_, episodes_done_);
     if (log_) {
-      nlohmann::json j;
-      j["scenario"] = sim_->scenario().name;
-      j["seed"] = seed_;
-      j["episode_index"] = index_;
-      j["outcome"] = outcomeName(o);
-      j["steps"] = sim_->stepCount();
-      j["return"] = sim_->episodeReturn();
-      j["path_length_m"] = sim_->pathLength();
-      j["final_distance_m"] = sim_->distanceToGoal();
-      j["sim_time_s"] = sim_->simTime();
+      // the core's schema (EpisodeSummary) and this node's own fields beside it
+      nlohmann::json j = EpisodeSummary::of(*sim_).toJson();
       j["end_stamp_s"] = stamp().toSec();  // ROS stamp of the last step: stamps of this episode's
                                            // decisions lie after the previous episode's
       j["wall_time_s"] = wall_s;
-      for (int i = 0; i < RewardBreakdown::kCount; ++i) {
-        j["terms"][RewardBreakdown::name(i)] = sim_->termsSum()[i];
-      }
       if (!response_ms_.empty()) {
         std::sort(response_ms_.begin(), response_ms_.end());
         auto q = [&](double f) {

@@ -11,6 +11,7 @@
 #include "uav_fusion_nav/core/batch_simulator.h"
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/decider.h"
+#include "uav_fusion_nav/core/episode_summary.h"
 #include "uav_fusion_nav/core/oracle_planner.h"
 #include "uav_fusion_nav/core/scenario.h"
 #include "uav_fusion_nav/core/simulator.h"
@@ -316,6 +317,33 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
         return episodeDict(generateEpisode(s, seed, index));
       },
       py::arg("scenario"), py::arg("seed"), py::arg("index"));
+  m.def(
+      "read_episode_summary",
+      [](const std::string& line, const std::string& source) {
+        nlohmann::json j;
+        try {
+          j = nlohmann::json::parse(line);
+        } catch (const nlohmann::json::exception& e) {
+          throw ConfigError(source, std::string("not JSON: ") + e.what());
+        }
+        const EpisodeSummary e = EpisodeSummary::fromJson(j, source);
+        py::dict d;
+        d["scenario"] = e.scenario;
+        d["seed"] = e.seed;
+        d["episode_index"] = e.episode_index;
+        d["outcome"] = outcomeName(e.outcome);
+        d["steps"] = e.steps;
+        d["return"] = e.episode_return;
+        d["path_length_m"] = e.path_length_m;
+        d["final_distance_m"] = e.final_distance_m;
+        d["sim_time_s"] = e.sim_time_s;
+        d["terms"] = termsDict(e.terms_sum);
+        return d;
+      },
+      py::arg("line"), py::arg("source") = "episode summary",
+      "One line of the sim's episode log (EpisodeSummary, the core's schema) as a dict of its "
+      "fields; ConfigError (ValueError) naming `source` and the field when one is missing or "
+      "mistyped. Fields a writer added beside the schema are not returned.");
 
   py::class_<Simulator>(m, "Simulator")
       .def(py::init<const SimConfig&, const Scenario&>(), py::arg("config"), py::arg("scenario"))

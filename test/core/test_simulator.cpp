@@ -11,6 +11,7 @@
 #include "test_helpers.h"
 #include "uav_fusion_nav/core/batch_simulator.h"
 #include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/episode_summary.h"
 #include "uav_fusion_nav/core/simulator.h"
 
 namespace uav_fusion_nav {
@@ -495,6 +496,59 @@ TEST(Simulator, LidarHistoryIsTheOneFrameSequenceOldestFirstAndRefilledAtReset) 
     }
     ASSERT_GE(rec.size(), 5u);
   }
+}
+
+TEST(EpisodeSummary, IsTheSimulatorsEpisodeAndReadsBackWhatItWrites) {
+  Simulator sim(noiselessConfig(), fixedScenario({cylinder(0, 0.8, 0.3)}, -5, 0, 5, 0));
+  sim.reset(7, 3);
+  flyUntilDone(sim, 1.0, 0.0);
+  const EpisodeSummary s = EpisodeSummary::of(sim);
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.episode_index, 3u);
+  EXPECT_EQ(s.outcome, sim.outcome());
+  EXPECT_EQ(s.steps, sim.stepCount());
+  EXPECT_DOUBLE_EQ(s.episode_return, sim.episodeReturn());
+  EXPECT_DOUBLE_EQ(s.path_length_m, sim.pathLength());
+  EXPECT_DOUBLE_EQ(s.final_distance_m, sim.distanceToGoal());
+  EXPECT_DOUBLE_EQ(s.sim_time_s, sim.simTime());
+  nlohmann::json j = s.toJson();
+  EXPECT_EQ(j["outcome"], outcomeName(sim.outcome()));
+  EXPECT_DOUBLE_EQ(j["return"].get<double>(), sim.episodeReturn());
+  j["end_stamp_s"] = 12.5;  // a writer's own field beside the schema is ignored
+  const EpisodeSummary r = EpisodeSummary::fromJson(j, "log line 1");
+  EXPECT_EQ(r.scenario, s.scenario);
+  EXPECT_EQ(r.outcome, s.outcome);
+  EXPECT_EQ(r.steps, s.steps);
+  EXPECT_DOUBLE_EQ(r.episode_return, s.episode_return);
+  EXPECT_DOUBLE_EQ(r.path_length_m, s.path_length_m);
+  for (int i = 0; i < RewardBreakdown::kCount; ++i) {
+    EXPECT_DOUBLE_EQ(r.terms_sum[i], sim.termsSum()[i]) << RewardBreakdown::name(i);
+  }
+}
+
+TEST(EpisodeSummary, AMissingOrBadFieldIsNamed) {
+  const nlohmann::json good = EpisodeSummary{}.toJson();
+  auto field_of = [](const nlohmann::json& j) {
+    try {
+      EpisodeSummary::fromJson(j, "log line 4");
+    } catch (const ConfigError& e) {
+      return e.field();
+    }
+    return std::string("(accepted)");
+  };
+  nlohmann::json j = good;
+  j.erase("path_length_m");
+  EXPECT_EQ(field_of(j), "log line 4: path_length_m");
+  j = good;
+  j["steps"] = "many";
+  EXPECT_EQ(field_of(j), "log line 4: steps");
+  j = good;
+  j["outcome"] = "crashed";
+  EXPECT_EQ(field_of(j), "log line 4: outcome");
+  j = good;
+  j["terms"].erase("heading");
+  EXPECT_EQ(field_of(j), "log line 4: terms: heading");
+  EXPECT_EQ(field_of(good), "(accepted)");
 }
 
 }  // namespace

@@ -246,3 +246,28 @@ def test_a_model_trained_on_another_observation_is_refused_naming_the_field(tmp_
         )
         == []
     )
+
+
+def test_the_episode_log_is_read_through_the_core_schema():
+    line = json.dumps(
+        {
+            "scenario": "mission_1",
+            "seed": 0,
+            "episode_index": 4,
+            "outcome": "success",
+            "steps": 57,
+            "return": 790.5,
+            "path_length_m": 22.5,
+            "final_distance_m": 0.41,
+            "sim_time_s": 23.2,
+            "terms": dict.fromkeys(sim.REWARD_TERMS, 1.0),
+            "end_stamp_s": 123.4,  # the sim nodelet's own field: not part of the schema
+        }
+    )
+    got = sim.read_episode_summary(line, "log line 1")
+    assert got["episode_index"] == 4 and got["outcome"] == "success" and got["return"] == 790.5
+    assert "end_stamp_s" not in got
+    with pytest.raises(ValueError, match="log line 2: path_length_m: missing"):
+        sim.read_episode_summary(line.replace('"path_length_m"', '"path_m"'), "log line 2")
+    with pytest.raises(ValueError, match="log line 3: not JSON"):
+        sim.read_episode_summary(line[:-2], "log line 3")

@@ -357,22 +357,24 @@ def run_ros(
                 d["modified"].append(s["modified"])
             if "ms" in s:
                 d["ms"].append(s["ms"])
+    import uav_fusion_nav_sim as sim
+
     records = []
-    for line in lines:
-        j = json.loads(line)
-        idx = int(j["episode_index"])
+    for n, line in enumerate(lines, 1):
+        j = sim.read_episode_summary(line, f"{tmp / 'episodes.jsonl'} line {n}")  # core schema
+        idx = j["episode_index"]
         d = per_ep.get(idx, {"modified": [], "ms": []})
         records.append(
             EpisodeRecord(
                 method=method.name,
                 scenario=Path(scenario).stem,
-                seed=int(j["seed"]),
+                seed=j["seed"],
                 episode=idx,
                 outcome=j["outcome"],
-                steps=int(j["steps"]),
-                path_length_m=float(j["path_length_m"]),
-                episode_return=float(j["return"]),
-                final_distance_m=j.get("final_distance_m"),
+                steps=j["steps"],
+                path_length_m=j["path_length_m"],
+                episode_return=j["return"],
+                final_distance_m=j["final_distance_m"],
                 path="ros",
                 safety_interventions=int(sum(d["modified"])),  # pass-through: measured too
                 decision_ms=[round(x, 3) for x in d["ms"]] or None,
