@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,11 +19,7 @@
 using namespace uav_fusion_nav;
 using Clock = std::chrono::steady_clock;
 
-int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s MODEL_DIR [iterations] [threads]\n", argv[0]);
-    return 2;
-  }
+int run(int argc, char** argv) {
   const int iters = argc > 2 ? std::stoi(argv[2]) : 2000;
   DeciderSpec spec;
   spec.kind = "policy";
@@ -66,4 +63,18 @@ int main(int argc, char** argv) {
                 pct(total_ms, 0.5), pct(total_ms, 0.99));
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') {
+    std::fprintf(stderr, "usage: %s MODEL_DIR [iterations] [threads]\n", argv[0]);
+    return 2;
+  }
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // a bad model directory or argument: say so, no abort
+    std::fprintf(stderr, "%s: %s\nusage: %s MODEL_DIR [iterations] [threads]\n", argv[0], e.what(),
+                 argv[0]);
+    return 2;
+  }
 }
