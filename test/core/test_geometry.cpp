@@ -104,7 +104,7 @@ std::vector<float> ringXyz(const LidarDownsamplerConfig& c, const std::vector<fl
   return xyz;
 }
 
-ObservationBuilder smallBuilder(LidarDownsamplerConfig* lidar_out = nullptr) {
+ObservationBuilder smallBuilder(LidarDownsamplerConfig* lidar_out = nullptr, int frames = 1) {
   LidarDownsamplerConfig lidar;
   lidar.num_bins = 8;
   lidar.voxel_leaf_m = 0.0;
@@ -113,7 +113,7 @@ ObservationBuilder smallBuilder(LidarDownsamplerConfig* lidar_out = nullptr) {
   depth.out_height = 8;
   depth.frames = 3;
   if (lidar_out) *lidar_out = lidar;
-  return ObservationBuilder(lidar, depth, StateNormalization{});
+  return ObservationBuilder(lidar, depth, StateNormalization{}, frames);
 }
 
 TEST(ObservationBuilder, LidarBinsAreNormalisedRangesAndMinRangeIsInMetres) {
@@ -183,18 +183,6 @@ TEST(ObservationBuilder, InvalidNormalisationIsRefusedNamingTheField) {
   }
 }
 
-ObservationBuilder historyBuilder(int frames, LidarDownsamplerConfig* lidar_out) {
-  LidarDownsamplerConfig lidar;
-  lidar.num_bins = 8;
-  lidar.voxel_leaf_m = 0.0;
-  DepthPreprocessorConfig depth;
-  depth.out_width = 8;
-  depth.out_height = 8;
-  depth.frames = 3;
-  *lidar_out = lidar;
-  return ObservationBuilder(lidar, depth, StateNormalization{}, frames);
-}
-
 /// Pushes a scan whose 8 bins all read `metres` (bin i: metres + 0.1 i, so frames and bins differ).
 void pushScan(ObservationBuilder& b, const LidarDownsamplerConfig& c, float metres) {
   std::vector<float> r(8);
@@ -205,7 +193,7 @@ void pushScan(ObservationBuilder& b, const LidarDownsamplerConfig& c, float metr
 
 TEST(ObservationBuilder, LidarHistoryIsOldestFirstAndTheFirstScanAfterResetFillsIt) {
   LidarDownsamplerConfig c;
-  ObservationBuilder b = historyBuilder(3, &c);
+  ObservationBuilder b = smallBuilder(&c, 3);
   ASSERT_EQ(b.lidarSize(), 3 * 8);
   ASSERT_EQ(b.lidarFrames(), 3);
   std::vector<float> lidar(24, -1.f);
