@@ -29,7 +29,7 @@ int run(int argc, char** argv) {
   const DeciderInfo& info = decider->info();
   Rng rng(1);
   std::vector<float> depth(info.depthSize()), lidar(info.lidarSize());  // all LiDAR frames
-  std::vector<float> feats(info.feature_dim), state(kStateSize);
+  std::vector<float> feats(info.feature_dim), state(info.state.size());
   for (float& x : depth) x = static_cast<float>(rng.uniform());
   for (float& x : lidar) x = static_cast<float>(rng.uniform());
   for (float& x : feats) x = static_cast<float>(rng.uniform());

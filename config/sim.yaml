@@ -71,3 +71,6 @@ observation:
   distance_max_m: 30.0
   lidar_frames: 1             # scans in the LiDAR observation, oldest first, one per decision (1-16;
                               # 1 = the paper's: the latest scan only); the manifest records it
+  track_lags: []              # decisions: the state also holds where the UAV was that many decisions
+                              # ago, in its body frame, 2 floats each (at most 8 lags, increasing,
+                              # 1-64; [] = the paper's 5-vector); the manifest records it

@@ -80,11 +80,11 @@ void BatchSimulator::reset(uint64_t seed) {
   seed_ = seed;
   reset_ = true;
   const int n = numEnvs();
-  const size_t ds = depthSize(), ls = lidarSize();
+  const size_t ds = depthSize(), ls = lidarSize(), ss = stateSize();
   pool_.run(n, [&](int i) {
     episode_index_[i] = i;
     sims_[i]->reset(seed_, episode_index_[i]);
-    sims_[i]->observation(buf_.depth + i * ds, buf_.lidar + i * ls, buf_.state + i * kStateSize);
+    sims_[i]->observation(buf_.depth + i * ds, buf_.lidar + i * ls, buf_.state + i * ss);
     buf_.reward[i] = 0.f;
     for (int k = 0; k < RewardBreakdown::kCount; ++k)
       buf_.terms[i * RewardBreakdown::kCount + k] = 0.f;
@@ -110,7 +110,7 @@ void BatchSimulator::step(const float* actions) {
 
 void BatchSimulator::stepOne(int i, const float* actions) {
   Simulator& sim = *sims_[i];
-  const size_t ds = depthSize(), ls = lidarSize();
+  const size_t ds = depthSize(), ls = lidarSize(), ss = stateSize();
   const StepResult r = sim.step(actions[2 * i], actions[2 * i + 1]);
   buf_.reward[i] = static_cast<float>(r.reward);
   for (int k = 0; k < RewardBreakdown::kCount; ++k) {
@@ -123,12 +123,12 @@ void BatchSimulator::stepOne(int i, const float* actions) {
   buf_.episode_return[i] = static_cast<float>(sim.episodeReturn());
   if (r.terminated || r.truncated) {
     sim.observation(buf_.final_depth + i * ds, buf_.final_lidar + i * ls,
-                    buf_.final_state + i * kStateSize);
+                    buf_.final_state + i * ss);
     episode_index_[i] += numEnvs();
     sim.reset(seed_, episode_index_[i]);
   }
   buf_.episode_index[i] = episode_index_[i];
-  sim.observation(buf_.depth + i * ds, buf_.lidar + i * ls, buf_.state + i * kStateSize);
+  sim.observation(buf_.depth + i * ds, buf_.lidar + i * ls, buf_.state + i * ss);
 }
 
 }  // namespace uav_fusion_nav

@@ -97,24 +97,25 @@ std::unique_ptr<Decider> makeDecider(const DeciderSpec& spec) {
 
 ObservationAssembler::ObservationAssembler(const DeciderInfo& info)
     : downsampler_(info.lidar),
-      state_norm_(info.state),
       history_(info.lidar.num_bins, info.lidar_frames),
+      state_(info.state),
       uses_lidar_(info.uses_lidar),
       scan_norm_(info.lidar.num_bins, 1.f),
       lidar_in_(info.lidarSize(), 1.f) {}
 
 Observation ObservationAssembler::assemble(const float* bins_m, const float* features,
                                            double goal_distance_m, double goal_bearing_rad,
-                                           double v_mps, double w_radps) {
+                                           double v_mps, double w_radps, double x_m, double y_m,
+                                           double yaw_rad) {
   if (uses_lidar_ && bins_m) {
     downsampler_.normalize(bins_m, scan_norm_.data());
     history_.push(scan_norm_.data());
     history_.write(lidar_in_.data());
   }
-  normalizeState(state_norm_, goal_distance_m, goal_bearing_rad, v_mps, w_radps, state_);
+  state_.set(goal_distance_m, goal_bearing_rad, v_mps, w_radps, x_m, y_m, yaw_rad);
   Observation obs;
   obs.lidar = lidar_in_.data();
-  obs.state = state_;
+  obs.state = state_.data();
   obs.depth_features = features;
   return obs;
 }

@@ -13,6 +13,20 @@ void StateNormalization::validate() const {
   requireInRange("observation.distance_max_m", distance_max_m, 1.0, 10000.0);
   requireInRange("observation.v_max_mps", v_max_mps, 0.01, 50.0);
   requireInRange("observation.w_max_radps", w_max_radps, 0.01, 20.0);
+  if (track_lags.size() > static_cast<size_t>(kMaxTrackLags)) {
+    throw ConfigError(
+        "observation.track_lags",
+        std::to_string(track_lags.size()) + " lags; at most " + std::to_string(kMaxTrackLags));
+  }
+  for (size_t i = 0; i < track_lags.size(); ++i) {
+    const int k = track_lags[i];
+    if (k < 1 || k > kMaxTrackLag || (i > 0 && k <= track_lags[i - 1])) {
+      throw ConfigError("observation.track_lags", "lag " + std::to_string(k) +
+                                                      ": lags are decisions, increasing, in [1, " +
+                                                      std::to_string(kMaxTrackLag) + "]");
+    }
+  }
+  requireInRange("observation.track_step_m", track_step_m, 1e-3, 100.0);
 }
 
 void normalizeState(const StateNormalization& n, double d_m, double theta_diff_rad, double v_mps,
@@ -23,6 +37,32 @@ void normalizeState(const StateNormalization& n, double d_m, double theta_diff_r
   out[2] = unit(0.5 * (std::cos(theta_diff_rad) + 1.0));
   out[3] = unit(0.5 * (v_mps / n.v_max_mps + 1.0));
   out[4] = unit(0.5 * (w_radps / n.w_max_radps + 1.0));
+}
+
+StateVector::StateVector(const StateNormalization& norm)
+    : norm_((norm.validate(), norm)),
+      values_(norm.size(), 0.f),
+      ring_(2 * (kMaxTrackLag + 1), 0.0) {}
+
+void StateVector::set(double d_m, double theta_diff_rad, double v_mps, double w_radps, double x_m,
+                      double y_m, double yaw_rad) {
+  normalizeState(norm_, d_m, theta_diff_rad, v_mps, w_radps, values_.data());
+  if (norm_.track_lags.empty()) return;
+  constexpr int slots = kMaxTrackLag + 1;
+  newest_ = count_ == 0 ? 0 : (newest_ + 1) % slots;
+  count_ = std::min(count_ + 1, slots);
+  ring_[2 * newest_] = x_m;
+  ring_[2 * newest_ + 1] = y_m;
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  float* out = values_.data() + kMotionStateSize;
+  for (const int k : norm_.track_lags) {
+    const int back = std::min(k, count_ - 1);  // before lag k: the episode's first position
+    const int slot = (newest_ - back + slots) % slots;
+    const double dx = ring_[2 * slot] - x_m, dy = ring_[2 * slot + 1] - y_m;
+    const double scale = k * norm_.track_step_m;
+    *out++ = static_cast<float>(std::clamp(0.5 * ((c * dx + s * dy) / scale + 1.0), 0.0, 1.0));
+    *out++ = static_cast<float>(std::clamp(0.5 * ((-s * dx + c * dy) / scale + 1.0), 0.0, 1.0));
+  }
 }
 
 VelocityCommand actionToCommand(const StateNormalization& n, double a_v, double a_w) {
@@ -79,8 +119,7 @@ void LidarHistory::write(float* out) const {
 ObservationBuilder::ObservationBuilder(const LidarDownsamplerConfig& lidar,
                                        const DepthPreprocessorConfig& depth,
                                        const StateNormalization& state, int lidar_frames)
-    : lidar_(lidar), depth_(depth), state_norm_(state), history_(lidar.num_bins, lidar_frames) {
-  state_norm_.validate();
+    : lidar_(lidar), depth_(depth), history_(lidar.num_bins, lidar_frames), state_(state) {
   bins_m_.resize(lidar.num_bins);
   bins_norm_.resize(lidar.num_bins);
 }
@@ -92,14 +131,10 @@ void ObservationBuilder::setLidarXyz(const float* xyz, size_t num_points) {
   min_range_m_ = *std::min_element(bins_m_.begin(), bins_m_.end());
 }
 
-void ObservationBuilder::setState(double d_m, double theta_diff_rad, double v_mps, double w_radps) {
-  normalizeState(state_norm_, d_m, theta_diff_rad, v_mps, w_radps, state_);
-}
-
 void ObservationBuilder::write(float* depth, float* lidar, float* state) const {
   if (depth) depth_.stack(depth);
   if (lidar) history_.write(lidar);
-  if (state) std::memcpy(state, state_, sizeof(state_));
+  if (state) std::memcpy(state, state_.data(), state_.size() * sizeof(float));
 }
 
 }  // namespace uav_fusion_nav

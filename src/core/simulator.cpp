@@ -153,6 +153,7 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
     YamlReader o = r.child("observation");
     o.get("distance_max_m", c.distance_max_m);
     o.get("lidar_frames", c.lidar_frames);
+    o.get("track_lags", c.track_lags);
     o.finish();
   }
   r.finish();
@@ -227,7 +228,7 @@ void Simulator::renderAndObserve() {
       cv::Mat(config_.camera.height, config_.camera.width, CV_32FC1, depth_image_.data()));
   const auto t4 = Clock::now();
   goalGeometry(s.x_m, s.y_m, s.yaw_rad, episode_.goal_x_m, episode_.goal_y_m, &d_m_, &theta_diff_);
-  obs_.setState(d_m_, theta_diff_, s.v_mps, s.w_radps);
+  obs_.setState(d_m_, theta_diff_, s.v_mps, s.w_radps, s.x_m, s.y_m, s.yaw_rad);
   updateProgressGeometry(s);
   times_.lidar_render_s += seconds(t0, t1);
   times_.lidar_bins_s += seconds(t1, t2);

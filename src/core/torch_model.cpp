@@ -124,6 +124,18 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
   m.state.distance_max_m = field<double>(j, "/observation/state/distance_max_m", f);
   m.state.v_max_mps = field<double>(j, "/action_scaling/v_max_mps", f);
   m.state.w_max_radps = field<double>(j, "/action_scaling/w_max_radps", f);
+  // Manifests from before the track memory have no track_lags: the 5-vector.
+  if (j.contains(json::json_pointer("/observation/state/track_lags"))) {
+    m.state.track_lags = field<std::vector<int>>(j, "/observation/state/track_lags", f);
+    m.state.track_step_m = field<double>(j, "/observation/state/track_step_m", f);
+  }
+  const int state_size = shapeAt<int>(j, "/observation/state/shape", 0, f);
+  if (state_size != m.state.size()) {
+    throw ConfigError("/observation/state/shape",
+                      f + ": " + std::to_string(state_size) + " values, but 5 + 2 x " +
+                          std::to_string(m.state.track_lags.size()) + " track lags make " +
+                          std::to_string(m.state.size()));
+  }
   m.decision_period_s = field<double>(j, "/observation/decision_period_s", f);
   m.feature_dim = static_cast<int>(shapeAt<int64_t>(j, "/outputs/depth_encoder/shape", 1, f));
   validateFrom(m.lidar, f);
@@ -136,6 +148,12 @@ std::string ModelManifest::sectionsJson(const LidarDownsamplerConfig& lidar, int
                                         const DepthPreprocessorConfig& depth,
                                         const StateNormalization& state, double decision_period_s) {
   validateLidarFrames("observation.lidar_frames", lidar_frames);
+  state.validate();
+  std::vector<std::string> layout = {"d", "sin(theta_diff)", "cos(theta_diff)", "v", "w"};
+  for (const int k : state.track_lags) {
+    layout.push_back("track_" + std::to_string(k) + "_forward");
+    layout.push_back("track_" + std::to_string(k) + "_left");
+  }
   const json j = {
       {"observation",
        {{"lidar",
@@ -155,12 +173,17 @@ std::string ModelManifest::sectionsJson(const LidarDownsamplerConfig& lidar, int
           {"max_range_m", depth.max_range_m},
           {"value", "depth / max_range_m; invalid (0, NaN, Inf, > max) = 1; oldest frame first"}}},
         {"state",
-         {{"shape", {kStateSize}},
-          {"layout", {"d", "sin(theta_diff)", "cos(theta_diff)", "v", "w"}},
+         {{"shape", {state.size()}},
+          {"layout", layout},
           {"distance_max_m", state.distance_max_m},
           {"v_max_mps", state.v_max_mps},
           {"w_max_radps", state.w_max_radps},
-          {"value", "d/distance_max; (sin+1)/2; (cos+1)/2; (v/v_max+1)/2; (w/w_max+1)/2"}}},
+          {"track_lags", state.track_lags},
+          {"track_step_m", state.track_step_m},
+          {"value",
+           "d/distance_max; (sin+1)/2; (cos+1)/2; (v/v_max+1)/2; (w/w_max+1)/2; per track lag k "
+           "the position k decisions ago in the body frame (forward, left) as "
+           "(x/(k track_step_m)+1)/2, clamped to [0, 1]"}}},
         {"decision_period_s", decision_period_s}}},
       {"action_scaling", {{"v_max_mps", state.v_max_mps}, {"w_max_radps", state.w_max_radps}}}};
   return j.dump();
@@ -193,6 +216,19 @@ std::vector<std::string> ModelManifest::mismatches(const LidarDownsamplerConfig&
     check("/observation/depth/max_range_m", depth.max_range_m, d.max_range_m);
   }
   check("/observation/state/distance_max_m", state.distance_max_m, s.distance_max_m);
+  check("/observation/state/shape/0", state.size(), s.size());
+  if (state.track_lags != s.track_lags) {
+    auto list = [](const std::vector<int>& v) {
+      std::string t = "[";
+      for (size_t i = 0; i < v.size(); ++i) t += (i ? ", " : "") + std::to_string(v[i]);
+      return t + "]";
+    };
+    out.push_back("/observation/state/track_lags: model " + list(state.track_lags) + ", running " +
+                  list(s.track_lags));
+  }
+  if (!s.track_lags.empty()) {
+    check("/observation/state/track_step_m", state.track_step_m, s.track_step_m);
+  }
   check("/action_scaling/v_max_mps", state.v_max_mps, s.v_max_mps);
   check("/action_scaling/w_max_radps", state.w_max_radps, s.w_max_radps);
   check("/observation/decision_period_s", this->decision_period_s, decision_period_s);
@@ -283,7 +319,8 @@ Policy::Policy(const ModelManifest& manifest, const TorchModelConfig& config)
         std::vector<int64_t>{1, f}, config);
   }
   actor_ = std::make_unique<TorchModel>(
-      manifest_.actor_file, std::vector<std::vector<int64_t>>{{1, l}, {1, f}, {1, kStateSize}},
+      manifest_.actor_file,
+      std::vector<std::vector<int64_t>>{{1, l}, {1, f}, {1, manifest_.state.size()}},
       std::vector<int64_t>{1, 2}, config);
   zeros_.assign(static_cast<size_t>(std::max(f, l)), 0.f);
 }

@@ -210,8 +210,9 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   const auto t0 = Clock::now();
   const auto& p = odom_->pose.pose;
   double goal_distance_m = 0, goal_bearing_rad = 0;
-  goalGeometry(p.position.x, p.position.y, tf2::getYaw(p.orientation), goal_.pose.position.x,
-               goal_.pose.position.y, &goal_distance_m, &goal_bearing_rad);
+  const double yaw = tf2::getYaw(p.orientation);
+  goalGeometry(p.position.x, p.position.y, yaw, goal_.pose.position.x, goal_.pose.position.y,
+               &goal_distance_m, &goal_bearing_rad);
   // episodeReady() made episode_start_stamp_ the start of the episode of these inputs
   if (restart_pending_ ||
       (episode_sync_ && !timer_mode_ && episode_start_stamp_ != decided_episode_start_)) {
@@ -222,7 +223,7 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   const Observation obs = assembler_->assemble(
       info().uses_lidar ? scan_->ranges.data() : nullptr,
       info().uses_depth ? feat_->features.data() : nullptr, goal_distance_m, goal_bearing_rad,
-      odom_->twist.twist.linear.x, odom_->twist.twist.angular.z);
+      odom_->twist.twist.linear.x, odom_->twist.twist.angular.z, p.position.x, p.position.y, yaw);
   const auto t1 = Clock::now();
   VelocityCommand c;
   try {

@@ -77,7 +77,7 @@ class PyBatch {
     const py::ssize_t l = config.lidarSize();  // lidar_frames scans, oldest first
     depth = zeros<float>({n, f, h, w});
     lidar = zeros<float>({n, l});
-    state = zeros<float>({n, kStateSize});
+    state = zeros<float>({n, config.stateSize()});
     reward = zeros<float>({n});
     terms = zeros<float>({n, RewardBreakdown::kCount});
     terminated = zeros<bool>({n});
@@ -85,7 +85,7 @@ class PyBatch {
     outcome = zeros<uint8_t>({n});
     final_depth = zeros<float>({n, f, h, w});
     final_lidar = zeros<float>({n, l});
-    final_state = zeros<float>({n, kStateSize});
+    final_state = zeros<float>({n, config.stateSize()});
     steps = zeros<int32_t>({n});
     episode_return = zeros<float>({n});
     episode_index = zeros<uint64_t>({n});
@@ -170,12 +170,13 @@ class PyDecider {
     return py::make_tuple(c.v_mps, c.w_radps);
   }
 
-  /// A batch of observations (lidar [B, lidar_size], state [B, 5], depth [B, frames, H, W] or
-  /// depth_features [B, feature_dim] for a policy that uses depth) -> actions [B, 2] in [-1, 1].
+  /// A batch of observations (lidar [B, lidar_size], state [B, state_size], depth [B, frames, H, W]
+  /// or depth_features [B, feature_dim] for a policy that uses depth) -> actions [B, 2] in [-1, 1].
   py::array_t<float> act(const FloatArray& lidar, const FloatArray& state, const py::object& depth,
                          const py::object& depth_features) {
     if (lidar.ndim() != 2 || state.ndim() != 2 || state.shape(0) != lidar.shape(0)) {
-      throw std::invalid_argument("lidar [B, lidar_size] and state [B, 5] with the same B");
+      throw std::invalid_argument(
+          "lidar [B, lidar_size] and state [B, state_size] with the same B");
     }
     const py::ssize_t n = lidar.shape(0);
     while (static_cast<py::ssize_t>(deciders_.size()) < n) deciders_.push_back(makeDecider(spec_));
@@ -209,10 +210,12 @@ class PyDecider {
     check(lidar, lidar_size,
           "lidar (" + std::to_string(info.lidar_frames) + " scans of " +
               std::to_string(info.lidar.num_bins) + " bins)");
-    check(state, kStateSize, "state");
+    const size_t state_size = info.state.size();
+    check(state, state_size,
+          "state (5 + 2 x " + std::to_string(info.state.track_lags.size()) + " track lags)");
     Observation obs;
     obs.lidar = lidar.data() + i * lidar_size;
-    obs.state = state.data() + i * kStateSize;
+    obs.state = state.data() + i * state_size;
     if (!depth_features.is_none()) {
       *f = depth_features.cast<FloatArray>();
       check(*f, info.feature_dim, "depth_features");
@@ -235,7 +238,6 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
   m.doc() = "uav_fusion_nav's C++ simulator (ODE world, ray-cast sensors, reward, observation)";
   py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
 
-  m.attr("STATE_SIZE") = kStateSize;
   m.attr("REWARD_TERMS") = [] {
     std::vector<std::string> names;
     for (int i = 0; i < RewardBreakdown::kCount; ++i) names.emplace_back(RewardBreakdown::name(i));
@@ -258,6 +260,11 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
       .def_property_readonly(
           "lidar_frames", [](const SimConfig& c) { return c.lidar_frames; },
           "Scans in the LiDAR observation, oldest first (observation.lidar_frames)")
+      .def_property_readonly("state_size", &SimConfig::stateSize,
+                             "Floats of the state: 5 + 2 per track lag")
+      .def_property_readonly(
+          "track_lags", [](const SimConfig& c) { return c.track_lags; },
+          "Decisions back of the state's track memory (observation.track_lags; empty: none)")
       .def_property_readonly("v_max_mps", [](const SimConfig& c) { return c.uav.v_max_mps; })
       .def_property_readonly("w_max_radps", [](const SimConfig& c) { return c.uav.w_max_radps; })
       .def_property_readonly("max_decisions",
@@ -377,7 +384,7 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
              const auto& c = s.config();
              auto depth = zeros<float>({c.depth.frames, c.depth.out_height, c.depth.out_width});
              auto lidar = zeros<float>({c.lidarSize()});
-             auto state = zeros<float>({kStateSize});
+             auto state = zeros<float>({c.stateSize()});
              s.observation(depth.mutable_data(), lidar.mutable_data(), state.mutable_data());
              py::dict d;
              d["depth"] = depth;
@@ -478,6 +485,7 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
       .def_property_readonly("kind", [](const PyDecider& d) { return d.info().kind; })
       .def_property_readonly("label", [](const PyDecider& d) { return d.info().label; })
       .def_property_readonly("lidar_size", [](const PyDecider& d) { return d.info().lidarSize(); })
+      .def_property_readonly("state_size", [](const PyDecider& d) { return d.info().state.size(); })
       .def_property_readonly("uses_depth", [](const PyDecider& d) { return d.info().uses_depth; })
       .def("describe", &PyDecider::describe);
 

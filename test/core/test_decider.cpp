@@ -106,7 +106,7 @@ TEST(Decider, PlannersDecideAsThePlannerOnTheNewestScan) {
     std::vector<float> ranges(bins);
     int differ = 0;
     for (int trial = 0; trial < 50; ++trial) {
-      std::vector<float> lidar(3 * bins), state(kStateSize);
+      std::vector<float> lidar(3 * bins), state(kMotionStateSize);
       for (float& x : lidar) x = unit(gen);
       for (float& x : state) x = unit(gen);
       Observation obs;
@@ -144,29 +144,32 @@ TEST(Decider, FactoryRefusesUnknownKindsAndNamesBadParameters) {
   EXPECT_THROW(makeDecider(spec), ConfigError);
 }
 
-/// The nodelets' path (scan in metres, goal geometry, speeds) gives the simulator's observation
-/// bit for bit, history included, once restarted where the simulator resets.
+/// The nodelets' path (scan in metres, goal geometry, pose and speeds) gives the simulator's
+/// observation bit for bit, LiDAR history and track memory included, once restarted where the
+/// simulator resets.
 TEST(ObservationAssembler, RebuildsTheSimulatorsObservationFromDecodedInputs) {
   SimConfig c = noiselessConfig();
   c.lidar_frames = 3;
+  c.track_lags = {1, 3, 8};
   Simulator sim(c, fixedScenario({cylinder(4.0, 0.5, 0.4), cylinder(2.5, -1.5, 0.3)}, 0, 0, 8, 0));
   ObservationAssembler assembler(makeDecider(plannerSpec("apf", c))->info());
-  std::vector<float> lidar(c.lidarSize());
-  float state[kStateSize];
+  std::vector<float> lidar(c.lidarSize()), state(c.stateSize());
+  ASSERT_EQ(c.stateSize(), 11);
   int checked = 0;
   for (int episode = 0; episode < 2; ++episode) {
     sim.reset(1, episode);
     assembler.restart();
     for (int step = 0; step < 12 && sim.outcome() == Outcome::kRunning; ++step) {
-      sim.observation(nullptr, lidar.data(), state);
+      sim.observation(nullptr, lidar.data(), state.data());
       const UavState u = sim.uavState();
       double d = 0, theta = 0;
       goalGeometry(u.x_m, u.y_m, u.yaw_rad, sim.episode().goal_x_m, sim.episode().goal_y_m, &d,
                    &theta);
-      const Observation obs = assembler.assemble(sim.observationBuilder().binsM().data(), nullptr,
-                                                 d, theta, u.v_mps, u.w_radps);
+      const Observation obs =
+          assembler.assemble(sim.observationBuilder().binsM().data(), nullptr, d, theta, u.v_mps,
+                             u.w_radps, u.x_m, u.y_m, u.yaw_rad);
       for (int i = 0; i < c.lidarSize(); ++i) ASSERT_EQ(obs.lidar[i], lidar[i]) << step << " " << i;
-      for (int i = 0; i < kStateSize; ++i) ASSERT_EQ(obs.state[i], state[i]) << step << " " << i;
+      for (int i = 0; i < c.stateSize(); ++i) ASSERT_EQ(obs.state[i], state[i]) << step << " " << i;
       sim.step(0.6, 0.5 * std::sin(step));  // turn, so that the scans differ
       ++checked;
     }
@@ -175,7 +178,7 @@ TEST(ObservationAssembler, RebuildsTheSimulatorsObservationFromDecodedInputs) {
 }
 
 TEST(ActionScaling, ClampsAndInvertsWithinTheLimits) {
-  const StateNormalization n{30.0, 1.5, 0.8};
+  const StateNormalization n{30.0, 1.5, 0.8, {}, 0.6};
   const VelocityCommand c = actionToCommand(n, 0.5, -2.0);
   EXPECT_DOUBLE_EQ(c.v_mps, 0.75);
   EXPECT_DOUBLE_EQ(c.w_radps, -0.8);  // clamped to -1

@@ -78,7 +78,7 @@ TEST(Observation, GoalBearingIsPositiveToTheLeft) {
 
 TEST(Observation, StateIsNormalisedToTheUnitIntervalAndClamped) {
   const StateNormalization n;  // 30 m, 1 m/s, 1 rad/s
-  float s[kStateSize];
+  float s[kMotionStateSize];
   normalizeState(n, 15.0, 0.5 * kPi, -1.0, 0.5, s);
   EXPECT_FLOAT_EQ(s[0], 0.5f);    // d / 30
   EXPECT_FLOAT_EQ(s[1], 1.0f);    // (sin + 1) / 2: goal to the left
@@ -143,11 +143,82 @@ TEST(ObservationBuilder, LidarBinsAreNormalisedRangesAndMinRangeIsInMetres) {
 
 TEST(ObservationBuilder, StateIsTheNormalisedVector) {
   ObservationBuilder b = smallBuilder();
-  b.setState(15.0, 0.5 * kPi, -1.0, 0.5);
-  float want[kStateSize], got[kStateSize] = {-1, -1, -1, -1, -1};
+  b.setState(15.0, 0.5 * kPi, -1.0, 0.5, 3.0, -2.0, 1.0);
+  ASSERT_EQ(b.stateSize(), kMotionStateSize);  // no track lags: the paper's 5-vector
+  float want[kMotionStateSize], got[kMotionStateSize] = {-1, -1, -1, -1, -1};
   normalizeState(StateNormalization{}, 15.0, 0.5 * kPi, -1.0, 0.5, want);
   b.write(nullptr, nullptr, got);  // no depth, no LiDAR asked for: only the state written
-  for (int i = 0; i < kStateSize; ++i) EXPECT_FLOAT_EQ(got[i], want[i]) << "state " << i;
+  for (int i = 0; i < kMotionStateSize; ++i) EXPECT_FLOAT_EQ(got[i], want[i]) << "state " << i;
+}
+
+/// Track memory: lag k is where the UAV was k decisions ago, in the current body frame (forward,
+/// left), scaled by k x track_step_m to [0, 1]; before k decisions, the episode's first position.
+TEST(StateVector, TrackIsPastPositionsInTheBodyFrame) {
+  StateNormalization n;
+  n.track_lags = {1, 2};
+  n.track_step_m = 1.0;
+  StateVector v(n);
+  ASSERT_EQ(v.size(), 9);
+  auto track = [&](int i) { return v.data()[kMotionStateSize + i]; };
+  v.set(10.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0);
+  for (int i = 0; i < 4; ++i) EXPECT_FLOAT_EQ(track(i), 0.5f) << i;  // no past: here
+  v.set(10.0, 0.0, 0.5, 0.0, 1.0, 0.0, 0.0);
+  EXPECT_FLOAT_EQ(track(0), 0.0f);  // lag 1: 1 m behind, scale 1 m -> (-1 + 1) / 2
+  EXPECT_FLOAT_EQ(track(1), 0.5f);
+  EXPECT_FLOAT_EQ(track(2), 0.25f);  // lag 2 (the first position): 1 m behind, scale 2 m
+  EXPECT_FLOAT_EQ(track(3), 0.5f);
+  v.set(10.0, 0.0, 0.5, 0.0, 1.0, 1.0, 0.5 * kPi);  // turned left, flew 1 m along +y
+  EXPECT_NEAR(track(0), 0.0f, 1e-6);                // (1, 0) is 1 m behind
+  EXPECT_NEAR(track(1), 0.5f, 1e-6);
+  EXPECT_NEAR(track(2), 0.25f, 1e-6);  // (0, 0): 1 m behind and 1 m to the right, scale 2 m
+  EXPECT_NEAR(track(3), 0.75f, 1e-6) << "left is +y of the body: the origin lies to the right";
+  // the motion part is normalizeState's
+  float want[kMotionStateSize];
+  normalizeState(n, 10.0, 0.0, 0.5, 0.0, want);
+  for (int i = 0; i < kMotionStateSize; ++i) EXPECT_FLOAT_EQ(v.data()[i], want[i]) << i;
+  // a new episode forgets the track
+  v.reset();
+  v.set(10.0, 0.0, 0.5, 0.0, 7.0, -3.0, 1.0);
+  for (int i = 0; i < 4; ++i) EXPECT_FLOAT_EQ(track(i), 0.5f) << i;
+  // far away is clamped
+  v.set(10.0, 0.0, 0.5, 0.0, 107.0, -3.0, 0.0);
+  EXPECT_FLOAT_EQ(track(0), 0.0f);
+}
+
+TEST(StateVector, LongestLagReadsTheRingsOldestSlot) {
+  StateNormalization n;
+  n.track_lags = {kMaxTrackLag};
+  n.track_step_m = 1.0;
+  StateVector v(n);
+  for (int t = 0; t <= 3 * kMaxTrackLag; ++t) {  // along +x at 0.5 m per decision
+    v.set(10.0, 0.0, 0.5, 0.0, 0.5 * t, 0.0, 0.0);
+    const double behind = 0.5 * std::min(t, kMaxTrackLag);
+    ASSERT_NEAR(v.data()[kMotionStateSize], 0.5 * (1.0 - behind / kMaxTrackLag), 1e-6) << t;
+  }
+}
+
+TEST(StateVector, InvalidTrackLagsAreNamed) {
+  for (const std::vector<int>& lags : std::vector<std::vector<int>>{
+           {0}, {4, 2}, {3, 3}, {kMaxTrackLag + 1}, {1, 2, 3, 4, 5, 6, 7, 8, 9}}) {
+    StateNormalization n;
+    n.track_lags = lags;
+    try {
+      StateVector v(n);
+      FAIL() << "accepted " << lags.size() << " lags starting " << lags[0];
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.field(), "observation.track_lags") << e.what();
+    }
+  }
+  EXPECT_EQ(
+      parseSimConfig(YAML::Load("observation: {track_lags: [2, 4, 8, 16]}"), "<t>").stateSize(),
+      13);
+  try {
+    parseSimConfig(YAML::Load("observation: {track_lags: [8, 4]}"), "<t>");
+    FAIL() << "parsed decreasing lags";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "observation.track_lags") << e.what();
+  }
+  EXPECT_TRUE(SimConfig{}.track_lags.empty());  // the default: the paper's 5-vector
 }
 
 TEST(ObservationBuilder, DepthStackIsOldestFirstAndResetRefillsFromTheNextFrame) {

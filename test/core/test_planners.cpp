@@ -34,7 +34,7 @@ std::unique_ptr<Planner> make(const std::string& kind, const SimConfig& c) {
 Outcome fly(Planner& planner, Simulator& sim, double* min_range = nullptr) {
   const SimConfig& c = sim.config();
   std::vector<float> lidar(c.lidar_bins.num_bins), ranges(c.lidar_bins.num_bins);
-  float state[kStateSize];
+  float state[kMotionStateSize];
   double closest = std::numeric_limits<double>::infinity();
   while (sim.outcome() == Outcome::kRunning) {
     sim.observation(nullptr, lidar.data(), state);
@@ -188,7 +188,7 @@ TEST(Planner, ObservationRoundTripRecoversTheMetricInputs) {
   const SimConfig c = noiselessConfig();
   std::vector<float> lidar_norm(128), ranges(128);
   for (int i = 0; i < 128; ++i) lidar_norm[i] = static_cast<float>(i) / 127.f;
-  float state[kStateSize];
+  float state[kMotionStateSize];
   normalizeState(c.stateNormalization(), 7.5, -2.0, 0.4, -0.3, state);
   const PlannerInput in = plannerInputFromObservation(lidar_norm.data(), state, c.lidar_bins,
                                                       c.stateNormalization(), ranges.data());

@@ -69,6 +69,7 @@ SimConfig unusualConfig() {  // every manifest field away from its default
   c.uav.w_max_radps = 0.8;
   c.uav.steps_per_decision = 5;
   c.lidar_frames = 3;
+  c.track_lags = {2, 5};
   return c;
 }
 
@@ -100,6 +101,9 @@ TEST(TorchModel, WrittenSectionsAreWhatTheReaderReadsBack) {
   EXPECT_DOUBLE_EQ(m.state.distance_max_m, 40.0);
   EXPECT_DOUBLE_EQ(m.state.v_max_mps, 1.5);
   EXPECT_DOUBLE_EQ(m.state.w_max_radps, 0.8);
+  EXPECT_EQ(m.state.track_lags, (std::vector<int>{2, 5}));
+  EXPECT_DOUBLE_EQ(m.state.track_step_m, 1.5 * c.uav.decisionPeriod());
+  EXPECT_EQ(m.state.size(), 9);
   EXPECT_DOUBLE_EQ(m.decision_period_s, c.uav.decisionPeriod());
   // the model and the config it was written from agree; each setting changed is named
   EXPECT_TRUE(m.mismatches(c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(),
@@ -108,7 +112,7 @@ TEST(TorchModel, WrittenSectionsAreWhatTheReaderReadsBack) {
   const SimConfig d = testing::noiselessConfig();
   const auto diff = m.mismatches(d.lidar_bins, d.lidar_frames, d.depth, d.stateNormalization(),
                                  d.uav.decisionPeriod());
-  EXPECT_EQ(diff.size(), 15u);
+  EXPECT_EQ(diff.size(), 17u);
   auto named = [&](const std::string& pointer) {
     for (const auto& s : diff)
       if (s.rfind(pointer + ": model ", 0) == 0) return true;
@@ -117,7 +121,8 @@ TEST(TorchModel, WrittenSectionsAreWhatTheReaderReadsBack) {
   for (const char* p :
        {"/observation/lidar_frames", "/observation/lidar/shape/0", "/observation/lidar/max_range_m",
         "/observation/depth/shape/2", "/observation/state/distance_max_m",
-        "/action_scaling/v_max_mps", "/observation/decision_period_s"}) {
+        "/observation/state/shape/0", "/observation/state/track_lags", "/action_scaling/v_max_mps",
+        "/observation/decision_period_s"}) {
     EXPECT_TRUE(named(p)) << p;
   }
 }
@@ -140,6 +145,30 @@ TEST(TorchModel, LidarFramesAloneDifferingIsAMismatchAndOldManifestsReadOneFrame
       editedCopy("no_frames", [](json& m) { m["observation"].erase("lidar_frames"); }));
   EXPECT_EQ(old.lidar_frames, 1);
   EXPECT_EQ(old.lidar.num_bins, 128);
+}
+
+TEST(TorchModel, TrackLagsDifferingIsAMismatchAndOldManifestsHaveNone) {
+  SimConfig c = testing::noiselessConfig();
+  const ModelManifest none = ModelManifest::load(modelDir("fusion") + "/manifest.json");
+  EXPECT_TRUE(none.state.track_lags.empty());  // written before the track memory
+  EXPECT_EQ(none.state.size(), kMotionStateSize);
+  c.track_lags = {4, 16};
+  const auto diff = none.mismatches(c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(),
+                                    c.uav.decisionPeriod());
+  ASSERT_EQ(diff.size(), 2u);  // the track step (v_max x period, 0.4 m) is the same
+  EXPECT_EQ(diff[0], "/observation/state/shape/0: model 5, running 9");
+  EXPECT_EQ(diff[1], "/observation/state/track_lags: model [], running [4, 16]");
+  // a state shape that disagrees with the lags is named
+  const std::string path = editedCopy("bad_track", [](json& m) {
+    m["observation"]["state"]["track_lags"] = json::array({2, 4});
+    m["observation"]["state"]["track_step_m"] = 0.4;
+  });
+  try {
+    ModelManifest::load(path);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "/observation/state/shape") << e.what();
+  }
 }
 
 TEST(TorchModel, InvalidLidarFramesInAManifestAreNamed) {

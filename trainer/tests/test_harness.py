@@ -51,6 +51,15 @@ def test_metrics_of_empty_and_all_failed_logs():
     assert m["n"] == 0 and all(math.isnan(m[k]) for k in ("SR", "ATS", "path_m"))
     m = episode_metrics([_rec("collision", 5), _rec("timeout", 70)])
     assert m["SR"] == 0.0 and math.isnan(m["ATS"]) and math.isnan(m["path_m"])
+    # written for readers other than Python's, the NaN of no success is null, not NaN
+    from uav_fusion_nav_trainer.records import strict_json
+
+    text = strict_json({"m": m, "seeds": [m["ATS"], 1.5, float("inf")]})
+    assert "NaN" not in text and "Infinity" not in text
+    back = json.loads(text)
+    assert (
+        back["m"]["ATS"] is None and back["m"]["SR"] == 0.0 and back["seeds"] == [None, 1.5, None]
+    )
 
 
 def test_aggregate_is_mean_and_sd_over_seeds_ignoring_nan():

@@ -564,12 +564,59 @@ train: {scenario: broad/clutter, num_envs: 4, total_steps: 240, learning_starts:
         actor(torch.rand(1, 128), torch.rand(1, 128), torch.rand(1, 5))
 
 
+def test_track_memory_run_trains_on_the_longer_state_and_exports_it(tmp_path):
+    """sim_overrides' observation.track_lags reaches the networks, the replay buffer and the
+    export: the state is 5 + 2 x 2 floats, its track part is the past position in the body frame
+    (still 0.5 at an episode's first decision, moving after it), and the exported model is what
+    the C++ side loads and decides with on that observation."""
+    import uav_fusion_nav_sim as sim
+
+    from uav_fusion_nav_trainer.export import export_models
+    from uav_fusion_nav_trainer.paths import default_sim_config
+
+    proc, out = _train_lidar(
+        tmp_path,
+        """
+algo: sacp
+sac: {batch_size: 16, buffer_size: 1000, hidden: [32, 32]}
+train: {scenario: broad/open, num_envs: 4, total_steps: 240, learning_starts: 64,
+        updates_per_step: 0.25, eval_every: 100000, eval_episodes: 4, checkpoint_every: 240,
+        log_every: 120, sim_overrides: {observation: {track_lags: [1, 4]}}}
+""",
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    buf = _replay(out)
+    state = buf["obs"]["state"][:240]
+    assert state.shape == (240, 9)
+    assert np.all((state >= 0) & (state <= 1))
+    moved = np.abs(state[:, 5:] - 0.5).max(axis=1) > 1e-3
+    assert 0.5 < moved.mean() < 1.0  # most decisions have a past; episodes' first ones do not
+    m = export_models(out, tmp_path / "model")
+    assert m["observation"]["state"]["shape"] == [9]
+    assert m["observation"]["state"]["track_lags"] == [1, 4]
+    assert m["inputs"]["actor"][2] == {"name": "state", "shape": [-1, 9]}
+    config = sim.load_sim_config(str(out / "sim.yaml"))
+    assert config.state_size == 9 and list(config.track_lags) == [1, 4]
+    assert config.model_mismatches(str(tmp_path / "model" / "manifest.json")) == []
+    paper = sim.load_sim_config(str(default_sim_config()))
+    assert paper.model_mismatches(str(tmp_path / "model" / "manifest.json"))[0] == (
+        "/observation/state/shape/0: model 9, running 5"
+    )
+    decider = sim.Decider("policy", config, model_dir=str(tmp_path / "model"))
+    assert decider.state_size == 9
+    lidar = np.random.default_rng(0).random((3, 128), dtype=np.float32)
+    actions = decider.act(lidar, state[:3].copy())
+    assert actions.shape == (3, 2) and np.all(np.isfinite(actions))
+    with pytest.raises(ValueError, match="state"):
+        decider.act(lidar, state[:3, :5].copy())
+
+
 def test_lidar_history_is_refused_for_algorithms_without_it():
     from uav_fusion_nav_trainer.learners import build_learner, replay_spec
     from uav_fusion_nav_trainer.td3 import TD3Config
     from uav_fusion_nav_trainer.train import TrainConfig
 
-    with pytest.raises(ValueError, match="lidar_frames 3"):
+    with pytest.raises(ValueError, match="lidar_frames 3, state of 5 floats"):
         build_learner(
             "td3",
             TD3Config(),

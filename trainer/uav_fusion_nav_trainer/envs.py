@@ -12,8 +12,10 @@ Observations
     ``"depth"`` (``SimConfig.depth_shape``, frames x height x width, 4 x 64 x 64 by default),
     ``"lidar"`` (``SimConfig.lidar_size`` values: 128 bins by default, K x 128 with the sim
     config's ``observation.lidar_frames`` K, the last K scans oldest first) and ``"state"``
-    (``STATE_SIZE`` = 5). The ``sensors`` argument selects the paper's ablation: ``"fusion"``
-    (all three keys), ``"depth"`` (depth + state) or ``"lidar"`` (lidar + state).
+    (``SimConfig.state_size``: 5, + 2 per ``observation.track_lags`` entry, where the UAV was
+    that many decisions ago in its body frame). The ``sensors`` argument selects the paper's
+    ablation: ``"fusion"`` (all three keys), ``"depth"`` (depth + state) or ``"lidar"`` (lidar +
+    state).
 
 Actions
     The policy acts in ``[-1, 1]^2``: ``action = (a_v, a_w)`` is clipped to ``[-1, 1]`` and
@@ -63,7 +65,6 @@ __all__ = [
     "OUTCOMES",
     "REWARD_TERMS",
     "SENSOR_KEYS",
-    "STATE_SIZE",
     "UavFusionNavEnv",
     "UavFusionNavVecEnv",
     "make_observation_space",
@@ -74,8 +75,6 @@ __all__ = [
 OUTCOMES: tuple[str, ...] = tuple(_sim.OUTCOMES)
 #: Names of the nine reward terms, in the order of the ``terms`` arrays.
 REWARD_TERMS: tuple[str, ...] = tuple(_sim.REWARD_TERMS)
-#: Length of the ``"state"`` observation.
-STATE_SIZE: int = int(_sim.STATE_SIZE)
 #: Observation keys per ``sensors`` value (the paper's ablation).
 SENSOR_KEYS: dict[str, tuple[str, ...]] = {
     "fusion": ("depth", "lidar", "state"),
@@ -132,7 +131,7 @@ def make_observation_space(sim_config: Any, sensors: str = "fusion") -> spaces.D
 
     Args:
         sim_config: A ``uav_fusion_nav_sim.SimConfig``; the shapes come from its ``depth_shape``
-            and ``lidar_size`` properties and from ``STATE_SIZE``.
+            ``lidar_size`` and ``state_size`` properties.
         sensors: ``"fusion"``, ``"depth"`` or ``"lidar"``.
 
     Returns:
@@ -145,7 +144,7 @@ def make_observation_space(sim_config: Any, sensors: str = "fusion") -> spaces.D
     shapes = {
         "depth": tuple(int(n) for n in sim_config.depth_shape),
         "lidar": (int(sim_config.lidar_size),),
-        "state": (STATE_SIZE,),
+        "state": (int(sim_config.state_size),),
     }
     return spaces.Dict(
         {
@@ -197,8 +196,8 @@ class UavFusionNavEnv(gymnasium.Env):
     Observation space:
         ``spaces.Dict`` of float32 ``Box(0, 1)``: ``"depth"`` with ``SimConfig.depth_shape``
         (fusion and depth only), ``"lidar"`` with ``(SimConfig.lidar_size,)`` (fusion and lidar
-        only), and ``"state"`` with ``(STATE_SIZE,)`` (always). Observations are new arrays
-        each call (never views into the simulator).
+        only), and ``"state"`` with ``(SimConfig.state_size,)`` (always). Observations are new
+        arrays each call (never views into the simulator).
 
     Action space:
         ``Box(-1, 1, (2,), float32)``. The policy acts in ``[-1, 1]``: the action is clipped and

@@ -38,6 +38,7 @@ from .networks import (
     to_torchscript,
 )
 from .paths import default_sim_config
+from .records import strict_json
 
 __all__ = ["MANIFEST_VERSION", "export_models", "main"]
 
@@ -108,6 +109,7 @@ def export_models(
         sim_config = run / "sim.yaml" if (run / "sim.yaml").exists() else default_sim_config()
     sections = manifest_sections(sim_config)
     lidar_frames = int(sections["observation"]["lidar_frames"])
+    state_dim = int(sections["observation"]["state"]["shape"][0])  # 5 + 2 per track lag
     # TD3 and DDPG have a deterministic actor; SAC-P, SAC and PPO the squashed Gaussian (with
     # SAC-P's action gain; runs from before it, and PPO, have none: gain 1, plain tanh).
     if cfg["algo"] in ("td3", "ddpg"):
@@ -122,16 +124,20 @@ def export_models(
             lidar_clearance=float(agent_cfg.get("lidar_clearance", 0.0)),
             forward_only=bool(agent_cfg.get("forward_only", False)),
             lidar_frames=lidar_frames,
+            state_dim=state_dim,
         )
-    if lidar_frames != 1 and cfg["algo"] in ("td3", "ddpg"):
-        raise ValueError(f"{run}: a {cfg['algo']} actor has no LiDAR history (lidar_frames 1)")
+    if (lidar_frames != 1 or state_dim != STATE_DIM) and cfg["algo"] in ("td3", "ddpg"):
+        raise ValueError(
+            f"{run}: a {cfg['algo']} actor has no LiDAR history or track memory (lidar_frames 1, "
+            f"state {STATE_DIM})"
+        )
     actor.load_state_dict(_actor_state(run, from_checkpoint, best))
     out.mkdir(parents=True, exist_ok=True)
     bins = sections["observation"]["lidar"]["shape"][0]  # lidar_frames x bins of a scan
     depth_shape = sections["observation"]["depth"]["shape"]
     b = 2
     lidar, feats = torch.rand(b, bins), torch.rand(b, FEATURE_DIM)
-    state = torch.rand(b, STATE_DIM)
+    state = torch.rand(b, state_dim)
     files: dict[str, str] = {}
     diffs: dict[str, float] = {}
     diffs["actor"] = _check_roundtrip(
@@ -160,7 +166,7 @@ def export_models(
             "actor": [
                 {"name": "lidar", "shape": [-1, bins]},
                 {"name": "depth_features", "shape": [-1, FEATURE_DIM]},
-                {"name": "state", "shape": [-1, STATE_DIM]},
+                {"name": "state", "shape": [-1, state_dim]},
             ],
             "depth_encoder": [{"name": "depth", "shape": [-1, *depth_shape]}],
         },
@@ -193,7 +199,7 @@ def export_models(
             "step": pick["step"],
             "validation_SR": {k: m["SR"] for k, m in pick["validation"].items()},
         }
-    (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    (out / "manifest.json").write_text(strict_json(manifest, indent=2) + "\n")
     return manifest
 
 

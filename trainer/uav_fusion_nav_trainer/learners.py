@@ -18,6 +18,7 @@ import numpy as np
 import torch
 
 from .envs import UavFusionNavVecEnv
+from .networks import STATE_DIM
 from .nstep import NStepAccumulator
 from .per import FieldSpec, PrioritizedReplayBuffer, default_obs_spec, linear_schedule
 from .ppo import PPO, RolloutBuffer
@@ -191,15 +192,22 @@ class OnPolicyLearner:
 
 
 def replay_spec(
-    sensors: str, depth_features: bool, lidar_free: bool, lidar_size: int = 128
+    sensors: str,
+    depth_features: bool,
+    lidar_free: bool,
+    lidar_size: int = 128,
+    state_size: int = STATE_DIM,
 ) -> dict[str, FieldSpec]:
     """The observation fields a learner stores: the frozen CNN's ``depth_features`` where the
     run has an encoder, ``lidar`` (``lidar_size``: the sim config's ``lidar_size``, frames x
     bins) unless depth-only, the cached ``lidar_free`` with a LiDAR clearance
-    (:class:`~uav_fusion_nav_trainer.train.FeatureObs` says which)."""
+    (:class:`~uav_fusion_nav_trainer.train.FeatureObs` says which), and ``state``
+    (``state_size``: the sim config's, 5 + 2 per track lag)."""
     spec = {
         k: v
-        for k, v in default_obs_spec(depth_features=True, lidar_dim=lidar_size).items()
+        for k, v in default_obs_spec(
+            depth_features=True, lidar_dim=lidar_size, state_dim=state_size
+        ).items()
         if k != "depth_features" or depth_features
     }
     if sensors == "depth":
@@ -220,17 +228,21 @@ def build_learner(
 ) -> tuple[SACP | TD3 | PPO, OffPolicyLearner | OnPolicyLearner]:
     """The agent of ``algo`` (on depth features) and its learner: PPO's rollout of ``spec``'s
     shapes, or the replay buffer of ``spec`` (prioritized for SAC-P, uniform for SAC, TD3, DDPG).
-    ``lidar_frames`` (the sim config's ``observation.lidar_frames``): SAC-P and SAC only."""
-    if lidar_frames != 1 and algo not in ("sacp", "sac"):
+    ``lidar_frames`` (the sim config's ``observation.lidar_frames``) and a state longer than the
+    paper's 5 (``spec["state"]``: ``observation.track_lags``): SAC-P and SAC only."""
+    state_dim = spec["state"].shape[0]
+    if (lidar_frames != 1 or state_dim != STATE_DIM) and algo not in ("sacp", "sac"):
         raise ValueError(
-            f"observation.lidar_frames {lidar_frames}: the LiDAR history is built for sacp and "
-            f"sac only, not {algo}"
+            f"observation.lidar_frames {lidar_frames}, state of {state_dim} floats: the LiDAR "
+            f"history and the track memory are built for sacp and sac only, not {algo}"
         )
     if algo == "ppo":
         agent = PPO(agent_cfg, sensors, depth_features=True)
         return agent, OnPolicyLearner(agent, {k: v.shape for k, v in spec.items()}, tcfg.num_envs)
     if algo in ("sacp", "sac"):
-        agent = SACP(agent_cfg, sensors, depth_features=True, lidar_frames=lidar_frames)
+        agent = SACP(
+            agent_cfg, sensors, depth_features=True, lidar_frames=lidar_frames, state_dim=state_dim
+        )
         prioritized = agent_cfg.prioritized
     else:
         agent = TD3(agent_cfg, sensors, depth_features=True)

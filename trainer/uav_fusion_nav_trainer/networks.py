@@ -62,7 +62,7 @@ __all__ = [
 
 DEPTH_SHAPE = (4, 64, 64)  #: depth stack: frames, height, width
 LIDAR_DIM = 128  #: down-sampled LiDAR beams
-STATE_DIM = 5  #: [d, sin(theta_diff), cos(theta_diff), v, w]
+STATE_DIM = 5  #: [d, sin(theta_diff), cos(theta_diff), v, w]; + 2 per track lag (sim config)
 FEATURE_DIM = 128  #: width of each encoder branch's output
 ACTION_DIM = 2  #: [v, w], normalised to [-1, 1]
 LOG_STD_MIN = -20.0
@@ -479,12 +479,14 @@ class Actor(nn.Module):
         lidar_clearance: float = 0.0,
         forward_only: bool = False,
         lidar_frames: int = 1,
+        state_dim: int = STATE_DIM,
     ) -> None:
         """Build the encoder (see :class:`FusionEncoder`) and the policy MLP.
 
         ``action_gain``: the gain ``g >= 1`` of the class docstring (1.0: plain tanh).
         ``lidar_proximity``, ``lidar_clearance``, ``lidar_frames``: see :class:`LidarEncoder`
-        (0, 0, 1: the paper's).
+        (0, 0, 1: the paper's). ``state_dim``: the sim config's ``state_size`` (5, or 5 + 2 per
+        ``observation.track_lags`` entry).
         ``forward_only``: speeds in [0, 1] (class docstring; False: [-1, 1], the paper's).
         """
         super().__init__()
@@ -496,6 +498,7 @@ class Actor(nn.Module):
             lidar_proximity=lidar_proximity,
             lidar_clearance=lidar_clearance,
             lidar_frames=lidar_frames,
+            state_dim=state_dim,
         )
         self.trunk = mlp(self.encoder.out_dim, hidden)
         self.mean_head = nn.Linear(hidden[-1], action_dim)
@@ -591,8 +594,10 @@ class Critic(nn.Module):
         lidar_proximity: float = 0.0,
         lidar_clearance: float = 0.0,
         lidar_frames: int = 1,
+        state_dim: int = STATE_DIM,
     ) -> None:
-        """Build the encoder (see :class:`FusionEncoder`) and the two Q heads."""
+        """Build the encoder (see :class:`FusionEncoder`) and the two Q heads (``state_dim``: see
+        :class:`Actor`)."""
         super().__init__()
         self.encoder = FusionEncoder(
             sensors,
@@ -600,6 +605,7 @@ class Critic(nn.Module):
             lidar_proximity=lidar_proximity,
             lidar_clearance=lidar_clearance,
             lidar_frames=lidar_frames,
+            state_dim=state_dim,
         )
         in_dim = self.encoder.out_dim + action_dim
         self.q1_head = mlp(in_dim, hidden, 1)

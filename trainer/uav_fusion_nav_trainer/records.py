@@ -6,7 +6,9 @@ rates only).
 - :class:`EpisodeRecord`: one finished episode, one line of ``episodes.jsonl``;
 - :func:`outcome_metrics`: SR, CR, OR, TR, ATS and mean return of a list of outcomes;
 - :func:`episode_metrics`: those plus path length, safety share and d@timeout of records;
-- :func:`aggregate`: mean and SD over seeds of per-seed metrics.
+- :func:`aggregate`: mean and SD over seeds of per-seed metrics;
+- :func:`strict_json`: JSON text without NaN (a rate of no episodes), for readers other than
+  Python's (the C++ manifest reader).
 
 Imports neither torch nor the simulator.
 """
@@ -20,7 +22,31 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["EpisodeRecord", "aggregate", "episode_metrics", "load_records", "outcome_metrics"]
+__all__ = [
+    "EpisodeRecord",
+    "aggregate",
+    "episode_metrics",
+    "load_records",
+    "outcome_metrics",
+    "strict_json",
+]
+
+
+def strict_json(obj: object, **kwargs: object) -> str:
+    """``json.dumps`` of ``obj`` with every non-finite float (ATS of no successful episode is
+    NaN) written as ``null``: Python's default ``NaN`` is not JSON, and the C++ reader refuses
+    it."""
+
+    def clean(o: object) -> object:
+        if isinstance(o, float) and not np.isfinite(o):
+            return None
+        if isinstance(o, dict):
+            return {k: clean(v) for k, v in o.items()}
+        if isinstance(o, list | tuple):
+            return [clean(v) for v in o]
+        return o
+
+    return json.dumps(clean(obj), allow_nan=False, **kwargs)
 
 
 @dataclass

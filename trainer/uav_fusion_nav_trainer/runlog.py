@@ -33,6 +33,7 @@ import yaml
 from tqdm import tqdm
 
 from .envs import OUTCOMES, REWARD_TERMS
+from .records import strict_json
 
 __all__ = ["PROGRESS_COLUMNS", "RunLog", "TrainStats"]
 
@@ -275,7 +276,7 @@ class RunLog:
 
     def write_summary(self, summary: dict[str, Any]) -> None:
         """``summary.json``."""
-        (self.out / "summary.json").write_text(json.dumps(summary, indent=2))
+        (self.out / "summary.json").write_text(strict_json(summary, indent=2))
 
     def close(self) -> None:
         """Closes what is still open."""

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from .networks import ACTION_DIM, Actor, Critic, soft_update
+from .networks import ACTION_DIM, STATE_DIM, Actor, Critic, soft_update
 
 __all__ = ["SACP", "SACPConfig"]
 
@@ -88,14 +88,17 @@ class SACP:
         sensors: str = "fusion",
         depth_features: bool = True,
         lidar_frames: int = 1,
+        state_dim: int = STATE_DIM,
     ) -> None:
-        """Build actor, twin critic, target critic and the learned temperature. ``lidar_frames``:
-        scans in the LiDAR observation (the sim config's ``observation.lidar_frames``, not a
-        hyper-parameter of this section: the observation is the simulator's)."""
+        """Build actor, twin critic, target critic and the learned temperature. ``lidar_frames``
+        and ``state_dim``: scans in the LiDAR observation and floats of the state (the sim config's
+        ``observation.lidar_frames`` and ``state_size``, not hyper-parameters of this section: the
+        observation is the simulator's)."""
         self.cfg = cfg
         self.sensors = sensors
         self.depth_features = depth_features
         self.lidar_frames = lidar_frames
+        self.state_dim = state_dim
         hidden = tuple(cfg.hidden)
         self.actor = Actor(
             sensors,
@@ -107,6 +110,7 @@ class SACP:
             cfg.lidar_clearance,
             cfg.forward_only,
             lidar_frames,
+            state_dim,
         )
         self.critic = Critic(
             sensors,
@@ -116,6 +120,7 @@ class SACP:
             cfg.lidar_proximity,
             cfg.lidar_clearance,
             lidar_frames,
+            state_dim,
         )
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = torch.tensor(float(np.log(cfg.init_alpha)), requires_grad=True)

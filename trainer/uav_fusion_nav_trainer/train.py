@@ -159,12 +159,13 @@ def merged_sim_config(tcfg: TrainConfig) -> dict:
     return sim_cfg
 
 
-def sim_lidar_layout(sim_config: str | Path) -> tuple[int, int]:
-    """``(lidar_frames, lidar_size)`` of a sim config file, as the C++ parser reads it."""
+def sim_observation_layout(sim_config: str | Path) -> tuple[int, int, int]:
+    """``(lidar_frames, lidar_size, state_size)`` of a sim config file, as the C++ parser reads
+    it."""
     import uav_fusion_nav_sim as sim
 
     c = sim.load_sim_config(str(sim_config))
-    return int(c.lidar_frames), int(c.lidar_size)
+    return int(c.lidar_frames), int(c.lidar_size), int(c.state_size)
 
 
 class FeatureObs:
@@ -299,11 +300,16 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     tcfg.sim_config = run.write_sim_config(merged_sim_config(tcfg))
     encoder = depth_encoder(args.sensors, enc_cfg, args.encoder, run.out, args.seed, args.quiet)
     lidar_clearance = float(getattr(agent_cfg, "lidar_clearance", 0.0))
-    # the observation's LiDAR history is the simulator's (sim_overrides: observation.lidar_frames)
-    lidar_frames, lidar_size = sim_lidar_layout(tcfg.sim_config)
+    # the observation's LiDAR history and track memory are the simulator's (sim_overrides:
+    # observation.lidar_frames, observation.track_lags)
+    lidar_frames, lidar_size, state_size = sim_observation_layout(tcfg.sim_config)
     features = FeatureObs(encoder, args.sensors, lidar_clearance, lidar_frames)
     spec = replay_spec(
-        args.sensors, features.encoder is not None, features.lidar_clearance > 0, lidar_size
+        args.sensors,
+        features.encoder is not None,
+        features.lidar_clearance > 0,
+        lidar_size,
+        state_size,
     )
     agent, learner = build_learner(
         algo, agent_cfg, tcfg, args.sensors, spec, args.seed, lidar_frames

@@ -19,7 +19,7 @@ namespace uav_fusion_nav {
 struct BatchBuffers {
   float* depth = nullptr;             //!< [N, frames, H, W]
   float* lidar = nullptr;             //!< [N, lidar_frames x bins], oldest scan first
-  float* state = nullptr;             //!< [N, 5]
+  float* state = nullptr;             //!< [N, state size] (5 + 2 per track lag)
   float* reward = nullptr;            //!< [N]
   float* terms = nullptr;             //!< [N, 9] reward terms of the step (RewardBreakdown order)
   uint8_t* terminated = nullptr;      //!< [N] success, collision or out of bounds
@@ -27,7 +27,7 @@ struct BatchBuffers {
   uint8_t* outcome = nullptr;         //!< [N] Outcome of the step (0 while running)
   float* final_depth = nullptr;       //!< [N, frames, H, W] last observation of a finished episode
   float* final_lidar = nullptr;       //!< [N, lidar_frames x bins]
-  float* final_state = nullptr;       //!< [N, 5]
+  float* final_state = nullptr;       //!< [N, state size]
   int32_t* steps = nullptr;           //!< [N] decisions of the (finished or running) episode
   float* episode_return = nullptr;    //!< [N] return of the (finished or running) episode
   uint64_t* episode_index = nullptr;  //!< [N] index of the episode now running
@@ -66,6 +66,7 @@ class BatchSimulator {
   Simulator& env(int i) { return *sims_[i]; }
   size_t depthSize() const { return sims_[0]->observationBuilder().depthSize(); }
   int lidarSize() const { return sims_[0]->observationBuilder().lidarSize(); }
+  int stateSize() const { return sims_[0]->observationBuilder().stateSize(); }
 
  private:
   void stepOne(int i, const float* actions);

@@ -25,7 +25,7 @@ namespace uav_fusion_nav {
 /// simulator's and the env's observation), each normalised to [0, 1].
 struct Observation {
   const float* lidar = nullptr;  //!< lidar_frames x num_bins, oldest scan first
-  const float* state = nullptr;  //!< [d, sin, cos, v, w] (normalizeState)
+  const float* state = nullptr;  //!< [d, sin, cos, v, w] and the track memory (StateVector)
   /// Depth features (feature_dim floats, the depth CNN's output, as the depth_encoder nodelet
   /// publishes them); null: the decider encodes `depth` itself.
   const float* depth_features = nullptr;
@@ -40,7 +40,7 @@ struct DeciderInfo {
   LidarDownsamplerConfig lidar;    //!< the bins of one scan (layout and normalisation)
   int lidar_frames = 1;            //!< scans in Observation::lidar
   DepthPreprocessorConfig depth;   //!< the depth stack, when uses_depth
-  StateNormalization state;        //!< the state's ranges; v_max, w_max also scale the action
+  StateNormalization state;        //!< the state's layout and ranges; v_max, w_max scale the action
   bool uses_lidar = true;          //!< reads Observation::lidar
   bool uses_depth = false;         //!< reads depth features (or the stack)
   int feature_dim = 0;             //!< depth features, when uses_depth
@@ -116,25 +116,31 @@ std::unique_ptr<Decider> makeDecider(const DeciderSpec& spec);
 /// Builds a decider's Observation from decoded sensor messages, as the decision nodelets get them:
 /// one scan in metres per decision (normalised and kept in the LiDAR history the observation
 /// needs, like ObservationBuilder does in the simulator), the depth features and the goal
-/// geometry with the UAV's speeds. Fixed buffers: assemble() never allocates.
+/// geometry with the UAV's pose and speeds (the pose for the track memory, StateVector). Fixed
+/// buffers: assemble() never allocates.
 class ObservationAssembler {
  public:
   explicit ObservationAssembler(const DeciderInfo& info);
-  /// A new episode, start-up or a time jump: the next scan fills the LiDAR history.
-  void restart() { history_.reset(); }
+  /// A new episode, start-up or a time jump: the next scan fills the LiDAR history and the next
+  /// pose the track memory.
+  void restart() {
+    history_.reset();
+    state_.reset();
+  }
   /// `bins_m`: the scan (num_bins metres; ignored and may be null when the decider reads no
   /// LiDAR); `features`: may be null when it reads no depth. The result points into this object
-  /// and `features`, valid until the next call.
+  /// and `features`, valid until the next call. One call per decision: each one is a step of the
+  /// LiDAR history and of the track memory.
   Observation assemble(const float* bins_m, const float* features, double goal_distance_m,
-                       double goal_bearing_rad, double v_mps, double w_radps);
+                       double goal_bearing_rad, double v_mps, double w_radps, double x_m,
+                       double y_m, double yaw_rad);
 
  private:
   LidarDownsampler downsampler_;
-  StateNormalization state_norm_;
   LidarHistory history_;
+  StateVector state_;
   bool uses_lidar_;
   std::vector<float> scan_norm_, lidar_in_;  // the newest scan; the LiDAR input
-  float state_[kStateSize] = {0, 0, 0, 0, 0};
 };
 
 }  // namespace uav_fusion_nav

@@ -1,5 +1,6 @@
 // The policy's observation: depth stack, LiDAR bins (the latest scan, or the K latest with
-// observation.lidar_frames) and the 5-vector [d, sin, cos, v, w], each min-max normalised with
+// observation.lidar_frames) and the state vector [d, sin, cos, v, w] (followed, with
+// observation.track_lags, by where the UAV was those decisions ago), each min-max normalised with
 // fixed ranges to [0, 1]. The layout (docs/simulator.md) is what the model manifest records; the
 // simulator and the nodelets both build it with these functions.
 #pragma once
@@ -17,15 +18,28 @@
 
 namespace uav_fusion_nav {
 
-/// Fixed ranges of the state vector.
+/// Floats of the goal-and-motion part of the state: [d, sin, cos, v, w].
+constexpr int kMotionStateSize = 5;
+constexpr int kMaxTrackLags = 8;  //!< most lags the track memory holds
+constexpr int kMaxTrackLag = 64;  //!< decisions: the longest lag
+
+/// The state vector's layout and fixed ranges.
 struct StateNormalization {
   double distance_max_m = 30.0;  //!< metres: d in [0, distance_max_m] -> [0, 1]
   double v_max_mps = 1.0;        //!< m/s: v in [-v_max, v_max] -> [0, 1]
   double w_max_radps = 1.0;      //!< rad/s: w in [-w_max, w_max] -> [0, 1]
+  /// Track memory (observation.track_lags; empty = the paper's 5-vector): for each lag k, in
+  /// increasing order, the position the UAV had k decisions ago in the current body frame
+  /// (forward, left), two floats after the motion part.
+  std::vector<int> track_lags;
+  /// metres per decision at full speed (v_max x decision period): lag k's displacement is
+  /// normalised by k x track_step_m, the farthest the UAV can fly in k decisions.
+  double track_step_m = 0.4;
+  /// Floats of the state: 5 + 2 per lag.
+  int size() const { return kMotionStateSize + 2 * static_cast<int>(track_lags.size()); }
+  /// Throws ConfigError naming the field (observation.* for the track) when out of range.
   void validate() const;
 };
-
-constexpr int kStateSize = 5;
 
 /// The action convention of the policy and the env, in one place: an action (a_v, a_w) in
 /// [-1, 1]^2 (clamped) -> the command (a_v * v_max_mps, a_w * w_max_radps).
@@ -33,7 +47,7 @@ VelocityCommand actionToCommand(const StateNormalization& n, double a_v, double 
 /// The inverse for a command within the limits: action[0..1] = (v / v_max, w / w_max) as float.
 void commandToAction(const StateNormalization& n, const VelocityCommand& c, float* action);
 
-/// Writes [d, sin(theta), cos(theta), v, w] normalised to [0, 1] (clamped) into out[5].
+/// Writes [d, sin(theta), cos(theta), v, w] normalised to [0, 1] (clamped) into out[0..4].
 /// theta_diff_rad is the bearing of the goal relative to the heading (positive to the left).
 void normalizeState(const StateNormalization& n, double d_m, double theta_diff_rad, double v_mps,
                     double w_radps, float* out);
@@ -76,6 +90,32 @@ class LidarHistory {
   bool empty_ = true;
 };
 
+/// The state vector of one decision after another: the motion part (normalizeState) and the track
+/// memory, a fixed ring of the last kMaxTrackLag + 1 positions (one per set(); never allocates
+/// after construction). Before an episode has flown k decisions, lag k reads its first position,
+/// as the LiDAR history's first scan stands in for the ones before it. The simulator's observation
+/// and the decision nodelets both keep their state in one of these.
+class StateVector {
+ public:
+  /// Throws ConfigError naming the field unless `norm` is valid.
+  explicit StateVector(const StateNormalization& norm);
+  /// A new episode: the next position fills the track.
+  void reset() { count_ = 0; }
+  /// One decision: goal geometry and speeds (as normalizeState), and the planar pose in any fixed
+  /// world frame (odometry's or the simulator's; only displacements in the body frame enter).
+  void set(double d_m, double theta_diff_rad, double v_mps, double w_radps, double x_m, double y_m,
+           double yaw_rad);
+  const float* data() const { return values_.data(); }
+  int size() const { return static_cast<int>(values_.size()); }
+  const StateNormalization& normalization() const { return norm_; }
+
+ private:
+  StateNormalization norm_;
+  std::vector<float> values_;
+  std::vector<double> ring_;  // 2 x (kMaxTrackLag + 1) positions; slot newest_ is this decision's
+  int newest_ = 0, count_ = 0;
+};
+
 /// Builds the full observation from sensor data; the simulator's one source of observations.
 class ObservationBuilder {
  public:
@@ -90,17 +130,26 @@ class ObservationBuilder {
   void setLidarXyz(const float* xyz, size_t num_points);
   /// Depth image (CV_32FC1 metres or CV_16UC1 millimetres), pushed onto the 4-frame stack.
   void pushDepth(const cv::Mat& depth) { depth_.push(depth); }
-  void setState(double d_m, double theta_diff_rad, double v_mps, double w_radps);
-  /// A new episode: the next depth frame fills the stack and the next scan the LiDAR history.
+  /// The state of this decision (StateVector::set): once per observation, after reset() the
+  /// episode's first.
+  void setState(double d_m, double theta_diff_rad, double v_mps, double w_radps, double x_m,
+                double y_m, double yaw_rad) {
+    state_.set(d_m, theta_diff_rad, v_mps, w_radps, x_m, y_m, yaw_rad);
+  }
+  /// A new episode: the next depth frame fills the stack, the next scan the LiDAR history and the
+  /// next position the track memory.
   void reset() {
     depth_.reset();
     history_.reset();
+    state_.reset();
   }
 
   size_t depthSize() const { return depth_.stackSize(); }
   /// Floats of the LiDAR part: lidar_frames x num_bins, oldest scan first.
   int lidarSize() const { return history_.size(); }
   int lidarFrames() const { return history_.frames(); }
+  /// Floats of the state: 5 + 2 per track lag.
+  int stateSize() const { return state_.size(); }
   /// Copies the observation into caller-owned arrays (any pointer may be null to skip it).
   void write(float* depth, float* lidar, float* state) const;
   /// Minimum of the newest scan's bins in metres (d_o of the reward and the collision test).
@@ -111,10 +160,9 @@ class ObservationBuilder {
  private:
   LidarDownsampler lidar_;
   DepthPreprocessor depth_;
-  StateNormalization state_norm_;
   std::vector<float> bins_m_, bins_norm_;
   LidarHistory history_;
-  float state_[kStateSize] = {0, 0, 0, 0, 0};
+  StateVector state_;
   float min_range_m_ = 0.f;
 };
 

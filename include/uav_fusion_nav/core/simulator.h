@@ -34,11 +34,17 @@ struct SimConfig {
   /// scans in the observation's LiDAR part, oldest first (observation.lidar_frames; 1 = the
   /// latest only, the paper's), one per decision
   int lidar_frames = 1;
+  /// decisions: the state's track memory, where the UAV was that many decisions ago for each
+  /// (observation.track_lags; empty = the paper's 5-vector)
+  std::vector<int> track_lags;
   void validate() const;
   /// Floats of the observation's LiDAR part: lidar_frames x lidar_bins.num_bins.
   int lidarSize() const { return lidar_frames * lidar_bins.num_bins; }
+  /// Floats of the state: 5 + 2 per track lag.
+  int stateSize() const { return stateNormalization().size(); }
   StateNormalization stateNormalization() const {
-    return {distance_max_m, uav.v_max_mps, uav.w_max_radps};
+    return {distance_max_m, uav.v_max_mps, uav.w_max_radps, track_lags,
+            uav.v_max_mps * uav.decisionPeriod()};
   }
   /// metres: obstacles lower than this are flown over (below the LiDAR band's floor and the
   /// UAV's underside), for the planners that see the true layout.
