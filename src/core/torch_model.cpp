@@ -190,7 +190,6 @@ std::string ModelManifest::sectionsJson(const LidarDownsamplerConfig& lidar, int
 }
 
 std::vector<std::string> ModelManifest::mismatches(const LidarDownsamplerConfig& l,
-                                                   int lidar_frames,
                                                    const DepthPreprocessorConfig& d,
                                                    const StateNormalization& s,
                                                    double decision_period_s) const {
@@ -202,8 +201,8 @@ std::vector<std::string> ModelManifest::mismatches(const LidarDownsamplerConfig&
       out.push_back(o.str());
     }
   };
-  check("/observation/lidar_frames", this->lidar_frames, lidar_frames);
-  check("/observation/lidar/shape/0", lidarSize(), lidar_frames * l.num_bins);
+  // per scan: the manifest's LiDAR shape is lidar_frames x bins
+  check("/observation/lidar/shape/0 / lidar_frames", lidar.num_bins, l.num_bins);
   check("/observation/lidar/angle_min_rad", lidar.angle_min_rad, l.angle_min_rad);
   check("/observation/lidar/min_range_m", lidar.min_range_m, l.min_range_m);
   check("/observation/lidar/max_range_m", lidar.max_range_m, l.max_range_m);
@@ -216,19 +215,6 @@ std::vector<std::string> ModelManifest::mismatches(const LidarDownsamplerConfig&
     check("/observation/depth/max_range_m", depth.max_range_m, d.max_range_m);
   }
   check("/observation/state/distance_max_m", state.distance_max_m, s.distance_max_m);
-  check("/observation/state/shape/0", state.size(), s.size());
-  if (state.track_lags != s.track_lags) {
-    auto list = [](const std::vector<int>& v) {
-      std::string t = "[";
-      for (size_t i = 0; i < v.size(); ++i) t += (i ? ", " : "") + std::to_string(v[i]);
-      return t + "]";
-    };
-    out.push_back("/observation/state/track_lags: model " + list(state.track_lags) + ", running " +
-                  list(s.track_lags));
-  }
-  if (!s.track_lags.empty()) {
-    check("/observation/state/track_step_m", state.track_step_m, s.track_step_m);
-  }
   check("/action_scaling/v_max_mps", state.v_max_mps, s.v_max_mps);
   check("/action_scaling/w_max_radps", state.w_max_radps, s.w_max_radps);
   check("/observation/decision_period_s", this->decision_period_s, decision_period_s);

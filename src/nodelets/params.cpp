@@ -67,14 +67,15 @@ std::unique_ptr<Policy> loadPolicy(const ros::NodeHandle& pnh, const std::string
     throw;
   }
   // ~sim (optional): the simulator / vehicle config the stack runs with; the model must have
-  // been trained on the same observation (bins, LiDAR frames, depth stack, normalisation,
-  // decision period).
+  // been trained on what it gives (bins, depth stack, normalisation, limits, decision period).
+  // The LiDAR frames and track lags are the model's: the decision nodelet keeps them as its
+  // manifest says.
   if (pnh.hasParam("sim")) {
     std::vector<std::string> diff;
     try {
       const SimConfig sim = parseSimConfig(getTree(pnh, "sim"), "ROS parameters");
-      diff = policy->manifest().mismatches(sim.lidar_bins, sim.lidar_frames, sim.depth,
-                                           sim.stateNormalization(), sim.uav.decisionPeriod());
+      diff = policy->manifest().mismatches(sim.lidar_bins, sim.depth, sim.stateNormalization(),
+                                           sim.uav.decisionPeriod());
     } catch (const ConfigError& e) {
       ROS_FATAL("%s refuses to start: invalid parameter '%s': %s", who.c_str(),
                 paramName(pnh, "sim", e.field()).c_str(), e.reason().c_str());

@@ -291,13 +291,28 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
           "model_mismatches",
           [](const SimConfig& c, const std::string& manifest_path) {
             return ModelManifest::load(manifest_path)
-                .mismatches(c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(),
-                            c.uav.decisionPeriod());
+                .mismatches(c.lidar_bins, c.depth, c.stateNormalization(), c.uav.decisionPeriod());
           },
           py::arg("manifest_path"),
-          "Where the model of manifest_path was trained on another observation than this config "
-          "(ModelManifest::mismatches, the policy nodelet's start-up check): one 'field: model X, "
-          "running Y' per difference; empty when they agree. Raises on an unreadable manifest.");
+          "Where this config's vehicle cannot give the model of manifest_path the observation it "
+          "was trained on (ModelManifest::mismatches, the policy nodelet's start-up check): one "
+          "'field: model X, running Y' per difference; empty when they agree. The LiDAR frames "
+          "and track lags are the model's (model_observation). Raises on an unreadable "
+          "manifest.");
+  m.def(
+      "model_observation",
+      [](const std::string& manifest_path) {
+        const ModelManifest mm = ModelManifest::load(manifest_path);
+        py::dict d;
+        d["lidar_frames"] = mm.lidar_frames;
+        d["track_lags"] = mm.state.track_lags;
+        return d;
+      },
+      py::arg("manifest_path"),
+      "The observation memory a model was trained with, as the sim config's observation "
+      "section spells it ({'lidar_frames': K, 'track_lags': [...]}; a manifest from before "
+      "either reads 1 and []): what a simulator must be configured with to build its "
+      "observation, and what the decision nodelets build from the manifest.");
   m.def("load_sim_config", &loadSimConfig, py::arg("path"), "Loads and validates config/sim.yaml");
   m.def(
       "parse_sim_config",

@@ -106,58 +106,48 @@ TEST(TorchModel, WrittenSectionsAreWhatTheReaderReadsBack) {
   EXPECT_EQ(m.state.size(), 9);
   EXPECT_DOUBLE_EQ(m.decision_period_s, c.uav.decisionPeriod());
   // the model and the config it was written from agree; each setting changed is named
-  EXPECT_TRUE(m.mismatches(c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(),
-                           c.uav.decisionPeriod())
-                  .empty());
+  EXPECT_TRUE(
+      m.mismatches(c.lidar_bins, c.depth, c.stateNormalization(), c.uav.decisionPeriod()).empty());
   const SimConfig d = testing::noiselessConfig();
-  const auto diff = m.mismatches(d.lidar_bins, d.lidar_frames, d.depth, d.stateNormalization(),
-                                 d.uav.decisionPeriod());
-  EXPECT_EQ(diff.size(), 17u);
+  const auto diff =
+      m.mismatches(d.lidar_bins, d.depth, d.stateNormalization(), d.uav.decisionPeriod());
+  EXPECT_EQ(diff.size(), 14u);
   auto named = [&](const std::string& pointer) {
     for (const auto& s : diff)
       if (s.rfind(pointer + ": model ", 0) == 0) return true;
     return false;
   };
   for (const char* p :
-       {"/observation/lidar_frames", "/observation/lidar/shape/0", "/observation/lidar/max_range_m",
+       {"/observation/lidar/shape/0 / lidar_frames", "/observation/lidar/max_range_m",
         "/observation/depth/shape/2", "/observation/state/distance_max_m",
-        "/observation/state/shape/0", "/observation/state/track_lags", "/action_scaling/v_max_mps",
-        "/observation/decision_period_s"}) {
+        "/action_scaling/v_max_mps", "/observation/decision_period_s"}) {
     EXPECT_TRUE(named(p)) << p;
   }
 }
 
-TEST(TorchModel, LidarFramesAloneDifferingIsAMismatchAndOldManifestsReadOneFrame) {
-  // Only the number of scans differs: the model was trained on another observation.
+/// The observation's memory (LiDAR frames, track lags) is the model's own: a vehicle config
+/// with other values is no mismatch (the decision nodelets build the memory from the manifest);
+/// the bins of one scan still are.
+TEST(TorchModel, ObservationMemoryIsTheModelsAndOldManifestsHaveNone) {
   SimConfig c = testing::noiselessConfig();
   const ModelManifest one = ModelManifest::load(modelDir("fusion") + "/manifest.json");
   EXPECT_EQ(one.lidar_frames, 1);
-  EXPECT_TRUE(one.mismatches(c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(),
-                             c.uav.decisionPeriod())
+  EXPECT_TRUE(one.state.track_lags.empty());  // written before the track memory
+  EXPECT_EQ(one.state.size(), kMotionStateSize);
+  c.lidar_frames = 3;
+  c.track_lags = {4, 16};
+  EXPECT_TRUE(one.mismatches(c.lidar_bins, c.depth, c.stateNormalization(), c.uav.decisionPeriod())
                   .empty());
+  c.lidar_bins.num_bins = 64;
   const auto diff =
-      one.mismatches(c.lidar_bins, 3, c.depth, c.stateNormalization(), c.uav.decisionPeriod());
-  ASSERT_EQ(diff.size(), 2u);
-  EXPECT_EQ(diff[0], "/observation/lidar_frames: model 1, running 3");
-  EXPECT_EQ(diff[1], "/observation/lidar/shape/0: model 128, running 384");
+      one.mismatches(c.lidar_bins, c.depth, c.stateNormalization(), c.uav.decisionPeriod());
+  ASSERT_EQ(diff.size(), 1u);
+  EXPECT_EQ(diff[0], "/observation/lidar/shape/0 / lidar_frames: model 128, running 64");
   // A manifest written before the LiDAR history (no lidar_frames) is a one-scan model.
   const ModelManifest old = ModelManifest::load(
       editedCopy("no_frames", [](json& m) { m["observation"].erase("lidar_frames"); }));
   EXPECT_EQ(old.lidar_frames, 1);
   EXPECT_EQ(old.lidar.num_bins, 128);
-}
-
-TEST(TorchModel, TrackLagsDifferingIsAMismatchAndOldManifestsHaveNone) {
-  SimConfig c = testing::noiselessConfig();
-  const ModelManifest none = ModelManifest::load(modelDir("fusion") + "/manifest.json");
-  EXPECT_TRUE(none.state.track_lags.empty());  // written before the track memory
-  EXPECT_EQ(none.state.size(), kMotionStateSize);
-  c.track_lags = {4, 16};
-  const auto diff = none.mismatches(c.lidar_bins, c.lidar_frames, c.depth, c.stateNormalization(),
-                                    c.uav.decisionPeriod());
-  ASSERT_EQ(diff.size(), 2u);  // the track step (v_max x period, 0.4 m) is the same
-  EXPECT_EQ(diff[0], "/observation/state/shape/0: model 5, running 9");
-  EXPECT_EQ(diff[1], "/observation/state/track_lags: model [], running [4, 16]");
   // a state shape that disagrees with the lags is named
   const std::string path = editedCopy("bad_track", [](json& m) {
     m["observation"]["state"]["track_lags"] = json::array({2, 4});

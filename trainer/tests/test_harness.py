@@ -18,6 +18,7 @@ from uav_fusion_nav_trainer.harness import (
     parse_method,
     run_in_process,
     run_ros,
+    sim_config_for,
 )
 from uav_fusion_nav_trainer.paths import repo_root, resolve_scenario
 from uav_fusion_nav_trainer.records import EpisodeRecord, aggregate, episode_metrics, load_records
@@ -239,14 +240,30 @@ def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(t
         assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)
 
 
-def test_a_model_trained_on_another_observation_is_refused_naming_the_field(tmp_path):
-    # the shipped model was trained on one LiDAR scan per observation and a 0.4 s decision
+def test_a_model_on_another_vehicle_is_refused_and_its_memory_comes_from_its_manifest(tmp_path):
+    # the shipped model was trained on one LiDAR scan per observation, no track memory, and LiDAR
+    # bins of 10 m range
     cfg = (repo_root() / "config/sim.yaml").read_text()
-    assert "  lidar_frames: 1 " in cfg
-    other = tmp_path / "sim.yaml"
-    other.write_text(cfg.replace("  lidar_frames: 1 ", "  lidar_frames: 3 ", 1))
+    assert "  lidar_frames: 1 " in cfg and "  track_lags: [] " in cfg
     model = parse_method(str(repo_root() / "models/sacp_fusion"))
-    with pytest.raises(ValueError, match=r"lidar_frames: model 1, running 3.*--sim-config"):
+    # another observation memory in the file: the model's own is used (as the nodelets do)
+    memory = tmp_path / "memory.yaml"
+    memory.write_text(
+        cfg.replace("  lidar_frames: 1 ", "  lidar_frames: 3 ", 1).replace(
+            "  track_lags: [] ", "  track_lags: [2, 4] ", 1
+        )
+    )
+    used = sim.load_sim_config(sim_config_for(model, str(memory)))
+    assert used.lidar_frames == 1 and list(used.track_lags) == [] and used.state_size == 5
+    assert sim_config_for(parse_method("dwa"), str(memory)) == str(memory)  # planners: the file's
+    recs = run_in_process(model, "mission_1", 0, 1, num_envs=1, sim_config=str(memory))
+    want = run_in_process(model, "mission_1", 0, 1, num_envs=1)
+    assert [r.to_json() for r in recs] == [r.to_json() for r in want]
+    # another sensor: refused, naming the field
+    other = tmp_path / "sim.yaml"
+    other.write_text(cfg.replace("  max_range_m: 10.0", "  max_range_m: 12.0"))
+    assert other.read_text() != cfg
+    with pytest.raises(ValueError, match=r"max_range_m: model 10, running 12.*--sim-config"):
         run_in_process(model, "mission_1", 0, 1, num_envs=1, sim_config=str(other))
     # the config it was trained on passes the check
     assert (

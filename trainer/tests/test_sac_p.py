@@ -598,10 +598,14 @@ train: {scenario: broad/open, num_envs: 4, total_steps: 240, learning_starts: 64
     config = sim.load_sim_config(str(out / "sim.yaml"))
     assert config.state_size == 9 and list(config.track_lags) == [1, 4]
     assert config.model_mismatches(str(tmp_path / "model" / "manifest.json")) == []
+    # the track is the model's own: the paper's config (no lags) gives its vehicle, and the
+    # memory comes from the manifest
     paper = sim.load_sim_config(str(default_sim_config()))
-    assert paper.model_mismatches(str(tmp_path / "model" / "manifest.json"))[0] == (
-        "/observation/state/shape/0: model 9, running 5"
-    )
+    assert paper.model_mismatches(str(tmp_path / "model" / "manifest.json")) == []
+    assert sim.model_observation(str(tmp_path / "model" / "manifest.json")) == {
+        "lidar_frames": 1,
+        "track_lags": [1, 4],
+    }
     decider = sim.Decider("policy", config, model_dir=str(tmp_path / "model"))
     assert decider.state_size == 9
     lidar = np.random.default_rng(0).random((3, 128), dtype=np.float32)

@@ -92,6 +92,35 @@ def parse_method(spec: str) -> Method:
     return Method(name, "model", str(p))
 
 
+_MODEL_CONFIGS = tempfile.TemporaryDirectory(prefix="ufn_model_sim_")
+
+
+def sim_config_for(method: Method, sim_config: str | None) -> str:
+    """The sim config file a method is evaluated in-process on: ``sim_config`` (default
+    config/sim.yaml), and for a model with the observation memory its manifest records (LiDAR
+    frames, track lags: ``uav_fusion_nav_sim.model_observation``, the C++ reader) in place of the
+    file's, as the decision nodelets build it from the manifest. The vehicle (sensors, limits,
+    decision period) stays the file's; the model's start-up check (``make_policy``) compares it.
+    """
+    import uav_fusion_nav_sim as sim
+    import yaml
+
+    path = sim_config or str(default_sim_config())
+    if method.kind != "model":
+        return path
+    want = sim.model_observation(str(Path(method.target) / "manifest.json"))
+    have = sim.load_sim_config(path)
+    if (have.lidar_frames, list(have.track_lags)) == (want["lidar_frames"], want["track_lags"]):
+        return path
+    cfg = yaml.safe_load(Path(path).read_text()) or {}
+    cfg.setdefault("observation", {}).update(
+        lidar_frames=int(want["lidar_frames"]), track_lags=list(want["track_lags"])
+    )
+    out = Path(_MODEL_CONFIGS.name) / f"{len(os.listdir(_MODEL_CONFIGS.name))}_sim.yaml"
+    out.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    return str(out)
+
+
 def make_decider(method: Method, sim_config: Any) -> Any:
     """The C++ core's Decider of a model or planner (``uav_fusion_nav_sim.Decider``), the one the
     decision nodelets run."""
@@ -115,9 +144,9 @@ def make_policy(method: Method, sim_config: Any) -> Callable[[dict[str, np.ndarr
     mismatches = sim_config.model_mismatches(str(Path(method.target) / "manifest.json"))
     if mismatches:
         raise ValueError(
-            f"method {method.name}: the model was trained on another observation than the sim "
-            f"config ({'; '.join(mismatches)}); evaluate it with its run's sim.yaml "
-            "(--sim-config RUN/sim.yaml)"
+            f"method {method.name}: the model was trained on another vehicle or sensor setup "
+            f"than the sim config gives ({'; '.join(mismatches)}); evaluate it with its run's "
+            "sim.yaml (--sim-config RUN/sim.yaml)"
         )
     return torchscript_policy(Path(method.target))
 
@@ -138,7 +167,7 @@ def run_in_process(
 ) -> list[EpisodeRecord]:
     """Episodes ``0..episodes-1`` of ``(scenario, seed)``; the first ``trajectories`` episodes
     keep their path and obstacle layout. ``progress(n)`` is called as episodes finish."""
-    cfg_path = sim_config or str(default_sim_config())
+    cfg_path = sim_config_for(method, sim_config)
     envs = [
         UavFusionNavEnv(scenario=scenario, config=cfg_path, sensors="fusion")
         for _ in range(min(num_envs, episodes))
@@ -215,7 +244,7 @@ def decision_times_ms(
 ) -> np.ndarray:
     """Wall time of single decisions (after 20 warm-up calls), in milliseconds, on the
     observations of the method's own episodes: the core's Decider, as a deployment decides."""
-    cfg_path = sim_config or str(default_sim_config())
+    cfg_path = sim_config_for(method, sim_config)
     env = UavFusionNavEnv(scenario=scenario, config=cfg_path, sensors="fusion")
     decider = make_decider(method, env.sim_config)
     obs, _ = env.reset(seed=seed, options={"episode_index": 0})

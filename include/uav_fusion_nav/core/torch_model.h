@@ -41,10 +41,14 @@ struct ModelManifest {
                                   const DepthPreprocessorConfig& depth,
                                   const StateNormalization& state, double decision_period_s);
 
-  /// Where this model's observation differs from the one built with these settings (the
-  /// running simulator's or stack's): one "field: model X, running Y" entry per difference, with
-  /// the manifest's JSON pointer as the field; empty when they agree.
-  std::vector<std::string> mismatches(const LidarDownsamplerConfig& lidar, int lidar_frames,
+  /// Where the vehicle these settings describe (the running simulator's or stack's sensors,
+  /// limits and decision period) cannot give this model the observation it was trained on: one
+  /// "field: model X, running Y" entry per difference (bins of a scan and their ranges, depth
+  /// stack, state ranges, v_max, w_max, decision period), with the manifest's JSON pointer as the
+  /// field; empty when they agree. The observation's memory (LiDAR frames, track lags) is the
+  /// model's own and not compared: the decision nodelets build it from the manifest, and the
+  /// in-process harness configures its simulator from the manifest (docs/design.md).
+  std::vector<std::string> mismatches(const LidarDownsamplerConfig& lidar,
                                       const DepthPreprocessorConfig& depth,
                                       const StateNormalization& state,
                                       double decision_period_s) const;
