@@ -5,6 +5,8 @@ import json
 import math
 import os
 import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -237,6 +239,51 @@ def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(t
     assert len(same) >= 2, [r.safety_interventions for r in ros]
     for r, q in same:
         assert (r.outcome, r.steps) == (q.outcome, q.steps), (r, q)
+        assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)
+
+
+@pytest.mark.skipif(
+    shutil.which("roslaunch") is None and os.environ.get("UFN_REQUIRE_ROS") != "1",
+    reason="needs the catkin workspace",
+)
+def test_ros_path_with_a_track_memory_model_flies_the_in_process_episodes(tmp_path):
+    """A fusion model with a track memory (a tiny run of sim_overrides observation.track_lags),
+    through the stack with config/sim.yaml unchanged (no track lags in it): the policy nodelet
+    builds the track from odometry as its manifest says, and flies what the simulator's own
+    observation flies in-process, decision for decision."""
+    assert shutil.which("roslaunch"), "roslaunch is not on PATH: source the catkin workspace"
+    from uav_fusion_nav_trainer.export import export_models
+
+    cfg = tmp_path / "track.yaml"
+    cfg.write_text(
+        """
+algo: sacp
+sac: {batch_size: 16, buffer_size: 1000, hidden: [32, 32]}
+encoder: {samples: 64, iterations: 3, batch_size: 8, num_envs: 4}
+train: {num_envs: 4, total_steps: 96, learning_starts: 64, updates_per_step: 0.25,
+        eval_every: 100000, eval_episodes: 4, checkpoint_every: 96, log_every: 48,
+        sim_overrides: {observation: {track_lags: [1, 3]}}}
+"""
+    )
+    run = tmp_path / "run"
+    proc = subprocess.run(
+        [sys.executable, "-m", "uav_fusion_nav_trainer.train", "--config", str(cfg)]
+        + ["--out", str(run), "--seed", "5", "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    export_models(run, tmp_path / "model")
+    model = parse_method(str(tmp_path / "model"))
+    assert sim.model_observation(str(tmp_path / "model" / "manifest.json"))["track_lags"] == [1, 3]
+    scenario = str(repo_root() / "test/data/easy.yaml")
+    ros = run_ros(model, scenario, 3, 2, safety=False, timeout_s=120, log=tmp_path / "l.log")
+    local = run_in_process(model, scenario, 3, 2)
+    assert [r.episode for r in ros] == [0, 1]
+    for r, q in zip(ros, local, strict=True):
+        assert (r.outcome, r.steps) == (q.outcome, q.steps), (r, q)
+        assert r.steps > 3  # past the longest lag: the track has moved
         assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)
 
 
