@@ -13,13 +13,10 @@
   <arg name="episode_log" default="" doc="JSONL file, one line per finished episode (empty: none)"/>
   <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml" doc="simulator parameters"/>
   <arg name="ns" default="uav" doc="namespace of the UAV's topics"/>
-  <arg name="manager" default=""
-       doc="nodelet manager (in ns) to load the sim into, as a sensor driver nodelet shares the stack's manager: clouds and images then pass as pointers, not over TCP (empty: a process of its own)"/>
 
   <param name="/use_sim_time" value="true"/>
   <group ns="$(arg ns)">
-    <node pkg="nodelet" type="nodelet" name="sim"
-          args="$(eval 'load uav_fusion_nav/sim ' + manager if manager else 'standalone uav_fusion_nav/sim')"
+    <node pkg="nodelet" type="nodelet" name="sim" args="standalone uav_fusion_nav/sim"
           output="screen" required="true">
       <rosparam command="load" file="$(arg config)" ns="sim"/>
       <param name="scenario" value="$(arg scenario)"/>

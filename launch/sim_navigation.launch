@@ -22,8 +22,6 @@
   <arg name="planner" default="policy" doc="policy (the TorchScript model), apf or dwa"/>
   <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml"
        doc="simulator config, shared by the sim and the stack (the policy checks its model against it)"/>
-  <arg name="shared_manager" default="false"
-       doc="load the sim into the stack's nodelet manager (as sensor driver nodelets would be): zero-copy clouds and images; false: the sim in a process of its own"/>
 
   <include file="$(find uav_fusion_nav)/launch/sim.launch">
     <arg name="scenario" value="$(arg scenario)"/>
@@ -37,7 +35,6 @@
     <arg name="max_episodes" value="$(arg episodes)"/>
     <arg name="episode_log" value="$(arg log_dir)/episodes.jsonl"/>
     <arg name="ns" value="$(arg ns)"/>
-    <arg name="manager" value="$(eval 'nav_manager' if shared_manager else '')"/>
   </include>
   <!-- The sim's rays are distinct points: no voxel filter, so the bins equal the training ones. -->
   <include if="$(eval planner == 'policy')" file="$(find uav_fusion_nav)/launch/navigation.launch">
