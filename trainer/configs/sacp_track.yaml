@@ -7,7 +7,8 @@
 # (1.2 s of scans) was too short a memory to help. The track tells the policy where it has been,
 # so it can learn to leave a pocket it has already flown. Everything else, the reward, the
 # distribution and the pre-trained depth encoder (its input is unchanged), is sacp.yaml.
-# Ablation of the observation (docs/design.md, Track memory).
+# Ablation of the observation (docs/design.md, Track memory). Measured (seed 0, 3 x 100): behind
+# sacp.yaml seed 0 on baffles (64.7 against 77.0 %) and mission_2 (91.3 against 99.7 %); not shipped.
 algo: sacp
 sac: {gamma: 0.99, tau: 0.005, actor_lr: 3.0e-4, critic_lr: 3.0e-4, alpha_lr: 3.0e-4, init_alpha: 0.1,
       batch_size: 128, buffer_size: 500000, prioritized: true, per_lambda: 0.6, per_beta0: 0.4,
