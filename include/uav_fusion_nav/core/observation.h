@@ -107,7 +107,6 @@ class StateVector {
            double yaw_rad);
   const float* data() const { return values_.data(); }
   int size() const { return static_cast<int>(values_.size()); }
-  const StateNormalization& normalization() const { return norm_; }
 
  private:
   StateNormalization norm_;
