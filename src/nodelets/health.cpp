@@ -111,6 +111,15 @@ void InputReport::report(const InputCounter::Inputs& inputs, const DropCounter::
       stat.add(topic + ": rate (Hz)", fixed(rate));
       stat.add(topic + ": received", c.received);
       stat.add(topic + ": last valid (s ago)", c.valid ? fixed(silent_s) : "never");
+      // wall time in the callback (validation and the work), over the window and since start
+      const double ms_before = p == prev_.end() ? 0.0 : p->second.handled_ms;
+      const uint64_t n_before = p == prev_.end() ? 0 : p->second.received;
+      const uint64_t n_window = c.received - n_before;
+      stat.add(topic + ": handling time mean (ms)",
+               n_window ? fixed((c.handled_ms - ms_before) / n_window, 3) : "n/a");
+      stat.add(topic + ": handling time mean since start (ms)",
+               c.received ? fixed(c.handled_ms / c.received, 3) : "n/a");
+      stat.add(topic + ": handling time max since start (ms)", fixed(c.handled_max_ms, 3));
       if (role != InputRole::kEvent) {
         if (silent_s > config_.stale_after_s) {
           const std::string what =

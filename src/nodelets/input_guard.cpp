@@ -2,6 +2,8 @@
 
 #include <ros/console.h>
 
+#include <algorithm>
+
 namespace uav_fusion_nav {
 
 void DropCounter::add(const std::string& topic, const std::string& cause) {
@@ -47,6 +49,13 @@ void InputCounter::received(const std::string& topic, bool valid, Clock::time_po
     ++in.valid;
     in.last_valid = t;
   }
+}
+
+void InputCounter::handled(const std::string& topic, double ms) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Input& in = inputs_[topic];
+  in.handled_ms += ms;
+  in.handled_max_ms = std::max(in.handled_max_ms, ms);
 }
 
 InputCounter::Inputs InputCounter::snapshot() const {

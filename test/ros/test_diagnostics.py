@@ -24,7 +24,15 @@ from test_bad_input import CLOUD_DEFECTS, cloud, mutated
 WAIT = 60.0  # s of wall time: the bound on any one wait
 NS = "uav"
 CLOUD = f"/{NS}/velodyne_points"
-INPUT_KEYS = ("rate (Hz)", "received", "last valid (s ago)", "dropped")
+INPUT_KEYS = (
+    "rate (Hz)",
+    "received",
+    "last valid (s ago)",
+    "handling time mean (ms)",
+    "handling time mean since start (ms)",
+    "handling time max since start (ms)",
+    "dropped",
+)
 TIME_KEYS = ("time mean (ms)", "time p99 (ms)", "time max (ms)")
 # nodelet -> (its input topics, keys of its own)
 EXPECTED = {
@@ -119,6 +127,13 @@ class DiagnosticsTest(unittest.TestCase):
             self.assertNotEqual(
                 values(latest["lidar_downsample"])[f"/{NS}/{t}: last valid (s ago)"], "never"
             )
+        # The time each cloud took to handle is measured, not a placeholder: positive, and the
+        # mean at most the max.
+        d = values(latest["lidar_downsample"])
+        mean = float(d[f"/{NS}/velodyne_points: handling time mean since start (ms)"])
+        longest = float(d[f"/{NS}/velodyne_points: handling time max since start (ms)"])
+        self.assertGreater(mean, 0.0)
+        self.assertLessEqual(mean, longest)
         s = values(latest["safety_filter"])
         self.assertEqual(s["enabled"], "true")
         self.assertEqual(int(s["commands BYPASS"]), 0)

@@ -116,6 +116,25 @@ TEST_F(InputReportTest, StreamsAtRateAreOkAndEventsAreNeverStale) {
   EXPECT_EQ(value(s, "/uav/velodyne_points: received"), "30");
 }
 
+/// Handling time: the mean over the window's messages and since start, the max since start.
+TEST_F(InputReportTest, HandlingTimeIsPerMessageInTheWindowAndSinceStart) {
+  EXPECT_EQ(value(at(t0_), "/uav/velodyne_points: handling time mean (ms)"), "n/a");
+  for (int i = 1; i <= 4; ++i) {
+    counter_.received(kCloud, true, t0_ + milliseconds(100 * i));
+    counter_.handled(kCloud, 1.0 * i);  // 1, 2, 3, 4 ms
+  }
+  DiagnosticStatusWrapper s = at(t0_ + milliseconds(500));
+  EXPECT_EQ(value(s, "/uav/velodyne_points: handling time mean (ms)"), "2.500");
+  EXPECT_EQ(value(s, "/uav/velodyne_points: handling time mean since start (ms)"), "2.500");
+  EXPECT_EQ(value(s, "/uav/velodyne_points: handling time max since start (ms)"), "4.000");
+  counter_.received(kCloud, true, t0_ + milliseconds(600));
+  counter_.handled(kCloud, 0.5);
+  s = at(t0_ + milliseconds(700));
+  EXPECT_EQ(value(s, "/uav/velodyne_points: handling time mean (ms)"), "0.500");  // this window
+  EXPECT_EQ(value(s, "/uav/velodyne_points: handling time mean since start (ms)"), "2.100");
+  EXPECT_EQ(value(s, "/uav/velodyne_points: handling time max since start (ms)"), "4.000");
+}
+
 TEST_F(InputReportTest, ARequiredStreamGoneSilentIsAnErrorAnOptionalOneAWarning) {
   stream(t0_);
   at(t0_ + milliseconds(1000));

@@ -62,7 +62,8 @@ class WindowStats {
 };
 
 /// The inputs part of a status, from the InputGuard's counters: per topic the valid-message rate
-/// over the window, total received, seconds since the last valid message and drops by cause.
+/// over the window, total received, seconds since the last valid message, the wall time spent
+/// handling a message (mean over the window and since start, max since start) and drops by cause.
 /// Levels: a required stream stale ERROR; an optional one stale, a stream outside the rate range or
 /// drops within the window WARN. Keeps the previous snapshot to measure the window.
 class InputReport {

@@ -49,8 +49,9 @@ class DropCounter {
   Counts counts_;
 };
 
-/// Messages received per subscribed topic: how many, how many passed validation, and when (wall
-/// clock: sim time may stand still) the last valid one came. Thread-safe.
+/// Messages received per subscribed topic: how many, how many passed validation, when (wall
+/// clock: sim time may stand still) the last valid one came, and the wall time the nodelet spent
+/// handling them (its callback: validation and the work). Thread-safe.
 class InputCounter {
  public:
   using Clock = std::chrono::steady_clock;
@@ -59,6 +60,8 @@ class InputCounter {
     uint64_t valid = 0;            //!< of which passed their validator
     Clock::time_point since;       //!< when the topic was subscribed
     Clock::time_point last_valid;  //!< the newest valid message (meaningless while valid == 0)
+    double handled_ms = 0.0;       //!< wall time in the callback, all messages (ms)
+    double handled_max_ms = 0.0;   //!< the longest callback (ms)
   };
   using Inputs = std::map<std::string, Input>;  //!< topic -> counts
 
@@ -66,6 +69,8 @@ class InputCounter {
   void add(const std::string& topic, Clock::time_point t = Clock::now());
   /// One message on `topic` arrived at `t`, `valid` if it passed its validator.
   void received(const std::string& topic, bool valid, Clock::time_point t = Clock::now());
+  /// One message on `topic` took `ms` of wall time to handle (after received()).
+  void handled(const std::string& topic, double ms);
   Inputs snapshot() const;
 
  private:
@@ -99,9 +104,10 @@ class InputGuard {
     boost::function<void(const boost::shared_ptr<const M>&)> cb =
         [this, name, check = std::move(check), on_valid = std::move(on_valid),
          on_refused = std::move(on_refused)](const boost::shared_ptr<const M>& msg) {
+          const Clock::time_point t0 = Clock::now();
           run(name, [&] {
             const validation::Result d = check(*msg);
-            inputs_.received(name, !d);
+            inputs_.received(name, !d, t0);
             if (d) {
               reject(name, *d);
               if (on_refused) on_refused(msg);
@@ -109,6 +115,8 @@ class InputGuard {
               on_valid(msg);
             }
           });
+          inputs_.handled(name,
+                          std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         };
     return nh.subscribe<M>(topic, queue_size, cb);
   }
