@@ -92,7 +92,7 @@ def parse_method(spec: str) -> Method:
     return Method(name, "model", str(p))
 
 
-_MODEL_CONFIGS = tempfile.TemporaryDirectory(prefix="ufn_model_sim_")
+_model_configs: tempfile.TemporaryDirectory | None = None  # sim_config_for's files, made on use
 
 
 def sim_config_for(method: Method, sim_config: str | None) -> str:
@@ -116,7 +116,10 @@ def sim_config_for(method: Method, sim_config: str | None) -> str:
     cfg.setdefault("observation", {}).update(
         lidar_frames=int(want["lidar_frames"]), track_lags=list(want["track_lags"])
     )
-    out = Path(_MODEL_CONFIGS.name) / f"{len(os.listdir(_MODEL_CONFIGS.name))}_sim.yaml"
+    global _model_configs
+    if _model_configs is None:
+        _model_configs = tempfile.TemporaryDirectory(prefix="ufn_model_sim_")
+    out = Path(_model_configs.name) / f"{len(os.listdir(_model_configs.name))}_sim.yaml"
     out.write_text(yaml.safe_dump(cfg, sort_keys=False))
     return str(out)
 
