@@ -60,6 +60,7 @@ add_library(uav_fusion_nav_core
   src/core/dwa_planner.cpp
   src/core/episode_summary.cpp
   src/core/geometry.cpp
+  src/core/goal_guide.cpp
   src/core/grid_path.cpp
   src/core/lidar_downsampler.cpp
   src/core/observation.cpp

@@ -36,7 +36,7 @@ double GridPathPlanner::clearanceAt(double x, double y) const {
   return c < 0 ? 0.0 : clearance_[c];
 }
 
-void GridPathPlanner::buildClearance(const std::vector<Obstacle>& obstacles, const Region& arena) {
+void GridPathPlanner::blockOutsideMargin(const Region& arena) {
   const double res = config_.resolution_m;
   arena_ = arena;
   nx_ = std::max(1, static_cast<int>(std::ceil((arena.x_max - arena.x_min) / res)));
@@ -55,6 +55,11 @@ void GridPathPlanner::buildClearance(const std::vector<Obstacle>& obstacles, con
       }
     }
   }
+}
+
+void GridPathPlanner::buildClearance(const std::vector<Obstacle>& obstacles, const Region& arena) {
+  blockOutsideMargin(arena);
+  const double res = config_.resolution_m;
   // Each obstacle stamps the cells within its bounding circle plus the cap.
   for (const Obstacle& o : obstacles) {
     if (o.height_m < config_.min_height_m) continue;
@@ -90,13 +95,42 @@ bool GridPathPlanner::lineClear(int a, int b, double min_clearance) const {
   return true;
 }
 
+void GridPathPlanner::clearMap(const Region& arena) {
+  blockOutsideMargin(arena);
+  point_cell_.assign(clearance_.size(), 0);
+}
+
+void GridPathPlanner::addObstaclePoint(double px, double py) {
+  const int pc = cell(px, py);
+  if (pc < 0 || point_cell_.size() != clearance_.size() || point_cell_[pc]) return;
+  point_cell_[pc] = 1;
+  const double res = config_.resolution_m;
+  const int pi = pc % nx_, pj = pc / nx_;
+  const int reach = static_cast<int>(std::ceil(cap_m_ / res));
+  for (int j = std::max(0, pj - reach); j <= std::min(ny_ - 1, pj + reach); ++j) {
+    const double y = arena_.y_min + (j + 0.5) * res;
+    for (int i = std::max(0, pi - reach); i <= std::min(nx_ - 1, pi + reach); ++i) {
+      const double x = arena_.x_min + (i + 0.5) * res;
+      float& c = clearance_[static_cast<size_t>(j) * nx_ + i];
+      const double d = std::hypot(x - px, y - py);
+      if (d < c) c = static_cast<float>(d);
+    }
+  }
+}
+
 GridPath GridPathPlanner::plan(const std::vector<Obstacle>& obstacles, const Region& arena,
                                double sx, double sy, double gx, double gy) {
   buildClearance(obstacles, arena);
+  return replan(sx, sy, gx, gy);
+}
+
+GridPath GridPathPlanner::replan(double sx, double sy, double gx, double gy, bool relax_start) {
   GridPath out;
   const int s = cell(sx, sy), g = cell(gx, gy);
-  const double need = config_.clearance_m;
-  if (s < 0 || g < 0 || clearance_[s] < need || clearance_[g] < need) return out;
+  double need = config_.clearance_m;
+  if (s < 0 || g < 0) return out;
+  if (relax_start) need = std::min(need, std::max<double>(clearance_[s], 0.5 * need));
+  if (clearance_[s] < need || clearance_[g] < need) return out;
   const double res = config_.resolution_m;
   const size_t n = clearance_.size();
   g_.assign(n, std::numeric_limits<float>::infinity());
@@ -167,7 +201,7 @@ GridPath GridPathPlanner::plan(const std::vector<Obstacle>& obstacles, const Reg
   out.waypoints.push_back({sx, sy});
   for (size_t k = 1; k + 1 < kept.size(); ++k) {
     out.waypoints.push_back(
-        {arena.x_min + (kept[k] % nx_ + 0.5) * res, arena.y_min + (kept[k] / nx_ + 0.5) * res});
+        {arena_.x_min + (kept[k] % nx_ + 0.5) * res, arena_.y_min + (kept[k] / nx_ + 0.5) * res});
   }
   out.waypoints.push_back({gx, gy});
   for (size_t k = 1; k < out.waypoints.size(); ++k) {

@@ -9,6 +9,22 @@
 
 namespace uav_fusion_nav {
 
+void GoalGuideConfig::validate() const {
+  requireInRange("observation.guide.resolution_m", resolution_m, 0.05, 1.0);
+  requireInRange("observation.guide.clearance_m", clearance_m, 0.0, 10.0);
+  requireInRange("observation.guide.preferred_clearance_m", preferred_clearance_m, 0.0, 20.0);
+  requireInRange("observation.guide.clearance_weight", clearance_weight, 0.0, 1000.0);
+  requireInRange("observation.guide.boundary_margin_m", boundary_margin_m, 0.0, 10.0);
+  requireInRange("observation.guide.lookahead_m", lookahead_m, 0.1, 50.0);
+}
+
+bool GoalGuideConfig::operator==(const GoalGuideConfig& o) const {
+  return enabled == o.enabled && resolution_m == o.resolution_m && clearance_m == o.clearance_m &&
+         preferred_clearance_m == o.preferred_clearance_m &&
+         clearance_weight == o.clearance_weight && boundary_margin_m == o.boundary_margin_m &&
+         lookahead_m == o.lookahead_m;
+}
+
 void StateNormalization::validate() const {
   requireInRange("observation.distance_max_m", distance_max_m, 1.0, 10000.0);
   requireInRange("observation.v_max_mps", v_max_mps, 0.01, 50.0);
@@ -27,6 +43,7 @@ void StateNormalization::validate() const {
     }
   }
   requireInRange("observation.track_step_m", track_step_m, 1e-3, 100.0);
+  guide.validate();
 }
 
 void normalizeState(const StateNormalization& n, double d_m, double theta_diff_rad, double v_mps,

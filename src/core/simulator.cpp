@@ -154,6 +154,17 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
     o.get("distance_max_m", c.distance_max_m);
     o.get("lidar_frames", c.lidar_frames);
     o.get("track_lags", c.track_lags);
+    {
+      YamlReader g = o.child("guide");
+      g.get("enabled", c.guide.enabled);
+      g.get("resolution_m", c.guide.resolution_m);
+      g.get("clearance_m", c.guide.clearance_m);
+      g.get("preferred_clearance_m", c.guide.preferred_clearance_m);
+      g.get("clearance_weight", c.guide.clearance_weight);
+      g.get("boundary_margin_m", c.guide.boundary_margin_m);
+      g.get("lookahead_m", c.guide.lookahead_m);
+      g.finish();
+    }
     o.finish();
   }
   r.finish();
@@ -172,6 +183,7 @@ Simulator::Simulator(const SimConfig& config, const Scenario& scenario)
       lidar_(config_.lidar),
       camera_(config_.camera),
       obs_(config_.lidar_bins, config_.depth, config_.stateNormalization(), config_.lidar_frames),
+      guide_(config_.guide, config_.lidar_bins),
       goal_field_(goalFieldGrid(config_)) {
   depth_image_.resize(static_cast<size_t>(config_.camera.width) * config_.camera.height);
   lidar_xyz_base_.reserve(3 * static_cast<size_t>(config_.lidar.columns()) * config_.lidar.rings);
@@ -193,6 +205,7 @@ void Simulator::reset(uint64_t seed, uint64_t index) {
   progress_d_m_ = std::numeric_limits<double>::quiet_NaN();  // no earlier value to hold
   world_.resetUav(episode_.start_x_m, episode_.start_y_m, episode_.start_yaw_rad);
   obs_.reset();
+  guide_.reset(episode_.arena);
   outcome_ = Outcome::kRunning;
   step_ = 0;
   sub_step_ = 0;
@@ -228,7 +241,12 @@ void Simulator::renderAndObserve() {
       cv::Mat(config_.camera.height, config_.camera.width, CV_32FC1, depth_image_.data()));
   const auto t4 = Clock::now();
   goalGeometry(s.x_m, s.y_m, s.yaw_rad, episode_.goal_x_m, episode_.goal_y_m, &d_m_, &theta_diff_);
-  obs_.setState(d_m_, theta_diff_, s.v_mps, s.w_radps, s.x_m, s.y_m, s.yaw_rad);
+  double state_d_m = d_m_, state_theta = theta_diff_;
+  if (config_.guide.enabled) {
+    guide_.update(obs_.binsM().data(), s.x_m, s.y_m, s.yaw_rad, episode_.goal_x_m,
+                  episode_.goal_y_m, &state_d_m, &state_theta);
+  }
+  obs_.setState(state_d_m, state_theta, s.v_mps, s.w_radps, s.x_m, s.y_m, s.yaw_rad);
   updateProgressGeometry(s);
   times_.lidar_render_s += seconds(t0, t1);
   times_.lidar_bins_s += seconds(t1, t2);

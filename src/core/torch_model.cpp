@@ -129,6 +129,17 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
     m.state.track_lags = field<std::vector<int>>(j, "/observation/state/track_lags", f);
     m.state.track_step_m = field<double>(j, "/observation/state/track_step_m", f);
   }
+  // Manifests from before the goal guide have none: the straight line.
+  if (j.contains(json::json_pointer("/observation/state/guide"))) {
+    GoalGuideConfig& g = m.state.guide;
+    g.enabled = field<bool>(j, "/observation/state/guide/enabled", f);
+    g.resolution_m = field<double>(j, "/observation/state/guide/resolution_m", f);
+    g.clearance_m = field<double>(j, "/observation/state/guide/clearance_m", f);
+    g.preferred_clearance_m = field<double>(j, "/observation/state/guide/preferred_clearance_m", f);
+    g.clearance_weight = field<double>(j, "/observation/state/guide/clearance_weight", f);
+    g.boundary_margin_m = field<double>(j, "/observation/state/guide/boundary_margin_m", f);
+    g.lookahead_m = field<double>(j, "/observation/state/guide/lookahead_m", f);
+  }
   const int state_size = shapeAt<int>(j, "/observation/state/shape", 0, f);
   if (state_size != m.state.size()) {
     throw ConfigError("/observation/state/shape",
@@ -180,6 +191,18 @@ std::string ModelManifest::sectionsJson(const LidarDownsamplerConfig& lidar, int
           {"w_max_radps", state.w_max_radps},
           {"track_lags", state.track_lags},
           {"track_step_m", state.track_step_m},
+          {"guide",
+           {{"enabled", state.guide.enabled},
+            {"resolution_m", state.guide.resolution_m},
+            {"clearance_m", state.guide.clearance_m},
+            {"preferred_clearance_m", state.guide.preferred_clearance_m},
+            {"clearance_weight", state.guide.clearance_weight},
+            {"boundary_margin_m", state.guide.boundary_margin_m},
+            {"lookahead_m", state.guide.lookahead_m},
+            {"value",
+             "enabled: d is the length of the path planned on the LiDAR returns seen so far in "
+             "the episode and theta_diff the bearing of the point lookahead_m along it; "
+             "disabled: the straight line to the goal"}}},
           {"value",
            "d/distance_max; (sin+1)/2; (cos+1)/2; (v/v_max+1)/2; (w/w_max+1)/2; per track lag k "
            "the position k decisions ago in the body frame (forward, left) as "

@@ -178,7 +178,7 @@ TEST(ObservationAssembler, RebuildsTheSimulatorsObservationFromDecodedInputs) {
 }
 
 TEST(ActionScaling, ClampsAndInvertsWithinTheLimits) {
-  const StateNormalization n{30.0, 1.5, 0.8, {}, 0.6};
+  const StateNormalization n{30.0, 1.5, 0.8, {}, 0.6, {}};
   const VelocityCommand c = actionToCommand(n, 0.5, -2.0);
   EXPECT_DOUBLE_EQ(c.v_mps, 0.75);
   EXPECT_DOUBLE_EQ(c.w_radps, -0.8);  // clamped to -1

@@ -55,12 +55,28 @@ class GridPathPlanner {
   /// the surrounding cells that the goal reaches; infinity where none of them does.
   double goalDistance(double x, double y) const;
 
+  /// A perceived map instead of a known layout: starts an empty map of `arena` (only its boundary
+  /// margin blocked), to which addObstaclePoint() adds what the sensors return. Replaces the
+  /// clearance grid of the last plan() or buildGoalField().
+  void clearMap(const Region& arena);
+  /// Adds an obstacle surface point at (x, y) to the map: each cell within the cap of it keeps the
+  /// smaller of its clearance and its distance from the point. Points in a cell that already holds
+  /// one, or outside the grid, change nothing (bounded work per point, none for a point seen
+  /// again).
+  void addObstaclePoint(double x, double y);
+  /// Plans on the current clearance grid (the last plan()'s layout, or clearMap() and its points)
+  /// as plan() does. With `relax_start`, a start closer to an obstacle than clearance_m (a UAV
+  /// that has come close) plans at its own clearance, down to half of clearance_m, instead of
+  /// finding no path.
+  GridPath replan(double sx, double sy, double gx, double gy, bool relax_start = false);
+
   const GridPathConfig& config() const { return config_; }
   /// Clearance of a world point after the last plan() (metres, capped), for tests and tools.
   double clearanceAt(double x, double y) const;
 
  private:
   void buildClearance(const std::vector<Obstacle>& obstacles, const Region& arena);
+  void blockOutsideMargin(const Region& arena);
   int cell(double x, double y) const;
   bool lineClear(int a, int b, double min_clearance) const;
 
@@ -73,6 +89,7 @@ class GridPathPlanner {
   std::vector<int32_t> parent_;
   std::vector<uint8_t> closed_;
   std::vector<float> field_;  // buildGoalField(): metres to the goal, infinity where unreached
+  std::vector<uint8_t> point_cell_;  // addObstaclePoint(): the cell already holds a point
 };
 
 }  // namespace uav_fusion_nav

@@ -23,6 +23,23 @@ constexpr int kMotionStateSize = 5;
 constexpr int kMaxTrackLags = 8;  //!< most lags the track memory holds
 constexpr int kMaxTrackLag = 64;  //!< decisions: the longest lag
 
+/// The goal guide (observation.guide, GoalGuide): the state's goal part [d, sin, cos] read along
+/// a path planned on the obstacles the LiDAR has returned so far in the episode instead of the
+/// straight line to the goal. Disabled (the default), the state is the paper's.
+struct GoalGuideConfig {
+  bool enabled = false;
+  double resolution_m = 0.15;          //!< metres per cell of the perceived map
+  double clearance_m = 1.15;           //!< metres the path keeps from returns (d_coll + 0.15)
+  double preferred_clearance_m = 1.6;  //!< metres: closer than this costs extra (stays mid-gap)
+  double clearance_weight = 2.0;       //!< path-cost weight of a clearance shortfall
+  double boundary_margin_m = 0.5;      //!< metres the path keeps inside the geofence
+  double lookahead_m = 1.0;            //!< metres along the path to the point whose bearing is read
+  /// Throws ConfigError naming the field (observation.guide.*) when out of range.
+  void validate() const;
+  bool operator==(const GoalGuideConfig& o) const;
+  bool operator!=(const GoalGuideConfig& o) const { return !(*this == o); }
+};
+
 /// The state vector's layout and fixed ranges.
 struct StateNormalization {
   double distance_max_m = 30.0;  //!< metres: d in [0, distance_max_m] -> [0, 1]
@@ -35,6 +52,8 @@ struct StateNormalization {
   /// metres per decision at full speed (v_max x decision period): lag k's displacement is
   /// normalised by k x track_step_m, the farthest the UAV can fly in k decisions.
   double track_step_m = 0.4;
+  /// What the goal part [d, sin, cos] measures: the straight line, or the guide's path.
+  GoalGuideConfig guide;
   /// Floats of the state: 5 + 2 per lag.
   int size() const { return kMotionStateSize + 2 * static_cast<int>(track_lags.size()); }
   /// Throws ConfigError naming the field (observation.* for the track) when out of range.

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "uav_fusion_nav/core/goal_guide.h"
 #include "uav_fusion_nav/core/grid_path.h"
 #include "uav_fusion_nav/core/observation.h"
 #include "uav_fusion_nav/core/reward.h"
@@ -37,14 +38,21 @@ struct SimConfig {
   /// decisions: the state's track memory, where the UAV was that many decisions ago for each
   /// (observation.track_lags; empty = the paper's 5-vector)
   std::vector<int> track_lags;
+  /// The state's goal part along a path planned on the returns seen (observation.guide; disabled:
+  /// the straight line, the paper's)
+  GoalGuideConfig guide;
   void validate() const;
   /// Floats of the observation's LiDAR part: lidar_frames x lidar_bins.num_bins.
   int lidarSize() const { return lidar_frames * lidar_bins.num_bins; }
   /// Floats of the state: 5 + 2 per track lag.
   int stateSize() const { return stateNormalization().size(); }
   StateNormalization stateNormalization() const {
-    return {distance_max_m, uav.v_max_mps, uav.w_max_radps, track_lags,
-            uav.v_max_mps * uav.decisionPeriod()};
+    return {distance_max_m,
+            uav.v_max_mps,
+            uav.w_max_radps,
+            track_lags,
+            uav.v_max_mps * uav.decisionPeriod(),
+            guide};
   }
   /// metres: obstacles lower than this are flown over (below the LiDAR band's floor and the
   /// UAV's underside), for the planners that see the true layout.
@@ -145,6 +153,7 @@ class Simulator {
   Lidar lidar_;
   DepthCamera camera_;
   ObservationBuilder obs_;
+  GoalGuide guide_;  // the state's goal part (observation.guide; disabled: the straight line)
   Episode episode_;
   Rng noise_rng_;
   std::vector<LidarPoint> lidar_points_;
