@@ -156,6 +156,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_decider.cpp
     test/core/test_depth_preprocessor.cpp
     test/core/test_geometry.cpp
+    test/core/test_goal_guide.cpp
     test/core/test_lidar_downsampler.cpp
     test/core/test_oracle.cpp
     test/core/test_perception.cpp

@@ -21,3 +21,5 @@ float64 min_obstacle_range_m    # metres, minimum LiDAR range at this step (d_o)
 float64 path_length_m           # metres flown so far in this episode
 geometry_msgs/Point start       # metres, odom frame
 geometry_msgs/Point goal        # metres, odom frame
+float64[4] arena                # metres, odom frame: x_min, x_max, y_min, y_max (leaving it: OUT_OF_BOUNDS;
+                                # the goal guide's geofence); all 0: unknown

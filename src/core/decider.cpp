@@ -99,14 +99,16 @@ ObservationAssembler::ObservationAssembler(const DeciderInfo& info)
     : downsampler_(info.lidar),
       history_(info.lidar.num_bins, info.lidar_frames),
       state_(info.state),
+      guide_(info.state.guide, info.lidar),
       uses_lidar_(info.uses_lidar),
       scan_norm_(info.lidar.num_bins, 1.f),
       lidar_in_(info.lidarSize(), 1.f) {}
 
 Observation ObservationAssembler::assemble(const float* bins_m, const float* features,
-                                           double goal_distance_m, double goal_bearing_rad,
-                                           double v_mps, double w_radps, double x_m, double y_m,
-                                           double yaw_rad) {
+                                           double goal_x_m, double goal_y_m, double v_mps,
+                                           double w_radps, double x_m, double y_m, double yaw_rad) {
+  double goal_distance_m = 0, goal_bearing_rad = 0;
+  guide_.update(bins_m, x_m, y_m, yaw_rad, goal_x_m, goal_y_m, &goal_distance_m, &goal_bearing_rad);
   if (uses_lidar_ && bins_m) {
     downsampler_.normalize(bins_m, scan_norm_.data());
     history_.push(scan_norm_.data());

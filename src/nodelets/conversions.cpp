@@ -169,6 +169,8 @@ EpisodeStatus episodeStatus(const Simulator& sim, const std::string& frame,
   m.goal.x = sim.episode().goal_x_m;
   m.goal.y = sim.episode().goal_y_m;
   m.goal.z = sim.config().uav.altitude_m;
+  const Region& a = sim.episode().arena;
+  m.arena = {a.x_min, a.x_max, a.y_min, a.y_max};
   return m;
 }
 

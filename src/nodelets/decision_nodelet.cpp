@@ -40,6 +40,20 @@ void DecisionNodelet::onInit() {
     throw std::invalid_argument("invalid parameter decision_mode");
   }
   timer_mode_ = mode == "timer";
+  std::vector<double> fence;
+  if (pnh.getParam("geofence", fence)) {
+    if (fence.size() != 4 ||
+        !std::all_of(fence.begin(), fence.end(), [](double v) { return std::isfinite(v); }) ||
+        !(fence[0] < fence[1] && fence[2] < fence[3])) {
+      NODELET_FATAL(
+          "%s refuses to start: invalid parameter '%s': expected [x_min, x_max, y_min, y_max] in "
+          "metres (odom frame), finite, x_min < x_max, y_min < y_max",
+          getName().c_str(), pnh.resolveName("geofence").c_str());
+      throw std::invalid_argument("invalid parameter geofence");
+    }
+    geofence_ = Region{fence[0], fence[1], fence[2], fence[3]};
+    have_geofence_ = true;
+  }
   decider_ = loadDecider(pnh);
   assembler_ = std::make_unique<ObservationAssembler>(info());
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
@@ -47,7 +61,7 @@ void DecisionNodelet::onInit() {
   stats_pub_ = nh.advertise<DecisionStats>("decision_stats", 10);
   guard_.setOwner(getName());
   using namespace validation;
-  if (info().uses_lidar) {
+  if (assembler_->needsScan()) {
     scan_sub_ = guard_.subscribe(
         nh, "scan_128", 2,
         [this](const auto& m) {
@@ -134,7 +148,12 @@ void DecisionNodelet::onGoal(const geometry_msgs::PoseStampedConstPtr& msg) {
 void DecisionNodelet::onEpisode(const EpisodeStatusConstPtr& msg) {
   noteStamp(msg->header.stamp);
   status_stamp_ = msg->header.stamp;
-  if (msg->step == 0) episode_start_stamp_ = msg->header.stamp;
+  if (msg->step == 0) {
+    episode_start_stamp_ = msg->header.stamp;
+    const auto& a = msg->arena;
+    episode_arena_ = Region{a[0], a[1], a[2], a[3]};
+    have_episode_arena_ = a[0] < a[1];  // validated: all 0 (unknown) or a proper box
+  }
   tryDecide();
 }
 
@@ -166,7 +185,8 @@ void DecisionNodelet::resetInputs(double back_s) {
 }
 
 bool DecisionNodelet::haveInputs() const {
-  return odom_ && have_goal_ && (!info().uses_lidar || scan_) && (!info().uses_depth || feat_);
+  return odom_ && have_goal_ && (!assembler_->needsScan() || scan_) &&
+         (!info().uses_depth || feat_);
 }
 
 void DecisionNodelet::inputSpan(ros::Time* newest, ros::Time* oldest) const {
@@ -175,7 +195,7 @@ void DecisionNodelet::inputSpan(ros::Time* newest, ros::Time* oldest) const {
     *newest = std::max(*newest, t);
     *oldest = std::min(*oldest, t);
   };
-  if (info().uses_lidar) widen(scan_->header.stamp);
+  if (assembler_->needsScan()) widen(scan_->header.stamp);
   if (info().uses_depth) widen(feat_->header.stamp);
 }
 
@@ -209,21 +229,30 @@ void DecisionNodelet::onDecisionTimer(const ros::TimerEvent&) {
 void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   const auto t0 = Clock::now();
   const auto& p = odom_->pose.pose;
-  double goal_distance_m = 0, goal_bearing_rad = 0;
   const double yaw = tf2::getYaw(p.orientation);
-  goalGeometry(p.position.x, p.position.y, yaw, goal_.pose.position.x, goal_.pose.position.y,
-               &goal_distance_m, &goal_bearing_rad);
+  const double gx = goal_.pose.position.x, gy = goal_.pose.position.y;
   // episodeReady() made episode_start_stamp_ the start of the episode of these inputs
   if (restart_pending_ ||
       (episode_sync_ && !timer_mode_ && episode_start_stamp_ != decided_episode_start_)) {
-    assembler_->restart();  // as the simulator's observation starts over at reset
+    // As the simulator's observation starts over at reset. The goal guide's geofence: the
+    // parameter, else the sim's arena, else a box 20 m around the UAV and the goal.
+    Region fence = geofence_;
+    if (!have_geofence_) {
+      fence = have_episode_arena_ && episode_sync_
+                  ? episode_arena_
+                  : Region{std::min(p.position.x, gx) - kGuideBoxMarginM,
+                           std::max(p.position.x, gx) + kGuideBoxMarginM,
+                           std::min(p.position.y, gy) - kGuideBoxMarginM,
+                           std::max(p.position.y, gy) + kGuideBoxMarginM};
+    }
+    assembler_->restart(fence);
   }
   restart_pending_ = false;
   decided_episode_start_ = episode_start_stamp_;
   const Observation obs = assembler_->assemble(
-      info().uses_lidar ? scan_->ranges.data() : nullptr,
-      info().uses_depth ? feat_->features.data() : nullptr, goal_distance_m, goal_bearing_rad,
-      odom_->twist.twist.linear.x, odom_->twist.twist.angular.z, p.position.x, p.position.y, yaw);
+      assembler_->needsScan() ? scan_->ranges.data() : nullptr,
+      info().uses_depth ? feat_->features.data() : nullptr, gx, gy, odom_->twist.twist.linear.x,
+      odom_->twist.twist.angular.z, p.position.x, p.position.y, yaw);
   const auto t1 = Clock::now();
   VelocityCommand c;
   try {

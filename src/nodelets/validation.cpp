@@ -270,6 +270,13 @@ Result checkEpisode(const EpisodeStatus& msg) {
     return defect(kValue, "outcome %u; expected RUNNING..TIMEOUT (0..%u)", msg.outcome,
                   EpisodeStatus::TIMEOUT);
   }
+  const auto& a = msg.arena;
+  const bool unknown = a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0 && a[3] == 0.0;
+  if (!unknown && !(std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]) &&
+                    std::isfinite(a[3]) && a[0] < a[1] && a[2] < a[3])) {
+    return defect(kValue, "arena [%g, %g, %g, %g]; expected finite x_min < x_max, y_min < y_max",
+                  a[0], a[1], a[2], a[3]);
+  }
   return std::nullopt;
 }
 

@@ -234,6 +234,21 @@ class PyDecider {
 
 }  // namespace
 
+namespace {
+/// The goal guide's settings as the sim config's observation.guide section spells them.
+py::dict guideDict(const GoalGuideConfig& g) {
+  py::dict d;
+  d["enabled"] = g.enabled;
+  d["resolution_m"] = g.resolution_m;
+  d["clearance_m"] = g.clearance_m;
+  d["preferred_clearance_m"] = g.preferred_clearance_m;
+  d["clearance_weight"] = g.clearance_weight;
+  d["boundary_margin_m"] = g.boundary_margin_m;
+  d["lookahead_m"] = g.lookahead_m;
+  return d;
+}
+}  // namespace
+
 PYBIND11_MODULE(uav_fusion_nav_sim, m) {
   m.doc() = "uav_fusion_nav's C++ simulator (ODE world, ray-cast sensors, reward, observation)";
   py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
@@ -265,6 +280,9 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
       .def_property_readonly(
           "track_lags", [](const SimConfig& c) { return c.track_lags; },
           "Decisions back of the state's track memory (observation.track_lags; empty: none)")
+      .def_property_readonly(
+          "guide", [](const SimConfig& c) { return guideDict(c.guide); },
+          "The goal guide's settings (observation.guide; enabled False: the straight line)")
       .def_property_readonly("v_max_mps", [](const SimConfig& c) { return c.uav.v_max_mps; })
       .def_property_readonly("w_max_radps", [](const SimConfig& c) { return c.uav.w_max_radps; })
       .def_property_readonly("max_decisions",
@@ -296,8 +314,8 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
           py::arg("manifest_path"),
           "Where this config's vehicle cannot give the model of manifest_path the observation it "
           "was trained on (ModelManifest::mismatches, the policy nodelet's start-up check): one "
-          "'field: model X, running Y' per difference; empty when they agree. The LiDAR frames "
-          "and track lags are the model's (model_observation). Raises on an unreadable "
+          "'field: model X, running Y' per difference; empty when they agree. The LiDAR frames, "
+          "track lags and goal guide are the model's (model_observation). Raises on an unreadable "
           "manifest.");
   m.def(
       "model_observation",
@@ -306,12 +324,14 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
         py::dict d;
         d["lidar_frames"] = mm.lidar_frames;
         d["track_lags"] = mm.state.track_lags;
+        d["guide"] = guideDict(mm.state.guide);
         return d;
       },
       py::arg("manifest_path"),
       "The observation memory a model was trained with, as the sim config's observation "
-      "section spells it ({'lidar_frames': K, 'track_lags': [...]}; a manifest from before "
-      "either reads 1 and []): what a simulator must be configured with to build its "
+      "section spells it ({'lidar_frames': K, 'track_lags': [...], 'guide': {...}}; a manifest "
+      "from before one reads 1, [] or the guide disabled): what a simulator must be configured "
+      "with to build its "
       "observation, and what the decision nodelets build from the manifest.");
   m.def("load_sim_config", &loadSimConfig, py::arg("path"), "Loads and validates config/sim.yaml");
   m.def(

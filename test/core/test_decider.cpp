@@ -21,6 +21,10 @@
 namespace uav_fusion_nav {
 namespace {
 
+/// The state's sin(theta) entry, (sin + 1) / 2.
+float normalizedSin(double theta) { return static_cast<float>(0.5 * (std::sin(theta) + 1.0)); }
+
+using testing::box;
 using testing::cylinder;
 using testing::fixedScenario;
 using testing::noiselessConfig;
@@ -144,37 +148,53 @@ TEST(Decider, FactoryRefusesUnknownKindsAndNamesBadParameters) {
   EXPECT_THROW(makeDecider(spec), ConfigError);
 }
 
-/// The nodelets' path (scan in metres, goal geometry, pose and speeds) gives the simulator's
-/// observation bit for bit, LiDAR history and track memory included, once restarted where the
-/// simulator resets.
+/// The nodelets' path (scan in metres, goal, pose and speeds) gives the simulator's observation
+/// bit for bit, LiDAR history, track memory and goal guide included, once restarted where the
+/// simulator resets (with the episode's arena as the geofence).
 TEST(ObservationAssembler, RebuildsTheSimulatorsObservationFromDecodedInputs) {
-  SimConfig c = noiselessConfig();
-  c.lidar_frames = 3;
-  c.track_lags = {1, 3, 8};
-  Simulator sim(c, fixedScenario({cylinder(4.0, 0.5, 0.4), cylinder(2.5, -1.5, 0.3)}, 0, 0, 8, 0));
-  ObservationAssembler assembler(makeDecider(plannerSpec("apf", c))->info());
-  std::vector<float> lidar(c.lidarSize()), state(c.stateSize());
-  ASSERT_EQ(c.stateSize(), 11);
-  int checked = 0;
-  for (int episode = 0; episode < 2; ++episode) {
-    sim.reset(1, episode);
-    assembler.restart();
-    for (int step = 0; step < 12 && sim.outcome() == Outcome::kRunning; ++step) {
-      sim.observation(nullptr, lidar.data(), state.data());
-      const UavState u = sim.uavState();
-      double d = 0, theta = 0;
-      goalGeometry(u.x_m, u.y_m, u.yaw_rad, sim.episode().goal_x_m, sim.episode().goal_y_m, &d,
-                   &theta);
-      const Observation obs =
-          assembler.assemble(sim.observationBuilder().binsM().data(), nullptr, d, theta, u.v_mps,
-                             u.w_radps, u.x_m, u.y_m, u.yaw_rad);
-      for (int i = 0; i < c.lidarSize(); ++i) ASSERT_EQ(obs.lidar[i], lidar[i]) << step << " " << i;
-      for (int i = 0; i < c.stateSize(); ++i) ASSERT_EQ(obs.state[i], state[i]) << step << " " << i;
-      sim.step(0.6, 0.5 * std::sin(step));  // turn, so that the scans differ
-      ++checked;
+  for (const bool guide : {false, true}) {
+    SimConfig c = noiselessConfig();
+    c.lidar_frames = 3;
+    c.track_lags = {1, 3, 8};
+    c.guide.enabled = guide;
+    // A wall with an opening ahead, so that the guide's path bends (and a pole before it).
+    Simulator sim(c, fixedScenario({cylinder(-4.0, -2.5, 0.3), box(0.0, -2.5, 0.3, 8.0, 0.0),
+                                    box(0.0, 6.0, 0.3, 2.0, 0.0)},
+                                   -6, 0, 6, 0));
+    DeciderInfo info = makeDecider(plannerSpec("apf", c))->info();
+    info.state = c.stateNormalization();  // a model's manifest carries the guide
+    ObservationAssembler assembler(info);
+    EXPECT_TRUE(assembler.needsScan());
+    std::vector<float> lidar(c.lidarSize()), state(c.stateSize());
+    ASSERT_EQ(c.stateSize(), 11);
+    int checked = 0, bent = 0;
+    for (int episode = 0; episode < 2; ++episode) {
+      sim.reset(1, episode);
+      assembler.restart(sim.episode().arena);
+      for (int step = 0; step < 14 && sim.outcome() == Outcome::kRunning; ++step) {
+        sim.observation(nullptr, lidar.data(), state.data());
+        const UavState u = sim.uavState();
+        const Observation obs = assembler.assemble(sim.observationBuilder().binsM().data(), nullptr,
+                                                   sim.episode().goal_x_m, sim.episode().goal_y_m,
+                                                   u.v_mps, u.w_radps, u.x_m, u.y_m, u.yaw_rad);
+        for (int i = 0; i < c.lidarSize(); ++i) ASSERT_EQ(obs.lidar[i], lidar[i]) << step << i;
+        for (int i = 0; i < c.stateSize(); ++i) ASSERT_EQ(obs.state[i], state[i]) << step << i;
+        double d = 0, theta = 0;
+        goalGeometry(u.x_m, u.y_m, u.yaw_rad, sim.episode().goal_x_m, sim.episode().goal_y_m, &d,
+                     &theta);
+        bent += std::abs(obs.state[1] - normalizedSin(theta)) > 0.05f;
+        sim.step(0.6, 0.5 * std::sin(step));  // turn, so that the scans differ
+        ++checked;
+      }
+    }
+    EXPECT_GE(checked, 20);
+    // The guide's bearing leaves the straight line's on most decisions; without it, never.
+    if (guide) {
+      EXPECT_GE(bent, checked / 2) << "the goal guide did not bend the bearing";
+    } else {
+      EXPECT_EQ(bent, 0);
     }
   }
-  EXPECT_GE(checked, 20);
 }
 
 TEST(ActionScaling, ClampsAndInvertsWithinTheLimits) {

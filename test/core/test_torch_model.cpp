@@ -70,6 +70,13 @@ SimConfig unusualConfig() {  // every manifest field away from its default
   c.uav.steps_per_decision = 5;
   c.lidar_frames = 3;
   c.track_lags = {2, 5};
+  c.guide.enabled = true;
+  c.guide.resolution_m = 0.25;
+  c.guide.clearance_m = 1.3;
+  c.guide.preferred_clearance_m = 1.9;
+  c.guide.clearance_weight = 4.0;
+  c.guide.boundary_margin_m = 0.7;
+  c.guide.lookahead_m = 1.7;
   return c;
 }
 
@@ -104,6 +111,7 @@ TEST(TorchModel, WrittenSectionsAreWhatTheReaderReadsBack) {
   EXPECT_EQ(m.state.track_lags, (std::vector<int>{2, 5}));
   EXPECT_DOUBLE_EQ(m.state.track_step_m, 1.5 * c.uav.decisionPeriod());
   EXPECT_EQ(m.state.size(), 9);
+  EXPECT_TRUE(m.state.guide == c.guide);  // every field of the goal guide
   EXPECT_DOUBLE_EQ(m.decision_period_s, c.uav.decisionPeriod());
   // the model and the config it was written from agree; each setting changed is named
   EXPECT_TRUE(
@@ -125,17 +133,19 @@ TEST(TorchModel, WrittenSectionsAreWhatTheReaderReadsBack) {
   }
 }
 
-/// The observation's memory (LiDAR frames, track lags) is the model's own: a vehicle config
-/// with other values is no mismatch (the decision nodelets build the memory from the manifest);
-/// the bins of one scan still are.
+/// The observation's memory (LiDAR frames, track lags, goal guide) is the model's own: a vehicle
+/// config with other values is no mismatch (the decision nodelets build the memory from the
+/// manifest); the bins of one scan still are.
 TEST(TorchModel, ObservationMemoryIsTheModelsAndOldManifestsHaveNone) {
   SimConfig c = testing::noiselessConfig();
   const ModelManifest one = ModelManifest::load(modelDir("fusion") + "/manifest.json");
   EXPECT_EQ(one.lidar_frames, 1);
   EXPECT_TRUE(one.state.track_lags.empty());  // written before the track memory
+  EXPECT_FALSE(one.state.guide.enabled);      // and before the goal guide
   EXPECT_EQ(one.state.size(), kMotionStateSize);
   c.lidar_frames = 3;
   c.track_lags = {4, 16};
+  c.guide.enabled = true;
   EXPECT_TRUE(one.mismatches(c.lidar_bins, c.depth, c.stateNormalization(), c.uav.decisionPeriod())
                   .empty());
   c.lidar_bins.num_bins = 64;
@@ -158,6 +168,27 @@ TEST(TorchModel, ObservationMemoryIsTheModelsAndOldManifestsHaveNone) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.field(), "/observation/state/shape") << e.what();
+  }
+  // an invalid or incomplete goal guide is named
+  const std::string bad_guide = editedCopy("bad_guide", [&](json& m) {
+    m["observation"] = json::parse(ModelManifest::sectionsJson(
+        c.lidar_bins, 1, c.depth, StateNormalization{}, 0.4))["observation"];
+    m["observation"]["state"]["guide"]["lookahead_m"] = 0.0;
+  });
+  try {
+    ModelManifest::load(bad_guide);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "observation.guide.lookahead_m") << e.what();
+  }
+  const std::string no_field = editedCopy("guide_field", [&](json& m) {
+    m["observation"]["state"]["guide"] = json{{"enabled", true}};
+  });
+  try {
+    ModelManifest::load(no_field);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "/observation/state/guide/resolution_m") << e.what();
   }
 }
 

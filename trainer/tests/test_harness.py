@@ -246,23 +246,33 @@ def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(t
     shutil.which("roslaunch") is None and os.environ.get("UFN_REQUIRE_ROS") != "1",
     reason="needs the catkin workspace",
 )
-def test_ros_path_with_a_track_memory_model_flies_the_in_process_episodes(tmp_path):
-    """A fusion model with a track memory (a tiny run of sim_overrides observation.track_lags),
-    through the stack with config/sim.yaml unchanged (no track lags in it): the policy nodelet
-    builds the track from odometry as its manifest says, and flies what the simulator's own
-    observation flies in-process, decision for decision."""
+@pytest.mark.parametrize(
+    ("memory", "scenario"),
+    [
+        ("{track_lags: [1, 3]}", "test/data/easy.yaml"),
+        # walls across the route: the guide's bearing leaves the straight line from the first scan
+        ("{guide: {enabled: true}}", "scenarios/validation/baffles.yaml"),
+    ],
+    ids=["track_memory", "goal_guide"],
+)
+def test_ros_path_with_a_memory_model_flies_the_in_process_episodes(tmp_path, memory, scenario):
+    """A fusion model with an observation memory of its own (a tiny run of sim_overrides
+    observation.track_lags, or observation.guide), through the stack with config/sim.yaml
+    unchanged (neither in it): the policy nodelet builds the track from odometry, or the goal
+    guide's map from the scan inside the episode's arena, as its manifest says, and flies what
+    the simulator's own observation flies in-process, decision for decision."""
     assert shutil.which("roslaunch"), "roslaunch is not on PATH: source the catkin workspace"
     from uav_fusion_nav_trainer.export import export_models
 
-    cfg = tmp_path / "track.yaml"
+    cfg = tmp_path / "memory.yaml"
     cfg.write_text(
-        """
+        f"""
 algo: sacp
-sac: {batch_size: 16, buffer_size: 1000, hidden: [32, 32]}
-encoder: {samples: 64, iterations: 3, batch_size: 8, num_envs: 4}
-train: {num_envs: 4, total_steps: 96, learning_starts: 64, updates_per_step: 0.25,
+sac: {{batch_size: 16, buffer_size: 1000, hidden: [32, 32]}}
+encoder: {{samples: 64, iterations: 3, batch_size: 8, num_envs: 4}}
+train: {{num_envs: 4, total_steps: 96, learning_starts: 64, updates_per_step: 0.25,
         eval_every: 100000, eval_episodes: 4, checkpoint_every: 96, log_every: 48,
-        sim_overrides: {observation: {track_lags: [1, 3]}}}
+        sim_overrides: {{observation: {memory}}}}}
 """
     )
     run = tmp_path / "run"
@@ -276,15 +286,34 @@ train: {num_envs: 4, total_steps: 96, learning_starts: 64, updates_per_step: 0.2
     assert proc.returncode == 0, proc.stdout + proc.stderr
     export_models(run, tmp_path / "model")
     model = parse_method(str(tmp_path / "model"))
-    assert sim.model_observation(str(tmp_path / "model" / "manifest.json"))["track_lags"] == [1, 3]
-    scenario = str(repo_root() / "test/data/easy.yaml")
-    ros = run_ros(model, scenario, 3, 2, safety=False, timeout_s=120, log=tmp_path / "l.log")
-    local = run_in_process(model, scenario, 3, 2)
+    observation = sim.model_observation(str(tmp_path / "model" / "manifest.json"))
+    assert observation["track_lags"] == ([1, 3] if "track" in memory else [])
+    assert observation["guide"]["enabled"] == ("guide" in memory)
+    path = str(repo_root() / scenario)
+    ros = run_ros(model, path, 3, 2, safety=False, timeout_s=120, log=tmp_path / "l.log")
+    local = run_in_process(model, path, 3, 2)
     assert [r.episode for r in ros] == [0, 1]
+    # The stack bins the cloud after PCL's 5 cm VoxelGrid, the simulator its raw points: the
+    # returns the guide maps into 15 cm cells differ by up to a leaf, and so its paths by a little.
+    tolerance_m = 0.05 if "guide" in memory else 1e-4
     for r, q in zip(ros, local, strict=True):
         assert (r.outcome, r.steps) == (q.outcome, q.steps), (r, q)
         assert r.steps > 3  # past the longest lag: the track has moved
-        assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)
+        assert r.path_length_m == pytest.approx(q.path_length_m, abs=tolerance_m)
+    if "guide" in memory:  # the guide bent these episodes' bearing: the test can tell
+        guided = sim.Simulator(
+            sim.load_sim_config(sim_config_for(model, None)), sim.load_scenario(path)
+        )
+        straight = sim.Simulator(
+            sim.load_sim_config(sim_config_for(parse_method("dwa"), None)), sim.load_scenario(path)
+        )
+        bent = []
+        for episode in (0, 1):
+            guided.reset(3, episode)
+            straight.reset(3, episode)
+            a, b = guided.observation()["state"], straight.observation()["state"]
+            bent.append(float(np.abs(a[:3] - b[:3]).max()))
+        assert max(bent) > 0.02, bent
 
 
 def test_a_model_on_another_vehicle_is_refused_and_its_memory_comes_from_its_manifest(tmp_path):

@@ -98,9 +98,10 @@ _model_configs: tempfile.TemporaryDirectory | None = None  # sim_config_for's fi
 def sim_config_for(method: Method, sim_config: str | None) -> str:
     """The sim config file a method is evaluated in-process on: ``sim_config`` (default
     config/sim.yaml), and for a model with the observation memory its manifest records (LiDAR
-    frames, track lags: ``uav_fusion_nav_sim.model_observation``, the C++ reader) in place of the
-    file's, as the decision nodelets build it from the manifest. The vehicle (sensors, limits,
-    decision period) stays the file's; the model's start-up check (``make_policy``) compares it.
+    frames, track lags, goal guide: ``uav_fusion_nav_sim.model_observation``, the C++ reader) in
+    place of the file's, as the decision nodelets build it from the manifest. The vehicle
+    (sensors, limits, decision period) stays the file's; the model's start-up check
+    (``make_policy``) compares it.
     """
     import uav_fusion_nav_sim as sim
     import yaml
@@ -110,12 +111,19 @@ def sim_config_for(method: Method, sim_config: str | None) -> str:
         return path
     want = sim.model_observation(str(Path(method.target) / "manifest.json"))
     have = sim.load_sim_config(path)
-    if (have.lidar_frames, list(have.track_lags)) == (want["lidar_frames"], want["track_lags"]):
+    memory = {
+        "lidar_frames": int(want["lidar_frames"]),
+        "track_lags": list(want["track_lags"]),
+        "guide": dict(want["guide"]),
+    }
+    if {
+        "lidar_frames": have.lidar_frames,
+        "track_lags": list(have.track_lags),
+        "guide": dict(have.guide),
+    } == memory:
         return path
     cfg = yaml.safe_load(Path(path).read_text()) or {}
-    cfg.setdefault("observation", {}).update(
-        lidar_frames=int(want["lidar_frames"]), track_lags=list(want["track_lags"])
-    )
+    cfg.setdefault("observation", {}).update(memory)
     global _model_configs
     if _model_configs is None:
         _model_configs = tempfile.TemporaryDirectory(prefix="ufn_model_sim_")

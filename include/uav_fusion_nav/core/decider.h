@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "uav_fusion_nav/core/geometry.h"
+#include "uav_fusion_nav/core/goal_guide.h"
 #include "uav_fusion_nav/core/lidar_downsampler.h"
 #include "uav_fusion_nav/core/observation.h"
 #include "uav_fusion_nav/core/planner.h"
@@ -116,29 +117,36 @@ std::unique_ptr<Decider> makeDecider(const DeciderSpec& spec);
 /// Builds a decider's Observation from decoded sensor messages, as the decision nodelets get them:
 /// one scan in metres per decision (normalised and kept in the LiDAR history the observation
 /// needs, like ObservationBuilder does in the simulator), the depth features and the goal
-/// geometry with the UAV's pose and speeds (the pose for the track memory, StateVector). Fixed
-/// buffers: assemble() never allocates.
+/// and the UAV's pose and speeds (the pose for the track memory, StateVector, and the goal guide,
+/// GoalGuide, as the simulator's observation keeps them). Fixed buffers: without the goal guide
+/// assemble() never allocates.
 class ObservationAssembler {
  public:
   explicit ObservationAssembler(const DeciderInfo& info);
-  /// A new episode, start-up or a time jump: the next scan fills the LiDAR history and the next
-  /// pose the track memory.
-  void restart() {
+  /// A new episode, start-up or a time jump: the next scan fills the LiDAR history, the next
+  /// pose the track memory, and the goal guide's map starts empty inside `geofence` (the odometry
+  /// frame's region the UAV must stay in; unused without the guide).
+  void restart(const Region& geofence) {
     history_.reset();
     state_.reset();
+    guide_.reset(geofence);
   }
-  /// `bins_m`: the scan (num_bins metres; ignored and may be null when the decider reads no
-  /// LiDAR); `features`: may be null when it reads no depth. The result points into this object
-  /// and `features`, valid until the next call. One call per decision: each one is a step of the
-  /// LiDAR history and of the track memory.
-  Observation assemble(const float* bins_m, const float* features, double goal_distance_m,
-                       double goal_bearing_rad, double v_mps, double w_radps, double x_m,
-                       double y_m, double yaw_rad);
+  /// `bins_m`: the scan (num_bins metres; may be null when the decider reads no LiDAR and has no
+  /// goal guide); `features`: may be null when it reads no depth; the goal and the planar pose
+  /// in the odometry frame. The result points into this object and `features`, valid until the
+  /// next call. One call per decision: each one is a step of the LiDAR history, the track memory
+  /// and the goal guide's map.
+  Observation assemble(const float* bins_m, const float* features, double goal_x_m, double goal_y_m,
+                       double v_mps, double w_radps, double x_m, double y_m, double yaw_rad);
+  /// Whether the decider needs the scan: it reads the LiDAR, or its goal guide maps from it.
+  bool needsScan() const { return uses_lidar_ || guide_.config().enabled; }
+  const GoalGuide& guide() const { return guide_; }
 
  private:
   LidarDownsampler downsampler_;
   LidarHistory history_;
   StateVector state_;
+  GoalGuide guide_;
   bool uses_lidar_;
   std::vector<float> scan_norm_, lidar_in_;  // the newest scan; the LiDAR input
 };

@@ -79,6 +79,11 @@ class DecisionNodelet : public nodelet::Nodelet {
   std::unique_ptr<Decider> decider_;
   std::unique_ptr<ObservationAssembler> assembler_;  // the decider's observation, LiDAR history
   bool have_goal_ = false;
+  /// The goal guide's geofence (~geofence, odom frame), or the sim's arena of the episode
+  /// (episode_sync); without either, a box this far around the UAV and the goal at each restart.
+  static constexpr double kGuideBoxMarginM = 20.0;
+  Region geofence_, episode_arena_;
+  bool have_geofence_ = false, have_episode_arena_ = false;
   double stale_timeout_s_ = 1.0, sync_tolerance_s_ = 0.05;
   bool timer_mode_ = false, episode_sync_ = false;
   std::string odom_frame_ = "odom";
