@@ -74,3 +74,13 @@ observation:
   track_lags: []              # decisions: the state also holds where the UAV was that many decisions
                               # ago, in its body frame, 2 floats each (at most 8 lags, increasing,
                               # 1-64; [] = the paper's 5-vector); the manifest records it
+  guide:                      # the goal guide (docs/simulator.md): the state's d and bearing read
+                              # along a path planned on the LiDAR returns seen so far in the episode
+                              # instead of the straight line; the manifest records it
+    enabled: false            # false = the straight line (the paper's)
+    resolution_m: 0.15        # m per cell of the perceived map
+    clearance_m: 1.15         # m the path keeps from returns (d_coll + 0.15)
+    preferred_clearance_m: 1.6  # m: closer costs extra (keeps mid-gap)
+    clearance_weight: 2.0     # path-cost weight of a clearance shortfall
+    boundary_margin_m: 0.5    # m the path keeps inside the arena (the nodelets' geofence)
+    lookahead_m: 1.0          # m along the path to the point whose bearing the state reads

@@ -15,6 +15,8 @@
   <arg name="cmd_topic" default="cmd_vel" doc="the command the stack sends to the vehicle"/>
   <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml"
        doc="vehicle and sensor config (config/sim.yaml's layout): the safety filter's kinematics, and the observation the policy refuses to start without (its model must have been trained on the same bins, depth stack, normalisation and decision period)"/>
+  <arg name="geofence" default=""
+       doc="policy with a goal guide: [x_min, x_max, y_min, y_max] in metres (odom frame) its planned path stays inside; empty: the sim's arena (episode_sync), else 20 m around the UAV and the goal"/>
   <arg name="manager" default="nav_manager"/>
   <arg name="decision_mode" default="sync"
        doc="policy: sync (decide on each set of inputs of one stamp, as behind the lockstep sim) or timer (every trained decision period on the latest inputs: sensors at rates of their own)"/>
@@ -41,6 +43,7 @@
       <param name="stale_timeout_s" value="$(arg stale_timeout_s)"/>
       <param name="decision_mode" value="$(arg decision_mode)"/>
       <param name="episode_sync" value="$(arg episode_sync)"/>
+      <rosparam param="geofence" subst_value="true" if="$(eval arg('geofence') != '')">$(arg geofence)</rosparam>
       <rosparam command="load" file="$(arg config)" ns="sim"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="safety_filter"

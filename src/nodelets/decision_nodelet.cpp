@@ -41,8 +41,8 @@ void DecisionNodelet::onInit() {
   }
   timer_mode_ = mode == "timer";
   std::vector<double> fence;
-  if (pnh.getParam("geofence", fence)) {
-    if (fence.size() != 4 ||
+  if (pnh.hasParam("geofence")) {
+    if (!pnh.getParam("geofence", fence) || fence.size() != 4 ||
         !std::all_of(fence.begin(), fence.end(), [](double v) { return std::isfinite(v); }) ||
         !(fence[0] < fence[1] && fence[2] < fence[3])) {
       NODELET_FATAL(

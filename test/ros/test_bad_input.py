@@ -531,12 +531,17 @@ class BadInputTest(unittest.TestCase):
         self.sync_cmds()
 
     def test_07_bad_episode_status(self):
-        def status(outcome, stamp):
-            msg = EpisodeStatus(outcome=outcome, step=0)
+        def status(outcome, stamp, arena=(0.0, 0.0, 0.0, 0.0)):
+            msg = EpisodeStatus(outcome=outcome, step=0, arena=arena)
             msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(stamp), "odom"
             return msg
 
-        for what, msg in (("outcome 9", status(9, self.t)), ("zero stamp", status(0, 0.0))):
+        for what, msg in (
+            ("outcome 9", status(9, self.t)),
+            ("zero stamp", status(0, 0.0)),
+            ("inverted arena", status(0, self.t, (5.0, -5.0, 0.0, 1.0))),
+            ("NaN arena", status(0, self.t, (NAN, 5.0, 0.0, 1.0))),
+        ):
             self.pub[EPISODE].publish(msg)
             self.steady(f"episode: {what}")
             self.assert_alive(f"episode: {what}")
