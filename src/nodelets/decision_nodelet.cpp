@@ -99,6 +99,10 @@ void DecisionNodelet::onInit() {
         stat.add("planner", info().label);
         if (!info().model_id.empty()) stat.add("model id", info().model_id);
         stat.add("decider", decider);
+        if (assembler_->guide().config().enabled) {
+          stat.addf("goal guide", "on; %lu of %lu decisions on the straight line (no path)",
+                    guide_straight_.load(), guide_decisions_.load());
+        }
         monitor_.report(window_s, c, stat);
       });
   health_->start();
@@ -253,6 +257,10 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
       assembler_->needsScan() ? scan_->ranges.data() : nullptr,
       info().uses_depth ? feat_->features.data() : nullptr, gx, gy, odom_->twist.twist.linear.x,
       odom_->twist.twist.angular.z, p.position.x, p.position.y, yaw);
+  if (assembler_->guide().config().enabled) {
+    ++guide_decisions_;
+    guide_straight_ += !assembler_->guide().guided();
+  }
   const auto t1 = Clock::now();
   VelocityCommand c;
   try {

@@ -26,6 +26,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -84,6 +85,7 @@ class DecisionNodelet : public nodelet::Nodelet {
   static constexpr double kGuideBoxMarginM = 20.0;
   Region geofence_, episode_arena_;
   bool have_geofence_ = false, have_episode_arena_ = false;
+  std::atomic<unsigned long> guide_decisions_{0}, guide_straight_{0};  // for /diagnostics
   double stale_timeout_s_ = 1.0, sync_tolerance_s_ = 0.05;
   bool timer_mode_ = false, episode_sync_ = false;
   std::string odom_frame_ = "odom";
