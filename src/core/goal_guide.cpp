@@ -31,7 +31,8 @@ void GoalGuide::reset(const Region& geofence) {
 void GoalGuide::update(const float* bins_m, double x_m, double y_m, double yaw_rad, double goal_x_m,
                        double goal_y_m, double* d_m, double* theta_diff_rad) {
   guided_ = false;
-  path_ = GridPath{};
+  path_.found = false;
+  path_.waypoints.clear();
   goalGeometry(x_m, y_m, yaw_rad, goal_x_m, goal_y_m, d_m, theta_diff_rad);
   if (!config_.enabled || !mapped_) return;
   if (bins_m) {
@@ -44,7 +45,7 @@ void GoalGuide::update(const float* bins_m, double x_m, double y_m, double yaw_r
       planner_.addObstaclePoint(x_m + r * std::cos(a), y_m + r * std::sin(a));
     }
   }
-  path_ = planner_.replan(x_m, y_m, goal_x_m, goal_y_m, /*relax_start=*/true);
+  planner_.replan(x_m, y_m, goal_x_m, goal_y_m, /*relax_start=*/true, &path_);
   if (!path_.found) return;
   // The point lookahead_m along the polyline (the goal when the path is shorter).
   const auto& w = path_.waypoints;

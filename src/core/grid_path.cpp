@@ -126,11 +126,22 @@ GridPath GridPathPlanner::plan(const std::vector<Obstacle>& obstacles, const Reg
 
 GridPath GridPathPlanner::replan(double sx, double sy, double gx, double gy, bool relax_start) {
   GridPath out;
+  replan(sx, sy, gx, gy, relax_start, &out);
+  return out;
+}
+
+void GridPathPlanner::replan(double sx, double sy, double gx, double gy, bool relax_start,
+                             GridPath* result) {
+  GridPath& out = *result;
+  out.found = false;
+  out.waypoints.clear();  // keeps its capacity
+  out.length_m = out.min_clearance_m = 0.0;
+  out.expanded = 0;
   const int s = cell(sx, sy), g = cell(gx, gy);
   double need = config_.clearance_m;
-  if (s < 0 || g < 0) return out;
+  if (s < 0 || g < 0) return;
   if (relax_start) need = std::min(need, std::max<double>(clearance_[s], 0.5 * need));
-  if (clearance_[s] < need || clearance_[g] < need) return out;
+  if (clearance_[s] < need || clearance_[g] < need) return;
   const double res = config_.resolution_m;
   const size_t n = clearance_.size();
   g_.assign(n, std::numeric_limits<float>::infinity());
@@ -144,15 +155,21 @@ GridPath GridPathPlanner::replan(double sx, double sy, double gx, double gy, boo
   };
   const int gi = g % nx_, gj = g / nx_;
   auto h = [&](int c) { return res * std::hypot(c % nx_ - gi, c / nx_ - gj); };
-  using Item = std::pair<float, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  // A min-heap on a member vector: no allocation once it has grown (std::priority_queue owns its
+  // storage and would allocate on every call).
+  open_.clear();
+  auto push = [&](float f, int c) {
+    open_.push_back({f, c});
+    std::push_heap(open_.begin(), open_.end(), std::greater<>());
+  };
   g_[s] = 0.f;
-  open.push({static_cast<float>(h(s)), s});
+  push(static_cast<float>(h(s)), s);
   static constexpr int kDi[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static constexpr int kDj[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  while (!open.empty()) {
-    const int c = open.top().second;
-    open.pop();
+  while (!open_.empty()) {
+    std::pop_heap(open_.begin(), open_.end(), std::greater<>());
+    const int c = open_.back().second;
+    open_.pop_back();
     if (closed_[c]) continue;
     closed_[c] = 1;
     ++out.expanded;
@@ -168,19 +185,21 @@ GridPath GridPathPlanner::replan(double sx, double sy, double gx, double gy, boo
       if (cand < g_[nc]) {
         g_[nc] = cand;
         parent_[nc] = c;
-        open.push({static_cast<float>(cand + h(nc)), nc});
+        push(static_cast<float>(cand + h(nc)), nc);
       }
     }
   }
-  if (!closed_[g]) return out;
-  std::vector<int> cells;
+  if (!closed_[g]) return;
+  std::vector<int>& cells = cells_;
+  cells.clear();
   for (int c = g; c != -1; c = parent_[c]) cells.push_back(c);
   std::reverse(cells.begin(), cells.end());
 
   // Line-of-sight shortcuts: from each kept cell, go as far along the grid path as a straight
   // segment stays at least as clear as the grid path itself was over that stretch (for the pure
   // shortest path: merely free).
-  std::vector<int> kept{cells.front()};
+  std::vector<int>& kept = kept_;
+  kept.assign(1, cells.front());
   size_t i = 0;
   while (i + 1 < cells.size()) {
     size_t j = i + 1;
@@ -208,7 +227,6 @@ GridPath GridPathPlanner::replan(double sx, double sy, double gx, double gy, boo
     out.length_m += std::hypot(out.waypoints[k].x - out.waypoints[k - 1].x,
                                out.waypoints[k].y - out.waypoints[k - 1].y);
   }
-  return out;
 }
 
 bool GridPathPlanner::buildGoalField(const std::vector<Obstacle>& obstacles, const Region& arena,

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "uav_fusion_nav/core/geometry.h"
@@ -69,6 +70,9 @@ class GridPathPlanner {
   /// that has come close) plans at its own clearance, down to half of clearance_m, instead of
   /// finding no path.
   GridPath replan(double sx, double sy, double gx, double gy, bool relax_start = false);
+  /// The same into `out`, reusing its waypoints' storage: with the planner's own buffers, no
+  /// allocation once they have grown (the goal guide's per-decision call).
+  void replan(double sx, double sy, double gx, double gy, bool relax_start, GridPath* out);
 
   const GridPathConfig& config() const { return config_; }
   /// Clearance of a world point after the last plan() (metres, capped), for tests and tools.
@@ -88,6 +92,8 @@ class GridPathPlanner {
   std::vector<float> g_;
   std::vector<int32_t> parent_;
   std::vector<uint8_t> closed_;
+  std::vector<std::pair<float, int>> open_;  // replan()'s A* heap (f, cell)
+  std::vector<int> cells_, kept_;            // replan()'s grid path and its shortcut cells
   std::vector<float> field_;  // buildGoalField(): metres to the goal, infinity where unreached
   std::vector<uint8_t> point_cell_;  // addObstaclePoint(): the cell already holds a point
 };
