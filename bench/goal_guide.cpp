@@ -4,6 +4,8 @@
 // paths), on a scenario file. This is the cost the guide adds to each decision.
 //
 // Run: .catkin_ws/devel/lib/uav_fusion_nav/bench_goal_guide [scenario.yaml] [episodes]
+#include "uav_fusion_nav/core/goal_guide.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -11,7 +13,6 @@
 #include <string>
 #include <vector>
 
-#include "uav_fusion_nav/core/goal_guide.h"
 #include "uav_fusion_nav/core/oracle_planner.h"
 #include "uav_fusion_nav/core/simulator.h"
 
@@ -49,8 +50,7 @@ int run(int argc, char** argv) {
   auto pct = [&](double q) { return ms[static_cast<size_t>(q * (ms.size() - 1))]; };
   std::printf("goal guide on %s: %d episodes, %zu decisions (%.1f %% on a planned path)\n",
               scenario_path.c_str(), episodes, ms.size(), 100.0 * guided / ms.size());
-  std::printf("  update  p50 %.3f ms  p99 %.3f ms  max %.3f ms\n", pct(0.5), pct(0.99),
-              ms.back());
+  std::printf("  update  p50 %.3f ms  p99 %.3f ms  max %.3f ms\n", pct(0.5), pct(0.99), ms.back());
   return 0;
 }
 

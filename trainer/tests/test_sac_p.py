@@ -602,10 +602,9 @@ train: {scenario: broad/open, num_envs: 4, total_steps: 240, learning_starts: 64
     # memory comes from the manifest
     paper = sim.load_sim_config(str(default_sim_config()))
     assert paper.model_mismatches(str(tmp_path / "model" / "manifest.json")) == []
-    assert sim.model_observation(str(tmp_path / "model" / "manifest.json")) == {
-        "lidar_frames": 1,
-        "track_lags": [1, 4],
-    }
+    memory = sim.model_observation(str(tmp_path / "model" / "manifest.json"))
+    assert (memory["lidar_frames"], memory["track_lags"]) == (1, [1, 4])
+    assert memory["guide"] == paper.guide and not memory["guide"]["enabled"]
     decider = sim.Decider("policy", config, model_dir=str(tmp_path / "model"))
     assert decider.state_size == 9
     lidar = np.random.default_rng(0).random((3, 128), dtype=np.float32)
@@ -615,7 +614,8 @@ train: {scenario: broad/open, num_envs: 4, total_steps: 240, learning_starts: 64
         decider.act(lidar, state[:3, :5].copy())
 
 
-def test_lidar_history_is_refused_for_algorithms_without_it():
+def test_lidar_history_is_refused_for_algorithms_without_it(tmp_path):
+    from uav_fusion_nav_trainer.export import export_models
     from uav_fusion_nav_trainer.learners import build_learner, replay_spec
     from uav_fusion_nav_trainer.td3 import TD3Config
     from uav_fusion_nav_trainer.train import TrainConfig
@@ -630,3 +630,12 @@ def test_lidar_history_is_refused_for_algorithms_without_it():
             0,
             3,
         )
+    # and by the exporter, with the same message, for a run whose sim.yaml has a memory
+    run = tmp_path / "td3_run"
+    run.mkdir()
+    (run / "config.json").write_text(
+        json.dumps({"algo": "td3", "sensors": "fusion", "agent": {"hidden": [8, 8]}})
+    )
+    (run / "sim.yaml").write_text("observation: {track_lags: [2]}\n")
+    with pytest.raises(ValueError, match="lidar_frames 1, state of 7 floats: .* not td3"):
+        export_models(run, tmp_path / "model")

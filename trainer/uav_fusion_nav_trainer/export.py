@@ -29,12 +29,12 @@ import torch
 
 from .networks import (
     FEATURE_DIM,
-    STATE_DIM,
     Actor,
     DepthEncoder,
     DeterministicActor,
     ExportableActor,
     ExportableDepthEncoder,
+    require_memory_support,
     to_torchscript,
 )
 from .paths import default_sim_config
@@ -110,6 +110,7 @@ def export_models(
     sections = manifest_sections(sim_config)
     lidar_frames = int(sections["observation"]["lidar_frames"])
     state_dim = int(sections["observation"]["state"]["shape"][0])  # 5 + 2 per track lag
+    require_memory_support(cfg["algo"], lidar_frames, state_dim, f"{run}: ")
     # TD3 and DDPG have a deterministic actor; SAC-P, SAC and PPO the squashed Gaussian (with
     # SAC-P's action gain; runs from before it, and PPO, have none: gain 1, plain tanh).
     if cfg["algo"] in ("td3", "ddpg"):
@@ -125,11 +126,6 @@ def export_models(
             forward_only=bool(agent_cfg.get("forward_only", False)),
             lidar_frames=lidar_frames,
             state_dim=state_dim,
-        )
-    if (lidar_frames != 1 or state_dim != STATE_DIM) and cfg["algo"] in ("td3", "ddpg"):
-        raise ValueError(
-            f"{run}: a {cfg['algo']} actor has no LiDAR history or track memory (lidar_frames 1, "
-            f"state {STATE_DIM})"
         )
     actor.load_state_dict(_actor_state(run, from_checkpoint, best))
     out.mkdir(parents=True, exist_ok=True)

@@ -18,7 +18,7 @@ import numpy as np
 import torch
 
 from .envs import UavFusionNavVecEnv
-from .networks import STATE_DIM
+from .networks import MEMORY_ALGOS, STATE_DIM, require_memory_support
 from .nstep import NStepAccumulator
 from .per import FieldSpec, PrioritizedReplayBuffer, default_obs_spec, linear_schedule
 from .ppo import PPO, RolloutBuffer
@@ -231,15 +231,11 @@ def build_learner(
     ``lidar_frames`` (the sim config's ``observation.lidar_frames``) and a state longer than the
     paper's 5 (``spec["state"]``: ``observation.track_lags``): SAC-P and SAC only."""
     state_dim = spec["state"].shape[0]
-    if (lidar_frames != 1 or state_dim != STATE_DIM) and algo not in ("sacp", "sac"):
-        raise ValueError(
-            f"observation.lidar_frames {lidar_frames}, state of {state_dim} floats: the LiDAR "
-            f"history and the track memory are built for sacp and sac only, not {algo}"
-        )
+    require_memory_support(algo, lidar_frames, state_dim)
     if algo == "ppo":
         agent = PPO(agent_cfg, sensors, depth_features=True)
         return agent, OnPolicyLearner(agent, {k: v.shape for k, v in spec.items()}, tcfg.num_envs)
-    if algo in ("sacp", "sac"):
+    if algo in MEMORY_ALGOS:
         agent = SACP(
             agent_cfg, sensors, depth_features=True, lidar_frames=lidar_frames, state_dim=state_dim
         )

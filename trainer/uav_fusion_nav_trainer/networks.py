@@ -63,6 +63,23 @@ __all__ = [
 DEPTH_SHAPE = (4, 64, 64)  #: depth stack: frames, height, width
 LIDAR_DIM = 128  #: down-sampled LiDAR beams
 STATE_DIM = 5  #: [d, sin(theta_diff), cos(theta_diff), v, w]; + 2 per track lag (sim config)
+
+#: the algorithms whose networks take a LiDAR history and a longer state (Actor, Critic)
+MEMORY_ALGOS = ("sacp", "sac")
+
+
+def require_memory_support(algo: str, lidar_frames: int, state_dim: int, where: str = "") -> None:
+    """Raises ValueError unless ``algo``'s networks can read this observation: a LiDAR history
+    (``observation.lidar_frames`` > 1) or a state longer than the paper's 5 (the track memory)
+    are built for SAC-P and SAC only (TD3, DDPG and PPO have the paper's inputs). The trainer
+    checks it before training and the exporter before exporting, with one message."""
+    if (lidar_frames != 1 or state_dim != STATE_DIM) and algo not in MEMORY_ALGOS:
+        raise ValueError(
+            f"{where}observation.lidar_frames {lidar_frames}, state of {state_dim} floats: the "
+            f"LiDAR history and the track memory are built for sacp and sac only, not {algo}"
+        )
+
+
 FEATURE_DIM = 128  #: width of each encoder branch's output
 ACTION_DIM = 2  #: [v, w], normalised to [-1, 1]
 LOG_STD_MIN = -20.0
