@@ -10,19 +10,16 @@
 namespace uav_fusion_nav {
 
 void GoalGuideConfig::validate() const {
-  requireInRange("observation.guide.resolution_m", resolution_m, 0.05, 1.0);
-  requireInRange("observation.guide.clearance_m", clearance_m, 0.0, 10.0);
-  requireInRange("observation.guide.preferred_clearance_m", preferred_clearance_m, 0.0, 20.0);
-  requireInRange("observation.guide.clearance_weight", clearance_weight, 0.0, 1000.0);
-  requireInRange("observation.guide.boundary_margin_m", boundary_margin_m, 0.0, 10.0);
-  requireInRange("observation.guide.lookahead_m", lookahead_m, 0.1, 50.0);
+  for (const GoalGuideField& f : kGoalGuideFields) {
+    requireInRange(std::string("observation.guide.") + f.key, this->*f.member, f.lo, f.hi);
+  }
 }
 
 bool GoalGuideConfig::operator==(const GoalGuideConfig& o) const {
-  return enabled == o.enabled && resolution_m == o.resolution_m && clearance_m == o.clearance_m &&
-         preferred_clearance_m == o.preferred_clearance_m &&
-         clearance_weight == o.clearance_weight && boundary_margin_m == o.boundary_margin_m &&
-         lookahead_m == o.lookahead_m;
+  for (const GoalGuideField& f : kGoalGuideFields) {
+    if (this->*f.member != o.*f.member) return false;
+  }
+  return enabled == o.enabled;
 }
 
 void StateNormalization::validate() const {

@@ -157,12 +157,7 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
     {
       YamlReader g = o.child("guide");
       g.get("enabled", c.guide.enabled);
-      g.get("resolution_m", c.guide.resolution_m);
-      g.get("clearance_m", c.guide.clearance_m);
-      g.get("preferred_clearance_m", c.guide.preferred_clearance_m);
-      g.get("clearance_weight", c.guide.clearance_weight);
-      g.get("boundary_margin_m", c.guide.boundary_margin_m);
-      g.get("lookahead_m", c.guide.lookahead_m);
+      for (const GoalGuideField& f : kGoalGuideFields) g.get(f.key, c.guide.*f.member);
       g.finish();
     }
     o.finish();

@@ -32,6 +32,17 @@ T field(const json& j, const std::string& pointer, const std::string& file) {
   }
 }
 
+/// The manifest's observation.state.guide section: every field of the table, and what it means.
+json guideJson(const GoalGuideConfig& g) {
+  json j = {{"enabled", g.enabled}};
+  for (const GoalGuideField& f : kGoalGuideFields) j[f.key] = g.*f.member;
+  j["value"] =
+      "enabled: d is the length of the path planned on the LiDAR returns seen so far in the "
+      "episode and theta_diff the bearing of the point lookahead_m along it; disabled: the "
+      "straight line to the goal";
+  return j;
+}
+
 /// Element `i` of the shape at `pointer` (a required array of integers), naming the field when the
 /// array is shorter (fuzz_manifest: a bare std::out_of_range named neither file nor field).
 template <typename T>
@@ -133,12 +144,9 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
   if (j.contains(json::json_pointer("/observation/state/guide"))) {
     GoalGuideConfig& g = m.state.guide;
     g.enabled = field<bool>(j, "/observation/state/guide/enabled", f);
-    g.resolution_m = field<double>(j, "/observation/state/guide/resolution_m", f);
-    g.clearance_m = field<double>(j, "/observation/state/guide/clearance_m", f);
-    g.preferred_clearance_m = field<double>(j, "/observation/state/guide/preferred_clearance_m", f);
-    g.clearance_weight = field<double>(j, "/observation/state/guide/clearance_weight", f);
-    g.boundary_margin_m = field<double>(j, "/observation/state/guide/boundary_margin_m", f);
-    g.lookahead_m = field<double>(j, "/observation/state/guide/lookahead_m", f);
+    for (const GoalGuideField& gf : kGoalGuideFields) {
+      g.*gf.member = field<double>(j, std::string("/observation/state/guide/") + gf.key, f);
+    }
   }
   const int state_size = shapeAt<int>(j, "/observation/state/shape", 0, f);
   if (state_size != m.state.size()) {
@@ -191,18 +199,7 @@ std::string ModelManifest::sectionsJson(const LidarDownsamplerConfig& lidar, int
           {"w_max_radps", state.w_max_radps},
           {"track_lags", state.track_lags},
           {"track_step_m", state.track_step_m},
-          {"guide",
-           {{"enabled", state.guide.enabled},
-            {"resolution_m", state.guide.resolution_m},
-            {"clearance_m", state.guide.clearance_m},
-            {"preferred_clearance_m", state.guide.preferred_clearance_m},
-            {"clearance_weight", state.guide.clearance_weight},
-            {"boundary_margin_m", state.guide.boundary_margin_m},
-            {"lookahead_m", state.guide.lookahead_m},
-            {"value",
-             "enabled: d is the length of the path planned on the LiDAR returns seen so far in "
-             "the episode and theta_diff the bearing of the point lookahead_m along it; "
-             "disabled: the straight line to the goal"}}},
+          {"guide", guideJson(state.guide)},
           {"value",
            "d/distance_max; (sin+1)/2; (cos+1)/2; (v/v_max+1)/2; (w/w_max+1)/2; per track lag k "
            "the position k decisions ago in the body frame (forward, left) as "

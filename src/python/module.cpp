@@ -239,12 +239,7 @@ namespace {
 py::dict guideDict(const GoalGuideConfig& g) {
   py::dict d;
   d["enabled"] = g.enabled;
-  d["resolution_m"] = g.resolution_m;
-  d["clearance_m"] = g.clearance_m;
-  d["preferred_clearance_m"] = g.preferred_clearance_m;
-  d["clearance_weight"] = g.clearance_weight;
-  d["boundary_margin_m"] = g.boundary_margin_m;
-  d["lookahead_m"] = g.lookahead_m;
+  for (const GoalGuideField& f : kGoalGuideFields) d[f.key] = g.*f.member;
   return d;
 }
 }  // namespace

@@ -40,6 +40,25 @@ struct GoalGuideConfig {
   bool operator!=(const GoalGuideConfig& o) const { return !(*this == o); }
 };
 
+/// The goal guide's numeric fields, once (with `enabled`, the config's only other field): the
+/// key (observation.guide.KEY in the sim config, observation.state.guide.KEY in a manifest, the
+/// Python dict's), the member, the valid range and the unit. Its parser, validation, manifest
+/// writer and reader, comparison and bindings all iterate this table.
+struct GoalGuideField {
+  const char* key;
+  double GoalGuideConfig::*member;
+  double lo, hi;
+  const char* unit;
+};
+inline constexpr GoalGuideField kGoalGuideFields[] = {
+    {"resolution_m", &GoalGuideConfig::resolution_m, 0.05, 1.0, "m"},
+    {"clearance_m", &GoalGuideConfig::clearance_m, 0.0, 10.0, "m"},
+    {"preferred_clearance_m", &GoalGuideConfig::preferred_clearance_m, 0.0, 20.0, "m"},
+    {"clearance_weight", &GoalGuideConfig::clearance_weight, 0.0, 1000.0, "1"},
+    {"boundary_margin_m", &GoalGuideConfig::boundary_margin_m, 0.0, 10.0, "m"},
+    {"lookahead_m", &GoalGuideConfig::lookahead_m, 0.1, 50.0, "m"},
+};
+
 /// The state vector's layout and fixed ranges.
 struct StateNormalization {
   double distance_max_m = 30.0;  //!< metres: d in [0, distance_max_m] -> [0, 1]
