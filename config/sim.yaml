@@ -79,7 +79,7 @@ observation:
                               # instead of the straight line; the manifest records it
     enabled: false            # false = the straight line (the paper's)
     resolution_m: 0.15        # m per cell of the perceived map
-    clearance_m: 1.15         # m the path keeps from returns (d_coll + 0.15)
+    clearance_m: 1.05         # m the path keeps from returns (d_coll + 0.05)
     preferred_clearance_m: 1.6  # m: closer costs extra (keeps mid-gap)
     clearance_weight: 2.0     # path-cost weight of a clearance shortfall
     boundary_margin_m: 0.5    # m the path keeps inside the arena (the nodelets' geofence)

@@ -4,7 +4,11 @@
 # and heading terms follow the geodesic distance of the true layout, so that the reward points
 # where the guide's bearing does. Otherwise sacp.yaml (below its header). Why: a reactive policy
 # with a straight-line goal input has no way to know which opening of a wall leads on; the
-# guide's pure-pursuit follower alone flies 88 % of validation/baffles' seed-0 episodes.
+# guide's pure-pursuit follower alone (scripts/guide_follower.py) flies 97 % of training_broad's
+# seed-1 episodes. Clearance 1.05 m (d_coll + 0.05; the first run, sacp_guide_s0, had 1.15 m):
+# chosen on the training families with the follower (training_broad / broad/walls / broad/rows
+# seed 1: 98 / 99 / 92 % at 1.0 m, 97 / 99 / 95 % at 1.05, 93 / 97 / 88 % at 1.1): the binned
+# returns sit up to half a 2.8 deg bin off the surface, and at 1.15 m they close 2.3 m gaps.
 algo: sacp
 sac: {gamma: 0.99, tau: 0.005, actor_lr: 3.0e-4, critic_lr: 3.0e-4, alpha_lr: 3.0e-4, init_alpha: 0.1,
       batch_size: 128, buffer_size: 500000, prioritized: true, per_lambda: 0.6, per_beta0: 0.4,
@@ -29,4 +33,4 @@ train:
   sim_overrides:
     reward: {c_p: 0.5, c_diff: 1.0, heading_gated_by_speed: true, pre_collision_scale: 2.0,
              timeout_penalty: 0.0, c_time: 0.0, progress: geodesic}
-    observation: {guide: {enabled: true}}
+    observation: {guide: {enabled: true, clearance_m: 1.05}}

@@ -29,7 +29,7 @@ constexpr int kMaxTrackLag = 64;  //!< decisions: the longest lag
 struct GoalGuideConfig {
   bool enabled = false;
   double resolution_m = 0.15;          //!< metres per cell of the perceived map
-  double clearance_m = 1.15;           //!< metres the path keeps from returns (d_coll + 0.15)
+  double clearance_m = 1.05;           //!< metres the path keeps from returns (d_coll + 0.05)
   double preferred_clearance_m = 1.6;  //!< metres: closer than this costs extra (stays mid-gap)
   double clearance_weight = 2.0;       //!< path-cost weight of a clearance shortfall
   double boundary_margin_m = 0.5;      //!< metres the path keeps inside the geofence
