@@ -81,7 +81,7 @@ void DecisionNodelet::onInit() {
       nh, "odom", 10, [this](const auto& m) { return checkOdometry(m, odom_frame_); },
       &DecisionNodelet::onOdom, this);
   goal_sub_ = guard_.subscribe(nh, "goal", 1, checkGoal, &DecisionNodelet::onGoal, this);
-  if (episode_sync_ && !timer_mode_) {
+  if (episode_sync_) {  // sync mode: matches inputs to episodes; both: restarts the observation
     episode_sub_ =
         guard_.subscribe(nh, "episode", 10, checkEpisode, &DecisionNodelet::onEpisode, this);
   }
@@ -152,12 +152,10 @@ void DecisionNodelet::onGoal(const geometry_msgs::PoseStampedConstPtr& msg) {
 void DecisionNodelet::onEpisode(const EpisodeStatusConstPtr& msg) {
   noteStamp(msg->header.stamp);
   status_stamp_ = msg->header.stamp;
-  if (msg->step == 0) {
-    episode_start_stamp_ = msg->header.stamp;
-    const auto& a = msg->arena;
-    episode_arena_ = Region{a[0], a[1], a[2], a[3]};
-    have_episode_arena_ = a[0] < a[1];  // validated: all 0 (unknown) or a proper box
-  }
+  if (msg->step == 0) episode_start_stamp_ = msg->header.stamp;
+  const auto& a = msg->arena;  // the same for every status of an episode
+  episode_arena_ = Region{a[0], a[1], a[2], a[3]};
+  have_episode_arena_ = a[0] < a[1];  // validated: all 0 (unknown) or a proper box
   tryDecide();
 }
 
@@ -224,6 +222,12 @@ void DecisionNodelet::onDecisionTimer(const ros::TimerEvent&) {
     if (newest <= last_decision_stamp_ || (ros::Time::now() - oldest).toSec() > stale_timeout_s_) {
       return;
     }
+    // episode_sync: a new episode has started and some input is still the last episode's (its
+    // sensors come at their rates): wait for them, the next tick restarts the observation.
+    if (episode_sync_ && episode_start_stamp_ != decided_episode_start_ &&
+        oldest < episode_start_stamp_) {
+      return;
+    }
     decide(newest, oldest);
   } catch (const std::exception& e) {  // nothing may leave a callback
     NODELET_ERROR_THROTTLE(2.0, "%s: decision timer: %s", getName().c_str(), e.what());
@@ -236,18 +240,16 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   const double yaw = tf2::getYaw(p.orientation);
   const double gx = goal_.pose.position.x, gy = goal_.pose.position.y;
   // episodeReady() made episode_start_stamp_ the start of the episode of these inputs
-  if (restart_pending_ ||
-      (episode_sync_ && !timer_mode_ && episode_start_stamp_ != decided_episode_start_)) {
+  if (restart_pending_ || (episode_sync_ && episode_start_stamp_ != decided_episode_start_)) {
     // As the simulator's observation starts over at reset. The goal guide's geofence: the
     // parameter, else the sim's arena, else a box 20 m around the UAV and the goal.
     Region fence = geofence_;
     if (!have_geofence_) {
-      fence = have_episode_arena_ && episode_sync_
-                  ? episode_arena_
-                  : Region{std::min(p.position.x, gx) - kGuideBoxMarginM,
-                           std::max(p.position.x, gx) + kGuideBoxMarginM,
-                           std::min(p.position.y, gy) - kGuideBoxMarginM,
-                           std::max(p.position.y, gy) + kGuideBoxMarginM};
+      fence = have_episode_arena_ ? episode_arena_
+                                  : Region{std::min(p.position.x, gx) - kGuideBoxMarginM,
+                                           std::max(p.position.x, gx) + kGuideBoxMarginM,
+                                           std::min(p.position.y, gy) - kGuideBoxMarginM,
+                                           std::max(p.position.y, gy) + kGuideBoxMarginM};
     }
     assembler_->restart(fence);
   }

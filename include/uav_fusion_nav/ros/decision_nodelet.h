@@ -11,10 +11,11 @@
 // with every state and the goal of each episode with its first state) a decision in sync mode also
 // waits for the status of its stamp and for a goal stamped at or after that episode's start: the
 // goal topic and the sensors are separate connections, so the first state of an episode may
-// otherwise be decided on the previous episode's goal. Each decision's inputs become the
-// decider's Observation (core ObservationAssembler: normalised, with the LiDAR history it
-// reads) and the core Decider maps it to the command; a subclass only loads its decider
-// (loadDecider).
+// otherwise be decided on the previous episode's goal. In timer mode episode_sync restarts the
+// observation at each episode's start once every input is of the new episode (the sim's free
+// mode: each episode a new world). Each decision's inputs become the decider's Observation (core
+// ObservationAssembler: normalised, with the LiDAR history, track memory and goal guide it reads)
+// and the core Decider maps it to the command; a subclass only loads its decider (loadDecider).
 #pragma once
 
 #include <geometry_msgs/PoseStamped.h>
