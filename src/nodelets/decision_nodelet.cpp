@@ -239,19 +239,24 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   const auto& p = odom_->pose.pose;
   const double yaw = tf2::getYaw(p.orientation);
   const double gx = goal_.pose.position.x, gy = goal_.pose.position.y;
+  // The goal guide's geofence: the parameter, else the sim's arena, else a box 20 m around the
+  // UAV and the goal (made again, with an empty map, when a new goal lies outside it).
+  const bool own_box = !have_geofence_ && !have_episode_arena_;
+  auto fence = [&] {
+    if (have_geofence_) return geofence_;
+    if (have_episode_arena_) return episode_arena_;
+    return Region{std::min(p.position.x, gx) - kGuideBoxMarginM,
+                  std::max(p.position.x, gx) + kGuideBoxMarginM,
+                  std::min(p.position.y, gy) - kGuideBoxMarginM,
+                  std::max(p.position.y, gy) + kGuideBoxMarginM};
+  };
   // episodeReady() made episode_start_stamp_ the start of the episode of these inputs
   if (restart_pending_ || (episode_sync_ && episode_start_stamp_ != decided_episode_start_)) {
-    // As the simulator's observation starts over at reset. The goal guide's geofence: the
-    // parameter, else the sim's arena, else a box 20 m around the UAV and the goal.
-    Region fence = geofence_;
-    if (!have_geofence_) {
-      fence = have_episode_arena_ ? episode_arena_
-                                  : Region{std::min(p.position.x, gx) - kGuideBoxMarginM,
-                                           std::max(p.position.x, gx) + kGuideBoxMarginM,
-                                           std::min(p.position.y, gy) - kGuideBoxMarginM,
-                                           std::max(p.position.y, gy) + kGuideBoxMarginM};
-    }
-    assembler_->restart(fence);
+    guide_fence_ = fence();
+    assembler_->restart(guide_fence_);  // as the simulator's observation starts over at reset
+  } else if (own_box && assembler_->guide().config().enabled && !guide_fence_.contains(gx, gy)) {
+    guide_fence_ = fence();
+    assembler_->restartGuide(guide_fence_);
   }
   restart_pending_ = false;
   decided_episode_start_ = episode_start_stamp_;

@@ -131,6 +131,8 @@ class ObservationAssembler {
     state_.reset();
     guide_.reset(geofence);
   }
+  /// The goal guide alone starts over (an empty map inside `geofence`): a new geofence mid-flight.
+  void restartGuide(const Region& geofence) { guide_.reset(geofence); }
   /// `bins_m`: the scan (num_bins metres; may be null when the decider reads no LiDAR and has no
   /// goal guide); `features`: may be null when it reads no depth; the goal and the planar pose
   /// in the odometry frame. The result points into this object and `features`, valid until the

@@ -84,7 +84,7 @@ class DecisionNodelet : public nodelet::Nodelet {
   /// The goal guide's geofence (~geofence, odom frame), or the sim's arena of the episode
   /// (episode_sync); without either, a box this far around the UAV and the goal at each restart.
   static constexpr double kGuideBoxMarginM = 20.0;
-  Region geofence_, episode_arena_;
+  Region geofence_, episode_arena_, guide_fence_;  // guide_fence_: the one in use
   bool have_geofence_ = false, have_episode_arena_ = false;
   std::atomic<unsigned long> guide_decisions_{0}, guide_straight_{0};  // for /diagnostics
   double stale_timeout_s_ = 1.0, sync_tolerance_s_ = 0.05;
