@@ -44,6 +44,7 @@ add_library(ufn_fuzz_core STATIC
   ${ROOT}/src/core/config_error.cpp
   ${ROOT}/src/core/depth_preprocessor.cpp
   ${ROOT}/src/core/geometry.cpp
+  ${ROOT}/src/core/goal_guide.cpp
   ${ROOT}/src/core/grid_path.cpp
   ${ROOT}/src/core/lidar_downsampler.cpp
   ${ROOT}/src/core/observation.cpp

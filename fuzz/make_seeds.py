@@ -124,6 +124,9 @@ def main():
         sim.replace("num_bins: 128", "num_bins: many"),
     )
     write("sim_config", "small.yaml", "uav: {dt_s: 0.05}\nlidar: {rings: 4}\n")
+    write(
+        "sim_config", "goal_guide.yaml", sim.replace("    enabled: false ", "    enabled: true ", 1)
+    )
 
     manifest = json.loads((ROOT / "models" / "sacp_fusion" / "manifest.json").read_text())
     write("manifest", "sacp_fusion.json", json.dumps(manifest, indent=2))
@@ -131,6 +134,18 @@ def main():
     lidar["sensors"] = "lidar"
     del lidar["files"]["depth_encoder"]
     write("manifest", "lidar_only.json", json.dumps(lidar))
+    guided = json.loads(json.dumps(manifest))  # a goal guide's section, as the exporter writes it
+    guided["observation"]["state"]["guide"] = {
+        "enabled": True,
+        "resolution_m": 0.15,
+        "clearance_m": 1.05,
+        "preferred_clearance_m": 1.6,
+        "clearance_weight": 2.0,
+        "boundary_margin_m": 0.5,
+        "lookahead_m": 1.0,
+        "value": "",
+    }
+    write("manifest", "goal_guide.json", json.dumps(guided))
     for name, edit in [
         (
             "empty_lidar_shape.json",

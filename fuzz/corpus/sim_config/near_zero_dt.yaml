@@ -64,5 +64,23 @@ reward:                       # paper Table 3
   out_of_bounds_penalty: 100.0
   timeout_penalty: 100.0
   heading_gated_by_speed: false   # ours, not the paper's: heading term x max(v, 0)/v_max
+  progress: euclidean             # the paper's; geodesic (ours): distance and heading terms along the
+                                  # shortest free path around the true obstacles (training-only)
+  geodesic_clearance_m: 0.8       # m, the geodesic field keeps this far from obstacles (< d_coll_m)
 observation:
   distance_max_m: 30.0
+  lidar_frames: 1             # scans in the LiDAR observation, oldest first, one per decision (1-16;
+                              # 1 = the paper's: the latest scan only); the manifest records it
+  track_lags: []              # decisions: the state also holds where the UAV was that many decisions
+                              # ago, in its body frame, 2 floats each (at most 8 lags, increasing,
+                              # 1-64; [] = the paper's 5-vector); the manifest records it
+  guide:                      # the goal guide (docs/simulator.md): the state's d and bearing read
+                              # along a path planned on the LiDAR returns seen so far in the episode
+                              # instead of the straight line; the manifest records it
+    enabled: false            # false = the straight line (the paper's)
+    resolution_m: 0.15        # m per cell of the perceived map
+    clearance_m: 1.05         # m the path keeps from returns (d_coll + 0.05)
+    preferred_clearance_m: 1.6  # m: closer costs extra (keeps mid-gap)
+    clearance_weight: 2.0     # path-cost weight of a clearance shortfall
+    boundary_margin_m: 0.5    # m the path keeps inside the arena (the nodelets' geofence)
+    lookahead_m: 1.0          # m along the path to the point whose bearing the state reads
