@@ -218,6 +218,8 @@ if(CATKIN_ENABLE_TESTING)
               DEPENDENCIES uav_fusion_nav_test_models)
   add_rostest(test/ros/policy_lidar_history_no_sync.test
               ARGS model_dir:=${UFN_TEST_MODELS}/lidar_history DEPENDENCIES uav_fusion_nav_test_models)
+  add_rostest(test/ros/policy_lidar_history_timer.test
+              ARGS model_dir:=${UFN_TEST_MODELS}/lidar_history DEPENDENCIES uav_fusion_nav_test_models)
   add_rostest(test/ros/sim_navigation.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
               DEPENDENCIES uav_fusion_nav_test_models)
   add_rostest(test/ros/bad_input.test ARGS model_dir:=${UFN_TEST_MODELS}/fusion
