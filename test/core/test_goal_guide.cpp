@@ -17,18 +17,13 @@
 namespace uav_fusion_nav {
 namespace {
 
-using testing::box;
 using testing::fixedScenario;
 using testing::noiselessConfig;
 
 const Region kArena{-12.0, 12.0, -6.5, 6.5};
 
-/// A wall across the arena at x = 0, closed except for [o0, o1] in y (none if o0 >= o1).
 std::vector<Obstacle> wallAcross(double o0, double o1) {
-  const double lo = kArena.y_min - 1.0, hi = kArena.y_max + 1.0;
-  if (o0 >= o1) return {box(0.0, 0.0, 0.3, hi - lo, 0.0)};
-  return {box(0.0, 0.5 * (lo + o0), 0.3, o0 - lo, 0.0),
-          box(0.0, 0.5 * (o1 + hi), 0.3, hi - o1, 0.0)};
+  return testing::wallAcross(kArena, o0, o1);
 }
 
 SimConfig guidedConfig() {

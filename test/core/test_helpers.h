@@ -39,6 +39,15 @@ inline Obstacle box(double x, double y, double sx, double sy, double yaw, double
   return o;
 }
 
+/// A wall (0.3 m boxes) across `arena` at x = 0, reaching 1 m past its sides, closed except for
+/// the opening [o0, o1] in y (none if o0 >= o1).
+inline std::vector<Obstacle> wallAcross(const Region& arena, double o0, double o1) {
+  const double lo = arena.y_min - 1.0, hi = arena.y_max + 1.0;
+  if (o0 >= o1) return {box(0.0, 0.5 * (lo + hi), 0.3, hi - lo, 0.0)};
+  return {box(0.0, 0.5 * (lo + o0), 0.3, o0 - lo, 0.0),
+          box(0.0, 0.5 * (o1 + hi), 0.3, hi - o1, 0.0)};
+}
+
 /// A scenario with fixed obstacles and one start/goal pair, no jitter.
 inline Scenario fixedScenario(std::vector<Obstacle> obstacles, double sx, double sy, double gx,
                               double gy) {

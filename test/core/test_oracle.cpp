@@ -25,10 +25,7 @@ const Region kArena{-12.0, 12.0, -6.5, 6.5};
 
 /// A wall across the arena at x = 0 from y_min to y_max, with an opening [o0, o1] in y.
 std::vector<Obstacle> wallWithOpening(double o0, double o1) {
-  std::vector<Obstacle> w;
-  w.push_back(box(0.0, 0.5 * (kArena.y_min - 1.0 + o0), 0.3, o0 - (kArena.y_min - 1.0), 0.0));
-  w.push_back(box(0.0, 0.5 * (o1 + kArena.y_max + 1.0), 0.3, kArena.y_max + 1.0 - o1, 0.0));
-  return w;
+  return testing::wallAcross(kArena, o0, o1);
 }
 
 TEST(GridPath, EmptyArenaGivesTheStraightLine) {
