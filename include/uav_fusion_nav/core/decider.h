@@ -118,8 +118,8 @@ std::unique_ptr<Decider> makeDecider(const DeciderSpec& spec);
 /// one scan in metres per decision (normalised and kept in the LiDAR history the observation
 /// needs, like ObservationBuilder does in the simulator), the depth features and the goal
 /// and the UAV's pose and speeds (the pose for the track memory, StateVector, and the goal guide,
-/// GoalGuide, as the simulator's observation keeps them). Fixed buffers: without the goal guide
-/// assemble() never allocates.
+/// GoalGuide, as the simulator's observation keeps them). Fixed buffers: assemble() never
+/// allocates once the goal guide's planner buffers have grown.
 class ObservationAssembler {
  public:
   explicit ObservationAssembler(const DeciderInfo& info);
