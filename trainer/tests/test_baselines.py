@@ -162,6 +162,52 @@ def test_ppo_update_raises_the_likelihood_of_advantaged_actions():
     assert mean_logp_good() > before and np.isfinite(m["approx_kl"]) and ro.t == 0
 
 
+def _full_rollout(agent, n_steps=32, envs=4, seed=6):
+    g = torch.Generator().manual_seed(seed)
+    ro = RolloutBuffer(n_steps, envs, {"lidar": (128,), "depth_features": (128,), "state": (5,)})
+    for _ in range(n_steps):
+        obs = _obs(envs, g)
+        _, u, logp, value = agent.explore(obs)
+        reward = np.where(np.tanh(u[:, 0]) > 0, 1.0, -1.0).astype(np.float32)
+        done = np.ones(envs, bool)
+        ro.add({k: v.numpy() for k, v in obs.items()}, u, logp, value, reward, value, done)
+    return ro
+
+
+def test_ppo_policy_has_one_log_std_for_every_state_and_starts_near_zero_mean():
+    torch.manual_seed(1)
+    agent = PPO(PPOConfig(hidden=(32, 32)))
+    g = torch.Generator().manual_seed(2)
+    mean, log_std = agent.actor.dist_params(_obs(16, g))
+    # SB3's on-policy choices: a state-independent log-std (0 at the start: SD 1) and the mean
+    # head's orthogonal init of gain 0.01 (means near 0, where SAC's default init gives ~0.1-1)
+    assert torch.equal(log_std, torch.zeros_like(log_std))
+    assert set(dict(agent.actor.named_parameters())) >= {"log_std"}
+    assert "log_std_head.weight" not in dict(agent.actor.named_parameters())
+    assert float(mean.abs().max()) < 0.05
+    agent.update(_full_rollout(agent), np.random.default_rng(0))
+    _, log_std = agent.actor.dist_params(_obs(16, g))
+    assert (
+        torch.allclose(log_std, log_std[:1].expand_as(log_std)) and float(log_std.abs().max()) > 0
+    )
+    # still the deterministic tanh(mean) every method exports
+    scripted = torch.jit.script(agent.actor)
+    obs = _obs(3, g)
+    assert torch.allclose(scripted.deterministic(obs), torch.tanh(agent.actor.dist_params(obs)[0]))
+
+
+def test_ppo_stops_at_the_first_minibatch_over_the_kl_limit():
+    # 32 x 4 = 128 transitions, minibatch 32: 4 per epoch, 2 epochs = 8 steps without a limit;
+    # with a tiny limit the first minibatch steps (its KL is 0: the rollout's own policy) and the
+    # second is over it: 1 step (a per-epoch check would have finished the epoch: 4)
+    for target_kl, steps in ((None, 8), (1e-12, 1)):
+        torch.manual_seed(3)
+        agent = PPO(PPOConfig(hidden=(32, 32), minibatch_size=32, epochs=2, target_kl=target_kl))
+        ro = _full_rollout(agent)
+        agent.update(ro, np.random.default_rng(0))
+        assert agent.updates == steps and ro.t == 0
+
+
 TINY = {
     "td3": "td3: {batch_size: 16, buffer_size: 2000, hidden: [32, 32]}",
     "ddpg": "td3: {batch_size: 16, buffer_size: 2000, hidden: [32, 32]}",

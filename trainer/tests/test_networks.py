@@ -77,7 +77,7 @@ def test_shapes_for_each_sensor_option(sensors, depth_features):
     torch.manual_seed(0)
     obs = make_obs(3, depth_features)
     enc = FusionEncoder(sensors, depth_features)
-    expected_dim = {"fusion": 384, "depth": 256, "lidar": 256}[sensors]
+    expected_dim = {"fusion": 384, "depth": 256, "lidar": 256, "state": 128}[sensors]
     assert enc.out_dim == expected_dim
     assert enc(obs).shape == (3, expected_dim)
     actor = Actor(sensors, depth_features)

@@ -34,6 +34,7 @@ from .networks import (
     DeterministicActor,
     ExportableActor,
     ExportableDepthEncoder,
+    PPOActor,
     require_memory_support,
     to_torchscript,
 )
@@ -115,6 +116,8 @@ def export_models(
     # SAC-P's action gain; runs from before it, and PPO, have none: gain 1, plain tanh).
     if cfg["algo"] in ("td3", "ddpg"):
         actor = DeterministicActor(sensors, depth_features=True, hidden=hidden)
+    elif cfg["algo"] == "ppo":  # its log-std is one vector (no head); the same tanh(mean) export
+        actor = PPOActor(sensors, depth_features=True, hidden=hidden, state_dim=state_dim)
     else:
         actor = Actor(
             sensors,

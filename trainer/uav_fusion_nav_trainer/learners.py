@@ -18,7 +18,7 @@ import numpy as np
 import torch
 
 from .envs import UavFusionNavVecEnv
-from .networks import MEMORY_ALGOS, STATE_DIM, require_memory_support
+from .networks import ACTION_DIM, MEMORY_ALGOS, STATE_DIM, require_memory_support
 from .nstep import NStepAccumulator
 from .per import FieldSpec, PrioritizedReplayBuffer, default_obs_spec, linear_schedule
 from .ppo import PPO, RolloutBuffer
@@ -92,7 +92,8 @@ class OffPolicyLearner:
     def act(self, fobs: dict[str, np.ndarray], step: int, rng: np.random.Generator) -> np.ndarray:
         """Uniform random warm-up actions, then the agent's exploration policy."""
         if step < self.tcfg.learning_starts:
-            actions = rng.uniform(-1, 1, (self.tcfg.num_envs, 2)).astype(np.float32)
+            shape = (self.tcfg.num_envs, self.agent.actor.action_dim)
+            actions = rng.uniform(-1, 1, shape).astype(np.float32)
             if self.tcfg.warmup_forward or getattr(self.agent.cfg, "forward_only", False):
                 actions[:, 0] = np.abs(actions[:, 0])
             return actions
@@ -142,10 +143,16 @@ class OffPolicyLearner:
 class OnPolicyLearner:
     """PPO: a rollout of ``n_steps`` per env, then the update."""
 
-    def __init__(self, agent: PPO, obs_shapes: dict[str, tuple[int, ...]], num_envs: int) -> None:
+    def __init__(
+        self,
+        agent: PPO,
+        obs_shapes: dict[str, tuple[int, ...]],
+        num_envs: int,
+        action_dim: int = ACTION_DIM,
+    ) -> None:
         """Preallocate the rollout."""
         self.agent = agent
-        self.rollout = RolloutBuffer(agent.cfg.n_steps, num_envs, obs_shapes)
+        self.rollout = RolloutBuffer(agent.cfg.n_steps, num_envs, obs_shapes, action_dim)
         self._pending: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._last_next: dict[str, np.ndarray] | None = None
 
@@ -225,27 +232,31 @@ def build_learner(
     spec: dict[str, FieldSpec],
     seed: int,
     lidar_frames: int = 1,
+    action_dim: int = ACTION_DIM,
 ) -> tuple[SACP | TD3 | PPO, OffPolicyLearner | OnPolicyLearner]:
     """The agent of ``algo`` (on depth features) and its learner: PPO's rollout of ``spec``'s
     shapes, or the replay buffer of ``spec`` (prioritized for SAC-P, uniform for SAC, TD3, DDPG).
     ``lidar_frames`` (the sim config's ``observation.lidar_frames``) and a state longer than the
-    paper's 5 (``spec["state"]``: ``observation.track_lags``): SAC-P and SAC only."""
+    paper's 5 (``spec["state"]``: ``observation.track_lags``): SAC-P and SAC only. ``sensors``
+    ``"state"`` with a ``spec`` of the state alone and another ``action_dim``: a standard task
+    (:mod:`.reference`)."""
     state_dim = spec["state"].shape[0]
-    require_memory_support(algo, lidar_frames, state_dim)
+    if sensors != "state":
+        require_memory_support(algo, lidar_frames, state_dim)
     if algo == "ppo":
-        agent = PPO(agent_cfg, sensors, depth_features=True)
-        return agent, OnPolicyLearner(agent, {k: v.shape for k, v in spec.items()}, tcfg.num_envs)
+        agent = PPO(agent_cfg, sensors, True, action_dim, state_dim)
+        shapes = {k: v.shape for k, v in spec.items()}
+        return agent, OnPolicyLearner(agent, shapes, tcfg.num_envs, action_dim)
     if algo in MEMORY_ALGOS:
-        agent = SACP(
-            agent_cfg, sensors, depth_features=True, lidar_frames=lidar_frames, state_dim=state_dim
-        )
+        agent = SACP(agent_cfg, sensors, True, lidar_frames, state_dim, action_dim)
         prioritized = agent_cfg.prioritized
     else:
-        agent = TD3(agent_cfg, sensors, depth_features=True)
+        agent = TD3(agent_cfg, sensors, True, action_dim, state_dim)
         prioritized = False
     buffer = PrioritizedReplayBuffer(
         agent_cfg.buffer_size,
         spec,
+        action_dim=action_dim,
         lam=agent_cfg.per_lambda if prioritized else 0.0,
         eps=agent_cfg.per_eps if prioritized else 1e-6,
         seed=seed,

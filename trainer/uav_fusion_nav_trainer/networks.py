@@ -49,11 +49,13 @@ __all__ = [
     "ExportableDepthEncoder",
     "FusionEncoder",
     "LidarEncoder",
+    "PPOActor",
     "StateEncoder",
     "ValueFunction",
     "count_parameters",
     "lidar_free_travel",
     "mlp",
+    "orthogonal_init",
     "soft_update",
     "squash_action",
     "tanh_gaussian_log_prob",
@@ -84,7 +86,10 @@ FEATURE_DIM = 128  #: width of each encoder branch's output
 ACTION_DIM = 2  #: [v, w], normalised to [-1, 1]
 LOG_STD_MIN = -20.0
 LOG_STD_MAX = 2.0
-SENSORS = ("fusion", "depth", "lidar")
+#: the observation's branches: the paper's fusion and its two ablations, and "state" (the state
+#: vector alone: standard control tasks such as Pendulum-v1, where the trainer's algorithms are
+#: checked against Stable-Baselines3's, :mod:`.reference`)
+SENSORS = ("fusion", "depth", "lidar", "state")
 
 
 def mlp(in_dim: int, hidden: tuple[int, ...], out_dim: int | None = None) -> nn.Sequential:
@@ -367,8 +372,9 @@ class StateEncoder(nn.Module):
 class FusionEncoder(nn.Module):
     """Per-sensor encoders concatenated in the order ``[lidar, depth, state]``.
 
-    ``sensors``: ``"fusion"`` (all three, 384 features), ``"depth"`` (depth + state, 256) or
-    ``"lidar"`` (lidar + state, 256). ``depth_features=True``: the depth input is already the
+    ``sensors``: ``"fusion"`` (all three, 384 features), ``"depth"`` (depth + state, 256),
+    ``"lidar"`` (lidar + state, 256) or ``"state"`` (the state alone, 128: a standard task's
+    observation vector). ``depth_features=True``: the depth input is already the
     128-d output of a pre-trained, frozen :class:`DepthEncoder` (read from key
     ``"depth_features"``, e.g. cached in the replay buffer) and the depth branch is the identity.
     ``lidar_frames``: scans in the ``"lidar"`` input (:class:`LidarEncoder`'s ``frames``).
@@ -568,6 +574,50 @@ class Actor(nn.Module):
         return nn.Sequential(self.trunk, self.mean_head)
 
 
+def orthogonal_init(module: nn.Module, gain: float) -> None:
+    """Orthogonal weights of ``gain`` and zero biases for every linear and convolutional layer
+    in ``module`` (Stable-Baselines3's on-policy initialisation, ``ActorCriticPolicy``)."""
+    for m in module.modules():
+        if isinstance(m, nn.Linear | nn.Conv2d):
+            nn.init.orthogonal_(m.weight, gain=gain)
+            if m.bias is not None:
+                nn.init.zeros_(m.bias)
+
+
+class PPOActor(Actor):
+    """PPO's policy: :class:`Actor`'s encoder, MLP and tanh squash (so the deterministic and the
+    exported action are the same as every other method's) with Stable-Baselines3's on-policy
+    choices: a **state-independent** log-std, one learned parameter per action dimension
+    initialised at 0 (SD 1), and orthogonal initialisation, gain sqrt(2) for the encoder and the
+    MLP, 0.01 for the mean head (initial means near 0: the first rollouts explore around
+    ``tanh(0)``). A state-dependent, unregularised log-std head (SAC's, no entropy bonus under
+    PPO) let the SD grow to its clamp, e^2 = 7.4, where tanh turns the policy into a bang-bang
+    coin flip."""
+
+    def __init__(
+        self,
+        sensors: str = "fusion",
+        depth_features: bool = False,
+        action_dim: int = ACTION_DIM,
+        hidden: tuple[int, ...] = (256, 256),
+        state_dim: int = STATE_DIM,
+    ) -> None:
+        """Build the encoder and MLP (see :class:`Actor`), the log-std vector and the init."""
+        super().__init__(sensors, depth_features, action_dim, hidden, state_dim=state_dim)
+        del self.log_std_head
+        self.log_std = nn.Parameter(torch.zeros(action_dim))
+        orthogonal_init(self.encoder, math.sqrt(2.0))
+        orthogonal_init(self.trunk, math.sqrt(2.0))
+        orthogonal_init(self.mean_head, 0.01)
+
+    @torch.jit.export
+    def dist_params(self, obs: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(mean, log_std)``: the log-std is the same for every state (clamped to [-20, 2])."""
+        mean = self.mean_head(self.trunk(self.encoder(obs)))
+        log_std = torch.clamp(self.log_std, self.log_std_min, self.log_std_max)
+        return mean, log_std.expand_as(mean)
+
+
 class DeterministicActor(nn.Module):
     """TD3 / DDPG policy: encoder -> MLP 2 x 256 -> tanh, actions in [-1, 1]."""
 
@@ -577,10 +627,11 @@ class DeterministicActor(nn.Module):
         depth_features: bool = False,
         action_dim: int = ACTION_DIM,
         hidden: tuple[int, ...] = (256, 256),
+        state_dim: int = STATE_DIM,
     ) -> None:
         """Build the encoder (see :class:`FusionEncoder`) and the policy MLP."""
         super().__init__()
-        self.encoder = FusionEncoder(sensors, depth_features)
+        self.encoder = FusionEncoder(sensors, depth_features, state_dim=state_dim)
         self.trunk = mlp(self.encoder.out_dim, hidden)
         self.out = nn.Linear(hidden[-1], action_dim)
         self.action_dim = action_dim
@@ -649,10 +700,11 @@ class ValueFunction(nn.Module):
         sensors: str = "fusion",
         depth_features: bool = False,
         hidden: tuple[int, ...] = (256, 256),
+        state_dim: int = STATE_DIM,
     ) -> None:
         """Build the encoder (see :class:`FusionEncoder`) and the value MLP."""
         super().__init__()
-        self.encoder = FusionEncoder(sensors, depth_features)
+        self.encoder = FusionEncoder(sensors, depth_features, state_dim=state_dim)
         self.head = mlp(self.encoder.out_dim, hidden, 1)
 
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:

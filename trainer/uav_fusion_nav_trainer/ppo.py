@@ -2,16 +2,19 @@
 
 Clipped surrogate objective with generalised advantage estimation (GAE, Schulman et al. 2016):
 
-- rollouts of ``n_steps`` decisions from each of the N vectorised envs; the policy is SAC's
-  squashed Gaussian :class:`~uav_fusion_nav_trainer.networks.Actor` (so that export and the
-  deterministic evaluation action ``tanh(mean)`` are the same as for every other method), the
-  pre-tanh sample ``u`` is stored so the log-probabilities are exact;
+- rollouts of ``n_steps`` decisions from each of the N vectorised envs; the policy is a
+  squashed Gaussian with a state-independent log-std and orthogonal initialisation
+  (:class:`~uav_fusion_nav_trainer.networks.PPOActor`: Stable-Baselines3's on-policy choices;
+  the tanh keeps export and the deterministic evaluation action ``tanh(mean)`` the same as for
+  every other method), the pre-tanh sample ``u`` is stored so the log-probabilities are exact;
+  the value function is orthogonally initialised too (gain sqrt(2), 1 on its output);
 - a timeout (truncation) bootstraps: its reward gets ``+ gamma V(s_final)``; a termination does
   not;
 - ``epochs`` passes of shuffled minibatches: loss ``-min(rho A, clip(rho, 1-eps, 1+eps) A) +
   vf_coef (V - R)^2 - ent_coef H``, advantages normalised per minibatch, entropy estimated as
-  ``-log pi`` of the stored samples, gradient norm clipped; an epoch loop stops early when the
-  approximate KL exceeds ``target_kl`` (if set).
+  ``-log pi`` of the stored samples, gradient norm clipped; the update stops (before that
+  minibatch's step, for the rest of its epochs) as soon as one minibatch's approximate KL
+  exceeds ``1.5 target_kl`` (if set), as SB3's PPO does.
 
 Written by hand for the same reason as TD3 (docs/training.md): one env, feature cache, evaluation
 and export path for every method.
@@ -19,13 +22,21 @@ and export path for every method.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 import torch
 
-from .networks import ACTION_DIM, Actor, ValueFunction, tanh_gaussian_log_prob
+from .networks import (
+    ACTION_DIM,
+    STATE_DIM,
+    PPOActor,
+    ValueFunction,
+    orthogonal_init,
+    tanh_gaussian_log_prob,
+)
 
 __all__ = ["PPO", "PPOConfig", "RolloutBuffer", "gae"]
 
@@ -39,12 +50,13 @@ class PPOConfig:
     lr: float = 3e-4
     n_steps: int = 256  #: decisions per env per rollout (x num_envs transitions)
     epochs: int = 10
-    minibatch_size: int = 256
+    minibatch_size: int = 64
     clip_range: float = 0.2
     vf_coef: float = 0.5
     ent_coef: float = 0.0
     max_grad_norm: float = 0.5
-    target_kl: float | None = None  #: stop an update's epochs early above this approx. KL
+    #: stop the update at the first minibatch whose approximate KL exceeds 1.5 x this
+    target_kl: float | None = None
     reward_scale: float = 0.05
     hidden: tuple[int, ...] = field(default_factory=lambda: (256, 256))
 
@@ -82,11 +94,17 @@ def gae(
 class RolloutBuffer:
     """One rollout of ``n_steps`` x ``num_envs`` transitions (agent-side observations)."""
 
-    def __init__(self, n_steps: int, num_envs: int, obs_shapes: dict[str, tuple[int, ...]]):
+    def __init__(
+        self,
+        n_steps: int,
+        num_envs: int,
+        obs_shapes: dict[str, tuple[int, ...]],
+        action_dim: int = ACTION_DIM,
+    ):
         """Preallocate the arrays."""
         self.n_steps, self.num_envs = n_steps, num_envs
         self.obs = {k: np.zeros((n_steps, num_envs, *s), np.float32) for k, s in obs_shapes.items()}
-        self.u = np.zeros((n_steps, num_envs, ACTION_DIM), np.float32)
+        self.u = np.zeros((n_steps, num_envs, action_dim), np.float32)
         self.logp = np.zeros((n_steps, num_envs), np.float32)
         self.values = np.zeros((n_steps, num_envs), np.float32)
         self.next_values = np.zeros((n_steps, num_envs), np.float32)
@@ -122,13 +140,20 @@ class PPO:
     """Actor, value function, optimiser and the PPO update (see the module docstring)."""
 
     def __init__(
-        self, cfg: PPOConfig, sensors: str = "fusion", depth_features: bool = True
+        self,
+        cfg: PPOConfig,
+        sensors: str = "fusion",
+        depth_features: bool = True,
+        action_dim: int = ACTION_DIM,
+        state_dim: int = STATE_DIM,
     ) -> None:
         """Build the policy and the value function (separate encoders, one Adam)."""
         self.cfg = cfg
         hidden = tuple(cfg.hidden)
-        self.actor = Actor(sensors, depth_features, ACTION_DIM, hidden)
-        self.value = ValueFunction(sensors, depth_features, hidden)
+        self.actor = PPOActor(sensors, depth_features, action_dim, hidden, state_dim)
+        self.value = ValueFunction(sensors, depth_features, hidden, state_dim)
+        orthogonal_init(self.value, math.sqrt(2.0))
+        orthogonal_init(self.value.head[-1], 1.0)
         self.params = [*self.actor.parameters(), *self.value.parameters()]
         self.opt = torch.optim.Adam(self.params, lr=cfg.lr)
         self.updates = 0
@@ -170,23 +195,28 @@ class PPO:
         )
         n = rollout.n_steps * rollout.num_envs
         flat = {k: torch.from_numpy(v.reshape(n, *v.shape[2:])) for k, v in rollout.obs.items()}
-        u = torch.from_numpy(rollout.u.reshape(n, ACTION_DIM))
+        u = torch.from_numpy(rollout.u.reshape(n, rollout.u.shape[-1]))
         logp_old = torch.from_numpy(rollout.logp.reshape(n))
         adv_t, ret_t = torch.from_numpy(adv.reshape(n)), torch.from_numpy(ret.reshape(n))
         metrics: dict[str, float] = {}
         mb = min(cfg.minibatch_size, n)
+        kl_limit = None if cfg.target_kl is None else 1.5 * cfg.target_kl
         for _ in range(cfg.epochs):
             perm = torch.from_numpy(rng.permutation(n))
-            kls = []
             for start in range(0, n - mb + 1, mb):
                 idx = perm[start : start + mb]
                 obs = {k: v[idx] for k, v in flat.items()}
                 mean, log_std = self.actor.dist_params(obs)
                 logp = tanh_gaussian_log_prob(u[idx], mean, log_std)
-                a = adv_t[idx]
-                a = (a - a.mean()) / (a.std() + 1e-8)
                 log_ratio = logp - logp_old[idx]
                 ratio = log_ratio.exp()
+                with torch.no_grad():
+                    kl = float(((ratio - 1) - log_ratio).mean())  # k3 estimator
+                if kl_limit is not None and kl > kl_limit:
+                    rollout.t = 0
+                    return {**metrics, "approx_kl": kl}
+                a = adv_t[idx]
+                a = (a - a.mean()) / (a.std() + 1e-8)
                 pg_loss = -torch.min(
                     ratio * a, ratio.clamp(1 - cfg.clip_range, 1 + cfg.clip_range) * a
                 ).mean()
@@ -198,9 +228,6 @@ class PPO:
                 torch.nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm)
                 self.opt.step()
                 self.updates += 1
-                with torch.no_grad():
-                    kl = float(((ratio - 1) - log_ratio).mean())  # k3 estimator
-                kls.append(kl)
                 metrics = {
                     "loss/actor": float(pg_loss),
                     "loss/critic": float(v_loss),
@@ -208,8 +235,6 @@ class PPO:
                     "approx_kl": kl,
                     "clip_fraction": float(((ratio - 1).abs() > cfg.clip_range).float().mean()),
                 }
-            if cfg.target_kl is not None and np.mean(kls) > cfg.target_kl:
-                break
         rollout.t = 0
         return metrics
 

@@ -89,11 +89,13 @@ class SACP:
         depth_features: bool = True,
         lidar_frames: int = 1,
         state_dim: int = STATE_DIM,
+        action_dim: int = ACTION_DIM,
     ) -> None:
         """Build actor, twin critic, target critic and the learned temperature. ``lidar_frames``
         and ``state_dim``: scans in the LiDAR observation and floats of the state (the sim config's
         ``observation.lidar_frames`` and ``state_size``, not hyper-parameters of this section: the
-        observation is the simulator's)."""
+        observation is the simulator's); ``action_dim``: the UAV's 2, or a standard task's
+        (:mod:`.reference`)."""
         self.cfg = cfg
         self.sensors = sensors
         self.depth_features = depth_features
@@ -103,7 +105,7 @@ class SACP:
         self.actor = Actor(
             sensors,
             depth_features,
-            ACTION_DIM,
+            action_dim,
             hidden,
             cfg.action_gain,
             cfg.lidar_proximity,
@@ -115,7 +117,7 @@ class SACP:
         self.critic = Critic(
             sensors,
             depth_features,
-            ACTION_DIM,
+            action_dim,
             hidden,
             cfg.lidar_proximity,
             cfg.lidar_clearance,
@@ -125,7 +127,7 @@ class SACP:
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = torch.tensor(float(np.log(cfg.init_alpha)), requires_grad=True)
         self.target_entropy = (
-            float(-ACTION_DIM) if cfg.target_entropy is None else float(cfg.target_entropy)
+            float(-action_dim) if cfg.target_entropy is None else float(cfg.target_entropy)
         )
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.critic_lr)
@@ -139,7 +141,7 @@ class SACP:
 
     @torch.no_grad()
     def act(self, obs: dict[str, torch.Tensor], deterministic: bool = False) -> np.ndarray:
-        """Actions in [-1, 1] (clamped) for a batch of observations (float32 numpy ``[B, 2]``)."""
+        """Actions in [-1, 1] (clamped) for a batch of observations (float32 numpy ``[B, A]``)."""
         if deterministic:
             return self.actor.deterministic(obs).numpy()
         action, _, _ = self.actor(obs)

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from .networks import ACTION_DIM, Critic, DeterministicActor, soft_update
+from .networks import ACTION_DIM, STATE_DIM, Critic, DeterministicActor, soft_update
 
 __all__ = ["TD3", "TD3Config"]
 
@@ -59,15 +59,21 @@ class TD3:
     """Networks, optimisers and the update of TD3 / DDPG (see the module docstring)."""
 
     def __init__(
-        self, cfg: TD3Config, sensors: str = "fusion", depth_features: bool = True
+        self,
+        cfg: TD3Config,
+        sensors: str = "fusion",
+        depth_features: bool = True,
+        action_dim: int = ACTION_DIM,
+        state_dim: int = STATE_DIM,
     ) -> None:
-        """Build actor, critic and their targets."""
+        """Build actor, critic and their targets (``action_dim``, ``state_dim``: the UAV's by
+        default, or a standard task's, :mod:`.reference`)."""
         if cfg.policy_delay < 1:
             raise ValueError(f"policy_delay must be >= 1, got {cfg.policy_delay}")
         self.cfg = cfg
         hidden = tuple(cfg.hidden)
-        self.actor = DeterministicActor(sensors, depth_features, ACTION_DIM, hidden)
-        self.critic = Critic(sensors, depth_features, ACTION_DIM, hidden)
+        self.actor = DeterministicActor(sensors, depth_features, action_dim, hidden, state_dim)
+        self.critic = Critic(sensors, depth_features, action_dim, hidden, state_dim=state_dim)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr)
@@ -79,7 +85,7 @@ class TD3:
 
     @torch.no_grad()
     def act(self, obs: dict[str, torch.Tensor], deterministic: bool = False) -> np.ndarray:
-        """``mu(s)``, plus exploration noise unless ``deterministic`` (float32 ``[B, 2]``)."""
+        """``mu(s)``, plus exploration noise unless ``deterministic`` (float32 ``[B, A]``)."""
         a = self.actor(obs)
         if not deterministic and self.cfg.explore_noise > 0:
             a = (a + self.cfg.explore_noise * torch.randn_like(a)).clamp(-1.0, 1.0)
