@@ -8,12 +8,12 @@ ppo:
   lr: 3.0e-4             # SB3 default; 1e-4 with target_kl 0.02 (runs/ppo_v2_s0) did no better (docs/training.md)
   n_steps: 256           # decisions per env per rollout: 2048 transitions with 8 envs
   epochs: 10
-  minibatch_size: 256
+  minibatch_size: 64     # SB3 default (was 256)
   clip_range: 0.2
   vf_coef: 0.5
   ent_coef: 0.0
   max_grad_norm: 0.5
-  target_kl: 0.05
+  target_kl: 0.05        # the update stops at the first minibatch over 1.5 x this (SB3)
   reward_scale: 0.05
   hidden: [256, 256]
 encoder: {samples: 20000, iterations: 800, batch_size: 64, lr: 1.0e-3, num_envs: 8, scenario: training}
