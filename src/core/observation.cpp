@@ -10,16 +10,11 @@
 namespace uav_fusion_nav {
 
 void GoalGuideConfig::validate() const {
-  for (const GoalGuideField& f : kGoalGuideFields) {
-    requireInRange(std::string("observation.guide.") + f.key, this->*f.member, f.lo, f.hi);
-  }
+  validateFields(kGoalGuideFields, *this, "observation.guide.");
 }
 
 bool GoalGuideConfig::operator==(const GoalGuideConfig& o) const {
-  for (const GoalGuideField& f : kGoalGuideFields) {
-    if (this->*f.member != o.*f.member) return false;
-  }
-  return enabled == o.enabled;
+  return enabled == o.enabled && fieldsEqual(kGoalGuideFields, *this, o);
 }
 
 void StateNormalization::validate() const {

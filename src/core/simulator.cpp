@@ -157,7 +157,7 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
     {
       YamlReader g = o.child("guide");
       g.get("enabled", c.guide.enabled);
-      for (const GoalGuideField& f : kGoalGuideFields) g.get(f.key, c.guide.*f.member);
+      readFields(kGoalGuideFields, g, c.guide);
       g.finish();
     }
     o.finish();

@@ -35,7 +35,7 @@ T field(const json& j, const std::string& pointer, const std::string& file) {
 /// The manifest's observation.state.guide section: every field of the table, and what it means.
 json guideJson(const GoalGuideConfig& g) {
   json j = {{"enabled", g.enabled}};
-  for (const GoalGuideField& f : kGoalGuideFields) j[f.key] = g.*f.member;
+  for (const auto& [key, value] : fieldValues(kGoalGuideFields, g)) j[key] = value;
   j["value"] =
       "enabled: d is the length of the path planned on the LiDAR returns seen so far in the "
       "episode and theta_diff the bearing of the point lookahead_m along it; disabled: the "
@@ -144,7 +144,7 @@ ModelManifest ModelManifest::load(const std::string& manifest_path) {
   if (j.contains(json::json_pointer("/observation/state/guide"))) {
     GoalGuideConfig& g = m.state.guide;
     g.enabled = field<bool>(j, "/observation/state/guide/enabled", f);
-    for (const GoalGuideField& gf : kGoalGuideFields) {
+    for (const NumberField<GoalGuideConfig>& gf : kGoalGuideFields) {
       g.*gf.member = field<double>(j, std::string("/observation/state/guide/") + gf.key, f);
     }
   }

@@ -239,7 +239,7 @@ namespace {
 py::dict guideDict(const GoalGuideConfig& g) {
   py::dict d;
   d["enabled"] = g.enabled;
-  for (const GoalGuideField& f : kGoalGuideFields) d[f.key] = g.*f.member;
+  for (const auto& [key, value] : fieldValues(kGoalGuideFields, g)) d[key] = value;
   return d;
 }
 }  // namespace

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/depth_preprocessor.h"
 #include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/core/lidar_downsampler.h"
@@ -44,13 +45,7 @@ struct GoalGuideConfig {
 /// key (observation.guide.KEY in the sim config, observation.state.guide.KEY in a manifest, the
 /// Python dict's), the member, the valid range and the unit. Its parser, validation, manifest
 /// writer and reader, comparison and bindings all iterate this table.
-struct GoalGuideField {
-  const char* key;
-  double GoalGuideConfig::*member;
-  double lo, hi;
-  const char* unit;
-};
-inline constexpr GoalGuideField kGoalGuideFields[] = {
+inline constexpr NumberField<GoalGuideConfig> kGoalGuideFields[] = {
     {"resolution_m", &GoalGuideConfig::resolution_m, 0.05, 1.0, "m"},
     {"clearance_m", &GoalGuideConfig::clearance_m, 0.0, 10.0, "m"},
     {"preferred_clearance_m", &GoalGuideConfig::preferred_clearance_m, 0.0, 20.0, "m"},
