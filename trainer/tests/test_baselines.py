@@ -100,6 +100,25 @@ def test_every_shipped_config_loads_and_its_sim_overrides_parse_in_the_simulator
     assert parsed.lidar_frames == merged["observation"].get("lidar_frames", 1)
 
 
+@pytest.mark.parametrize("algo", ["sac", "td3", "ddpg", "ppo"])
+def test_the_baselines_train_on_sacp_guides_task_with_its_lidar_inputs(algo):
+    # the comparison is fair only if each baseline sees SAC-P's task: the same train section
+    # (distribution, validation, budget, warm-up, reward and guide overrides), encoder and LiDAR
+    # channels; a drift in either file fails here
+    configs = default_config("sacp").parent
+    _, sacp_cfg, sacp_enc, sacp_train = load_config(configs / "sacp_guide.yaml")
+    got, cfg, enc, tcfg = load_config(configs / "baselines_guide.yaml", algo)
+    assert got == algo and tcfg == sacp_train and enc == sacp_enc
+    assert (cfg.lidar_proximity, cfg.lidar_clearance) == (
+        sacp_cfg.lidar_proximity,
+        sacp_cfg.lidar_clearance,
+    )
+    if algo == "sac":  # SAC-P's hyper-parameters but uniform replay
+        assert cfg.prioritized is False and {**cfg.to_dict(), "prioritized": True} == (
+            sacp_cfg.to_dict()
+        )
+
+
 def test_merged_sim_config_refuses_a_misspelt_override():
     import uav_fusion_nav_sim as sim
     import yaml

@@ -114,18 +114,21 @@ def export_models(
     require_memory_support(cfg["algo"], lidar_frames, state_dim, f"{run}: ")
     # TD3 and DDPG have a deterministic actor; SAC-P, SAC and PPO the squashed Gaussian (with
     # SAC-P's action gain; runs from before it, and PPO, have none: gain 1, plain tanh).
+    lidar = {
+        "lidar_proximity": float(agent_cfg.get("lidar_proximity", 0.0)),
+        "lidar_clearance": float(agent_cfg.get("lidar_clearance", 0.0)),
+    }
     if cfg["algo"] in ("td3", "ddpg"):
-        actor = DeterministicActor(sensors, depth_features=True, hidden=hidden)
+        actor = DeterministicActor(sensors, depth_features=True, hidden=hidden, **lidar)
     elif cfg["algo"] == "ppo":  # its log-std is one vector (no head); the same tanh(mean) export
-        actor = PPOActor(sensors, depth_features=True, hidden=hidden, state_dim=state_dim)
+        actor = PPOActor(sensors, True, hidden=hidden, state_dim=state_dim, **lidar)
     else:
         actor = Actor(
             sensors,
             depth_features=True,
             hidden=hidden,
             action_gain=float(agent_cfg.get("action_gain", 1.0)),
-            lidar_proximity=float(agent_cfg.get("lidar_proximity", 0.0)),
-            lidar_clearance=float(agent_cfg.get("lidar_clearance", 0.0)),
+            **lidar,
             forward_only=bool(agent_cfg.get("forward_only", False)),
             lidar_frames=lidar_frames,
             state_dim=state_dim,

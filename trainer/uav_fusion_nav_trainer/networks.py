@@ -601,9 +601,19 @@ class PPOActor(Actor):
         action_dim: int = ACTION_DIM,
         hidden: tuple[int, ...] = (256, 256),
         state_dim: int = STATE_DIM,
+        lidar_proximity: float = 0.0,
+        lidar_clearance: float = 0.0,
     ) -> None:
         """Build the encoder and MLP (see :class:`Actor`), the log-std vector and the init."""
-        super().__init__(sensors, depth_features, action_dim, hidden, state_dim=state_dim)
+        super().__init__(
+            sensors,
+            depth_features,
+            action_dim,
+            hidden,
+            lidar_proximity=lidar_proximity,
+            lidar_clearance=lidar_clearance,
+            state_dim=state_dim,
+        )
         del self.log_std_head
         self.log_std = nn.Parameter(torch.zeros(action_dim))
         orthogonal_init(self.encoder, math.sqrt(2.0))
@@ -628,10 +638,19 @@ class DeterministicActor(nn.Module):
         action_dim: int = ACTION_DIM,
         hidden: tuple[int, ...] = (256, 256),
         state_dim: int = STATE_DIM,
+        lidar_proximity: float = 0.0,
+        lidar_clearance: float = 0.0,
     ) -> None:
-        """Build the encoder (see :class:`FusionEncoder`) and the policy MLP."""
+        """Build the encoder (see :class:`FusionEncoder`; ``lidar_proximity``,
+        ``lidar_clearance``: :class:`LidarEncoder`'s extra channels) and the policy MLP."""
         super().__init__()
-        self.encoder = FusionEncoder(sensors, depth_features, state_dim=state_dim)
+        self.encoder = FusionEncoder(
+            sensors,
+            depth_features,
+            state_dim=state_dim,
+            lidar_proximity=lidar_proximity,
+            lidar_clearance=lidar_clearance,
+        )
         self.trunk = mlp(self.encoder.out_dim, hidden)
         self.out = nn.Linear(hidden[-1], action_dim)
         self.action_dim = action_dim
@@ -701,10 +720,19 @@ class ValueFunction(nn.Module):
         depth_features: bool = False,
         hidden: tuple[int, ...] = (256, 256),
         state_dim: int = STATE_DIM,
+        lidar_proximity: float = 0.0,
+        lidar_clearance: float = 0.0,
     ) -> None:
-        """Build the encoder (see :class:`FusionEncoder`) and the value MLP."""
+        """Build the encoder (see :class:`FusionEncoder` and :class:`DeterministicActor`) and
+        the value MLP."""
         super().__init__()
-        self.encoder = FusionEncoder(sensors, depth_features, state_dim=state_dim)
+        self.encoder = FusionEncoder(
+            sensors,
+            depth_features,
+            state_dim=state_dim,
+            lidar_proximity=lidar_proximity,
+            lidar_clearance=lidar_clearance,
+        )
         self.head = mlp(self.encoder.out_dim, hidden, 1)
 
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:

@@ -59,6 +59,9 @@ class PPOConfig:
     target_kl: float | None = None
     reward_scale: float = 0.05
     hidden: tuple[int, ...] = field(default_factory=lambda: (256, 256))
+    #: the LiDAR branch's extra channels, as SAC-P's (sac_p.SACPConfig; 0: the paper's branch)
+    lidar_proximity: float = 0.0
+    lidar_clearance: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for logs and the model manifest)."""
@@ -150,8 +153,9 @@ class PPO:
         """Build the policy and the value function (separate encoders, one Adam)."""
         self.cfg = cfg
         hidden = tuple(cfg.hidden)
-        self.actor = PPOActor(sensors, depth_features, action_dim, hidden, state_dim)
-        self.value = ValueFunction(sensors, depth_features, hidden, state_dim)
+        lidar = {"lidar_proximity": cfg.lidar_proximity, "lidar_clearance": cfg.lidar_clearance}
+        self.actor = PPOActor(sensors, depth_features, action_dim, hidden, state_dim, **lidar)
+        self.value = ValueFunction(sensors, depth_features, hidden, state_dim, **lidar)
         orthogonal_init(self.value, math.sqrt(2.0))
         orthogonal_init(self.value.head[-1], 1.0)
         self.params = [*self.actor.parameters(), *self.value.parameters()]

@@ -47,6 +47,10 @@ class TD3Config:
     target_noise: float = 0.2  #: SD of the target policy smoothing noise (0: none)
     target_noise_clip: float = 0.5
     explore_noise: float = 0.1  #: SD of the Gaussian exploration noise on [-1, 1] actions
+    #: the LiDAR branch's extra channels, as SAC-P's (sac_p.SACPConfig; 0: the paper's branch),
+    #: so that a baseline can read the same inputs as SAC-P
+    lidar_proximity: float = 0.0
+    lidar_clearance: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for logs and the model manifest)."""
@@ -72,8 +76,13 @@ class TD3:
             raise ValueError(f"policy_delay must be >= 1, got {cfg.policy_delay}")
         self.cfg = cfg
         hidden = tuple(cfg.hidden)
-        self.actor = DeterministicActor(sensors, depth_features, action_dim, hidden, state_dim)
-        self.critic = Critic(sensors, depth_features, action_dim, hidden, state_dim=state_dim)
+        lidar = {"lidar_proximity": cfg.lidar_proximity, "lidar_clearance": cfg.lidar_clearance}
+        self.actor = DeterministicActor(
+            sensors, depth_features, action_dim, hidden, state_dim, **lidar
+        )
+        self.critic = Critic(
+            sensors, depth_features, action_dim, hidden, state_dim=state_dim, **lidar
+        )
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr)
