@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
-#include <utility>
 
 #include "uav_fusion_nav/core/config_error.h"
 
@@ -32,26 +31,7 @@ void EpisodeConfig::validate() const {
   requireGreater("episode.d_pre_m", d_pre_m, d_coll_m);
 }
 
-void RewardConfig::validate() const {
-  const std::pair<const char*, double> fields[] = {{"c_d", c_d},
-                                                   {"c_p", c_p},
-                                                   {"c_diff", c_diff},
-                                                   {"c_s", c_s},
-                                                   {"c_m", c_m},
-                                                   {"c_c", c_c},
-                                                   {"c_o", c_o},
-                                                   {"c_f", c_f},
-                                                   {"c_time", c_time},
-                                                   {"completion_reward", completion_reward},
-                                                   {"collision_penalty", collision_penalty},
-                                                   {"pre_collision_scale", pre_collision_scale},
-                                                   {"out_of_bounds_penalty", out_of_bounds_penalty},
-                                                   {"timeout_penalty", timeout_penalty}};
-  for (const auto& [name, value] : fields) {
-    requireInRange(std::string("reward.") + name, value, 0.0, 1e6);
-  }
-  requireInRange("reward.geodesic_clearance_m", geodesic_clearance_m, 0.0, 10.0);
-}
+void RewardConfig::validate() const { validateFields(kRewardFields, *this, "reward."); }
 
 const char* progressName(RewardConfig::Progress p) {
   return p == RewardConfig::Progress::kGeodesic ? "geodesic" : "euclidean";

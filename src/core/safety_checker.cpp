@@ -11,16 +11,7 @@
 namespace uav_fusion_nav {
 
 void SafetyConfig::validate() const {
-  requireInRange("safety.resolution_m", resolution_m, 0.02, 2.0);
-  requireInRange("safety.max_range_m", max_range_m, 0.5, 100.0);
-  requireInRange("safety.band_m", band_m, 0.05, 10.0);
-  requireInRange("safety.prob_hit", prob_hit, 0.5, 1.0);
-  requireInRange("safety.prob_miss", prob_miss, 0.0, 0.5);
-  requireInRange("safety.horizon_s", horizon_s, 0.1, 10.0);
-  requireInRange("safety.min_clearance_m", min_clearance_m, 0.0, 10.0);
-  requireInRange("safety.margin_m", margin_m, 0.0, 5.0);
-  requireInRange("safety.scan_margin_m", scan_margin_m, 0.0, 1.0);
-  requireInRange("safety.reverse_mps", reverse_mps, 0.0, 5.0);
+  validateFields(kSafetyFields, *this, "safety.");
   if (speed_scales.empty())
     throw ConfigError("safety.speed_scales", "at least one scale is needed");
   for (double s : speed_scales) requireInRange("safety.speed_scales", s, 0.0, 1.0);

@@ -128,25 +128,11 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
   }
   {
     YamlReader w = r.child("reward");
-    w.get("c_d", c.reward.c_d);
-    w.get("c_p", c.reward.c_p);
-    w.get("c_diff", c.reward.c_diff);
-    w.get("c_s", c.reward.c_s);
-    w.get("c_m", c.reward.c_m);
-    w.get("c_c", c.reward.c_c);
-    w.get("c_o", c.reward.c_o);
-    w.get("c_f", c.reward.c_f);
-    w.get("c_time", c.reward.c_time);
-    w.get("completion_reward", c.reward.completion_reward);
-    w.get("collision_penalty", c.reward.collision_penalty);
-    w.get("pre_collision_scale", c.reward.pre_collision_scale);
-    w.get("out_of_bounds_penalty", c.reward.out_of_bounds_penalty);
-    w.get("timeout_penalty", c.reward.timeout_penalty);
+    readFields(kRewardFields, w, c.reward);
     w.get("heading_gated_by_speed", c.reward.heading_gated_by_speed);
     std::string progress = progressName(c.reward.progress);
     w.get("progress", progress);
     c.reward.progress = parseProgress(w.fieldPath("progress"), progress);
-    w.get("geodesic_clearance_m", c.reward.geodesic_clearance_m);
     w.finish();
   }
   {

@@ -44,15 +44,8 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       c.min_clearance_m = sim.episode.d_coll_m;       // what the simulator calls a collision
       c.scan_margin_m = 2.0 * sim.lidar.noise_std_m;  // the next scan's returns may fall short
       ros_params::get(pnh, "enabled", c.enabled);
-      ros_params::get(pnh, "resolution_m", c.resolution_m);
-      ros_params::get(pnh, "max_range_m", c.max_range_m);
-      ros_params::get(pnh, "band_m", c.band_m);
       ros_params::get(pnh, "planar", c.planar);
-      ros_params::get(pnh, "horizon_s", c.horizon_s);
-      ros_params::get(pnh, "min_clearance_m", c.min_clearance_m);
-      ros_params::get(pnh, "margin_m", c.margin_m);
-      ros_params::get(pnh, "scan_margin_m", c.scan_margin_m);
-      ros_params::get(pnh, "reverse_mps", c.reverse_mps);
+      ros_params::getFields(pnh, kSafetyFields, c);
       ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
       ros_params::get(pnh, "odom_frame", odom_frame_);
       ros_params::validate(pnh, "", c, "safety.");

@@ -15,6 +15,8 @@
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/observation.h"
+#include "uav_fusion_nav/core/reward.h"
+#include "uav_fusion_nav/core/safety_checker.h"
 #include "uav_fusion_nav/core/simulator.h"
 
 namespace uav_fusion_nav {
@@ -135,6 +137,56 @@ TEST(ConfigFields, GoalGuideTable) {
               "observation.guide.");
   expectSimYamlReads(kGoalGuideFields, "observation.guide",
                      [](const SimConfig& c) { return c.guide; });
+}
+
+TEST(ConfigFields, RewardTable) {
+  using R = RewardConfig;
+  expectTable(kRewardFields,
+              {{"c_d", &R::c_d, 0.0, 1e6},
+               {"c_p", &R::c_p, 0.0, 1e6},
+               {"c_diff", &R::c_diff, 0.0, 1e6},
+               {"c_s", &R::c_s, 0.0, 1e6},
+               {"c_m", &R::c_m, 0.0, 1e6},
+               {"c_c", &R::c_c, 0.0, 1e6},
+               {"c_o", &R::c_o, 0.0, 1e6},
+               {"c_f", &R::c_f, 0.0, 1e6},
+               {"c_time", &R::c_time, 0.0, 1e6},
+               {"completion_reward", &R::completion_reward, 0.0, 1e6},
+               {"collision_penalty", &R::collision_penalty, 0.0, 1e6},
+               {"pre_collision_scale", &R::pre_collision_scale, 0.0, 1e6},
+               {"out_of_bounds_penalty", &R::out_of_bounds_penalty, 0.0, 1e6},
+               {"timeout_penalty", &R::timeout_penalty, 0.0, 1e6},
+               {"geodesic_clearance_m", &R::geodesic_clearance_m, 0.0, 10.0}},
+              "reward.");
+  expectSimYamlReads(kRewardFields, "reward", [](const SimConfig& c) { return c.reward; });
+  // The fields beside the table are still read.
+  const SimConfig c = parseSimConfig(
+      YAML::Load("reward: {heading_gated_by_speed: true, progress: geodesic}"), "<t>");
+  EXPECT_TRUE(c.reward.heading_gated_by_speed);
+  EXPECT_EQ(c.reward.progress, RewardConfig::Progress::kGeodesic);
+}
+
+TEST(ConfigFields, SafetyTable) {
+  using S = SafetyConfig;
+  expectTable(kSafetyFields,
+              {{"resolution_m", &S::resolution_m, 0.02, 2.0},
+               {"max_range_m", &S::max_range_m, 0.5, 100.0},
+               {"band_m", &S::band_m, 0.05, 10.0},
+               {"prob_hit", &S::prob_hit, 0.5, 1.0},
+               {"prob_miss", &S::prob_miss, 0.0, 0.5},
+               {"horizon_s", &S::horizon_s, 0.1, 10.0},
+               {"min_clearance_m", &S::min_clearance_m, 0.0, 10.0},
+               {"margin_m", &S::margin_m, 0.0, 5.0},
+               {"scan_margin_m", &S::scan_margin_m, 0.0, 1.0},
+               {"reverse_mps", &S::reverse_mps, 0.0, 5.0}},
+              "safety.");
+  // The vectors beside the table are still checked.
+  SafetyConfig c;
+  c.speed_scales = {1.5};
+  EXPECT_EQ(refusedField([&] { c.validate(); }), "safety.speed_scales");
+  c = SafetyConfig{};
+  c.yaw_offsets_radps.clear();
+  EXPECT_EQ(refusedField([&] { c.validate(); }), "safety.yaw_offsets_radps");
 }
 
 TEST(ConfigFields, HelpersIterateTheTable) {

@@ -28,6 +28,7 @@ CASES = [
     ("policy", "_sim/uav/steps_per_decision:=5", "sim", "/observation/decision_period_s"),
     ("policy", "_sim/lidar_bins/max_range_m:=20.0", "sim", "/observation/lidar/max_range_m"),
     ("safety_filter", "_horizon_s:=-1.0", "horizon_s"),
+    ("safety_filter", "_reverse_mps:=9.0", "reverse_mps", "[0, 5]"),
     ("safety_filter", "_sim/uav/v_max_mps:=0.0", "sim/uav/v_max_mps"),
     ("apf_planner", "_apf/k_w:=-1.0", "apf/k_w"),
     ("dwa_planner", "_dwa/v_samples:=1", "dwa/v_samples"),

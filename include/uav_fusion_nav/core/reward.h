@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <string>
 
+#include "uav_fusion_nav/core/config_fields.h"
+
 namespace uav_fusion_nav {
 
 /// Matches the constants of EpisodeStatus.msg.
@@ -53,6 +55,25 @@ struct RewardConfig {
   /// every position short of a collision has a distance.
   double geodesic_clearance_m = 0.8;
   void validate() const;
+};
+/// The reward's numeric fields, once (reward.KEY in the sim config): its validation and parser
+/// iterate this table; heading_gated_by_speed and progress are read by hand beside it.
+inline constexpr NumberField<RewardConfig> kRewardFields[] = {
+    {"c_d", &RewardConfig::c_d, 0.0, 1e6, "1"},
+    {"c_p", &RewardConfig::c_p, 0.0, 1e6, "1"},
+    {"c_diff", &RewardConfig::c_diff, 0.0, 1e6, "1"},
+    {"c_s", &RewardConfig::c_s, 0.0, 1e6, "1"},
+    {"c_m", &RewardConfig::c_m, 0.0, 1e6, "1"},
+    {"c_c", &RewardConfig::c_c, 0.0, 1e6, "1"},
+    {"c_o", &RewardConfig::c_o, 0.0, 1e6, "1"},
+    {"c_f", &RewardConfig::c_f, 0.0, 1e6, "1"},
+    {"c_time", &RewardConfig::c_time, 0.0, 1e6, "1"},
+    {"completion_reward", &RewardConfig::completion_reward, 0.0, 1e6, "1"},
+    {"collision_penalty", &RewardConfig::collision_penalty, 0.0, 1e6, "1"},
+    {"pre_collision_scale", &RewardConfig::pre_collision_scale, 0.0, 1e6, "m"},
+    {"out_of_bounds_penalty", &RewardConfig::out_of_bounds_penalty, 0.0, 1e6, "1"},
+    {"timeout_penalty", &RewardConfig::timeout_penalty, 0.0, 1e6, "1"},
+    {"geodesic_clearance_m", &RewardConfig::geodesic_clearance_m, 0.0, 10.0, "m"},
 };
 /// "euclidean" / "geodesic"; parseProgress throws ConfigError naming `field` on anything else.
 const char* progressName(RewardConfig::Progress p);

@@ -19,6 +19,7 @@
 #include <memory>
 #include <vector>
 
+#include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/torch_model.h"
 #include "uav_fusion_nav/core/uav_world.h"
 
@@ -55,6 +56,23 @@ struct SafetyConfig {
   /// m/s: inside the required clearance, backing off at this speed is a candidate too (0: never)
   double reverse_mps = 0.3;
   void validate() const;
+};
+
+/// The safety filter's numeric fields, once (the safety filter nodelet's private parameters; a
+/// ConfigError names safety.KEY): its validation and parameter reading iterate this table. By
+/// hand beside it: enabled, planar, the candidate sets and the OctoMap clamping thresholds (never
+/// read from parameters, and unchecked).
+inline constexpr NumberField<SafetyConfig> kSafetyFields[] = {
+    {"resolution_m", &SafetyConfig::resolution_m, 0.02, 2.0, "m"},
+    {"max_range_m", &SafetyConfig::max_range_m, 0.5, 100.0, "m"},
+    {"band_m", &SafetyConfig::band_m, 0.05, 10.0, "m"},
+    {"prob_hit", &SafetyConfig::prob_hit, 0.5, 1.0, "1"},
+    {"prob_miss", &SafetyConfig::prob_miss, 0.0, 0.5, "1"},
+    {"horizon_s", &SafetyConfig::horizon_s, 0.1, 10.0, "s"},
+    {"min_clearance_m", &SafetyConfig::min_clearance_m, 0.0, 10.0, "m"},
+    {"margin_m", &SafetyConfig::margin_m, 0.0, 5.0, "m"},
+    {"scan_margin_m", &SafetyConfig::scan_margin_m, 0.0, 1.0, "m"},
+    {"reverse_mps", &SafetyConfig::reverse_mps, 0.0, 5.0, "m/s"},
 };
 
 /// The latest scan, as passed to insertCloud (world/odom frame xyz triples, sensor height): the

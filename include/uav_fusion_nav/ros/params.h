@@ -5,11 +5,13 @@
 #include <ros/node_handle.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cstddef>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/torch_model.h"
 
 namespace uav_fusion_nav {
@@ -23,6 +25,13 @@ void get(const ros::NodeHandle& nh, const std::string& name, T& value) {
   if (!nh.getParam(name, value)) {
     throw std::invalid_argument("parameter '" + nh.resolveName(name) + "' has the wrong type");
   }
+}
+
+/// Reads every field of a Config's table (config_fields.h) from the parameter named by its key
+/// under `nh`, as get() does: unset keeps the default, a wrong type is an error.
+template <class C, std::size_t N>
+void getFields(const ros::NodeHandle& nh, const NumberField<C> (&fields)[N], C& config) {
+  for (const NumberField<C>& f : fields) get(nh, f.key, config.*f.member);
 }
 
 /// The parameter tree under `name` as YAML (an empty map if unset), for the core's YAML parsers:
