@@ -151,6 +151,36 @@ def test_action_gain_critics_only_see_clamped_actions():
     torch.testing.assert_close(lp_gain, lp_plain - 2 * math.log(gain), atol=1e-5, rtol=0)
 
 
+def test_export_best_names_the_evaluation_that_wrote_actor_best(tmp_path):
+    from uav_fusion_nav_trainer.export import export_models
+
+    cfg = SACPConfig(hidden=(32, 32))
+    agent = SACP(cfg, "lidar", depth_features=True)
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.json").write_text(
+        json.dumps({"algo": "sacp", "sensors": "lidar", "seed": 0, "agent": cfg.to_dict()})
+    )
+    torch.save(agent.actor.state_dict(), run / "actor_best.pt")
+
+    def write(records):
+        (run / "eval.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records))
+
+    def rec(step, sr, **kw):
+        return {"step": step, "train": {"SR": 0.0}, "validation": {"v": {"SR": sr}}, **kw}
+
+    # the run's own mark, not the argmax: 200 was selected (within one SE), 300 was not
+    write(
+        [rec(100, 0.9, selected=True), rec(200, 0.88, selected=True), rec(300, 0.5, selected=False)]
+    )
+    m = export_models(run, tmp_path / "model", best=True)
+    assert m["training"]["actor"]["step"] == 200
+    # a run from before the marks: the argmax, the latest on ties (what its actor_best.pt is)
+    write([rec(100, 0.9), rec(200, 0.88), rec(300, 0.9)])
+    m = export_models(run, tmp_path / "model2", best=True)
+    assert m["training"]["actor"]["step"] == 300
+
+
 def test_export_uses_the_runs_action_gain(tmp_path):
     from uav_fusion_nav_trainer.export import export_models
 

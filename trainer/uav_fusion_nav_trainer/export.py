@@ -40,6 +40,7 @@ from .networks import (
 )
 from .paths import default_sim_config
 from .records import strict_json
+from .runlog import validation_success
 
 __all__ = ["MANIFEST_VERSION", "export_models", "main"]
 
@@ -96,7 +97,7 @@ def export_models(
     from_checkpoint: bool = False,
     best: bool = False,
 ) -> dict[str, Any]:
-    """Exports the run's actor (``best``: the one with the best validation success) and depth
+    """Exports the run's actor (``best``: the model-selection one, ``actor_best.pt``) and depth
     encoder into ``out``; returns the manifest."""
     run, out = Path(run), Path(out)
     cfg_text = (run / "config.json").read_text()
@@ -189,13 +190,11 @@ def export_models(
         "exported_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         "roundtrip_max_abs_diff": diffs,
     }
-    if best:  # which actor this is: the evaluation with the best mean validation success
+    if best:  # which actor this is: the last evaluation that wrote actor_best.pt
         evals = [json.loads(x) for x in (run / "eval.jsonl").read_text().splitlines()]
-        pick = max(
-            reversed(evals),
-            key=lambda e: sum(m["SR"] for m in e["validation"].values())
-            / max(1, len(e["validation"])),
-        )
+        selected = [e for e in evals if e.get("selected")]
+        # runs from before session 11 (no "selected" field) kept the argmax, latest on ties
+        pick = selected[-1] if selected else max(reversed(evals), key=_legacy_score)
         manifest["training"]["actor"] = {
             "file": "actor_best.pt",
             "step": pick["step"],
@@ -203,6 +202,10 @@ def export_models(
         }
     (out / "manifest.json").write_text(strict_json(manifest, indent=2) + "\n")
     return manifest
+
+
+def _legacy_score(e: dict) -> float:
+    return validation_success(e["train"], e["validation"])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -224,7 +227,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--best",
         action="store_true",
-        help="export actor_best.pt (best mean success on train.validation) instead of actor.pt",
+        help="export actor_best.pt (model selection on train.validation: the latest evaluation "
+        "within one standard error of the best) instead of actor.pt",
     )
     args = p.parse_args(argv)
     m = export_models(args.run, args.out, args.sim_config, args.from_checkpoint, args.best)

@@ -7,7 +7,8 @@
 ``progress.csv``   one row per ``log_every`` transitions (:data:`PROGRESS_COLUMNS`)
 ``tb/``            TensorBoard scalars of the same (where tensorboard is installed)
 ``eval.jsonl``     one line per periodic evaluation: training scenario and validation families
-``actor_best.pt``  the actor of the best mean validation success so far (model selection)
+``actor_best.pt``  the model-selection actor: the latest evaluation within one standard error
+                   of the best mean validation success so far (:func:`select_evaluation`)
 ``checkpoint.pkl`` what ``--resume`` continues from (learner, counters, random states)
 ``actor.pt``       the final actor
 ``summary.json``   totals and the final evaluation
@@ -22,6 +23,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import math
 import pickle
 from collections import deque
 from pathlib import Path
@@ -98,6 +100,33 @@ class TrainStats:
         return float(np.mean([h[1] for h in self.history])) if self.history else float("nan")
 
 
+def validation_success(train: dict[str, float], validation: dict[str, dict[str, float]]) -> float:
+    """The model-selection score of one evaluation: the mean success over the validation
+    scenarios (the training scenario's held-out success where there are none)."""
+    if validation:
+        return float(np.mean([m["SR"] for m in validation.values()]))
+    return float(train["SR"])
+
+
+def select_evaluation(evals: list[dict[str, Any]], episodes: int) -> int | None:
+    """Index of the evaluation whose actor ``actor_best.pt`` keeps: **the latest one whose
+    validation success is within one standard error of the best so far** (the one-standard-
+    error rule), the SE being the binomial one of the best's rate over ``episodes`` episodes per
+    validation scenario, pooled. Why not the argmax: 48 episodes per family give an SE of about
+    2 points at 95 %, so the argmax picks noise, and early: seed 1 of sacp_guide.yaml peaked at
+    0.965 at 100k (later evaluations 0.92-0.96) and its 100k actor then flew 90.7 / 95.7 / 96.3 %
+    on 3 x 100 of forest / baffles / warehouse against 95.0 / 97.7 / 99.0 % for its 300k actor
+    (validation families only). ``evals``: ``eval.jsonl``'s records in order; None if empty."""
+    best, pick = -1.0, None
+    for i, e in enumerate(evals):
+        sr = validation_success(e["train"], e["validation"])
+        best = max(best, sr)
+        n = episodes * max(1, len(e["validation"]))
+        if sr >= best - math.sqrt(best * (1.0 - best) / n):
+            pick = i
+    return pick
+
+
 class RunLog:
     """Writes and reads the files of one run directory (see the module docstring)."""
 
@@ -105,7 +134,6 @@ class RunLog:
         """Creates ``out`` if needed; nothing is written yet."""
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
-        self.best_val_sr = -1.0  #: mean validation success of actor_best.pt
         self._csv = None
         self._writer = None
         self.tb = None
@@ -156,7 +184,6 @@ class RunLog:
             "history": list(stats.history),
             "rng": rng,
             "torch_rng": torch.get_rng_state(),
-            "best_val_sr": self.best_val_sr,
         }
         tmp = self.checkpoint_path.with_suffix(".tmp")
         with tmp.open("wb") as f:
@@ -164,9 +191,9 @@ class RunLog:
         tmp.replace(self.checkpoint_path)
 
     def load_checkpoint(self, learner: Any) -> dict[str, Any] | None:
-        """Restores ``learner``, torch's random state and the best validation success from
-        ``checkpoint.pkl``; returns the checkpoint (``step``, ``episodes``, ``history``, ``rng``
-        for the caller), or None where there is none."""
+        """Restores ``learner`` and torch's random state from ``checkpoint.pkl``; returns the
+        checkpoint (``step``, ``episodes``, ``history``, ``rng`` for the caller), or None where
+        there is none."""
         if not self.checkpoint_path.exists():
             return None
         with self.checkpoint_path.open("rb") as f:
@@ -175,7 +202,6 @@ class RunLog:
             ck["learner"] = {k: ck[k] for k in ("agent", "buffer", "n_updates_due")}
         learner.load_state_dict(ck["learner"])
         torch.set_rng_state(ck["torch_rng"])
-        self.best_val_sr = ck.get("best_val_sr", -1.0)
         return ck
 
     # -- logs -----------------------------------------------------------------------------
@@ -199,17 +225,21 @@ class RunLog:
         result: dict[str, float],
         validation: dict[str, dict[str, float]],
         actor: torch.nn.Module,
+        episodes: int,
     ) -> None:
-        """One periodic evaluation: ``actor_best.pt`` where the mean validation success (the
-        training scenario's without validation scenarios) is at least the best so far, a line
-        of ``eval.jsonl``, the ``[eval]`` console line and TensorBoard."""
+        """One periodic evaluation: ``actor_best.pt`` where this evaluation is the one
+        :func:`select_evaluation` picks (``episodes``: per validation scenario, or of the
+        training scenario without validation), a line of ``eval.jsonl`` (``selected``: whether
+        it did), the ``[eval]`` console line and TensorBoard."""
         val = validation
-        val_sr = float(np.mean([m["SR"] for m in val.values()])) if val else result["SR"]
-        if val_sr >= self.best_val_sr:
-            self.best_val_sr = val_sr
+        path = self.out / "eval.jsonl"
+        evals = [json.loads(x) for x in path.read_text().splitlines()] if path.exists() else []
+        record = {"step": step, "train": result, "validation": val}
+        record["selected"] = select_evaluation([*evals, record], episodes) == len(evals)
+        if record["selected"]:
             torch.save(actor.state_dict(), self.out / "actor_best.pt")
-        with (self.out / "eval.jsonl").open("a") as f:
-            f.write(json.dumps({"step": step, "train": result, "validation": val}) + "\n")
+        with path.open("a") as f:
+            f.write(json.dumps(record) + "\n")
         tqdm.write(
             f"[eval] step {step}: success {result['SR']:.2f} "
             f"collision {result['CR']:.2f} "

@@ -372,7 +372,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
             eval_result, validation = periodic_evaluation(
                 agent, features, tcfg, args.sensors, args.seed
             )
-            run.log_eval(step, eval_result, validation, agent.actor)
+            per_scenario = tcfg.validation_episodes if tcfg.validation else tcfg.eval_episodes
+            run.log_eval(step, eval_result, validation, agent.actor, per_scenario)
             next_eval += tcfg.eval_every
         if step >= next_log or last:
             wall_s = time.monotonic() - t_start
