@@ -8,32 +8,12 @@
 
 namespace uav_fusion_nav {
 
-void ApfConfig::validate() const {
-  requireInRange("k_att", k_att, 0.0, 1e3);
-  requireInRange("k_rep", k_rep, 0.0, 1e3);
-  requireInRange("k_tan", k_tan, 0.0, 1e3);
-  requireGreater("influence_m", influence_m, 0.0);
-  requireInRange("safety_distance_m", safety_distance_m, 0.0, 100.0);
-  requireInRange("min_clearance_m", min_clearance_m, 1e-4, influence_m);
-  requireGreater("k_w", k_w, 0.0);
-  requireGreater("slow_distance_m", slow_distance_m, 0.0);
-  requireInRange("tie_angle_rad", tie_angle_rad, 0.0, 1.5707963267948966);
-  requireInRange("front_half_angle_rad", front_half_angle_rad, 0.0, 3.14159265358979323846);
-}
+void ApfConfig::validate() const { validateFields(kApfFields, *this, ""); }
 
 ApfConfig parseApfConfig(const YAML::Node& node, const std::string& source) {
   ApfConfig c;
   YamlReader r(node, source, "apf");
-  r.get("k_att", c.k_att);
-  r.get("k_rep", c.k_rep);
-  r.get("k_tan", c.k_tan);
-  r.get("influence_m", c.influence_m);
-  r.get("safety_distance_m", c.safety_distance_m);
-  r.get("min_clearance_m", c.min_clearance_m);
-  r.get("k_w", c.k_w);
-  r.get("slow_distance_m", c.slow_distance_m);
-  r.get("front_half_angle_rad", c.front_half_angle_rad);
-  r.get("tie_angle_rad", c.tie_angle_rad);
+  readFields(kApfFields, r, c);
   r.finish();
   validateFrom(c, source);
   return c;

@@ -22,31 +22,17 @@ double nearest2(const std::vector<Point2>& points, double x, double y) {
 }  // namespace
 
 void DwaConfig::validate() const {
-  requireInRange("v_samples", v_samples, 2, 101);
-  requireInRange("w_samples", w_samples, 3, 201);
-  requireInRange("horizon_s", horizon_s, 0.05, 20.0);
-  requireInRange("heading_weight", heading_weight, 0.0, 1e3);
-  requireInRange("clearance_weight", clearance_weight, 0.0, 1e3);
-  requireInRange("velocity_weight", velocity_weight, 0.0, 1e3);
-  requireInRange("safety_distance_m", safety_distance_m, 0.0, 100.0);
-  requireGreater("clearance_cap_m", clearance_cap_m, 0.0);
-  requireInRange("arc_step_m", arc_step_m, 1e-3, clearance_cap_m);
+  validateFields(kDwaIntFields, *this, "");
+  validateFields(kDwaFields, *this, "");
   if (!std::isfinite(v_min_mps)) throw ConfigError("v_min_mps", "must be finite");
 }
 
 DwaConfig parseDwaConfig(const YAML::Node& node, const std::string& source) {
   DwaConfig c;
   YamlReader r(node, source, "dwa");
-  r.get("v_samples", c.v_samples);
-  r.get("w_samples", c.w_samples);
-  r.get("horizon_s", c.horizon_s);
+  readFields(kDwaIntFields, r, c);
+  readFields(kDwaFields, r, c);
   r.get("v_min_mps", c.v_min_mps);
-  r.get("heading_weight", c.heading_weight);
-  r.get("clearance_weight", c.clearance_weight);
-  r.get("velocity_weight", c.velocity_weight);
-  r.get("safety_distance_m", c.safety_distance_m);
-  r.get("clearance_cap_m", c.clearance_cap_m);
-  r.get("arc_step_m", c.arc_step_m);
   r.finish();
   validateFrom(c, source);
   return c;

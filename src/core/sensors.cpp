@@ -13,11 +13,7 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 }  // namespace
 
 void SensorMount::validate(const char* prefix) const {
-  const std::string p(prefix);
-  requireInRange(p + "x_m", x_m, -5.0, 5.0);
-  requireInRange(p + "y_m", y_m, -5.0, 5.0);
-  requireInRange(p + "z_m", z_m, -5.0, 5.0);
-  requireInRange(p + "yaw_rad", yaw_rad, -7.0, 7.0);
+  validateFields(kSensorMountFields, *this, prefix);
 }
 
 SensorPose sensorPose(const SensorMount& m, double x_m, double y_m, double z_m, double yaw_rad) {
@@ -40,17 +36,11 @@ void lidarToWorld(const SensorPose& pose, const std::vector<LidarPoint>& points,
 
 // ---------------------------------------------------------------------------------------------
 void LidarConfig::validate() const {
-  requireInRange("lidar.rings", rings, 1, 128);
-  requireInRange("lidar.elevation_min_deg", elevation_min_deg, -89.0, 89.0);
-  requireInRange("lidar.elevation_max_deg", elevation_max_deg, elevation_min_deg, 89.0);
+  validateFields(kLidarIntFields, *this, "lidar.");
+  validateFields(kLidarFields, *this, "lidar.");
   if (rings > 1 && elevation_max_deg == elevation_min_deg) {
     throw ConfigError("lidar.elevation_max_deg", "must exceed elevation_min_deg when rings > 1");
   }
-  requireInRange("lidar.azimuth_resolution_deg", azimuth_resolution_deg, 0.05, 45.0);
-  requireInRange("lidar.range_min_m", range_min_m, 0.0, 10.0);
-  requireGreater("lidar.range_max_m", range_max_m, range_min_m);
-  requireInRange("lidar.noise_std_m", noise_std_m, 0.0, 1.0);
-  requireInRange("lidar.dropout_prob", dropout_prob, 0.0, 1.0);
   mount.validate("lidar.mount.");
 }
 
@@ -116,13 +106,8 @@ void Lidar::render(const std::vector<Obstacle>& obstacles, const SensorPose& pos
 
 // ---------------------------------------------------------------------------------------------
 void DepthCameraConfig::validate() const {
-  requireInRange("camera.width", width, 4, 4096);
-  requireInRange("camera.height", height, 4, 4096);
-  requireInRange("camera.hfov_deg", hfov_deg, 1.0, 170.0);
-  requireInRange("camera.vfov_deg", vfov_deg, 1.0, 170.0);
-  requireInRange("camera.range_min_m", range_min_m, 0.0, 10.0);
-  requireGreater("camera.range_max_m", range_max_m, range_min_m);
-  requireInRange("camera.noise_std_at_1m_m", noise_std_at_1m_m, 0.0, 1.0);
+  validateFields(kDepthCameraIntFields, *this, "camera.");
+  validateFields(kDepthCameraFields, *this, "camera.");
   mount.validate("camera.mount.");
 }
 

@@ -31,10 +31,7 @@ double seconds(Clock::time_point a, Clock::time_point b) {
 }
 
 void readMount(YamlReader r, SensorMount& m) {
-  r.get("x_m", m.x_m);
-  r.get("y_m", m.y_m);
-  r.get("z_m", m.z_m);
-  r.get("yaw_rad", m.yaw_rad);
+  readFields(kSensorMountFields, r, m);
   r.finish();
 }
 
@@ -76,26 +73,15 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
   }
   {
     YamlReader l = r.child("lidar");
-    l.get("rings", c.lidar.rings);
-    l.get("elevation_min_deg", c.lidar.elevation_min_deg);
-    l.get("elevation_max_deg", c.lidar.elevation_max_deg);
-    l.get("azimuth_resolution_deg", c.lidar.azimuth_resolution_deg);
-    l.get("range_min_m", c.lidar.range_min_m);
-    l.get("range_max_m", c.lidar.range_max_m);
-    l.get("noise_std_m", c.lidar.noise_std_m);
-    l.get("dropout_prob", c.lidar.dropout_prob);
+    readFields(kLidarIntFields, l, c.lidar);
+    readFields(kLidarFields, l, c.lidar);
     readMount(l.child("mount"), c.lidar.mount);
     l.finish();
   }
   {
     YamlReader k = r.child("camera");
-    k.get("width", c.camera.width);
-    k.get("height", c.camera.height);
-    k.get("hfov_deg", c.camera.hfov_deg);
-    k.get("vfov_deg", c.camera.vfov_deg);
-    k.get("range_min_m", c.camera.range_min_m);
-    k.get("range_max_m", c.camera.range_max_m);
-    k.get("noise_std_at_1m_m", c.camera.noise_std_at_1m_m);
+    readFields(kDepthCameraIntFields, k, c.camera);
+    readFields(kDepthCameraFields, k, c.camera);
     readMount(k.child("mount"), c.camera.mount);
     k.finish();
   }

@@ -10,13 +10,17 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "uav_fusion_nav/core/apf_planner.h"
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/config_fields.h"
+#include "uav_fusion_nav/core/dwa_planner.h"
 #include "uav_fusion_nav/core/observation.h"
 #include "uav_fusion_nav/core/reward.h"
 #include "uav_fusion_nav/core/safety_checker.h"
+#include "uav_fusion_nav/core/sensors.h"
 #include "uav_fusion_nav/core/simulator.h"
 
 namespace uav_fusion_nav {
@@ -53,76 +57,148 @@ std::string refusedField(F&& f) {
 
 /// What a table entry must be, written out independently of the table: a swapped member or a
 /// changed range fails the comparison.
-template <class C>
+template <class C, class T = double>
 struct ExpectedField {
   const char* key;
-  double C::*member;
+  T C::*member;
   double lo, hi;
+  Bound bound = Bound::kClosed;
+  double C::*lo_field = nullptr;
+  double C::*hi_field = nullptr;
 };
 
-/// Checks `fields` entry by entry against `expected`, then, for every field, that the default lies
-/// in its range, both bounds are accepted, a value just outside either bound (and NaN) is refused
-/// by validate() naming prefix + key, and that keys and members are unique (setting a field
-/// through the table changes that member only).
-template <class C, std::size_t N>
-void expectTable(const NumberField<C> (&fields)[N], const std::vector<ExpectedField<C>>& expected,
-                 const std::string& prefix) {
+template <class T>
+T justBelow(double x) {
+  if constexpr (std::is_floating_point_v<T>) {
+    return std::nextafter(x, -std::numeric_limits<double>::infinity());
+  } else {
+    return static_cast<T>(x) - 1;
+  }
+}
+template <class T>
+T justAbove(double x) {
+  if constexpr (std::is_floating_point_v<T>) {
+    return std::nextafter(x, std::numeric_limits<double>::infinity());
+  } else {
+    return static_cast<T>(x) + 1;
+  }
+}
+
+/// Checks `fields` entry by entry against `expected`, then, for every field (the others as in
+/// `base`): the default (of C{}) lies in its range; a value on each bound is not refused for this
+/// field; a value just outside either bound (and NaN, infinity) is refused by `validate` naming
+/// prefix + key; keys and members are unique, so setting a field through the table changes that
+/// member only.
+template <class C, class T, std::size_t N, class Validate>
+void expectTable(const NumberField<C, T> (&fields)[N],
+                 const std::vector<ExpectedField<C, T>>& expected, const std::string& prefix,
+                 Validate validate, const C& base) {
   ASSERT_EQ(N, expected.size());
   const C d{};
-  EXPECT_EQ(refusedField([&] { d.validate(); }), "(accepted)");
-  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(refusedField([&] { validate(d); }), "(accepted)");
+  EXPECT_EQ(refusedField([&] { validate(base); }), "(accepted)");
   for (std::size_t i = 0; i < N; ++i) {
-    const NumberField<C>& f = fields[i];
-    SCOPED_TRACE(prefix + f.key);
+    const NumberField<C, T>& f = fields[i];
+    const std::string name = prefix + f.key;
+    SCOPED_TRACE(name);
     EXPECT_STREQ(f.key, expected[i].key);
     EXPECT_TRUE(f.member == expected[i].member);
     EXPECT_EQ(f.lo, expected[i].lo);
     EXPECT_EQ(f.hi, expected[i].hi);
+    EXPECT_EQ(f.bound, expected[i].bound);
+    EXPECT_TRUE(f.lo_field == expected[i].lo_field);
+    EXPECT_TRUE(f.hi_field == expected[i].hi_field);
     EXPECT_STRNE(f.unit, "");
-    EXPECT_GE(d.*f.member, f.lo);
-    EXPECT_LE(d.*f.member, f.hi);
-    for (double v : {f.lo, f.hi}) {
-      C c = d;
-      c.*f.member = v;
-      EXPECT_EQ(refusedField([&] { c.validate(); }), "(accepted)") << v;
+    const bool above = f.bound == Bound::kAbove;
+    if (above) {
+      EXPECT_GT(d.*f.member, f.lower(d));
+    } else {
+      EXPECT_GE(d.*f.member, f.lower(d));
+      EXPECT_LE(d.*f.member, f.upper(d));
     }
-    for (double v : {std::nextafter(f.lo, -inf), std::nextafter(f.hi, inf),
-                     std::numeric_limits<double>::quiet_NaN()}) {
-      C c = d;
+    const double lo = f.lower(base), hi = f.upper(base);
+    auto with = [&](T v) {
+      C c = base;
       c.*f.member = v;
-      EXPECT_EQ(refusedField([&] { c.validate(); }), prefix + f.key) << v;
+      return refusedField([&] { validate(c); });
+    };
+    std::vector<T> inside{above ? justAbove<T>(lo) : static_cast<T>(lo)};
+    std::vector<T> outside{above ? static_cast<T>(lo) : justBelow<T>(lo)};
+    if (std::isfinite(hi) && !above) {
+      inside.push_back(static_cast<T>(hi));
+      outside.push_back(justAbove<T>(hi));
     }
-    C c = d;
-    c.*f.member = d.*f.member == f.lo ? f.hi : f.lo;
-    for (std::size_t j = 0; j < N; ++j) {
-      if (j == i) continue;
+    if constexpr (std::is_floating_point_v<T>) {
+      outside.push_back(std::numeric_limits<T>::quiet_NaN());
+      outside.push_back(std::numeric_limits<T>::infinity());
+    }
+    for (T v : inside) EXPECT_NE(with(v), name) << v;
+    for (T v : outside) EXPECT_EQ(with(v), name) << v;
+    for (std::size_t j = 0; j < i; ++j) {
       EXPECT_STRNE(fields[j].key, f.key);
       EXPECT_FALSE(fields[j].member == f.member) << fields[j].key;
-      EXPECT_EQ(c.*fields[j].member, d.*fields[j].member) << fields[j].key;
     }
   }
 }
 
-/// `value` under `key` of a sim config section ("reward", "observation.guide"), as YAML.
-YAML::Node simYaml(const std::string& section, const std::string& key, double value) {
-  std::ostringstream v;
-  v << std::setprecision(17) << value;
-  const std::string inner = "{" + key + ": " + v.str() + "}";
-  return YAML::Load(section == "observation.guide" ? "observation: {guide: " + inner + "}"
-                                                   : section + ": " + inner);
+template <class C, class T, std::size_t N>
+void expectTable(const NumberField<C, T> (&fields)[N],
+                 const std::vector<ExpectedField<C, T>>& expected, const std::string& prefix) {
+  expectTable(
+      fields, expected, prefix, [](const C& c) { c.validate(); }, C{});
 }
 
-/// Each field of `section` in the sim config reaches its member through the YAML parser, and an
-/// out-of-range value there is refused naming the field.
-template <class C, std::size_t N, class Get>
-void expectSimYamlReads(const NumberField<C> (&fields)[N], const std::string& section, Get get) {
-  for (const NumberField<C>& f : fields) {
-    SCOPED_TRACE(section + "." + f.key);
-    const double v = get(SimConfig{}).*f.member == f.lo ? f.hi : f.lo;
-    EXPECT_EQ(get(parseSimConfig(simYaml(section, f.key, v), "<t>")).*f.member, v);
-    EXPECT_EQ(refusedField([&] { parseSimConfig(simYaml(section, f.key, f.hi + 1.0), "<t>"); }),
-              section + "." + f.key);
+/// A value of the field inside its range (given the other fields of `d`) and unlike its default.
+template <class C, class T>
+T insideValue(const NumberField<C, T>& f, const C& d) {
+  const double lo = f.lower(d), hi = f.upper(d);
+  const bool bounded = std::isfinite(hi) && f.bound == Bound::kClosed;
+  T v = static_cast<T>(bounded ? 0.5 * (lo + hi) : lo + 1.0);
+  if (v == d.*f.member) v = static_cast<T>(bounded ? 0.25 * lo + 0.75 * hi : lo + 2.0);
+  return v;
+}
+/// A value of the field outside its range (given the other fields of `d`).
+template <class C, class T>
+T outsideValue(const NumberField<C, T>& f, const C& d) {
+  if (f.bound == Bound::kAbove) return static_cast<T>(f.lower(d));
+  return static_cast<T>(std::isfinite(f.upper(d)) ? f.upper(d) + 1.0 : f.lower(d) - 1.0);
+}
+
+template <class T>
+std::string yamlNumber(T value) {
+  std::ostringstream v;
+  v << std::setprecision(17) << value;
+  return v.str();
+}
+
+/// Each field reaches its member through a parser, `parse(key, value)` -> the section's config
+/// (the others at their defaults `d`), and an out-of-range value there is refused naming
+/// prefix + key.
+template <class C, class T, std::size_t N, class Parse>
+void expectYamlReads(const NumberField<C, T> (&fields)[N], const C& d, const std::string& prefix,
+                     Parse parse) {
+  for (const NumberField<C, T>& f : fields) {
+    SCOPED_TRACE(prefix + f.key);
+    const T v = insideValue(f, d);
+    EXPECT_EQ(parse(f.key, yamlNumber(v)).*f.member, v);
+    EXPECT_EQ(refusedField([&] { parse(f.key, yamlNumber(outsideValue(f, d))); }), prefix + f.key);
   }
+}
+
+/// The same through the sim config's parser, for the section at the dotted `section` path
+/// ("reward", "lidar.mount", "observation.guide"); `get` picks the section out of a SimConfig.
+template <class C, class T, std::size_t N, class Get>
+void expectSimYamlReads(const NumberField<C, T> (&fields)[N], const std::string& section, Get get) {
+  expectYamlReads(fields, get(SimConfig{}), section + ".",
+                  [&](const std::string& key, const std::string& value) {
+                    std::string yaml = "{" + key + ": " + value + "}";
+                    std::string rest = section;
+                    for (size_t dot; (dot = rest.rfind('.')) != std::string::npos;) {
+                      yaml = "{" + rest.substr(dot + 1) + ": " + yaml + "}";
+                      rest = rest.substr(0, dot);
+                    }
+                    return get(parseSimConfig(YAML::Load(rest + ": " + yaml), "<t>"));
+                  });
 }
 
 TEST(ConfigFields, GoalGuideTable) {
@@ -187,6 +263,97 @@ TEST(ConfigFields, SafetyTable) {
   c = SafetyConfig{};
   c.yaw_offsets_radps.clear();
   EXPECT_EQ(refusedField([&] { c.validate(); }), "safety.yaw_offsets_radps");
+}
+
+TEST(ConfigFields, PlannerTables) {
+  using A = ApfConfig;
+  expectTable(kApfFields,
+              {{"k_att", &A::k_att, 0.0, 1e3},
+               {"k_rep", &A::k_rep, 0.0, 1e3},
+               {"k_tan", &A::k_tan, 0.0, 1e3},
+               {"influence_m", &A::influence_m, 0.0, kNoUpperBound, Bound::kAbove},
+               {"safety_distance_m", &A::safety_distance_m, 0.0, 100.0},
+               {"min_clearance_m", &A::min_clearance_m, 1e-4, kNoUpperBound, Bound::kClosed,
+                nullptr, &A::influence_m},
+               {"k_w", &A::k_w, 0.0, kNoUpperBound, Bound::kAbove},
+               {"slow_distance_m", &A::slow_distance_m, 0.0, kNoUpperBound, Bound::kAbove},
+               {"tie_angle_rad", &A::tie_angle_rad, 0.0, 1.5707963267948966},
+               {"front_half_angle_rad", &A::front_half_angle_rad, 0.0, 3.14159265358979323846}},
+              "");
+  expectYamlReads(kApfFields, A{}, "", [](const std::string& key, const std::string& value) {
+    return parseApfConfig(YAML::Load("{" + key + ": " + value + "}"), "<t>");
+  });
+  using D = DwaConfig;
+  expectTable(kDwaIntFields,
+              {{"v_samples", &D::v_samples, 2, 101}, {"w_samples", &D::w_samples, 3, 201}}, "");
+  expectTable(kDwaFields,
+              {{"horizon_s", &D::horizon_s, 0.05, 20.0},
+               {"heading_weight", &D::heading_weight, 0.0, 1e3},
+               {"clearance_weight", &D::clearance_weight, 0.0, 1e3},
+               {"velocity_weight", &D::velocity_weight, 0.0, 1e3},
+               {"safety_distance_m", &D::safety_distance_m, 0.0, 100.0},
+               {"clearance_cap_m", &D::clearance_cap_m, 0.0, kNoUpperBound, Bound::kAbove},
+               {"arc_step_m", &D::arc_step_m, 1e-3, kNoUpperBound, Bound::kClosed, nullptr,
+                &D::clearance_cap_m}},
+              "");
+  auto dwa = [](const std::string& key, const std::string& value) {
+    return parseDwaConfig(YAML::Load("{" + key + ": " + value + "}"), "<t>");
+  };
+  expectYamlReads(kDwaIntFields, D{}, "", dwa);
+  expectYamlReads(kDwaFields, D{}, "", dwa);
+  // v_min_mps, beside the tables.
+  EXPECT_EQ(dwa("v_min_mps", "-0.5").v_min_mps, -0.5);
+  EXPECT_EQ(refusedField([&] { dwa("v_min_mps", ".inf"); }), "v_min_mps");
+}
+
+TEST(ConfigFields, SensorTables) {
+  using L = LidarConfig;
+  LidarConfig one_ring;  // elevation_max_deg may equal elevation_min_deg
+  one_ring.rings = 1;
+  auto lidar_ok = [](const L& c) { c.validate(); };
+  expectTable(kLidarIntFields, {{"rings", &L::rings, 1, 128}}, "lidar.");
+  expectTable(kLidarFields,
+              {{"elevation_min_deg", &L::elevation_min_deg, -89.0, 89.0},
+               {"elevation_max_deg", &L::elevation_max_deg, -89.0, 89.0, Bound::kClosed,
+                &L::elevation_min_deg},
+               {"azimuth_resolution_deg", &L::azimuth_resolution_deg, 0.05, 45.0},
+               {"range_min_m", &L::range_min_m, 0.0, 10.0},
+               {"range_max_m", &L::range_max_m, 0.0, kNoUpperBound, Bound::kAbove, &L::range_min_m},
+               {"noise_std_m", &L::noise_std_m, 0.0, 1.0},
+               {"dropout_prob", &L::dropout_prob, 0.0, 1.0}},
+              "lidar.", lidar_ok, one_ring);
+  expectSimYamlReads(kLidarIntFields, "lidar", [](const SimConfig& c) { return c.lidar; });
+  expectSimYamlReads(kLidarFields, "lidar", [](const SimConfig& c) { return c.lidar; });
+  L flat;  // beside the tables: more than one ring needs an elevation span
+  flat.elevation_max_deg = flat.elevation_min_deg;
+  EXPECT_EQ(refusedField([&] { flat.validate(); }), "lidar.elevation_max_deg");
+
+  using K = DepthCameraConfig;
+  expectTable(kDepthCameraIntFields,
+              {{"width", &K::width, 4, 4096}, {"height", &K::height, 4, 4096}}, "camera.");
+  expectTable(kDepthCameraFields,
+              {{"hfov_deg", &K::hfov_deg, 1.0, 170.0},
+               {"vfov_deg", &K::vfov_deg, 1.0, 170.0},
+               {"range_min_m", &K::range_min_m, 0.0, 10.0},
+               {"range_max_m", &K::range_max_m, 0.0, kNoUpperBound, Bound::kAbove, &K::range_min_m},
+               {"noise_std_at_1m_m", &K::noise_std_at_1m_m, 0.0, 1.0}},
+              "camera.");
+  expectSimYamlReads(kDepthCameraIntFields, "camera", [](const SimConfig& c) { return c.camera; });
+  expectSimYamlReads(kDepthCameraFields, "camera", [](const SimConfig& c) { return c.camera; });
+
+  using M = SensorMount;
+  const std::vector<ExpectedField<M>> mount{{"x_m", &M::x_m, -5.0, 5.0},
+                                            {"y_m", &M::y_m, -5.0, 5.0},
+                                            {"z_m", &M::z_m, -5.0, 5.0},
+                                            {"yaw_rad", &M::yaw_rad, -7.0, 7.0}};
+  for (const std::string prefix : {"lidar.mount.", "camera.mount."}) {
+    expectTable(
+        kSensorMountFields, mount, prefix, [&](const M& m) { m.validate(prefix.c_str()); }, M{});
+  }
+  expectSimYamlReads(kSensorMountFields, "lidar.mount",
+                     [](const SimConfig& c) { return c.lidar.mount; });
+  expectSimYamlReads(kSensorMountFields, "camera.mount",
+                     [](const SimConfig& c) { return c.camera.mount; });
 }
 
 TEST(ConfigFields, HelpersIterateTheTable) {

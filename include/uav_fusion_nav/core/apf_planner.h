@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/planner.h"
 #include "uav_fusion_nav/core/uav_world.h"
 
@@ -34,6 +35,22 @@ struct ApfConfig {
   double front_half_angle_rad = 0.8;  //!< radians, the sector "ahead" for the speed ramp
   double tie_angle_rad = 0.3;  //!< radians: tangents this close to square to the goal share a sense
   void validate() const;
+};
+
+/// The APF planner's fields, once (the apf section of config/planners.yaml; a ConfigError names the
+/// bare key): its validation and parser iterate this table.
+inline constexpr NumberField<ApfConfig> kApfFields[] = {
+    {"k_att", &ApfConfig::k_att, 0.0, 1e3, "1"},
+    {"k_rep", &ApfConfig::k_rep, 0.0, 1e3, "m^2"},
+    {"k_tan", &ApfConfig::k_tan, 0.0, 1e3, "1"},
+    {"influence_m", &ApfConfig::influence_m, 0.0, kNoUpperBound, "m", Bound::kAbove},
+    {"safety_distance_m", &ApfConfig::safety_distance_m, 0.0, 100.0, "m"},
+    {"min_clearance_m", &ApfConfig::min_clearance_m, 1e-4, kNoUpperBound, "m", Bound::kClosed,
+     nullptr, &ApfConfig::influence_m},
+    {"k_w", &ApfConfig::k_w, 0.0, kNoUpperBound, "1/s", Bound::kAbove},
+    {"slow_distance_m", &ApfConfig::slow_distance_m, 0.0, kNoUpperBound, "m", Bound::kAbove},
+    {"tie_angle_rad", &ApfConfig::tie_angle_rad, 0.0, 1.5707963267948966, "rad"},
+    {"front_half_angle_rad", &ApfConfig::front_half_angle_rad, 0.0, 3.14159265358979323846, "rad"},
 };
 
 ApfConfig parseApfConfig(const YAML::Node& node, const std::string& source);

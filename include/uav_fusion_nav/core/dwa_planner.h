@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/planner.h"
 #include "uav_fusion_nav/core/uav_world.h"
 
@@ -39,6 +40,24 @@ struct DwaConfig {
   double clearance_cap_m = 3.681;    //!< metres of free travel along an arc that score the maximum
   double arc_step_m = 0.1;           //!< metres between the arc samples checked for clearance
   void validate() const;
+};
+
+/// The DWA planner's fields, once (the dwa section of config/planners.yaml; a ConfigError names the
+/// bare key): its validation and parser iterate the two tables, the counts first; v_min_mps (any
+/// finite speed here, below uav.v_max_mps in the planner) is read and checked by hand after them.
+inline constexpr NumberField<DwaConfig, int> kDwaIntFields[] = {
+    {"v_samples", &DwaConfig::v_samples, 2, 101, "1"},
+    {"w_samples", &DwaConfig::w_samples, 3, 201, "1"},
+};
+inline constexpr NumberField<DwaConfig> kDwaFields[] = {
+    {"horizon_s", &DwaConfig::horizon_s, 0.05, 20.0, "s"},
+    {"heading_weight", &DwaConfig::heading_weight, 0.0, 1e3, "1"},
+    {"clearance_weight", &DwaConfig::clearance_weight, 0.0, 1e3, "1"},
+    {"velocity_weight", &DwaConfig::velocity_weight, 0.0, 1e3, "1"},
+    {"safety_distance_m", &DwaConfig::safety_distance_m, 0.0, 100.0, "m"},
+    {"clearance_cap_m", &DwaConfig::clearance_cap_m, 0.0, kNoUpperBound, "m", Bound::kAbove},
+    {"arc_step_m", &DwaConfig::arc_step_m, 1e-3, kNoUpperBound, "m", Bound::kClosed, nullptr,
+     &DwaConfig::clearance_cap_m},
 };
 
 DwaConfig parseDwaConfig(const YAML::Node& node, const std::string& source);

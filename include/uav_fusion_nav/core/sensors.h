@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/core/rng.h"
 
@@ -17,6 +18,14 @@ struct SensorMount {
   double z_m = 0.0;      //!< metres, above the body centre
   double yaw_rad = 0.0;  //!< radians, about z
   void validate(const char* prefix) const;
+};
+
+/// A mount's fields, once (lidar.mount.KEY and camera.mount.KEY in the sim config).
+inline constexpr NumberField<SensorMount> kSensorMountFields[] = {
+    {"x_m", &SensorMount::x_m, -5.0, 5.0, "m"},
+    {"y_m", &SensorMount::y_m, -5.0, 5.0, "m"},
+    {"z_m", &SensorMount::z_m, -5.0, 5.0, "m"},
+    {"yaw_rad", &SensorMount::yaw_rad, -7.0, 7.0, "rad"},
 };
 
 /// World pose of a level sensor: position and heading.
@@ -36,6 +45,24 @@ struct LidarConfig {
   SensorMount mount{0.0, 0.0, 0.1, 0.0};
   void validate() const;
   int columns() const;
+};
+
+/// The LiDAR's fields, once (lidar.KEY in the sim config): its validation and parser iterate the
+/// two tables (the ring count first), then the mount's; by hand after them: with more than one
+/// ring, elevation_max_deg must exceed elevation_min_deg.
+inline constexpr NumberField<LidarConfig, int> kLidarIntFields[] = {
+    {"rings", &LidarConfig::rings, 1, 128, "1"},
+};
+inline constexpr NumberField<LidarConfig> kLidarFields[] = {
+    {"elevation_min_deg", &LidarConfig::elevation_min_deg, -89.0, 89.0, "deg"},
+    {"elevation_max_deg", &LidarConfig::elevation_max_deg, -89.0, 89.0, "deg", Bound::kClosed,
+     &LidarConfig::elevation_min_deg},
+    {"azimuth_resolution_deg", &LidarConfig::azimuth_resolution_deg, 0.05, 45.0, "deg"},
+    {"range_min_m", &LidarConfig::range_min_m, 0.0, 10.0, "m"},
+    {"range_max_m", &LidarConfig::range_max_m, 0.0, kNoUpperBound, "m", Bound::kAbove,
+     &LidarConfig::range_min_m},
+    {"noise_std_m", &LidarConfig::noise_std_m, 0.0, 1.0, "m"},
+    {"dropout_prob", &LidarConfig::dropout_prob, 0.0, 1.0, "1"},
 };
 
 /// One LiDAR return in the sensor frame (x forward, y left, z up), as velodyne_points carries it.
@@ -76,6 +103,21 @@ struct DepthCameraConfig {
   double fy() const;
   double cx() const { return 0.5 * width; }
   double cy() const { return 0.5 * height; }
+};
+
+/// The depth camera's fields, once (camera.KEY in the sim config): its validation and parser
+/// iterate the two tables (the image size first), then the mount's.
+inline constexpr NumberField<DepthCameraConfig, int> kDepthCameraIntFields[] = {
+    {"width", &DepthCameraConfig::width, 4, 4096, "px"},
+    {"height", &DepthCameraConfig::height, 4, 4096, "px"},
+};
+inline constexpr NumberField<DepthCameraConfig> kDepthCameraFields[] = {
+    {"hfov_deg", &DepthCameraConfig::hfov_deg, 1.0, 170.0, "deg"},
+    {"vfov_deg", &DepthCameraConfig::vfov_deg, 1.0, 170.0, "deg"},
+    {"range_min_m", &DepthCameraConfig::range_min_m, 0.0, 10.0, "m"},
+    {"range_max_m", &DepthCameraConfig::range_max_m, 0.0, kNoUpperBound, "m", Bound::kAbove,
+     &DepthCameraConfig::range_min_m},
+    {"noise_std_at_1m_m", &DepthCameraConfig::noise_std_at_1m_m, 0.0, 1.0, "m"},
 };
 
 class DepthCamera {
