@@ -17,9 +17,10 @@ def test_convergence_rule():
     assert convergence_step(steps[:2], sr[:2]) is None  # too short
 
 
-def _fake_run(path, algo, seed, sr):
+def _fake_run(path, algo, seed, sr, train=None):
     path.mkdir()
-    (path / "config.json").write_text(json.dumps({"algo": algo, "sensors": "fusion", "seed": seed}))
+    cfg = {"algo": algo, "sensors": "fusion", "seed": seed, "train": train or {}}
+    (path / "config.json").write_text(json.dumps(cfg))
     with (path / "progress.csv").open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["step", "train_success_rate", "train_return"])
@@ -56,3 +57,15 @@ def test_validation_panel_reads_the_mean_family_success(tmp_path, capsys):
     assert load_validation(tmp_path / "missing")[0].size == 0
     assert main([str(tmp_path / "a"), "--out", str(tmp_path / "v.png")]) == 0
     assert "best mean validation success 0.80 at 8000" in capsys.readouterr().out
+
+
+def test_an_oracle_warm_up_is_not_the_learners_curve(tmp_path, capsys):
+    # 3 rows of demonstrations (success 1.0) up to learning_starts 6000, then the learner
+    sr = [1.0, 1.0, 1.0, 0.0, 0.5, 0.9, 0.9, 0.9]
+    _fake_run(tmp_path / "o", "sacp", 0, sr, {"warmup_policy": "oracle", "learning_starts": 6000})
+    _fake_run(tmp_path / "u", "sacp", 0, sr, {"warmup_policy": "uniform", "learning_starts": 6000})
+    _, steps, _, got = load_run(tmp_path / "o")
+    assert steps[0] == 8000 and got.tolist() == sr[3:]
+    # the demonstrations would have made it "converged" at the first log
+    assert convergence_step(steps, got) == 12000
+    assert load_run(tmp_path / "u")[1][0] == 2000  # random warm-up actions are the learner's start

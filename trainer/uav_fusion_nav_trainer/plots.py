@@ -7,7 +7,8 @@ Two panels against environment steps: the mean episodic return over the last 100
 a third where the runs evaluated held-out validation families (``train.validation``, eval.jsonl):
 their mean success at each evaluation, the number model selection goes by. One line per label
 (``config.json`` algo and sensors, or ``--label`` per run), mean +- SD over the runs (seeds) that
-share it. Steps to convergence, per run, by this rule: the first logged step
+share it (an oracle warm-up's demonstrations left out). Steps to convergence, per run, by this
+rule: the first logged step
 from which the sliding success rate stays at or above 90 % of its mean over the last 20 % of the
 run for three consecutive logs; printed with the mean over seeds.
 """
@@ -27,15 +28,20 @@ __all__ = ["convergence_step", "load_run", "load_validation", "main"]
 
 
 def load_run(run: Path) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
-    """(label, steps, sliding return, sliding success rate) of one run directory."""
+    """(label, steps, sliding return, sliding success rate) of one run directory. With an oracle
+    warm-up (``train.warmup_policy: oracle``) the rows up to ``learning_starts`` are left out:
+    their episodes are the oracle's demonstrations, not the learner's (they would read as a
+    converged start and a collapse at the first update)."""
     cfg = json.loads((run / "config.json").read_text())
+    tcfg = cfg.get("train") or {}
     label = f"{cfg['algo']} ({cfg['sensors']})"
-    if (cfg.get("train") or {}).get("sim_overrides"):
+    if tcfg.get("sim_overrides"):
         label += " *"
+    first = int(tcfg.get("learning_starts", 0)) if tcfg.get("warmup_policy") == "oracle" else 0
     steps, ret, sr = [], [], []
     with (run / "progress.csv").open() as f:
         for row in csv.DictReader(f):
-            if row["train_return"] in ("", "nan"):
+            if row["train_return"] in ("", "nan") or int(row["step"]) <= first:
                 continue
             steps.append(int(row["step"]))
             ret.append(float(row["train_return"]))
