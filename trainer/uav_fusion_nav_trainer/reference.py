@@ -43,42 +43,21 @@ __all__ = ["SETTINGS", "evaluate_policy", "main", "train_ours", "train_sb3"]
 
 ENV_ID = "Pendulum-v1"
 
-#: per algorithm: steps, envs, warm-up steps, updates per env step, and the hyper-parameters of
-#: both sides (rl-baselines3-zoo's Pendulum-v1 budgets, 2e4 off-policy and 1e5 PPO steps, with
-#: its learning rate 1e-3; SB3's defaults otherwise)
+_OFF_POLICY: dict[str, Any] = {"steps": 20_000, "num_envs": 1, "learning_starts": 100}
+_OFF_POLICY_HP: dict[str, Any] = {
+    "lr": 1e-3,
+    "batch_size": 256,
+    "gamma": 0.99,
+    "tau": 0.005,
+    "hidden": (256, 256),
+}
+#: per algorithm: steps, envs, warm-up steps (one update per env step after them), and the
+#: hyper-parameters of both sides (rl-baselines3-zoo's Pendulum-v1 budgets, 2e4 off-policy and
+#: 1e5 PPO steps, with its learning rate 1e-3; SB3's defaults otherwise)
 SETTINGS: dict[str, dict[str, Any]] = {
-    "sac": {
-        "steps": 20_000,
-        "num_envs": 1,
-        "learning_starts": 100,
-        "hp": {"lr": 1e-3, "batch_size": 256, "gamma": 0.99, "tau": 0.005, "hidden": (256, 256)},
-    },
-    "td3": {
-        "steps": 20_000,
-        "num_envs": 1,
-        "learning_starts": 100,
-        "hp": {
-            "lr": 1e-3,
-            "batch_size": 256,
-            "gamma": 0.99,
-            "tau": 0.005,
-            "hidden": (256, 256),
-            "explore_noise": 0.1,
-        },
-    },
-    "ddpg": {
-        "steps": 20_000,
-        "num_envs": 1,
-        "learning_starts": 100,
-        "hp": {
-            "lr": 1e-3,
-            "batch_size": 256,
-            "gamma": 0.99,
-            "tau": 0.005,
-            "hidden": (256, 256),
-            "explore_noise": 0.1,
-        },
-    },
+    "sac": {**_OFF_POLICY, "hp": _OFF_POLICY_HP},
+    "td3": {**_OFF_POLICY, "hp": {**_OFF_POLICY_HP, "explore_noise": 0.1}},
+    "ddpg": {**_OFF_POLICY, "hp": {**_OFF_POLICY_HP, "explore_noise": 0.1}},
     "ppo": {
         "steps": 100_000,
         "num_envs": 4,
