@@ -24,7 +24,12 @@ from uav_fusion_nav_trainer.harness import (
 )
 from uav_fusion_nav_trainer.paths import repo_root, resolve_scenario
 from uav_fusion_nav_trainer.records import EpisodeRecord, aggregate, episode_metrics, load_records
-from uav_fusion_nav_trainer.report import summarise, tables_markdown
+from uav_fusion_nav_trainer.report import (
+    summarise,
+    tables_markdown,
+    training_seed_markdown,
+    training_seed_rows,
+)
 
 
 def _rec(outcome, steps, path=10.0, ret=1.0, seed=0, safety=None, method="M"):
@@ -80,6 +85,31 @@ def test_summary_rows_group_by_path_method_scenario_and_seed():
     assert m["ASDT_ms_mean"] == 2.0
     md = tables_markdown(rows)
     assert "| M | 75.0 ± 25.0 |" in md and "| N | 0.0 ± 0.0 |" in md
+
+
+def test_training_seed_rows_are_mean_and_sample_sd_over_the_models_of_a_group(tmp_path, capsys):
+    from uav_fusion_nav_trainer.report import main
+
+    # three training seeds: 2/2, 1/2 (over two evaluation seeds, pooled) and 0/2 successes
+    recs = [_rec("success", 5, method="A0"), _rec("success", 5, method="A0", seed=1)]
+    recs += [_rec("success", 5, method="A1"), _rec("collision", 5, method="A1", seed=1)]
+    recs += [_rec("timeout", 5, method="A2"), _rec("timeout", 5, method="A2", seed=1)]
+    recs.append(_rec("success", 5, method="B0"))  # a one-seed group: SD n/a
+    rows = training_seed_rows(recs, {"A": ["A0", "A1", "A2"], "B": ["B0"], "C": ["A0", "X"]})
+    a = next(r for r in rows if r["label"] == "A")
+    assert a["per_seed_SR"] == [1.0, 0.5, 0.0] and a["SR_mean"] == pytest.approx(0.5)
+    assert a["SR_sd"] == pytest.approx(0.5)  # sample SD of (1, 0.5, 0): n - 1 = 2
+    assert a["CR_mean"] == pytest.approx(1 / 6) and a["TR_mean"] == pytest.approx(1 / 3)
+    assert [r["label"] for r in rows] == ["A", "B"]  # C names a model without episodes
+    md = training_seed_markdown(rows)
+    assert "| A | s | 100.0 | 50.0 | 0.0 | 50.0 +- 50.0 |" in md and "| 100.0 +- n/a |" in md
+    log = tmp_path / "episodes.jsonl"
+    log.write_text("".join(r.to_json() + "\n" for r in recs))
+    assert main([str(log), "--group", "A=A0,A1,A2"]) == 0
+    assert "50.0 +- 50.0" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main([str(log), "--group", "A=A0,NOPE"])  # a method the logs do not hold
+    assert "NOPE" in capsys.readouterr().err
 
 
 def test_parse_method():

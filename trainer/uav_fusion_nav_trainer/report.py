@@ -21,7 +21,7 @@ import numpy as np
 
 from .records import EpisodeRecord, aggregate, episode_metrics, load_records
 
-__all__ = ["load_records", "summarise", "write_report"]
+__all__ = ["load_records", "main", "summarise", "training_seed_rows", "write_report"]
 
 METRICS = (
     "SR",
@@ -258,3 +258,100 @@ def _figures(out: Path, rows: list[dict[str, Any]], records: list[EpisodeRecord]
         fig.tight_layout()
         fig.savefig(out / f"trajectories_{scenario}.png", dpi=120)
         plt.close(fig)
+
+
+def training_seed_rows(
+    records: list[EpisodeRecord], groups: dict[str, list[str]]
+) -> list[dict[str, Any]]:
+    """Rows (path, label, scenario, per_seed SR, mean and SD over training seeds of SR, CR, OR,
+    TR) for ``groups``: label -> the harness's method names of one model per training seed. Each
+    model's rate pools its episodes of the scenario (every evaluation seed); the SD is the sample
+    SD over the training seeds (n - 1; NaN for one seed), the spread a reader of "mean +- SD over
+    3 training seeds" expects. Scenarios in first-seen order; a model without episodes of a
+    scenario leaves that (label, scenario) out."""
+    by: dict[tuple[str, str, str], list[EpisodeRecord]] = defaultdict(list)
+    order: list[tuple[str, str]] = []
+    for r in records:
+        by[(r.path, r.method, r.scenario)].append(r)
+        if (r.path, r.scenario) not in order:
+            order.append((r.path, r.scenario))
+    rows = []
+    for label, methods in groups.items():
+        for path, scenario in order:
+            per = [by.get((path, m, scenario)) for m in methods]
+            if not all(per):
+                continue
+            metrics = [episode_metrics(v) for v in per]
+            row: dict[str, Any] = {"path": path, "label": label, "scenario": scenario}
+            row["per_seed_SR"] = [m["SR"] for m in metrics]
+            row["episodes"] = [m["n"] for m in metrics]
+            for k in ("SR", "CR", "OR", "TR"):
+                v = np.array([m[k] for m in metrics], float)
+                row[f"{k}_mean"] = float(v.mean())
+                row[f"{k}_sd"] = float(v.std(ddof=1)) if v.size > 1 else float("nan")
+            rows.append(row)
+    return rows
+
+
+def training_seed_markdown(rows: list[dict[str, Any]]) -> str:
+    """One table per path: label x scenario, success per training seed and mean +- SD (%)."""
+    out = []
+    for path in dict.fromkeys(r["path"] for r in rows):
+        rs = [r for r in rows if r["path"] == path]
+        n = max(len(r["per_seed_SR"]) for r in rs)
+        out += [
+            f"## {path}: success over training seeds (%, SD over seeds, n - 1)",
+            "",
+            "| method | scenario | "
+            + " | ".join(f"seed {i}" for i in range(n))
+            + " | SR mean +- SD | CR % | OR % | TR % | episodes per seed |",
+            "|---|---|" + "---|" * n + "---|---|---|---|---|",
+        ]
+        for r in rs:
+            seeds = [f"{100 * s:.1f}" for s in r["per_seed_SR"]] + [""] * (
+                n - len(r["per_seed_SR"])
+            )
+            sd = r["SR_sd"]
+            out.append(
+                f"| {r['label']} | {r['scenario']} | "
+                + " | ".join(seeds)
+                + f" | {100 * r['SR_mean']:.1f} +- "
+                + (f"{100 * sd:.1f}" if np.isfinite(sd) else "n/a")
+                + f" | {100 * r['CR_mean']:.1f} | {100 * r['OR_mean']:.1f} | "
+                f"{100 * r['TR_mean']:.1f} | {'/'.join(str(e) for e in r['episodes'])} |"
+            )
+        out.append("")
+    return "\n".join(out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``uav-fusion-report``: mean +- SD over training seeds from the harness's episode logs.
+
+    ``uav-fusion-report runs/eval_a/episodes.jsonl runs/eval_b/episodes.jsonl --group
+    SAC-P=SACP_S0,SACP_S1,SACP_S2 --group SAC=SAC_S0,SAC_S1,SAC_S2 --out table.md``: each
+    ``--group`` names one model per training seed, as its method label in the logs."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog="uav-fusion-report", description=main.__doc__.split("\n")[0])
+    p.add_argument("episodes", nargs="+", type=Path, help="episodes.jsonl files of uav-fusion-eval")
+    p.add_argument("--group", action="append", required=True, help="LABEL=METHOD,METHOD,...")
+    p.add_argument("--out", type=Path, default=None, help="Markdown file (default: print)")
+    args = p.parse_args(argv)
+    groups: dict[str, list[str]] = {}
+    for g in args.group:
+        label, sep, methods = g.partition("=")
+        if not sep or not label or not methods:
+            p.error(f"--group {g!r}: expected LABEL=METHOD,METHOD,...")
+        groups[label] = methods.split(",")
+    records = [r for path in args.episodes for r in load_records(path)]
+    known = {r.method for r in records}
+    missing = sorted({m for ms in groups.values() for m in ms} - known)
+    if missing:
+        p.error(f"methods not in the logs: {missing}; the logs hold {sorted(known)}")
+    text = training_seed_markdown(training_seed_rows(records, groups))
+    if args.out:
+        args.out.write_text(text)
+        print(f"[report] {args.out}")
+    else:
+        print(text)
+    return 0
