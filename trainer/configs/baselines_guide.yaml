@@ -5,8 +5,8 @@
 #   uav-fusion-train --algo sac|td3|ddpg|ppo --config trainer/configs/baselines_guide.yaml ...
 # sac: SAC-P's section with uniform replay (the trainer forces prioritized off); ddpg: the td3
 # section with one critic, no target smoothing, no delay (forced too). PPO is on-policy: no oracle
-# warm-up (the trainer uses it for the off-policy methods only); give it --steps 800000 (its
-# updates cost far less per transition).
+# warm-up (the trainer uses it for the off-policy methods only); it gets the same 300k
+# transitions by default (scripts/train_baselines.sh), more with --steps, stated where reported.
 algo: sac
 sac: {gamma: 0.99, tau: 0.005, actor_lr: 3.0e-4, critic_lr: 3.0e-4, alpha_lr: 3.0e-4, init_alpha: 0.1,
       batch_size: 128, buffer_size: 500000, prioritized: false, per_lambda: 0.6, per_beta0: 0.4,
@@ -26,7 +26,7 @@ train:
   validation: [validation/forest, validation/baffles, validation/warehouse]
   validation_episodes: 48
   num_envs: 8
-  total_steps: 400000
+  total_steps: 300000     # as the shipped model and its seeds were trained
   learning_starts: 30000
   updates_per_step: 0.25
   eval_every: 25000

@@ -21,7 +21,7 @@ train:
   validation: [validation/forest, validation/baffles, validation/warehouse]
   validation_episodes: 48
   num_envs: 8
-  total_steps: 400000
+  total_steps: 300000     # as the shipped model and its seeds were trained
   learning_starts: 30000   # transitions of oracle demonstrations before the first update
   updates_per_step: 0.25
   eval_every: 25000

@@ -86,25 +86,23 @@ def _deterministic(summary):
 
 def test_grid_files_are_the_serial_scripts_commands():
     root = repo_root()
-    enc = "runs/sacp_gated_s0/encoder.pt"
+    enc = "runs/sacp_guide105_s0/encoder.pt"
+    cfg = "trainer/configs/baselines_guide.yaml"
     cells = load_grid(root / "sweeps/baselines.yaml")
-    assert [c.name for c in cells] == [
-        "train/ppo_s0",
-        "train/td3_s0",
-        "train/ddpg_s0",
-        "train/sac_s0",
-    ]
-    for c, algo in zip(cells, ["ppo", "td3", "ddpg", "sac"], strict=True):
+    algos = ["sac", "td3", "ddpg", "ppo"]
+    assert [c.name for c in cells] == [f"train/{a}_guide_s0" for a in algos]
+    for c, algo in zip(cells, algos, strict=True):
         # scripts/train_baselines.sh: the same options in the same order, from the repo root
-        assert c.argv == ["--algo", algo, "--seed", "0", "--out", f"runs/{algo}_s0", "--quiet",
-                          "--encoder", enc]  # fmt: skip
-        assert c.workdir == str(root) and c.log == str(root / f"runs/{algo}_s0.log")
+        assert c.argv == ["--algo", algo, "--config", cfg, "--seed", "0",
+                          "--out", f"runs/{algo}_guide_s0", "--quiet", "--encoder", enc]  # fmt: skip
+        assert c.workdir == str(root) and c.log == str(root / f"runs/{algo}_guide_s0.log")
         assert c.nice == 10 and c.num_cpus == 1
         has_enc = (root / enc).exists()
         assert ("--encoder" in c.argv_now("todo")) == has_enc  # only when it is there
         assert c.argv_now("resume")[-1] == "--resume"
     cells = load_grid(root / "sweeps/baselines.yaml", {"seeds": [1, 2], "algos": "sac"})
-    assert [c.name for c in cells] == ["train/sac_s1", "train/sac_s2"]
+    assert [c.name for c in cells] == ["train/sac_guide_s1", "train/sac_guide_s2"]
+    assert cells[1].argv[-1] == "runs/sacp_guide105_s2/encoder.pt"  # the seed's own encoder
 
     cells = load_grid(root / "sweeps/protocol.yaml", {"method": "apf", "out": "results/p"})
     scen = ["mission_1", "mission_2", "mission_3", "generalization_1", "generalization_2"]
