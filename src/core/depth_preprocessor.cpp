@@ -11,16 +11,11 @@
 namespace uav_fusion_nav {
 
 void DepthPreprocessorConfig::validate() const {
-  requireInRange("depth.out_width", out_width, 8, 1024);
-  requireInRange("depth.out_height", out_height, 8, 1024);
-  requireInRange("depth.frames", frames, 1, 16);
-  requireInRange("depth.max_range_m", max_range_m, 0.5, 100.0);
+  validateFields(kDepthIntFields, *this, "depth.");
+  validateFields(kDepthFields, *this, "depth.");
 }
 
-void DepthSpacingConfig::validate() const {
-  requireInRange("frame_spacing_s", frame_spacing_s, 0.0, 10.0);
-  requireInRange("max_rate_hz", max_rate_hz, 1.0, 1000.0);
-}
+void DepthSpacingConfig::validate() const { validateFields(kDepthSpacingFields, *this, ""); }
 
 DepthPreprocessor::DepthPreprocessor(const DepthPreprocessorConfig& config,
                                      const DepthSpacingConfig& spacing)

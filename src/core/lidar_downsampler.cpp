@@ -13,14 +13,9 @@ namespace {
 constexpr double kTwoPi = 6.28318530717958647692;
 }  // namespace
 
-void LidarDownsamplerConfig::validate() const {
-  requireInRange("num_bins", num_bins, 4, 4096);
-  requireInRange("angle_min_rad", angle_min_rad, -kTwoPi, kTwoPi);
-  requireInRange("min_range_m", min_range_m, 0.0, 1000.0);
-  requireGreater("max_range_m", max_range_m, min_range_m);
-  requireInRange("z_min_m", z_min_m, -100.0, 100.0);
-  requireGreater("z_max_m", z_max_m, z_min_m);
-  requireInRange("voxel_leaf_m", voxel_leaf_m, 0.0, 10.0);
+void LidarDownsamplerConfig::validate(const std::string& prefix) const {
+  validateFields(kLidarBinsIntFields, *this, prefix);
+  validateFields(kLidarBinsFields, *this, prefix);
 }
 
 LidarDownsampler::LidarDownsampler(const LidarDownsamplerConfig& config)

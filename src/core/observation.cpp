@@ -18,9 +18,7 @@ bool GoalGuideConfig::operator==(const GoalGuideConfig& o) const {
 }
 
 void StateNormalization::validate() const {
-  requireInRange("observation.distance_max_m", distance_max_m, 1.0, 10000.0);
-  requireInRange("observation.v_max_mps", v_max_mps, 0.01, 50.0);
-  requireInRange("observation.w_max_radps", w_max_radps, 0.01, 20.0);
+  validateFields(kStateNormalizationFields, *this, "observation.");
   if (track_lags.size() > static_cast<size_t>(kMaxTrackLags)) {
     throw ConfigError(
         "observation.track_lags",
@@ -34,7 +32,6 @@ void StateNormalization::validate() const {
                                                       std::to_string(kMaxTrackLag) + "]");
     }
   }
-  requireInRange("observation.track_step_m", track_step_m, 1e-3, 100.0);
   guide.validate();
 }
 

@@ -25,10 +25,8 @@ const char* outcomeName(Outcome o) {
 }
 
 void EpisodeConfig::validate() const {
-  requireInRange("episode.max_decisions", max_decisions, 1, 100000);
-  requireInRange("episode.goal_radius_m", goal_radius_m, 0.01, 10.0);
-  requireInRange("episode.d_coll_m", d_coll_m, 0.0, 10.0);
-  requireGreater("episode.d_pre_m", d_pre_m, d_coll_m);
+  validateFields(kEpisodeIntFields, *this, "episode.");
+  validateFields(kEpisodeFields, *this, "episode.");
 }
 
 void RewardConfig::validate() const { validateFields(kRewardFields, *this, "reward."); }

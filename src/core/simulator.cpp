@@ -41,7 +41,7 @@ void SimConfig::validate() const {
   uav.validate();
   lidar.validate();
   camera.validate();
-  lidar_bins.validate();
+  lidar_bins.validate("lidar_bins.");
   depth.validate();
   episode.validate();
   reward.validate();
@@ -60,15 +60,8 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
   YamlReader r(root, source);
   {
     YamlReader u = r.child("uav");
-    u.get("mass_kg", c.uav.mass_kg);
-    u.get("radius_m", c.uav.radius_m);
-    u.get("altitude_m", c.uav.altitude_m);
-    u.get("v_max_mps", c.uav.v_max_mps);
-    u.get("w_max_radps", c.uav.w_max_radps);
-    u.get("accel_max_mps2", c.uav.accel_max_mps2);
-    u.get("yaw_accel_max_radps2", c.uav.yaw_accel_max_radps2);
-    u.get("dt_s", c.uav.dt_s);
-    u.get("steps_per_decision", c.uav.steps_per_decision);
+    readFields(kUavFields, u, c.uav);
+    readFields(kUavIntFields, u, c.uav);
     u.finish();
   }
   {
@@ -87,29 +80,20 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
   }
   {
     YamlReader b = r.child("lidar_bins");
-    b.get("num_bins", c.lidar_bins.num_bins);
-    b.get("angle_min_rad", c.lidar_bins.angle_min_rad);
-    b.get("min_range_m", c.lidar_bins.min_range_m);
-    b.get("max_range_m", c.lidar_bins.max_range_m);
-    b.get("z_min_m", c.lidar_bins.z_min_m);
-    b.get("z_max_m", c.lidar_bins.z_max_m);
-    b.get("voxel_leaf_m", c.lidar_bins.voxel_leaf_m);
+    readFields(kLidarBinsIntFields, b, c.lidar_bins);
+    readFields(kLidarBinsFields, b, c.lidar_bins);
     b.finish();
   }
   {
     YamlReader d = r.child("depth");
-    d.get("out_width", c.depth.out_width);
-    d.get("out_height", c.depth.out_height);
-    d.get("frames", c.depth.frames);
-    d.get("max_range_m", c.depth.max_range_m);
+    readFields(kDepthIntFields, d, c.depth);
+    readFields(kDepthFields, d, c.depth);
     d.finish();
   }
   {
     YamlReader e = r.child("episode");
-    e.get("max_decisions", c.episode.max_decisions);
-    e.get("goal_radius_m", c.episode.goal_radius_m);
-    e.get("d_coll_m", c.episode.d_coll_m);
-    e.get("d_pre_m", c.episode.d_pre_m);
+    readFields(kEpisodeIntFields, e, c.episode);
+    readFields(kEpisodeFields, e, c.episode);
     e.finish();
   }
   {

@@ -57,15 +57,8 @@ void rayCallback(void* data, dGeomID a, dGeomID b) {
 }  // namespace
 
 void UavConfig::validate() const {
-  requireInRange("uav.mass_kg", mass_kg, 0.01, 1000.0);
-  requireInRange("uav.radius_m", radius_m, 0.01, 5.0);
-  requireInRange("uav.altitude_m", altitude_m, radius_m, 100.0);
-  requireInRange("uav.v_max_mps", v_max_mps, 0.01, 50.0);
-  requireInRange("uav.w_max_radps", w_max_radps, 0.01, 20.0);
-  requireInRange("uav.accel_max_mps2", accel_max_mps2, 0.01, 100.0);
-  requireInRange("uav.yaw_accel_max_radps2", yaw_accel_max_radps2, 0.01, 100.0);
-  requireInRange("uav.dt_s", dt_s, 0.001, 1.0);
-  requireInRange("uav.steps_per_decision", steps_per_decision, 1, 1000);
+  validateFields(kUavFields, *this, "uav.");
+  validateFields(kUavIntFields, *this, "uav.");
 }
 
 UavState predictStep(const UavConfig& c, const UavState& s, double v_cmd, double w_cmd) {

@@ -46,9 +46,8 @@ class DepthEncoderNodelet : public nodelet::Nodelet {
     }
     DepthSpacingConfig spacing;
     spacing.frame_spacing_s = policy_->manifest().decision_period_s;
-    ros_params::get(pnh, "frame_spacing_s", spacing.frame_spacing_s);
-    ros_params::get(pnh, "max_rate_hz", spacing.max_rate_hz);
     try {
+      ros_params::getFields(pnh, kDepthSpacingFields, spacing);
       ros_params::validate(pnh, "", spacing);
     } catch (const std::invalid_argument& e) {
       NODELET_FATAL("depth_encoder refuses to start: %s", e.what());

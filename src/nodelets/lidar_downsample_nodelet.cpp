@@ -44,13 +44,8 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
     }
     try {
       ros_params::get(pnh, "target_frame", target_frame_);
-      ros_params::get(pnh, "num_bins", config.num_bins);
-      ros_params::get(pnh, "angle_min_rad", config.angle_min_rad);
-      ros_params::get(pnh, "min_range_m", config.min_range_m);
-      ros_params::get(pnh, "max_range_m", config.max_range_m);
-      ros_params::get(pnh, "z_min_m", config.z_min_m);
-      ros_params::get(pnh, "z_max_m", config.z_max_m);
-      ros_params::get(pnh, "voxel_leaf_m", config.voxel_leaf_m);
+      ros_params::getFields(pnh, kLidarBinsIntFields, config);
+      ros_params::getFields(pnh, kLidarBinsFields, config);
       ros_params::validate(pnh, "", config);
     } catch (const std::exception& e) {
       NODELET_FATAL("lidar_downsample refuses to start: %s", e.what());

@@ -16,12 +16,15 @@
 #include "uav_fusion_nav/core/apf_planner.h"
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/config_fields.h"
+#include "uav_fusion_nav/core/depth_preprocessor.h"
 #include "uav_fusion_nav/core/dwa_planner.h"
+#include "uav_fusion_nav/core/lidar_downsampler.h"
 #include "uav_fusion_nav/core/observation.h"
 #include "uav_fusion_nav/core/reward.h"
 #include "uav_fusion_nav/core/safety_checker.h"
 #include "uav_fusion_nav/core/sensors.h"
 #include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/core/uav_world.h"
 
 namespace uav_fusion_nav {
 namespace {
@@ -201,6 +204,20 @@ void expectSimYamlReads(const NumberField<C, T> (&fields)[N], const std::string&
                   });
 }
 
+/// The same for a top-level `section` whose other keys start from `base` (a YAML map), where the
+/// defaults would let one field's inside value refuse another (uav.radius_m above altitude_m).
+template <class C, class T, std::size_t N, class Get>
+void expectSimSectionReads(const NumberField<C, T> (&fields)[N], const std::string& section,
+                           const std::string& base, Get get) {
+  const C d = get(parseSimConfig(YAML::Load(section + ": " + base), "<t>"));
+  expectYamlReads(fields, d, section + ".", [&](const std::string& key, const std::string& value) {
+    YAML::Node root;
+    root[section] = YAML::Load(base);
+    root[section][key] = YAML::Load(value);
+    return get(parseSimConfig(root, "<t>"));
+  });
+}
+
 TEST(ConfigFields, GoalGuideTable) {
   using G = GoalGuideConfig;
   expectTable(kGoalGuideFields,
@@ -354,6 +371,91 @@ TEST(ConfigFields, SensorTables) {
                      [](const SimConfig& c) { return c.lidar.mount; });
   expectSimYamlReads(kSensorMountFields, "camera.mount",
                      [](const SimConfig& c) { return c.camera.mount; });
+}
+
+TEST(ConfigFields, UavAndEpisodeTables) {
+  using U = UavConfig;
+  expectTable(kUavFields,
+              {{"mass_kg", &U::mass_kg, 0.01, 1000.0},
+               {"radius_m", &U::radius_m, 0.01, 5.0},
+               {"altitude_m", &U::altitude_m, 0.0, 100.0, Bound::kClosed, &U::radius_m},
+               {"v_max_mps", &U::v_max_mps, 0.01, 50.0},
+               {"w_max_radps", &U::w_max_radps, 0.01, 20.0},
+               {"accel_max_mps2", &U::accel_max_mps2, 0.01, 100.0},
+               {"yaw_accel_max_radps2", &U::yaw_accel_max_radps2, 0.01, 100.0},
+               {"dt_s", &U::dt_s, 0.001, 1.0}},
+              "uav.");
+  expectTable(kUavIntFields, {{"steps_per_decision", &U::steps_per_decision, 1, 1000}}, "uav.");
+  auto uav = [](const SimConfig& c) { return c.uav; };
+  expectSimSectionReads(kUavFields, "uav", "{altitude_m: 60.0}", uav);
+  expectSimSectionReads(kUavIntFields, "uav", "{}", uav);
+
+  using E = EpisodeConfig;
+  expectTable(kEpisodeIntFields, {{"max_decisions", &E::max_decisions, 1, 100000}}, "episode.");
+  expectTable(kEpisodeFields,
+              {{"goal_radius_m", &E::goal_radius_m, 0.01, 10.0},
+               {"d_coll_m", &E::d_coll_m, 0.0, 10.0},
+               {"d_pre_m", &E::d_pre_m, 0.0, kNoUpperBound, Bound::kAbove, &E::d_coll_m}},
+              "episode.");
+  auto episode = [](const SimConfig& c) { return c.episode; };
+  expectSimSectionReads(kEpisodeIntFields, "episode", "{}", episode);
+  expectSimSectionReads(kEpisodeFields, "episode", "{d_pre_m: 20.0}", episode);
+}
+
+TEST(ConfigFields, ObservationTables) {
+  using L = LidarDownsamplerConfig;
+  const std::vector<ExpectedField<L, int>> bins_int{{"num_bins", &L::num_bins, 4, 4096}};
+  const std::vector<ExpectedField<L>> bins{
+      {"angle_min_rad", &L::angle_min_rad, -6.28318530717958647692, 6.28318530717958647692},
+      {"min_range_m", &L::min_range_m, 0.0, 1000.0},
+      {"max_range_m", &L::max_range_m, 0.0, kNoUpperBound, Bound::kAbove, &L::min_range_m},
+      {"z_min_m", &L::z_min_m, -100.0, 100.0},
+      {"z_max_m", &L::z_max_m, 0.0, kNoUpperBound, Bound::kAbove, &L::z_min_m},
+      {"voxel_leaf_m", &L::voxel_leaf_m, 0.0, 10.0}};
+  // The nodelet's private parameters have no prefix; the sim config's section names itself.
+  expectTable(kLidarBinsIntFields, bins_int, "");
+  expectTable(kLidarBinsFields, bins, "");
+  auto in_sim = [](const L& c) { c.validate("lidar_bins."); };
+  expectTable(kLidarBinsIntFields, bins_int, "lidar_bins.", in_sim, L{});
+  expectTable(kLidarBinsFields, bins, "lidar_bins.", in_sim, L{});
+  auto lidar_bins = [](const SimConfig& c) { return c.lidar_bins; };
+  expectSimSectionReads(kLidarBinsIntFields, "lidar_bins", "{}", lidar_bins);
+  expectSimSectionReads(kLidarBinsFields, "lidar_bins", "{max_range_m: 2000.0}", lidar_bins);
+
+  using D = DepthPreprocessorConfig;
+  expectTable(kDepthIntFields,
+              {{"out_width", &D::out_width, 8, 1024},
+               {"out_height", &D::out_height, 8, 1024},
+               {"frames", &D::frames, 1, 16}},
+              "depth.");
+  expectTable(kDepthFields, {{"max_range_m", &D::max_range_m, 0.5, 100.0}}, "depth.");
+  auto depth = [](const SimConfig& c) { return c.depth; };
+  expectSimSectionReads(kDepthIntFields, "depth", "{}", depth);
+  expectSimSectionReads(kDepthFields, "depth", "{}", depth);
+  using P = DepthSpacingConfig;
+  expectTable(kDepthSpacingFields,
+              {{"frame_spacing_s", &P::frame_spacing_s, 0.0, 10.0},
+               {"max_rate_hz", &P::max_rate_hz, 1.0, 1000.0}},
+              "");
+
+  using N = StateNormalization;
+  expectTable(kStateNormalizationFields,
+              {{"distance_max_m", &N::distance_max_m, 1.0, 10000.0},
+               {"v_max_mps", &N::v_max_mps, 0.01, 50.0},
+               {"w_max_radps", &N::w_max_radps, 0.01, 20.0},
+               {"track_step_m", &N::track_step_m, 1e-3, 100.0}},
+              "observation.");
+  // In the sim config distance_max_m is its own key; the others follow from uav.*.
+  const SimConfig c = parseSimConfig(
+      YAML::Load("{observation: {distance_max_m: 40.0}, uav: {v_max_mps: 2.0}}"), "<t>");
+  EXPECT_EQ(c.stateNormalization().distance_max_m, 40.0);
+  EXPECT_EQ(c.stateNormalization().v_max_mps, 2.0);
+  EXPECT_EQ(refusedField(
+                [] { parseSimConfig(YAML::Load("{observation: {distance_max_m: 0.5}}"), "<t>"); }),
+            "observation.distance_max_m");
+  N lags;  // beside the table
+  lags.track_lags = {2, 1};
+  EXPECT_EQ(refusedField([&] { lags.validate(); }), "observation.track_lags");
 }
 
 TEST(ConfigFields, HelpersIterateTheTable) {

@@ -13,8 +13,10 @@ import rostest
 CASES = [
     ("lidar_downsample", "_max_range_m:=-2.0", "max_range_m"),
     ("lidar_downsample", "_num_bins:=0", "num_bins"),
+    ("lidar_downsample", "_z_max_m:=-1.0", "z_max_m", "greater than -0.5"),
     ("depth_encoder", "_model_dir:=/nonexistent/model", "model_dir"),
     ("depth_encoder", "_frame_spacing_s:=-0.4", "frame_spacing_s"),
+    ("depth_encoder", "_max_rate_hz:=0.5", "max_rate_hz", "[1, 1000]"),
     ("policy", "_decision_mode:=sometimes", "decision_mode"),
     ("policy", "_geofence:=[1.0,-1.0,0.0,5.0]", "geofence", "x_min < x_max"),
     ("policy", "_geofence:=[0.0,1.0,2.0]", "geofence"),

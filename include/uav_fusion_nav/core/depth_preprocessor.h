@@ -7,6 +7,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "uav_fusion_nav/core/config_fields.h"
+
 namespace uav_fusion_nav {
 
 struct DepthPreprocessorConfig {
@@ -27,6 +29,20 @@ struct DepthSpacingConfig {
   double frame_spacing_s = 0.0;  //!< seconds between the stack's frames; 0: each push is one frame
   double max_rate_hz = 100.0;    //!< Hz: the fastest stream whose history is kept whole
   void validate() const;
+};
+/// The stack's numeric fields, once (depth.KEY in the sim config; the manifest's depth shape).
+inline constexpr NumberField<DepthPreprocessorConfig, int> kDepthIntFields[] = {
+    {"out_width", &DepthPreprocessorConfig::out_width, 8, 1024, "px"},
+    {"out_height", &DepthPreprocessorConfig::out_height, 8, 1024, "px"},
+    {"frames", &DepthPreprocessorConfig::frames, 1, 16, "1"},
+};
+inline constexpr NumberField<DepthPreprocessorConfig> kDepthFields[] = {
+    {"max_range_m", &DepthPreprocessorConfig::max_range_m, 0.5, 100.0, "m"},
+};
+/// The frame spacing's fields, once (the depth_encoder nodelet's private parameters).
+inline constexpr NumberField<DepthSpacingConfig> kDepthSpacingFields[] = {
+    {"frame_spacing_s", &DepthSpacingConfig::frame_spacing_s, 0.0, 10.0, "s"},
+    {"max_rate_hz", &DepthSpacingConfig::max_rate_hz, 1.0, 1000.0, "Hz"},
 };
 
 class DepthPreprocessor {

@@ -7,7 +7,10 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <string>
 #include <vector>
+
+#include "uav_fusion_nav/core/config_fields.h"
 
 namespace uav_fusion_nav {
 
@@ -20,8 +23,25 @@ struct LidarDownsamplerConfig {
   double z_max_m = 0.5;        //!< metres, upper edge of the height band kept (cloud frame)
   double voxel_leaf_m = 0.05;  //!< metres, PCL VoxelGrid leaf size; 0 disables the voxel filter
 
-  /// Throws ConfigError naming the first invalid field.
-  void validate() const;
+  /// Throws ConfigError naming the first invalid field, as `prefix` + key (the nodelet's private
+  /// parameters have none; the sim config's section is "lidar_bins.").
+  void validate(const std::string& prefix = "") const;
+};
+/// The binning's numeric fields, once (the lidar_downsample nodelet's private parameters,
+/// lidar_bins.KEY in the sim config); max_range_m lies above min_range_m, z_max_m above z_min_m.
+inline constexpr NumberField<LidarDownsamplerConfig, int> kLidarBinsIntFields[] = {
+    {"num_bins", &LidarDownsamplerConfig::num_bins, 4, 4096, "1"},
+};
+inline constexpr NumberField<LidarDownsamplerConfig> kLidarBinsFields[] = {
+    {"angle_min_rad", &LidarDownsamplerConfig::angle_min_rad, -6.28318530717958647692,
+     6.28318530717958647692, "rad"},
+    {"min_range_m", &LidarDownsamplerConfig::min_range_m, 0.0, 1000.0, "m"},
+    {"max_range_m", &LidarDownsamplerConfig::max_range_m, 0.0, kNoUpperBound, "m", Bound::kAbove,
+     &LidarDownsamplerConfig::min_range_m},
+    {"z_min_m", &LidarDownsamplerConfig::z_min_m, -100.0, 100.0, "m"},
+    {"z_max_m", &LidarDownsamplerConfig::z_max_m, 0.0, kNoUpperBound, "m", Bound::kAbove,
+     &LidarDownsamplerConfig::z_min_m},
+    {"voxel_leaf_m", &LidarDownsamplerConfig::voxel_leaf_m, 0.0, 10.0, "m"},
 };
 
 /// Counts of what the last compute() call kept and dropped, for logs and diagnostics.

@@ -73,6 +73,15 @@ struct StateNormalization {
   /// Throws ConfigError naming the field (observation.* for the track) when out of range.
   void validate() const;
 };
+/// The state normalisation's scalar fields, once (errors name observation.KEY; in the sim config
+/// only distance_max_m is its own key, the others follow from uav.*); track_lags and guide are
+/// checked beside the table.
+inline constexpr NumberField<StateNormalization> kStateNormalizationFields[] = {
+    {"distance_max_m", &StateNormalization::distance_max_m, 1.0, 10000.0, "m"},
+    {"v_max_mps", &StateNormalization::v_max_mps, 0.01, 50.0, "m/s"},
+    {"w_max_radps", &StateNormalization::w_max_radps, 0.01, 20.0, "rad/s"},
+    {"track_step_m", &StateNormalization::track_step_m, 1e-3, 100.0, "m"},
+};
 
 /// The action convention of the policy and the env, in one place: an action (a_v, a_w) in
 /// [-1, 1]^2 (clamped) -> the command (a_v * v_max_mps, a_w * w_max_radps).

@@ -25,6 +25,16 @@ struct EpisodeConfig {
   double d_pre_m = 1.4;        //!< metres: pre-collision band (d_coll, d_pre) is penalised
   void validate() const;
 };
+/// The episode's numeric fields, once (episode.KEY in the sim config); d_pre_m lies above d_coll_m.
+inline constexpr NumberField<EpisodeConfig, int> kEpisodeIntFields[] = {
+    {"max_decisions", &EpisodeConfig::max_decisions, 1, 100000, "1"},
+};
+inline constexpr NumberField<EpisodeConfig> kEpisodeFields[] = {
+    {"goal_radius_m", &EpisodeConfig::goal_radius_m, 0.01, 10.0, "m"},
+    {"d_coll_m", &EpisodeConfig::d_coll_m, 0.0, 10.0, "m"},
+    {"d_pre_m", &EpisodeConfig::d_pre_m, 0.0, kNoUpperBound, "m", Bound::kAbove,
+     &EpisodeConfig::d_coll_m},
+};
 
 struct RewardConfig {
   double c_d = 10.0;                  //!< distance progress

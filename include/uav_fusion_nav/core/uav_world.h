@@ -7,6 +7,7 @@
 
 #include <vector>
 
+#include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/geometry.h"
 
 namespace uav_fusion_nav {
@@ -23,6 +24,21 @@ struct UavConfig {
   int steps_per_decision = 4;         //!< physics steps one action is held for (0.4 s decisions)
   void validate() const;
   double decisionPeriod() const { return dt_s * steps_per_decision; }
+};
+/// The UAV's numeric fields, once (uav.KEY in the sim config): its validation and parser iterate
+/// these tables; altitude_m is bounded below by radius_m.
+inline constexpr NumberField<UavConfig> kUavFields[] = {
+    {"mass_kg", &UavConfig::mass_kg, 0.01, 1000.0, "kg"},
+    {"radius_m", &UavConfig::radius_m, 0.01, 5.0, "m"},
+    {"altitude_m", &UavConfig::altitude_m, 0.0, 100.0, "m", Bound::kClosed, &UavConfig::radius_m},
+    {"v_max_mps", &UavConfig::v_max_mps, 0.01, 50.0, "m/s"},
+    {"w_max_radps", &UavConfig::w_max_radps, 0.01, 20.0, "rad/s"},
+    {"accel_max_mps2", &UavConfig::accel_max_mps2, 0.01, 100.0, "m/s^2"},
+    {"yaw_accel_max_radps2", &UavConfig::yaw_accel_max_radps2, 0.01, 100.0, "rad/s^2"},
+    {"dt_s", &UavConfig::dt_s, 0.001, 1.0, "s"},
+};
+inline constexpr NumberField<UavConfig, int> kUavIntFields[] = {
+    {"steps_per_decision", &UavConfig::steps_per_decision, 1, 1000, "1"},
 };
 
 /// Planar state of the UAV: position (m), yaw (rad), forward speed (m/s), yaw rate (rad/s).

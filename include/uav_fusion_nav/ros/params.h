@@ -29,9 +29,9 @@ void get(const ros::NodeHandle& nh, const std::string& name, T& value) {
 
 /// Reads every field of a Config's table (config_fields.h) from the parameter named by its key
 /// under `nh`, as get() does: unset keeps the default, a wrong type is an error.
-template <class C, std::size_t N>
-void getFields(const ros::NodeHandle& nh, const NumberField<C> (&fields)[N], C& config) {
-  for (const NumberField<C>& f : fields) get(nh, f.key, config.*f.member);
+template <class C, class T, std::size_t N>
+void getFields(const ros::NodeHandle& nh, const NumberField<C, T> (&fields)[N], C& config) {
+  for (const NumberField<C, T>& f : fields) get(nh, f.key, config.*f.member);
 }
 
 /// The parameter tree under `name` as YAML (an empty map if unset), for the core's YAML parsers:
