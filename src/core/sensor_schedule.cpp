@@ -11,11 +11,7 @@ namespace {
 constexpr double kSameTickS = 1e-6;  // seconds: closer events are one tick
 }  // namespace
 
-void SensorRatesConfig::validate() const {
-  requireInRange("lidar_rate_hz", lidar_rate_hz, 0.1, 1000.0);
-  requireInRange("camera_rate_hz", camera_rate_hz, 0.1, 1000.0);
-  requireInRange("odom_rate_hz", odom_rate_hz, 0.1, 1000.0);
-}
+void SensorRatesConfig::validate() const { validateFields(kSensorRatesFields, *this, ""); }
 
 SensorSchedule::SensorSchedule(double physics_dt_s, const SensorRatesConfig& rates) {
   requireGreater("physics_dt_s", physics_dt_s, 0.0);

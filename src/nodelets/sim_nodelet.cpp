@@ -67,10 +67,8 @@ class SimNodelet : public nodelet::Nodelet {
     ros_params::get(pnh, "base_frame", base_frame_);
     ros_params::get(pnh, "lidar_frame", lidar_frame_);
     ros_params::get(pnh, "camera_frame", camera_frame_);
-    ros_params::get(pnh, "lidar_rate_hz", rates_.lidar_rate_hz);
-    ros_params::get(pnh, "camera_rate_hz", rates_.camera_rate_hz);
-    ros_params::get(pnh, "odom_rate_hz", rates_.odom_rate_hz);
     try {
+      ros_params::getFields(pnh, kSensorRatesFields, rates_);
       ros_params::validate(pnh, "", rates_);
     } catch (const std::invalid_argument& e) {
       refuse(e.what());

@@ -22,6 +22,7 @@
 #include "uav_fusion_nav/core/observation.h"
 #include "uav_fusion_nav/core/reward.h"
 #include "uav_fusion_nav/core/safety_checker.h"
+#include "uav_fusion_nav/core/sensor_schedule.h"
 #include "uav_fusion_nav/core/sensors.h"
 #include "uav_fusion_nav/core/simulator.h"
 #include "uav_fusion_nav/core/uav_world.h"
@@ -456,6 +457,15 @@ TEST(ConfigFields, ObservationTables) {
   N lags;  // beside the table
   lags.track_lags = {2, 1};
   EXPECT_EQ(refusedField([&] { lags.validate(); }), "observation.track_lags");
+}
+
+TEST(ConfigFields, SensorRatesTable) {
+  using R = SensorRatesConfig;
+  expectTable(kSensorRatesFields,
+              {{"lidar_rate_hz", &R::lidar_rate_hz, 0.1, 1000.0},
+               {"camera_rate_hz", &R::camera_rate_hz, 0.1, 1000.0},
+               {"odom_rate_hz", &R::odom_rate_hz, 0.1, 1000.0}},
+              "");
 }
 
 TEST(ConfigFields, HelpersIterateTheTable) {

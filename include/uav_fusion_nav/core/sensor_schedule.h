@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "uav_fusion_nav/core/config_fields.h"
+
 namespace uav_fusion_nav {
 
 /// Publication rates of the sensors (the ROS sim's free mode); a sample between physics steps
@@ -15,6 +17,12 @@ struct SensorRatesConfig {
   double odom_rate_hz = 50.0;    //!< Hz: odometry (and odom -> base_link)
   /// Each rate in [0.1, 1000] Hz; throws ConfigError naming the field.
   void validate() const;
+};
+/// The rates, once (the sim nodelet's private parameters).
+inline constexpr NumberField<SensorRatesConfig> kSensorRatesFields[] = {
+    {"lidar_rate_hz", &SensorRatesConfig::lidar_rate_hz, 0.1, 1000.0, "Hz"},
+    {"camera_rate_hz", &SensorRatesConfig::camera_rate_hz, 0.1, 1000.0, "Hz"},
+    {"odom_rate_hz", &SensorRatesConfig::odom_rate_hz, 0.1, 1000.0, "Hz"},
 };
 
 /// The events of one episode from its start t0 (where every sensor has just been sampled):
