@@ -93,8 +93,9 @@ def test_grid_files_are_the_serial_scripts_commands():
     assert [c.name for c in cells] == [f"train/{a}_guide_s0" for a in algos]
     for c, algo in zip(cells, algos, strict=True):
         # scripts/train_baselines.sh: the same options in the same order, from the repo root
+        out = f"runs/{algo}_guide_s0"
         assert c.argv == ["--algo", algo, "--config", cfg, "--seed", "0",
-                          "--out", f"runs/{algo}_guide_s0", "--quiet", "--encoder", enc]  # fmt: skip
+                          "--out", out, "--quiet", "--encoder", enc]  # fmt: skip
         assert c.workdir == str(root) and c.log == str(root / f"runs/{algo}_guide_s0.log")
         assert c.nice == 10 and c.num_cpus == 1
         has_enc = (root / enc).exists()
