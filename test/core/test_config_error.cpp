@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "test_helpers.h"
 #include "uav_fusion_nav/core/apf_planner.h"
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/config_fields.h"
@@ -29,6 +30,8 @@
 
 namespace uav_fusion_nav {
 namespace {
+
+using testing::refusedField;
 
 TEST(ConfigError, RangeChecksNameTheFieldAndValue) {
   EXPECT_NO_THROW(requireInRange("a", 1.0, 0.0, 1.0));
@@ -47,16 +50,6 @@ TEST(ConfigError, NonFiniteValuesAreRejected) {
   EXPECT_THROW(requireGreater("x", std::numeric_limits<double>::infinity(), 0.0), ConfigError);
   EXPECT_THROW(requireGreater("x", 0.0, 0.0), ConfigError);
   EXPECT_NO_THROW(requireGreater("x", 1e-9, 0.0));
-}
-
-template <typename F>
-std::string refusedField(F&& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.field();
-  }
-  return "(accepted)";
 }
 
 /// What a table entry must be, written out independently of the table: a swapped member or a

@@ -6,12 +6,15 @@
 #include <string>
 #include <vector>
 
+#include "test_helpers.h"
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/reward.h"
 #include "uav_fusion_nav/core/sensors.h"
 
 namespace uav_fusion_nav {
 namespace {
+
+using testing::refusedField;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -48,16 +51,6 @@ TEST(Sensors, CameraIntrinsicsFollowTheFieldOfView) {
   EXPECT_NEAR(c.fy(), 32.0 / std::tan(30.0 * kPi / 180.0), 1e-9);  // 55.43
   EXPECT_DOUBLE_EQ(c.cx(), 48.0);
   EXPECT_DOUBLE_EQ(c.cy(), 32.0);
-}
-
-template <typename F>
-std::string refusedField(F&& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.field();
-  }
-  return "(accepted)";
 }
 
 TEST(Reward, InvalidConfigNamesTheField) {
