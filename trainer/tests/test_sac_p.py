@@ -151,17 +151,24 @@ def test_action_gain_critics_only_see_clamped_actions():
     torch.testing.assert_close(lp_gain, lp_plain - 2 * math.log(gain), atol=1e-5, rtol=0)
 
 
-def test_export_best_names_the_evaluation_that_wrote_actor_best(tmp_path):
-    from uav_fusion_nav_trainer.export import export_models
-
-    cfg = SACPConfig(hidden=(32, 32))
-    agent = SACP(cfg, "lidar", depth_features=True)
+def _lidar_run(tmp_path, cfg, agent, actor_file="actor.pt"):
+    """A run directory as uav-fusion-train leaves it, of a LiDAR-only SAC-P (config.json and
+    the actor's weights under ``actor_file``), for the exporter."""
     run = tmp_path / "run"
     run.mkdir()
     (run / "config.json").write_text(
         json.dumps({"algo": "sacp", "sensors": "lidar", "seed": 0, "agent": cfg.to_dict()})
     )
-    torch.save(agent.actor.state_dict(), run / "actor_best.pt")
+    torch.save(agent.actor.state_dict(), run / actor_file)
+    return run
+
+
+def test_export_best_names_the_evaluation_that_wrote_actor_best(tmp_path):
+    from uav_fusion_nav_trainer.export import export_models
+
+    cfg = SACPConfig(hidden=(32, 32))
+    agent = SACP(cfg, "lidar", depth_features=True)
+    run = _lidar_run(tmp_path, cfg, agent, "actor_best.pt")
 
     def write(records):
         (run / "eval.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records))
@@ -190,12 +197,7 @@ def test_export_uses_the_runs_action_gain(tmp_path):
     agent = SACP(cfg, "lidar", depth_features=True)
     with torch.no_grad():
         agent.actor.mean_head.bias.copy_(torch.tensor([1.5, 0.1]))  # dim 0 clamped, dim 1 not
-    run = tmp_path / "run"
-    run.mkdir()
-    (run / "config.json").write_text(
-        json.dumps({"algo": "sacp", "sensors": "lidar", "seed": 0, "agent": cfg.to_dict()})
-    )
-    torch.save(agent.actor.state_dict(), run / "actor.pt")
+    run = _lidar_run(tmp_path, cfg, agent)
     m = export_models(run, tmp_path / "model")
     assert set(m["files"]) == {"actor"}
     loaded = torch.jit.load(str(tmp_path / "model" / "actor.pt"))
@@ -453,12 +455,7 @@ def test_forward_only_export_through_the_run_config(tmp_path):
     cfg = SACPConfig(hidden=(32, 32), action_gain=1.2, forward_only=True)
     assert cfg.to_dict()["forward_only"] is True
     agent = SACP(cfg, "lidar", depth_features=True)
-    run = tmp_path / "run"
-    run.mkdir()
-    (run / "config.json").write_text(
-        json.dumps({"algo": "sacp", "sensors": "lidar", "seed": 0, "agent": cfg.to_dict()})
-    )
-    torch.save(agent.actor.state_dict(), run / "actor.pt")
+    run = _lidar_run(tmp_path, cfg, agent)
     export_models(run, tmp_path / "model")
     loaded = torch.jit.load(str(tmp_path / "model" / "actor.pt"))
     obs = {"lidar": torch.rand(64, 128), "state": torch.rand(64, 5)}
