@@ -2,7 +2,7 @@
 # Trains the paper's DRL baselines one after the other on the shipped SAC-P's task
 # (trainer/configs/baselines_guide.yaml: sacp_guide.yaml's distribution, validation, reward, guide,
 # warm-up, 300k budget and LiDAR inputs), seed $1 (default 0), each with the frozen depth encoder
-# of SAC-P's run of the same seed (runs/sacp_guide105_sS/encoder.pt), so that every method of a
+# of SAC-P's run of the same seed (runs/sacp_guide_sS/encoder.pt), so that every method of a
 # seed sees the same features. Each run resumes from its checkpoint when restarted.
 # Usage: bash scripts/train_baselines.sh [SEED] [ALGO...]   (default ALGO: sac td3 ddpg ppo)
 set -eo pipefail
@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 source .catkin_ws/devel/setup.bash
 seed=${1:-0}; shift || true
 algos=${*:-sac td3 ddpg ppo}
-enc=runs/sacp_guide105_s${seed}/encoder.pt
+enc=runs/sacp_guide_s${seed}/encoder.pt
 for algo in $algos; do
   out=runs/${algo}_guide_s${seed}
   [[ -f $out/summary.json ]] && { echo "[baselines] $out done"; continue; }

@@ -26,5 +26,5 @@ cells:
       seed: "{seed}"
       out: "runs/{algo}_guide_s{seed}"
       quiet: true
-      encoder: "runs/sacp_guide105_s{seed}/encoder.pt"
+      encoder: "runs/sacp_guide_s{seed}/encoder.pt"
     if_exists: [encoder]         # --encoder only when the file is there, as in the script

@@ -10,7 +10,12 @@ import torch
 
 from uav_fusion_nav_trainer.ppo import PPO, PPOConfig, RolloutBuffer, gae
 from uav_fusion_nav_trainer.td3 import TD3, TD3Config
-from uav_fusion_nav_trainer.train import default_config, load_config, merged_sim_config
+from uav_fusion_nav_trainer.train import (
+    check_sensors,
+    default_config,
+    load_config,
+    merged_sim_config,
+)
 
 torch.set_num_threads(1)
 
@@ -117,6 +122,24 @@ def test_the_baselines_train_on_sacp_guides_task_with_its_lidar_inputs(algo):
         assert cfg.prioritized is False and {**cfg.to_dict(), "prioritized": True} == (
             sacp_cfg.to_dict()
         )
+
+
+def test_the_depth_only_ablation_is_sacp_guides_task_without_the_lidar_guide():
+    # Table 9's depth row differs from the fusion row in its sensors only, and the guide (which
+    # plans on LiDAR returns) is the one part of the observation a depth-only agent cannot have
+    configs = default_config("sacp").parent
+    _, fusion_cfg, fusion_enc, fusion_train = load_config(configs / "sacp_guide.yaml")
+    algo, cfg, enc, tcfg = load_config(configs / "sacp_depth.yaml")
+    assert algo == "sacp" and cfg == fusion_cfg and enc == fusion_enc
+    guide = tcfg.sim_overrides["observation"]["guide"]
+    assert guide["enabled"] is False
+    fusion_train.sim_overrides["observation"]["guide"]["enabled"] = False
+    assert tcfg == fusion_train
+    check_sensors("depth", merged_sim_config(tcfg))
+    with pytest.raises(ValueError, match="observation.guide.enabled"):
+        check_sensors("depth", merged_sim_config(load_config(configs / "sacp_guide.yaml")[3]))
+    for sensors in ("fusion", "lidar"):  # the guide reads what these agents read
+        check_sensors(sensors, merged_sim_config(fusion_train))
 
 
 def test_merged_sim_config_refuses_a_misspelt_override():

@@ -86,7 +86,7 @@ def _deterministic(summary):
 
 def test_grid_files_are_the_serial_scripts_commands():
     root = repo_root()
-    enc = "runs/sacp_guide105_s0/encoder.pt"
+    enc = "runs/sacp_guide_s0/encoder.pt"
     cfg = "trainer/configs/baselines_guide.yaml"
     cells = load_grid(root / "sweeps/baselines.yaml")
     algos = ["sac", "td3", "ddpg", "ppo"]
@@ -103,7 +103,7 @@ def test_grid_files_are_the_serial_scripts_commands():
         assert c.argv_now("resume")[-1] == "--resume"
     cells = load_grid(root / "sweeps/baselines.yaml", {"seeds": [1, 2], "algos": "sac"})
     assert [c.name for c in cells] == ["train/sac_guide_s1", "train/sac_guide_s2"]
-    assert cells[1].argv[-1] == "runs/sacp_guide105_s2/encoder.pt"  # the seed's own encoder
+    assert cells[1].argv[-1] == "runs/sacp_guide_s2/encoder.pt"  # the seed's own encoder
 
     cells = load_grid(root / "sweeps/protocol.yaml", {"method": "apf", "out": "results/p"})
     scen = ["mission_1", "mission_2", "mission_3", "generalization_1", "generalization_2"]

@@ -37,7 +37,7 @@ import torch
 from .envs import UavFusionNavEnv
 from .evaluate import torchscript_policy
 from .paths import default_sim_config, master_port, repo_root
-from .records import EpisodeRecord, episode_metrics, load_records
+from .records import EpisodeRecord, episode_metrics, load_records, load_timings, save_timings
 from .report import summarise, tables_markdown, write_report
 
 __all__ = [
@@ -422,18 +422,6 @@ def run_ros(
         )
     shutil.rmtree(tmp, ignore_errors=True)
     return sorted(records, key=lambda r: r.episode)
-
-
-def save_timings(path: Path, timings: dict[tuple[str, str, str], list[float]]) -> None:
-    """timings.json: ``"path|method|scenario" -> [ms, ...]``."""
-    path.write_text(json.dumps({"|".join(k): v for k, v in timings.items()}))
-
-
-def load_timings(path: Path) -> dict[tuple[str, str, str], list[float]]:
-    """Inverse of :func:`save_timings` (empty if the file is missing)."""
-    if not path.exists():
-        return {}
-    return {tuple(k.split("|")): v for k, v in json.loads(path.read_text()).items()}
 
 
 def set_threads() -> None:

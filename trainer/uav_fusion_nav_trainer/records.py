@@ -7,6 +7,7 @@ rates only).
 - :func:`outcome_metrics`: SR, CR, OR, TR, ATS and mean return of a list of outcomes;
 - :func:`episode_metrics`: those plus path length, safety share and d@timeout of records;
 - :func:`aggregate`: mean and SD over seeds of per-seed metrics;
+- :func:`save_timings` / :func:`load_timings`: timings.json, per-decision times of the harness;
 - :func:`strict_json`: JSON text without NaN (a rate of no episodes), for readers other than
   Python's (the C++ manifest reader).
 
@@ -15,6 +16,7 @@ Imports neither torch nor the simulator.
 
 from __future__ import annotations
 
+import gzip
 import json
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -27,7 +29,9 @@ __all__ = [
     "aggregate",
     "episode_metrics",
     "load_records",
+    "load_timings",
     "outcome_metrics",
+    "save_timings",
     "strict_json",
 ]
 
@@ -76,12 +80,29 @@ class EpisodeRecord:
 
 
 def load_records(path: Path) -> list[EpisodeRecord]:
-    """Reads episodes.jsonl."""
+    """Reads episodes.jsonl, or its gzip (``episodes.jsonl.gz``, as docs/results/data keeps
+    them)."""
+    path = Path(path)
+    text = gzip.decompress(path.read_bytes()).decode() if path.suffix == ".gz" else path.read_text()
     recs = []
-    for line in Path(path).read_text().splitlines():
+    for line in text.splitlines():
         if line.strip():
             recs.append(EpisodeRecord(**json.loads(line)))
     return recs
+
+
+def save_timings(path: Path, timings: dict[tuple[str, str, str], list[float]]) -> None:
+    """timings.json: ``"path|method|scenario" -> [ms, ...]``."""
+    path.write_text(json.dumps({"|".join(k): v for k, v in timings.items()}))
+
+
+def load_timings(path: Path) -> dict[tuple[str, str, str], list[float]]:
+    """Inverse of :func:`save_timings` (empty if the file is missing); reads its gzip
+    (``timings.json.gz``) too."""
+    if not path.exists():
+        return {}
+    text = gzip.decompress(path.read_bytes()).decode() if path.suffix == ".gz" else path.read_text()
+    return {tuple(k.split("|")): v for k, v in json.loads(text).items()}
 
 
 def outcome_metrics(
@@ -109,8 +130,9 @@ def outcome_metrics(
 
 def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
     """SR, CR, OR, TR (rates), ATS (mean steps of successes), path length (mean over
-    successes, m), return, safety share (interventions per step, where known), d_timeout (mean
-    distance to the goal of the timed-out episodes, m) and n."""
+    successes, m), return, safety share (interventions per step, where known), interventions
+    (the safety filter's per episode, where known), d_timeout (mean distance to the goal of the
+    timed-out episodes, m) and n."""
     recs = list(records)
     nan = float("nan")
     ok = np.array([r.outcome == "success" for r in recs], bool)
@@ -131,6 +153,9 @@ def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
         "path_m": float(path[ok].mean()) if ok.any() else nan,
         "return": m["return"],
         "safety": float(safety),
+        "interventions": (
+            float(np.mean([r.safety_interventions for r in known])) if known else nan
+        ),
         "d_timeout": float(np.mean(timed_out)) if timed_out else nan,
         "n": len(recs),
     }

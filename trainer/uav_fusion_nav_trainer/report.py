@@ -21,7 +21,14 @@ import numpy as np
 
 from .records import EpisodeRecord, aggregate, episode_metrics, load_records
 
-__all__ = ["load_records", "main", "summarise", "training_seed_rows", "write_report"]
+__all__ = [
+    "SEED_METRICS",
+    "load_records",
+    "main",
+    "summarise",
+    "training_seed_rows",
+    "write_report",
+]
 
 METRICS = (
     "SR",
@@ -37,6 +44,9 @@ METRICS = (
     "ASDT_p99_ms",
 )
 PERCENT = {"SR", "CR", "OR", "TR", "safety"}
+#: what :func:`training_seed_rows` averages over training seeds (a metric a model lacks, such as
+#: ATS without a success or interventions off the ROS path, is left out of its mean)
+SEED_METRICS = ("SR", "CR", "OR", "TR", "ATS", "interventions")
 
 
 def summarise(
@@ -263,8 +273,9 @@ def _figures(out: Path, rows: list[dict[str, Any]], records: list[EpisodeRecord]
 def training_seed_rows(
     records: list[EpisodeRecord], groups: dict[str, list[str]]
 ) -> list[dict[str, Any]]:
-    """Rows (path, label, scenario, per_seed SR, mean and SD over training seeds of SR, CR, OR,
-    TR) for ``groups``: label -> the harness's method names of one model per training seed. Each
+    """Rows (path, label, scenario, per_seed SR, mean and SD over training seeds of each of
+    ``SEED_METRICS``: SR, CR, OR, TR, ATS and the safety filter's interventions per episode) for
+    ``groups``: label -> the harness's method names of one model per training seed. Each
     model's rate pools its episodes of the scenario (every evaluation seed); the SD is the sample
     SD over the training seeds (n - 1; NaN for one seed), the spread a reader of "mean +- SD over
     3 training seeds" expects. Scenarios in first-seen order; a model without episodes of a
@@ -285,9 +296,10 @@ def training_seed_rows(
             row: dict[str, Any] = {"path": path, "label": label, "scenario": scenario}
             row["per_seed_SR"] = [m["SR"] for m in metrics]
             row["episodes"] = [m["n"] for m in metrics]
-            for k in ("SR", "CR", "OR", "TR"):
+            for k in SEED_METRICS:
                 v = np.array([m[k] for m in metrics], float)
-                row[f"{k}_mean"] = float(v.mean())
+                v = v[np.isfinite(v)]  # ATS of a model without successes, unknown interventions
+                row[f"{k}_mean"] = float(v.mean()) if v.size else float("nan")
                 row[f"{k}_sd"] = float(v.std(ddof=1)) if v.size > 1 else float("nan")
             rows.append(row)
     return rows

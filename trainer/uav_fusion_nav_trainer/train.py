@@ -150,6 +150,19 @@ def load_config(
     )
 
 
+def check_sensors(sensors: str, sim_cfg: dict) -> None:
+    """Refuses a sensor set the observation cannot honour: the goal guide plans on the LiDAR
+    returns, so a depth-only agent with the guide on would read LiDAR through its goal input
+    (ValueError naming the setting; trainer/configs/sacp_depth.yaml is the depth-only config)."""
+    guide = (sim_cfg.get("observation") or {}).get("guide") or {}
+    if sensors == "depth" and guide.get("enabled", False):
+        raise ValueError(
+            "--sensors depth with observation.guide.enabled: the goal guide plans on LiDAR "
+            "returns; set train.sim_overrides.observation.guide.enabled false (as "
+            "trainer/configs/sacp_depth.yaml does)"
+        )
+
+
 def merged_sim_config(tcfg: TrainConfig) -> dict:
     """The simulator config a run trains on: ``tcfg.sim_config`` (default config/sim.yaml) with
     ``tcfg.sim_overrides`` merged section by section."""
@@ -291,6 +304,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     if args.steps:
         tcfg.total_steps = args.steps
     check_warmup(tcfg, algo)
+    check_sensors(args.sensors, merged_sim_config(tcfg))
     run = RunLog(args.out)
     torch.set_num_threads(1)  # OpenMP and OpenBLAS threads fight on 2 cores (ARCHITECTURE.md)
     torch.manual_seed(args.seed)

@@ -1,0 +1,32 @@
+# What docs/results.md shows: read by `uav-fusion-results` (scripts/reproduce_results.sh).
+# Paths are relative to this file. Method names are the labels in the episode logs (the harness's
+# --methods NAME=DIR); one per training seed.
+paper: paper.yaml
+template: results.md.in
+episodes: ["eval/*.jsonl.gz"]
+timings: ["eval/*.timings.json.gz"]
+models:
+  SAC-P: [SACP_S0, SACP_S1, SACP_S2]          # trainer/configs/sacp_guide.yaml (fusion, the shipped config)
+  SAC: [SAC_S0, SAC_S1, SAC_S2]               # trainer/configs/baselines_guide.yaml, --algo sac
+  TD3: [TD3_S0, TD3_S1, TD3_S2]
+  DDPG: [DDPG_S0, DDPG_S1, DDPG_S2]
+  PPO: [PPO_S0, PPO_S1, PPO_S2]
+  SAC-P depth-only: [SACP_DEPTH_S0, SACP_DEPTH_S1, SACP_DEPTH_S2]   # sacp_guide.yaml --sensors depth
+  SAC-P LiDAR-only: [SACP_LIDAR_S0, SACP_LIDAR_S1, SACP_LIDAR_S2]   # sacp_guide.yaml --sensors lidar
+  APF: [APF]                                  # config/planners.yaml (no training)
+  DWA: [DWA]
+  oracle: [Oracle]                            # A* on the true map: the feasibility ceiling
+tables:
+  drl: [SAC-P, SAC, TD3, DDPG, PPO]
+  classical: [SAC-P, APF, DWA, oracle]
+  sensors: {SAC-P depth-only: depth, SAC-P LiDAR-only: lidar, SAC-P: fusion}
+  families: [forest, baffles, warehouse, training_broad]
+  ros: [SAC-P, APF, DWA]
+  ros_scenarios: [mission_1, mission_2, mission_3, generalization_1, generalization_2,
+                  forest, baffles, warehouse]
+training:
+  SAC-P: [training/sacp_guide_s0, training/sacp_guide_s1, training/sacp_guide_s2]
+  SAC: [training/sac_guide_s0, training/sac_guide_s1, training/sac_guide_s2]
+  TD3: [training/td3_guide_s0, training/td3_guide_s1, training/td3_guide_s2]
+  DDPG: [training/ddpg_guide_s0, training/ddpg_guide_s1, training/ddpg_guide_s2]
+  PPO: [training/ppo_guide_s0, training/ppo_guide_s1, training/ppo_guide_s2]

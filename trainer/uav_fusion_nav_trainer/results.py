@@ -1,0 +1,297 @@
+"""``uav-fusion-results``: docs/results.md (the paper's Tables 5-9 beside ours, the convergence
+figure) from the evaluation logs and training logs kept in the repository.
+
+    uav-fusion-results docs/results/data/results.yaml --out docs/results.md
+
+``scripts/reproduce_results.sh`` runs exactly this. The spec (YAML, paths relative to it) names:
+
+- ``episodes``: globs of ``uav-fusion-eval`` episode logs (``episodes.jsonl`` or ``.jsonl.gz``);
+- ``timings``: globs of their ``timings.json`` (in-process time per decision, for Table 9's ASDT);
+- ``models``: label -> the method names in those logs, one per training seed, e.g.
+  ``SAC-P: [GUIDE105_S0, GUIDE105_S1, GUIDE105_S2]`` (a classical planner: ``[apf]``);
+- ``tables``: the labels each table shows: ``drl`` (Tables 5, 7, 8), ``classical`` (Table 6),
+  ``sensors`` (Table 9: label -> the paper's sensor name), ``families`` (our held-out scenarios),
+  ``ros`` (the ROS path with the safety filter);
+- ``training``: label -> run directories (``config.json``, ``progress.csv``, ``eval.jsonl``),
+  one per training seed, for the convergence figure and the steps to convergence;
+- ``paper``: the paper's values as its text states them (``paper.yaml``);
+- ``template``: the Markdown text; each ``{{name}}`` in it is replaced by the generated block of
+  that name (``table5`` ... ``table9``, ``families``, ``ros``, ``convergence``, ``missing``).
+
+Our cells are mean ± SD over **training seeds** (sample SD, n - 1; "n/a" for one seed), each
+model's rate pooling all its episodes of the scenario (every evaluation seed), as
+:func:`.report.training_seed_rows` computes them. A model named in the spec but absent from the
+logs (not trained or evaluated yet) gets a row that says so, and the ``missing`` block lists it:
+the document never drops a method silently.
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .records import load_records, load_timings
+
+__all__ = ["build", "main"]
+
+PAPER_PATH_NOTE = (
+    "The paper's SDs are over three repeated evaluations of one trained model; ours are over "
+    "training seeds."
+)
+RATES = ("SR", "CR", "OR", "TR")
+
+
+def _fmt(mean: float, sd: float, percent: bool) -> str:
+    if not np.isfinite(mean):
+        return "n/a"
+    scale = 100.0 if percent else 1.0
+    return f"{scale * mean:.1f} ± " + (f"{scale * sd:.1f}" if np.isfinite(sd) else "n/a")
+
+
+def _paper_cell(value: Any) -> str:
+    if value is None:
+        return ""
+    mean, sd = value
+    if isinstance(mean, str):  # derived from a stated difference: "~67.2"
+        return mean
+    return f"{mean:.1f} ± {sd:.1f}" if sd is not None else f"{mean:.1f}"
+
+
+class Results:
+    """The spec, its episode logs and the per-(label, path, scenario) rows over training seeds."""
+
+    def __init__(self, spec_path: Path):
+        from .report import training_seed_rows
+
+        self.spec_path = Path(spec_path)
+        self.root = self.spec_path.parent
+        self.spec = yaml.safe_load(self.spec_path.read_text())
+        self.paper = yaml.safe_load((self.root / self.spec["paper"]).read_text())
+        files = sorted(
+            f for g in self.spec.get("episodes", []) for f in glob.glob(str(self.root / g))
+        )
+        records = [r for f in files for r in load_records(Path(f))]
+        self.episode_files = files
+        self.models: dict[str, list[str]] = {k: list(v) for k, v in self.spec["models"].items()}
+        known = {r.method for r in records}
+        # a label is present with the seeds whose models are in the logs
+        self.present = {k: [m for m in v if m in known] for k, v in self.models.items()}
+        groups = {k: v for k, v in self.present.items() if v}
+        self.rows = {
+            (r["label"], r["path"], r["scenario"]): r for r in training_seed_rows(records, groups)
+        }
+        self.timings: dict[tuple[str, str, str], list[float]] = {}
+        for g in self.spec.get("timings", []):
+            for f in sorted(glob.glob(str(self.root / g))):
+                self.timings.update(load_timings(Path(f)))
+
+    def seeds(self, label: str) -> str:
+        return f"{len(self.present.get(label, []))}/{len(self.models.get(label, []))}"
+
+    def row(self, label: str, scenario: str, path: str = "in-process") -> dict[str, Any] | None:
+        return self.rows.get((label, path, scenario))
+
+    def asdt_ms(self, label: str, scenario: str) -> tuple[float, float]:
+        """Mean and SD over training seeds of each model's mean in-process time per decision."""
+        per = [
+            float(np.mean(t))
+            for m in self.present.get(label, [])
+            if (t := self.timings.get(("in-process", m, scenario)))
+        ]
+        if not per:
+            return float("nan"), float("nan")
+        return float(np.mean(per)), float(np.std(per, ddof=1)) if len(per) > 1 else float("nan")
+
+    # ---- blocks ---------------------------------------------------------------------------
+    def metric_table(
+        self,
+        labels: list[str],
+        scenario: str,
+        paper: dict[str, Any] | None,
+        metrics: tuple[str, ...] = (*RATES, "ATS"),
+        path: str = "in-process",
+        paper_names: dict[str, str] | None = None,
+        extra: tuple[str, ...] = (),
+    ) -> str:
+        """One scenario: a row per label (ours) and, where the paper reports the method, a
+        ``paper`` row under it."""
+        heads = [f"{m} %" if m in RATES else m for m in metrics] + list(extra)
+        lines = [
+            "| method | training seeds | " + " | ".join(heads) + " |",
+            "|---|---|" + "---|" * len(heads),
+        ]
+        for label in labels:
+            r = self.row(label, scenario, path)
+            if r is None:
+                why = "not in the logs yet" if not self.present.get(label) else "not evaluated here"
+                lines.append(f"| {label} | {self.seeds(label)} | {why} |" + " |" * (len(heads) - 1))
+            else:
+                cells = [_fmt(r[f"{m}_mean"], r[f"{m}_sd"], m in RATES) for m in metrics]
+                if "ASDT ms" in extra:
+                    cells.append(_fmt(*self.asdt_ms(label, scenario), percent=False))
+                lines.append(f"| {label} | {self.seeds(label)} | " + " | ".join(cells) + " |")
+            pname = (paper_names or {}).get(label, label)
+            pv = (paper or {}).get(pname)
+            if pv:
+                cells = [_paper_cell(pv.get(m)) for m in metrics]
+                if "ASDT ms" in extra:
+                    cells.append(_paper_cell(pv.get("ASDT_ms")))
+                lines.append(f"| *paper: {pname}* | | " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+    def scenario_tables(self, table: str, labels: list[str], scenarios: list[str], **kw) -> str:
+        out = []
+        for sc in scenarios:
+            out += [
+                f"**{sc}**",
+                "",
+                self.metric_table(labels, sc, self.paper.get(table, {}).get(sc), **kw),
+                "",
+            ]
+        return "\n".join(out)
+
+    def families(self, labels: list[str], scenarios: list[str]) -> str:
+        """Success (%) per label on our held-out families: one column per scenario."""
+        lines = [
+            "| method | training seeds | " + " | ".join(scenarios) + " |",
+            "|---|---|" + "---|" * len(scenarios),
+        ]
+        for label in labels:
+            cells = []
+            for sc in scenarios:
+                r = self.row(label, sc)
+                cells.append(_fmt(r["SR_mean"], r["SR_sd"], True) if r else "—")
+            lines.append(f"| {label} | {self.seeds(label)} | " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+    def ros(self, labels: list[str], scenarios: list[str]) -> str:
+        """The ROS path with the safety filter: SR, CR and interventions per episode."""
+        lines = [
+            "| method | scenario | training seeds | SR % | CR % | TR % | interventions / episode |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for label in labels:
+            for sc in scenarios:
+                r = self.row(label, sc, "ros")
+                if r is None:
+                    continue
+                lines.append(
+                    f"| {label} | {sc} | {self.seeds(label)} | "
+                    + " | ".join(
+                        _fmt(r[f"{m}_mean"], r[f"{m}_sd"], True) for m in ("SR", "CR", "TR")
+                    )
+                    + f" | {_fmt(r['interventions_mean'], r['interventions_sd'], False)} |"
+                )
+        if len(lines) == 2:
+            lines.append("| (no ROS-path episodes in the logs yet) | | | | | | |")
+        return "\n".join(lines)
+
+    def convergence(self, figure: Path) -> str:
+        """Steps to convergence per label (uav-fusion-plot's rule) and the training figure."""
+        from . import plots
+
+        training = self.spec.get("training") or {}
+        runs, run_labels = [], []
+        lines = [
+            "| method | training seeds | steps to convergence (mean ± SD) | per seed |",
+            "|---|---|---|---|",
+        ]
+        for label, dirs in training.items():
+            have = [self.root / d for d in dirs if (self.root / d / "progress.csv").exists()]
+            convs = []
+            for run in have:
+                _, steps, _, sr = plots.load_run(run)
+                convs.append(plots.convergence_step(steps, sr))
+                runs.append(run)
+                run_labels.append(label)
+            ok = np.array([c for c in convs if c is not None], float)
+            stat = (
+                _fmt(
+                    float(ok.mean()), float(ok.std(ddof=1)) if ok.size > 1 else float("nan"), False
+                )
+                if ok.size
+                else "n/a"
+            )
+            per = (
+                ", ".join("not converged" if c is None else f"{c:,}" for c in convs)
+                or "not in the logs yet"
+            )
+            lines.append(f"| {label} | {len(have)}/{len(dirs)} | {stat} | {per} |")
+        pc = (self.paper.get("convergence") or {}).get("SAC-P")
+        if pc:
+            lines.append(f"| *paper: SAC-P (GPU)* | | {pc:,} | |")
+        if runs:
+            argv = [str(r) for r in runs] + [a for lab in run_labels for a in ("--label", lab)]
+            plots.main([*argv, "--out", str(figure)])
+        return "\n".join(lines)
+
+    def missing(self) -> str:
+        gaps = [
+            f"- {label}: " + ", ".join(m for m in ms if m not in self.present[label])
+            for label, ms in self.models.items()
+            if len(self.present[label]) < len(ms)
+        ]
+        return "\n".join(gaps) if gaps else "Every model the spec names is in the logs."
+
+
+def build(spec_path: Path, out: Path) -> str:
+    """Writes ``out`` (and its figure next to it, in ``docs/results/``); returns the text."""
+    res = Results(spec_path)
+    t = res.spec["tables"]
+    figure = res.root.parent / "convergence.png"
+    rel_fig = figure.relative_to(out.parent) if figure.is_relative_to(out.parent) else figure
+    blocks = {
+        "table5": res.scenario_tables("table5", t["drl"], ["mission_1", "mission_2", "mission_3"]),
+        "table6": res.scenario_tables(
+            "table6", t["classical"], ["mission_1", "mission_2", "mission_3"]
+        ),
+        "table7": res.scenario_tables(
+            "table7", t["drl"] + t["classical"], ["generalization_1"], metrics=RATES
+        ),
+        "table8": res.scenario_tables(
+            "table8", t["drl"] + t["classical"], ["generalization_2"], metrics=RATES
+        ),
+        "table9": res.scenario_tables(
+            "table9",
+            list(t["sensors"]),
+            ["mission_1"],
+            paper_names=t["sensors"],
+            extra=("ASDT ms",),
+        )
+        + "\n"
+        + res.families(list(t["sensors"]), t["families"]),
+        "families": res.families(t["drl"] + t["classical"], t["families"]),
+        "ros": res.ros(t["ros"], t["ros_scenarios"]),
+        "convergence": res.convergence(figure) + f"\n\n![training curves]({rel_fig})",
+        "missing": res.missing(),
+        "paper_note": PAPER_PATH_NOTE,
+        "sources": "\n".join(
+            f"- `{Path(f).relative_to(res.root.parent.parent)}`" for f in res.episode_files
+        ),
+    }
+    text = (res.root / res.spec["template"]).read_text()
+    for name, block in blocks.items():
+        text = text.replace("{{" + name + "}}", block)
+    out.write_text(text)
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point."""
+    p = argparse.ArgumentParser(prog="uav-fusion-results", description=__doc__.split("\n")[0])
+    p.add_argument("spec", type=Path, help="results spec (docs/results/data/results.yaml)")
+    p.add_argument("--out", type=Path, required=True, help="Markdown to write (docs/results.md)")
+    args = p.parse_args(argv)
+    build(args.spec, args.out)
+    print(f"[results] {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
