@@ -18,7 +18,7 @@
 # Runs go to runs/ (not in git): runs/NAME_sS (training; NAME: sacp_guide, sac_guide, ...,
 # sacp_depth, sacp_lidar), runs/export_NAME_sS, runs/eval_NAME_sS, runs/eval_ros_NAME_sS.
 set -eo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
 DATA=docs/results/data
 SCENARIOS=(mission_1 mission_2 mission_3 generalization_1 generalization_2
   validation/forest validation/baffles validation/warehouse training_broad)
@@ -105,32 +105,37 @@ collect_training() {
   log "collected $1 -> $dst"
 }
 
-if [[ ${1:-} == --retrain ]]; then
-  shift
-  seeds=("$@")
-  [[ ${#seeds[@]} -gt 0 ]] || seeds=(0 1 2)
-  read -r -a only <<<"${ONLY:-${ORDER[*]} classical}"
-  bash catkin_ws_setup.sh
-  source .catkin_ws/devel/setup.bash
-  for s in "${seeds[@]}"; do
-    for m in "${ORDER[@]}"; do
-      [[ " ${only[*]} " == *" $m "* ]] || continue
-      train_one "$m" "$s"
-      evaluate_one "$m" "$s"
+main() {
+  if [[ ${1:-} == --retrain ]]; then
+    shift
+    seeds=("$@")
+    [[ ${#seeds[@]} -gt 0 ]] || seeds=(0 1 2)
+    read -r -a only <<<"${ONLY:-${ORDER[*]} classical}"
+    bash catkin_ws_setup.sh
+    source .catkin_ws/devel/setup.bash
+    for s in "${seeds[@]}"; do
+      for m in "${ORDER[@]}"; do
+        [[ " ${only[*]} " == *" $m "* ]] || continue
+        train_one "$m" "$s"
+        evaluate_one "$m" "$s"
+      done
     done
-  done
-  if [[ " ${only[*]} " == *" classical "* ]]; then
-    log "evaluate the classical planners and the oracle"
-    .venv/bin/uav-fusion-eval --methods apf dwa oracle --scenarios "${SCENARIOS[@]}" --seeds 0 1 2 \
-      --episodes 100 --num-envs 16 --sim-config "$DATA/training/sacp_guide_s0/sim.yaml" \
-      --out runs/eval_classical >runs/eval_classical.log 2>&1
-    collect_eval runs/eval_classical classical
-    for p in apf dwa; do
-      ros_protocol "$p" "runs/eval_ros_$p"
-      collect_eval "runs/eval_ros_$p" "ros_${p^^}"
-    done
+    if [[ " ${only[*]} " == *" classical "* ]]; then
+      log "evaluate the classical planners and the oracle"
+      # config/sim.yaml: the planners steer on the straight-line goal (no guide), as the paper's
+      .venv/bin/uav-fusion-eval --methods apf dwa oracle --scenarios "${SCENARIOS[@]}" --seeds 0 1 2 \
+        --episodes 100 --num-envs 16 --out runs/eval_classical >runs/eval_classical.log 2>&1
+      collect_eval runs/eval_classical classical
+      for p in apf dwa; do
+        ros_protocol "$p" "runs/eval_ros_$p"
+        collect_eval "runs/eval_ros_$p" "ros_${p^^}"
+      done
+    fi
   fi
-fi
 
-[[ -x .venv/bin/uav-fusion-results ]] || bash catkin_ws_setup.sh
-.venv/bin/uav-fusion-results "$DATA/results.yaml" --out docs/results.md
+  [[ -x .venv/bin/uav-fusion-results ]] || bash catkin_ws_setup.sh
+  .venv/bin/uav-fusion-results "$DATA/results.yaml" --out docs/results.md --readme README.md
+}
+
+# sourced (for its functions, e.g. by a queue of one's own), it only defines them
+if [[ ${BASH_SOURCE[0]} == "$0" ]]; then main "$@"; fi

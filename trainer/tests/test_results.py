@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from uav_fusion_nav_trainer.records import EpisodeRecord, load_records
-from uav_fusion_nav_trainer.results import build, main
+from uav_fusion_nav_trainer.results import README_BEGIN, README_END, build, main
 
 REPO = Path(__file__).resolve().parents[2]
 DATA = REPO / "docs/results/data"
@@ -106,8 +106,23 @@ def test_the_committed_results_document_is_what_its_logs_give(tmp_path):
     work = tmp_path / "docs/results"
     shutil.copytree(DATA, work / "data")
     out = tmp_path / "docs/results.md"
-    assert main([str(work / "data/results.yaml"), "--out", str(out)]) == 0
+    readme = tmp_path / "README.md"
+    shutil.copy(REPO / "README.md", readme)
+    assert main([str(work / "data/results.yaml"), "--out", str(out), "--readme", str(readme)]) == 0
     assert (work / "convergence.png").stat().st_size > 0
-    assert (
-        out.read_text() == (REPO / "docs/results.md").read_text()
-    ), "docs/results.md is stale: run bash scripts/reproduce_results.sh"
+    stale = "is stale: run bash scripts/reproduce_results.sh"
+    assert out.read_text() == (REPO / "docs/results.md").read_text(), f"docs/results.md {stale}"
+    assert readme.read_text() == (REPO / "README.md").read_text(), f"README's results {stale}"
+
+
+def test_the_readme_block_is_replaced_between_its_markers_only(data, tmp_path):
+    readme = tmp_path / "README.md"
+    readme.write_text(f"intro\n{README_BEGIN}\nold table\n{README_END}\nrest\n")
+    build(data / "results.yaml", data.parent / "results.md", readme)
+    text = readme.read_text()
+    assert text.startswith(f"intro\n{README_BEGIN}\n| method |")
+    assert text.endswith(f"\n{README_END}\nrest\n") and "old table" not in text
+    assert "| A | 2/3 | 50.0 ± 35.4 |" in text
+    readme.write_text("no markers\n")
+    with pytest.raises(ValueError, match="results:begin"):
+        build(data / "results.yaml", data.parent / "results.md", readme)

@@ -16,7 +16,10 @@ figure) from the evaluation logs and training logs kept in the repository.
   one per training seed, for the convergence figure and the steps to convergence;
 - ``paper``: the paper's values as its text states them (``paper.yaml``);
 - ``template``: the Markdown text; each ``{{name}}`` in it is replaced by the generated block of
-  that name (``table5`` ... ``table9``, ``families``, ``ros``, ``convergence``, ``missing``).
+  that name (``table5`` ... ``table9``, ``families``, ``ros``, ``convergence``, ``missing``,
+  ``summary``); ``--readme README.md`` also writes ``summary`` (success on the paper's five
+  scenarios, ours and the paper's) between the README's ``results:begin`` / ``results:end``
+  markers.
 
 Our cells are mean ± SD over **training seeds** (sample SD, n - 1; "n/a" for one seed), each
 model's rate pooling all its episodes of the scenario (every evaluation seed), as
@@ -231,6 +234,39 @@ class Results:
             plots.main([*argv, "--out", str(figure)])
         return "\n".join(lines)
 
+    def summary(self, labels: list[str], paper_names: dict[str, str]) -> str:
+        """Success (%) on the paper's five scenarios, one row per label and, under it, the
+        paper's where it states one (Tables 5-9 in one table, for the README)."""
+        tables = {
+            "mission_1": "table5",
+            "mission_2": "table5",
+            "mission_3": "table5",
+            "generalization_1": "table7",
+            "generalization_2": "table8",
+        }
+        lines = [
+            "| method | training seeds | " + " | ".join(tables) + " |",
+            "|---|---|" + "---|" * len(tables),
+        ]
+        for label in labels:
+            cells = []
+            for sc in tables:
+                r = self.row(label, sc)
+                cells.append(_fmt(r["SR_mean"], r["SR_sd"], True) if r else "—")
+            lines.append(f"| {label} | {self.seeds(label)} | " + " | ".join(cells) + " |")
+            pname = paper_names.get(label, label)
+            stated = []
+            for sc, table in tables.items():
+                pv = self.paper.get(table, {}).get(sc, {}).get(pname) or {}
+                if table == "table5" and not pv.get("SR"):  # the classical planners: Table 6
+                    pv = self.paper.get("table6", {}).get(sc, {}).get(pname) or {}
+                if table == "table5" and pname in ("depth", "lidar") and sc == "mission_1":
+                    pv = self.paper.get("table9", {}).get(sc, {}).get(pname) or {}
+                stated.append(_paper_cell(pv.get("SR")))
+            if any(stated):
+                lines.append(f"| *paper: {pname}* | | " + " | ".join(stated) + " |")
+        return "\n".join(lines)
+
     def missing(self) -> str:
         gaps = [
             f"- {label}: " + ", ".join(m for m in ms if m not in self.present[label])
@@ -240,8 +276,9 @@ class Results:
         return "\n".join(gaps) if gaps else "Every model the spec names is in the logs."
 
 
-def build(spec_path: Path, out: Path) -> str:
-    """Writes ``out`` (and its figure next to it, in ``docs/results/``); returns the text."""
+def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
+    """Writes ``out`` (and its figure next to it, in ``docs/results/``) and, with ``readme``, the
+    success summary into its results block; returns the text."""
     res = Results(spec_path)
     t = res.spec["tables"]
     figure = res.root.parent / "convergence.png"
@@ -270,6 +307,10 @@ def build(spec_path: Path, out: Path) -> str:
         "ros": res.ros(t["ros"], t["ros_scenarios"]),
         "convergence": res.convergence(figure) + f"\n\n![training curves]({rel_fig})",
         "missing": res.missing(),
+        "summary": res.summary(
+            list(dict.fromkeys(t["drl"] + t["classical"] + list(t["sensors"]))),
+            {k: v for k, v in t["sensors"].items() if v != "fusion"},
+        ),
         "paper_note": PAPER_PATH_NOTE,
         "sources": "\n".join(
             f"- `{Path(f).relative_to(res.root.parent.parent)}`" for f in res.episode_files
@@ -279,7 +320,22 @@ def build(spec_path: Path, out: Path) -> str:
     for name, block in blocks.items():
         text = text.replace("{{" + name + "}}", block)
     out.write_text(text)
+    if readme is not None:
+        write_readme_block(readme, blocks["summary"])
     return text
+
+
+README_BEGIN = "<!-- results:begin (scripts/reproduce_results.sh writes this table) -->"
+README_END = "<!-- results:end -->"
+
+
+def write_readme_block(readme: Path, table: str) -> None:
+    """Replaces the text between the README's results markers by ``table``."""
+    text = readme.read_text()
+    a, b = text.find(README_BEGIN), text.find(README_END)
+    if a < 0 or b < a:
+        raise ValueError(f"{readme}: no {README_BEGIN!r} ... {README_END!r} block")
+    readme.write_text(text[: a + len(README_BEGIN)] + "\n" + table + "\n" + text[b:])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -287,8 +343,9 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="uav-fusion-results", description=__doc__.split("\n")[0])
     p.add_argument("spec", type=Path, help="results spec (docs/results/data/results.yaml)")
     p.add_argument("--out", type=Path, required=True, help="Markdown to write (docs/results.md)")
+    p.add_argument("--readme", type=Path, default=None, help="README whose results block to fill")
     args = p.parse_args(argv)
-    build(args.spec, args.out)
+    build(args.spec, args.out, args.readme)
     print(f"[results] {args.out}")
     return 0
 
