@@ -66,7 +66,7 @@ evaluate_one() {
     >"runs/export_${name}_s$2.log" 2>&1
   log "evaluate $label"
   .venv/bin/uav-fusion-eval --methods "$label=runs/export_${name}_s$2" --scenarios "${SCENARIOS[@]}" \
-    --seeds 0 1 2 --episodes 100 --num-envs 16 --sim-config "$run/sim.yaml" \
+    --seeds 0 1 2 --episodes 100 --num-envs 16 --trajectories 1 --sim-config "$run/sim.yaml" \
     --out "runs/eval_${name}_s$2" >"runs/eval_${name}_s$2.log" 2>&1
   collect_eval "runs/eval_${name}_s$2" "$label"
   if [[ $1 == sacp ]]; then
