@@ -24,4 +24,12 @@ void requireGreater(const std::string& field, double value, double lo) {
   }
 }
 
+void requireAboveAtMost(const std::string& field, double value, double lo, double hi) {
+  if (!std::isfinite(value) || value <= lo || value > hi) {
+    std::ostringstream msg;
+    msg << "value " << value << " is outside the allowed range (" << lo << ", " << hi << "]";
+    throw ConfigError(field, msg.str());
+  }
+}
+
 }  // namespace uav_fusion_nav

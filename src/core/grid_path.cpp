@@ -10,14 +10,7 @@
 
 namespace uav_fusion_nav {
 
-void GridPathConfig::validate() const {
-  requireInRange("grid.resolution_m", resolution_m, 0.01, 1.0);
-  requireInRange("grid.clearance_m", clearance_m, 0.0, 10.0);
-  requireInRange("grid.boundary_margin_m", boundary_margin_m, 0.0, 10.0);
-  requireInRange("grid.min_height_m", min_height_m, 0.0, 100.0);
-  requireInRange("grid.preferred_clearance_m", preferred_clearance_m, 0.0, 20.0);
-  requireInRange("grid.clearance_weight", clearance_weight, 0.0, 1000.0);
-}
+void GridPathConfig::validate() const { validateFields(kGridPathFields, *this, "grid."); }
 
 GridPathPlanner::GridPathPlanner(const GridPathConfig& config) : config_(config) {
   config_.validate();

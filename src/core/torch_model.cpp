@@ -246,14 +246,13 @@ struct TorchModel::Impl {
   std::vector<std::vector<int64_t>> input_shapes;
 };
 
+void TorchModelConfig::validate() const { validateFields(kTorchModelIntFields, *this, ""); }
+
 TorchModel::TorchModel(const std::string& file,
                        const std::vector<std::vector<int64_t>>& input_shapes,
                        const std::vector<int64_t>& output_shape, const TorchModelConfig& config)
     : impl_(std::make_unique<Impl>()), file_(file) {
-  if (config.num_threads < 1 || config.num_threads > 64) {
-    throw ConfigError("num_threads", "value " + std::to_string(config.num_threads) +
-                                         " is outside the allowed range [1, 64]");
-  }
+  config.validate();
   at::set_num_threads(config.num_threads);
   try {
     impl_->module = torch::jit::load(file);

@@ -13,12 +13,14 @@
 #include <type_traits>
 #include <vector>
 
+#include "field_table_checks.h"
 #include "test_helpers.h"
 #include "uav_fusion_nav/core/apf_planner.h"
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/depth_preprocessor.h"
 #include "uav_fusion_nav/core/dwa_planner.h"
+#include "uav_fusion_nav/core/grid_path.h"
 #include "uav_fusion_nav/core/lidar_downsampler.h"
 #include "uav_fusion_nav/core/observation.h"
 #include "uav_fusion_nav/core/reward.h"
@@ -26,11 +28,14 @@
 #include "uav_fusion_nav/core/sensor_schedule.h"
 #include "uav_fusion_nav/core/sensors.h"
 #include "uav_fusion_nav/core/simulator.h"
+#include "uav_fusion_nav/core/torch_model.h"
 #include "uav_fusion_nav/core/uav_world.h"
 
 namespace uav_fusion_nav {
 namespace {
 
+using testing::ExpectedField;
+using testing::expectTable;
 using testing::refusedField;
 
 TEST(ConfigError, RangeChecksNameTheFieldAndValue) {
@@ -52,104 +57,11 @@ TEST(ConfigError, NonFiniteValuesAreRejected) {
   EXPECT_NO_THROW(requireGreater("x", 1e-9, 0.0));
 }
 
-/// What a table entry must be, written out independently of the table: a swapped member or a
-/// changed range fails the comparison.
-template <class C, class T = double>
-struct ExpectedField {
-  const char* key;
-  T C::*member;
-  double lo, hi;
-  Bound bound = Bound::kClosed;
-  double C::*lo_field = nullptr;
-  double C::*hi_field = nullptr;
-};
-
-template <class T>
-T justBelow(double x) {
-  if constexpr (std::is_floating_point_v<T>) {
-    return std::nextafter(x, -std::numeric_limits<double>::infinity());
-  } else {
-    return static_cast<T>(x) - 1;
-  }
-}
-template <class T>
-T justAbove(double x) {
-  if constexpr (std::is_floating_point_v<T>) {
-    return std::nextafter(x, std::numeric_limits<double>::infinity());
-  } else {
-    return static_cast<T>(x) + 1;
-  }
-}
-
-/// Checks `fields` entry by entry against `expected`, then, for every field (the others as in
-/// `base`): the default (of C{}) lies in its range; a value on each bound is not refused for this
-/// field; a value just outside either bound (and NaN, infinity) is refused by `validate` naming
-/// prefix + key; keys and members are unique, so setting a field through the table changes that
-/// member only.
-template <class C, class T, std::size_t N, class Validate>
-void expectTable(const NumberField<C, T> (&fields)[N],
-                 const std::vector<ExpectedField<C, T>>& expected, const std::string& prefix,
-                 Validate validate, const C& base) {
-  ASSERT_EQ(N, expected.size());
-  const C d{};
-  EXPECT_EQ(refusedField([&] { validate(d); }), "(accepted)");
-  EXPECT_EQ(refusedField([&] { validate(base); }), "(accepted)");
-  for (std::size_t i = 0; i < N; ++i) {
-    const NumberField<C, T>& f = fields[i];
-    const std::string name = prefix + f.key;
-    SCOPED_TRACE(name);
-    EXPECT_STREQ(f.key, expected[i].key);
-    EXPECT_TRUE(f.member == expected[i].member);
-    EXPECT_EQ(f.lo, expected[i].lo);
-    EXPECT_EQ(f.hi, expected[i].hi);
-    EXPECT_EQ(f.bound, expected[i].bound);
-    EXPECT_TRUE(f.lo_field == expected[i].lo_field);
-    EXPECT_TRUE(f.hi_field == expected[i].hi_field);
-    EXPECT_STRNE(f.unit, "");
-    const bool above = f.bound == Bound::kAbove;
-    if (above) {
-      EXPECT_GT(d.*f.member, f.lower(d));
-    } else {
-      EXPECT_GE(d.*f.member, f.lower(d));
-      EXPECT_LE(d.*f.member, f.upper(d));
-    }
-    const double lo = f.lower(base), hi = f.upper(base);
-    auto with = [&](T v) {
-      C c = base;
-      c.*f.member = v;
-      return refusedField([&] { validate(c); });
-    };
-    std::vector<T> inside{above ? justAbove<T>(lo) : static_cast<T>(lo)};
-    std::vector<T> outside{above ? static_cast<T>(lo) : justBelow<T>(lo)};
-    if (std::isfinite(hi) && !above) {
-      inside.push_back(static_cast<T>(hi));
-      outside.push_back(justAbove<T>(hi));
-    }
-    if constexpr (std::is_floating_point_v<T>) {
-      outside.push_back(std::numeric_limits<T>::quiet_NaN());
-      outside.push_back(std::numeric_limits<T>::infinity());
-    }
-    for (T v : inside) EXPECT_NE(with(v), name) << v;
-    for (T v : outside) EXPECT_EQ(with(v), name) << v;
-    for (std::size_t j = 0; j < i; ++j) {
-      EXPECT_STRNE(fields[j].key, f.key);
-      EXPECT_FALSE(fields[j].member == f.member) << fields[j].key;
-    }
-  }
-}
-
-template <class C, class T, std::size_t N>
-void expectTable(const NumberField<C, T> (&fields)[N],
-                 const std::vector<ExpectedField<C, T>>& expected, const std::string& prefix) {
-  expectTable(
-      fields, expected, prefix, [](const C& c) { c.validate(); }, C{});
-}
-
 /// A value of the field inside its range (given the other fields of `d`) and unlike its default.
 template <class C, class T>
 T insideValue(const NumberField<C, T>& f, const C& d) {
   const double lo = f.lower(d), hi = f.upper(d);
-  const bool bounded = std::isfinite(hi) && f.bound == Bound::kClosed;
+  const bool bounded = std::isfinite(hi) && f.bound != Bound::kAbove;
   T v = static_cast<T>(bounded ? 0.5 * (lo + hi) : lo + 1.0);
   if (v == d.*f.member) v = static_cast<T>(bounded ? 0.25 * lo + 0.75 * hi : lo + 2.0);
   return v;
@@ -459,6 +371,49 @@ TEST(ConfigFields, SensorRatesTable) {
                {"camera_rate_hz", &R::camera_rate_hz, 0.1, 1000.0},
                {"odom_rate_hz", &R::odom_rate_hz, 0.1, 1000.0}},
               "");
+}
+
+TEST(ConfigFields, GridPathTable) {
+  using G = GridPathConfig;
+  expectTable(kGridPathFields,
+              {{"resolution_m", &G::resolution_m, 0.01, 1.0},
+               {"clearance_m", &G::clearance_m, 0.0, 10.0},
+               {"boundary_margin_m", &G::boundary_margin_m, 0.0, 10.0},
+               {"min_height_m", &G::min_height_m, 0.0, 100.0},
+               {"preferred_clearance_m", &G::preferred_clearance_m, 0.0, 20.0},
+               {"clearance_weight", &G::clearance_weight, 0.0, 1000.0}},
+              "grid.");
+  G bad;  // the planner validates what it is given
+  bad.resolution_m = 0.0;
+  EXPECT_EQ(refusedField([&] { GridPathPlanner p(bad); }), "grid.resolution_m");
+}
+
+TEST(ConfigFields, TorchModelTable) {
+  using M = TorchModelConfig;
+  expectTable(kTorchModelIntFields, {{"num_threads", &M::num_threads, 1, 64}}, "");
+  M c;
+  c.num_threads = 65;
+  try {
+    c.validate();
+    FAIL() << "num_threads 65 accepted";
+  } catch (const ConfigError& e) {  // the message the model loader gave before the table
+    EXPECT_STREQ(e.what(), "num_threads: value 65 is outside the allowed range [1, 64]");
+  }
+  c.num_threads = 0;  // refused before the file is opened
+  EXPECT_EQ(refusedField([&] { TorchModel m("/nonexistent.pt", {{1}}, {1}, c); }), "num_threads");
+}
+
+TEST(ConfigFields, AboveAtMostBound) {
+  EXPECT_NO_THROW(requireAboveAtMost("x", 1.0, 0.0, 1.0));
+  EXPECT_THROW(requireAboveAtMost("x", 0.0, 0.0, 1.0), ConfigError);
+  EXPECT_THROW(requireAboveAtMost("x", std::nextafter(1.0, 2.0), 0.0, 1.0), ConfigError);
+  EXPECT_THROW(requireAboveAtMost("x", std::numeric_limits<double>::quiet_NaN(), 0.0, 1.0),
+               ConfigError);
+  try {
+    requireAboveAtMost("x", 2.0, 0.0, 1.0);
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.reason(), "value 2 is outside the allowed range (0, 1]");
+  }
 }
 
 TEST(ConfigFields, HelpersIterateTheTable) {

@@ -7,23 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "refused_field.h"
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/scenario.h"
 #include "uav_fusion_nav/core/simulator.h"
 
 namespace uav_fusion_nav {
 namespace testing {
-
-/// The field the ConfigError of `f()` names, or "(accepted)" when `f()` throws none.
-template <typename F>
-std::string refusedField(F&& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.field();
-  }
-  return "(accepted)";
-}
 
 inline std::string sourcePath(const std::string& rel) {
   return std::string(UFN_SOURCE_DIR) + "/" + rel;

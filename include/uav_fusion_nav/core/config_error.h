@@ -23,5 +23,7 @@ class ConfigError : public std::invalid_argument {
 void requireInRange(const std::string& field, double value, double lo, double hi);
 /// Throws ConfigError unless value > lo (and value is finite).
 void requireGreater(const std::string& field, double value, double lo);
+/// Throws ConfigError unless lo < value <= hi (and value is finite).
+void requireAboveAtMost(const std::string& field, double value, double lo, double hi);
 
 }  // namespace uav_fusion_nav

@@ -20,8 +20,9 @@ namespace uav_fusion_nav {
 inline constexpr double kNoUpperBound = std::numeric_limits<double>::infinity();
 
 /// How a field's range reads: kClosed, lo <= value <= hi (requireInRange); kAbove, value > lo
-/// (requireGreater; hi is not checked). Either way the value must be finite.
-enum class Bound { kClosed, kAbove };
+/// (requireGreater; hi is not checked); kAboveAtMost, lo < value <= hi (requireAboveAtMost).
+/// Either way the value must be finite.
+enum class Bound { kClosed, kAbove, kAboveAtMost };
 
 /// One numeric field of Config `C` (a double, or an int with T = int): its key (the YAML / ROS
 /// parameter / Python name, appended to the prefix of its section, e.g. "reward." + "c_d"), the
@@ -48,6 +49,8 @@ void validateFields(const NumberField<C, T> (&fields)[N], const C& c, const std:
     const double v = static_cast<double>(c.*f.member);
     if (f.bound == Bound::kAbove) {
       requireGreater(prefix + f.key, v, f.lower(c));
+    } else if (f.bound == Bound::kAboveAtMost) {
+      requireAboveAtMost(prefix + f.key, v, f.lower(c), f.upper(c));
     } else {
       requireInRange(prefix + f.key, v, f.lower(c), f.upper(c));
     }

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/core/planner.h"
 #include "uav_fusion_nav/core/scenario.h"
@@ -24,6 +25,17 @@ struct GridPathConfig {
   double preferred_clearance_m = 0.0;
   double clearance_weight = 3.0;  //!< extra cost per metre of path at zero excess clearance
   void validate() const;          //!< throws ConfigError naming the field (prefix "grid.")
+};
+
+/// The grid planner's fields, once (never parsed: the goal guide, the oracle, the reward's goal
+/// field and the scenario check fill them in code; a ConfigError names grid.KEY).
+inline constexpr NumberField<GridPathConfig> kGridPathFields[] = {
+    {"resolution_m", &GridPathConfig::resolution_m, 0.01, 1.0, "m"},
+    {"clearance_m", &GridPathConfig::clearance_m, 0.0, 10.0, "m"},
+    {"boundary_margin_m", &GridPathConfig::boundary_margin_m, 0.0, 10.0, "m"},
+    {"min_height_m", &GridPathConfig::min_height_m, 0.0, 100.0, "m"},
+    {"preferred_clearance_m", &GridPathConfig::preferred_clearance_m, 0.0, 20.0, "m"},
+    {"clearance_weight", &GridPathConfig::clearance_weight, 0.0, 1000.0, "1/m"},
 };
 
 struct GridPath {

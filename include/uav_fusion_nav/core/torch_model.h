@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/core/depth_preprocessor.h"
 #include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/core/lidar_downsampler.h"
@@ -57,6 +58,13 @@ struct ModelManifest {
 struct TorchModelConfig {
   int num_threads = 1;   //!< intra-op threads of LibTorch (process-wide)
   bool optimize = true;  //!< torch::jit::optimize_for_inference after loading
+  /// Throws ConfigError naming the field (num_threads, unprefixed: the nodelets' ~num_threads).
+  void validate() const;
+};
+/// Its count, once (the policy and depth_encoder nodelets' ~num_threads); optimize, a bool, is
+/// beside it.
+inline constexpr NumberField<TorchModelConfig, int> kTorchModelIntFields[] = {
+    {"num_threads", &TorchModelConfig::num_threads, 1, 64, "1"},
 };
 
 /// One TorchScript module with fixed input shapes (batch 1) and one float32 output.
