@@ -194,7 +194,8 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_core PRIVATE UFN_TEST_MODELS="${UFN_TEST_MODELS}")
 
   # The ROS side's unit tests (validators, input guard): gtest, no roscore.
-  catkin_add_gtest(test_ros_conversions test/ros/test_conversions.cpp test/ros/test_health.cpp)
+  catkin_add_gtest(test_ros_conversions test/ros/test_conversions.cpp test/ros/test_health.cpp
+    test/ros/test_nodelet_params.cpp)
   target_compile_options(test_ros_conversions PRIVATE ${UFN_WARNINGS})
   target_link_libraries(test_ros_conversions uav_fusion_nav_ros gtest_main)
 

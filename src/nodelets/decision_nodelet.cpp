@@ -9,6 +9,7 @@
 
 #include "uav_fusion_nav/DecisionStats.h"
 #include "uav_fusion_nav/core/observation.h"
+#include "uav_fusion_nav/ros/nodelet_params.h"
 #include "uav_fusion_nav/ros/params.h"
 
 namespace uav_fusion_nav {
@@ -22,18 +23,22 @@ double ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::ti
 void DecisionNodelet::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
-  ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
-  ros_params::get(pnh, "sync_tolerance_s", sync_tolerance_s_);
-  ros_params::get(pnh, "odom_frame", odom_frame_);
+  DecisionNodeParams params;
+  params.stale_timeout_s = stale_timeout_s_;
+  params.sync_tolerance_s = sync_tolerance_s_;
   std::string mode = "sync";
-  ros_params::get(pnh, "decision_mode", mode);
-  ros_params::get(pnh, "episode_sync", episode_sync_);
-  if (!(stale_timeout_s_ > 0.0) || !(sync_tolerance_s_ >= 0.0)) {
-    NODELET_FATAL("%s refuses to start: '%s' must be > 0 and '%s' >= 0", getName().c_str(),
-                  pnh.resolveName("stale_timeout_s").c_str(),
-                  pnh.resolveName("sync_tolerance_s").c_str());
-    throw std::invalid_argument("invalid decision parameters");
+  try {
+    ros_params::getFields(pnh, kDecisionNodeFields, params);
+    ros_params::get(pnh, "odom_frame", odom_frame_);
+    ros_params::get(pnh, "decision_mode", mode);
+    ros_params::get(pnh, "episode_sync", episode_sync_);
+    ros_params::validate(pnh, "", params);
+  } catch (const std::invalid_argument& e) {
+    NODELET_FATAL("%s refuses to start: %s", getName().c_str(), e.what());
+    throw;
   }
+  stale_timeout_s_ = params.stale_timeout_s;
+  sync_tolerance_s_ = params.sync_tolerance_s;
   if (mode != "sync" && mode != "timer") {
     NODELET_FATAL("%s refuses to start: invalid parameter '%s': '%s' is not one of: sync, timer",
                   getName().c_str(), pnh.resolveName("decision_mode").c_str(), mode.c_str());

@@ -47,14 +47,10 @@ std::string hostName() {
 }  // namespace
 
 void HealthConfig::validate() const {
-  requireInRange("diagnostics.period_s", period_s, 0.05, 60.0);
-  requireInRange("diagnostics.stale_after_s", stale_after_s, 0.01, 3600.0);
-  requireInRange("diagnostics.min_rate_hz", min_rate_hz, 0.0, 1e6);
-  requireInRange("diagnostics.max_rate_hz", max_rate_hz, 0.0, 1e6);
+  validateFields(kHealthFields, *this, "diagnostics.");
   if (max_rate_hz > 0.0 && max_rate_hz < min_rate_hz) {
     throw ConfigError("diagnostics.max_rate_hz", "must be 0 (no check) or >= min_rate_hz");
   }
-  requireInRange("diagnostics.max_time_ms", max_time_ms, 0.0, 1e6);
 }
 
 // ---- WindowStats
@@ -261,11 +257,7 @@ void SafetyMonitor::report(double window_s, const HealthConfig& c,
 namespace {
 HealthConfig loadHealthConfig(const ros::NodeHandle& pnh) {
   HealthConfig c;
-  ros_params::get(pnh, "diagnostics/period_s", c.period_s);
-  ros_params::get(pnh, "diagnostics/stale_after_s", c.stale_after_s);
-  ros_params::get(pnh, "diagnostics/min_rate_hz", c.min_rate_hz);
-  ros_params::get(pnh, "diagnostics/max_rate_hz", c.max_rate_hz);
-  ros_params::get(pnh, "diagnostics/max_time_ms", c.max_time_ms);
+  ros_params::getFields(pnh, kHealthFields, c, "diagnostics");
   ros_params::get(pnh, "diagnostics/hardware_id", c.hardware_id);
   ros_params::validate(pnh, "", c);
   if (c.hardware_id.empty()) c.hardware_id = hostName();

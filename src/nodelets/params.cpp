@@ -57,7 +57,13 @@ std::unique_ptr<Policy> loadPolicy(const ros::NodeHandle& pnh, const std::string
   std::string model_dir = ros::package::getPath("uav_fusion_nav") + "/models/sacp_fusion";
   TorchModelConfig tc;
   get(pnh, "model_dir", model_dir);
-  get(pnh, "num_threads", tc.num_threads);
+  try {
+    getFields(pnh, kTorchModelIntFields, tc);
+    validate(pnh, "", tc);
+  } catch (const std::invalid_argument& e) {
+    ROS_FATAL("%s refuses to start: %s", who.c_str(), e.what());
+    throw;
+  }
   std::unique_ptr<Policy> policy;
   try {
     policy = std::make_unique<Policy>(ModelManifest::load(model_dir + "/manifest.json"), tc);

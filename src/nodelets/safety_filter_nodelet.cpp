@@ -27,6 +27,7 @@
 #include "uav_fusion_nav/ros/conversions.h"
 #include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
+#include "uav_fusion_nav/ros/nodelet_params.h"
 #include "uav_fusion_nav/ros/params.h"
 
 namespace uav_fusion_nav {
@@ -46,11 +47,13 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       ros_params::get(pnh, "enabled", c.enabled);
       ros_params::get(pnh, "planar", c.planar);
       ros_params::getFields(pnh, kSafetyFields, c);
-      ros_params::get(pnh, "stale_timeout_s", stale_timeout_s_);
+      SafetyFilterNodeParams params;
+      params.stale_timeout_s = stale_timeout_s_;
+      ros_params::getFields(pnh, kSafetyFilterNodeFields, params);
       ros_params::get(pnh, "odom_frame", odom_frame_);
       ros_params::validate(pnh, "", c, "safety.");
-      if (!(stale_timeout_s_ > 0))
-        throw std::invalid_argument("'" + pnh.resolveName("stale_timeout_s") + "' must be > 0");
+      ros_params::validate(pnh, "", params);
+      stale_timeout_s_ = params.stale_timeout_s;
       checker_ = std::make_unique<SafetyChecker>(c, uav);
     } catch (const ConfigError& e) {
       NODELET_FATAL("safety_filter refuses to start: invalid parameter '%s': %s",

@@ -27,6 +27,7 @@
 #include "uav_fusion_nav/ros/conversions.h"
 #include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
+#include "uav_fusion_nav/ros/nodelet_params.h"
 #include "uav_fusion_nav/ros/params.h"
 
 namespace uav_fusion_nav {
@@ -52,15 +53,15 @@ class SimNodelet : public nodelet::Nodelet {
              "': " + e.reason());
     }
     std::string scenario = "training", mode = "lockstep";
-    int seed = 0, first_index = 0;
+    SimNodeParams params;
+    params.real_time_factor = real_time_factor_;
+    params.max_episodes = max_episodes_;
     ros_params::get(pnh, "scenario", scenario);
     ros_params::get(pnh, "mode", mode);
-    ros_params::get(pnh, "seed", seed);
-    ros_params::get(pnh, "episode_index", first_index);
-    ros_params::get(pnh, "real_time_factor", real_time_factor_);
+    ros_params::getFields(pnh, kSimNodeFields, params);
+    ros_params::getFields(pnh, kSimNodeIntFields, params);
     ros_params::get(pnh, "cmd_timeout_s", cmd_timeout_s_);
     ros_params::get(pnh, "auto_reset", auto_reset_);
-    ros_params::get(pnh, "max_episodes", max_episodes_);
     ros_params::get(pnh, "episode_log", episode_log_);
     ros_params::get(pnh, "republish_period_s", republish_period_s_);
     ros_params::get(pnh, "odom_frame", odom_frame_);
@@ -78,14 +79,14 @@ class SimNodelet : public nodelet::Nodelet {
              "' is not one of: lockstep, free");
     }
     lockstep_ = mode == "lockstep";
-    if (!(real_time_factor_ > 0.0 && real_time_factor_ <= 1e4)) {
-      refuse("invalid parameter '" + pnh.resolveName("real_time_factor") +
-             "': " + std::to_string(real_time_factor_) + " is outside (0, 10000]");
+    try {
+      ros_params::validate(pnh, "", params);
+    } catch (const std::invalid_argument& e) {
+      refuse(e.what());
     }
-    if (seed < 0 || first_index < 0 || max_episodes_ < 0) {
-      refuse("parameters '" + pnh.resolveName("seed") + "', '" + pnh.resolveName("episode_index") +
-             "' and '" + pnh.resolveName("max_episodes") + "' must be >= 0");
-    }
+    real_time_factor_ = params.real_time_factor;
+    max_episodes_ = params.max_episodes;
+    const int seed = params.seed, first_index = params.episode_index;
     try {
       sim_ = std::make_unique<Simulator>(config, loadScenario(resolveScenario(scenario)));
     } catch (const ConfigError& e) {

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <string>
 
+#include "../core/field_table_checks.h"
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/ros/health.h"
 
@@ -298,6 +299,17 @@ TEST(HealthConfig, ValidateNamesTheField) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.field(), "diagnostics.max_rate_hz");
   }
+}
+
+TEST(HealthConfig, Table) {
+  using H = HealthConfig;
+  testing::expectTable(kHealthFields,
+                       {{"period_s", &H::period_s, 0.05, 60.0},
+                        {"stale_after_s", &H::stale_after_s, 0.01, 3600.0},
+                        {"min_rate_hz", &H::min_rate_hz, 0.0, 1e6},
+                        {"max_rate_hz", &H::max_rate_hz, 0.0, 1e6},
+                        {"max_time_ms", &H::max_time_ms, 0.0, 1e6}},
+                       "diagnostics.");
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "uav_fusion_nav/core/config_fields.h"
 #include "uav_fusion_nav/ros/input_guard.h"
 
 namespace uav_fusion_nav {
@@ -35,6 +36,15 @@ struct HealthConfig {
 
   /// Throws ConfigError naming the bad field.
   void validate() const;
+};
+/// Its thresholds, once (parameters ~diagnostics/KEY; a ConfigError names diagnostics.KEY). By
+/// hand beside it: hardware_id, and max_rate_hz either 0 or at least min_rate_hz.
+inline constexpr NumberField<HealthConfig> kHealthFields[] = {
+    {"period_s", &HealthConfig::period_s, 0.05, 60.0, "s"},
+    {"stale_after_s", &HealthConfig::stale_after_s, 0.01, 3600.0, "s"},
+    {"min_rate_hz", &HealthConfig::min_rate_hz, 0.0, 1e6, "Hz"},
+    {"max_rate_hz", &HealthConfig::max_rate_hz, 0.0, 1e6, "Hz"},
+    {"max_time_ms", &HealthConfig::max_time_ms, 0.0, 1e6, "ms"},
 };
 
 /// What the silence of an input means.

@@ -28,10 +28,14 @@ void get(const ros::NodeHandle& nh, const std::string& name, T& value) {
 }
 
 /// Reads every field of a Config's table (config_fields.h) from the parameter named by its key
-/// under `nh`, as get() does: unset keeps the default, a wrong type is an error.
+/// under `nh` (under `ns`/ if given: "diagnostics" reads ~diagnostics/KEY), as get() does: unset
+/// keeps the default, a wrong type is an error.
 template <class C, class T, std::size_t N>
-void getFields(const ros::NodeHandle& nh, const NumberField<C, T> (&fields)[N], C& config) {
-  for (const NumberField<C, T>& f : fields) get(nh, f.key, config.*f.member);
+void getFields(const ros::NodeHandle& nh, const NumberField<C, T> (&fields)[N], C& config,
+               const std::string& ns = "") {
+  for (const NumberField<C, T>& f : fields) {
+    get(nh, ns.empty() ? std::string(f.key) : ns + "/" + f.key, config.*f.member);
+  }
 }
 
 /// The parameter tree under `name` as YAML (an empty map if unset), for the core's YAML parsers:

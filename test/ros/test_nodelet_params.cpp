@@ -1,0 +1,49 @@
+// The nodelets' own scalar parameters (nodelet_params.h): each table against its expected key,
+// member and range, and validate() refusing a value outside it naming the parameter.
+#include <gtest/gtest.h>
+
+#include "../core/field_table_checks.h"
+#include "uav_fusion_nav/core/config_error.h"
+#include "uav_fusion_nav/ros/nodelet_params.h"
+
+namespace uav_fusion_nav {
+namespace {
+
+using testing::expectTable;
+using testing::refusedField;
+
+TEST(NodeletParams, DecisionTable) {
+  using D = DecisionNodeParams;
+  expectTable(kDecisionNodeFields,
+              {{"stale_timeout_s", &D::stale_timeout_s, 0.0, kNoUpperBound, Bound::kAbove},
+               {"sync_tolerance_s", &D::sync_tolerance_s, 0.0, kNoUpperBound}},
+              "");
+  D d;
+  d.sync_tolerance_s = 0.0;  // exact stamps only
+  EXPECT_EQ(refusedField([&] { d.validate(); }), "(accepted)");
+}
+
+TEST(NodeletParams, SafetyFilterTable) {
+  using S = SafetyFilterNodeParams;
+  expectTable(kSafetyFilterNodeFields,
+              {{"stale_timeout_s", &S::stale_timeout_s, 0.0, kNoUpperBound, Bound::kAbove}}, "");
+}
+
+TEST(NodeletParams, SimTables) {
+  using S = SimNodeParams;
+  expectTable(kSimNodeFields,
+              {{"real_time_factor", &S::real_time_factor, 0.0, 1e4, Bound::kAboveAtMost}}, "");
+  expectTable(kSimNodeIntFields,
+              {{"seed", &S::seed, 0, kNoUpperBound},
+               {"episode_index", &S::episode_index, 0, kNoUpperBound},
+               {"max_episodes", &S::max_episodes, 0, kNoUpperBound}},
+              "");
+  S s;
+  s.real_time_factor = 1e4;  // the largest factor the nodelet took before the table
+  EXPECT_EQ(refusedField([&] { s.validate(); }), "(accepted)");
+  s.real_time_factor = 0.0;
+  EXPECT_EQ(refusedField([&] { s.validate(); }), "real_time_factor");
+}
+
+}  // namespace
+}  // namespace uav_fusion_nav
