@@ -36,6 +36,7 @@ def data(tmp_path):
     (d / "eval").mkdir(parents=True)
     # label A: two training seeds with 3/4 and 1/4 successes on mission_1; B: one seed, 4/4
     _write_gz(d / "eval/a0.jsonl.gz", _recs("A0", "mission_1", ["success"] * 3 + ["collision"]))
+    _write_gz(d / "eval/p0.jsonl.gz", _recs("P0", "mission_1", ["success", "timeout"]))
     _write_gz(d / "eval/a1.jsonl.gz", _recs("A1", "mission_1", ["success"] + ["timeout"] * 3))
     _write_gz(
         d / "eval/b0.jsonl.gz",
@@ -61,9 +62,10 @@ def data(tmp_path):
         "template": "results.md.in",
         "episodes": ["eval/*.jsonl.gz"],
         "timings": ["eval/*.timings.json.gz"],
-        "models": {"A": ["A0", "A1", "A2"], "B": ["B0"], "C": ["C0"]},
+        "models": {"A": ["A0", "A1", "A2"], "B": ["B0"], "C": ["C0"], "P": ["P0"]},
+        "untrained": ["P"],
         "tables": {
-            "drl": ["A", "B", "C"],
+            "drl": ["A", "B", "C", "P"],
             "classical": ["A"],
             "sensors": {"A": "fusion"},
             "families": ["forest"],
@@ -81,15 +83,16 @@ def test_tables_are_mean_and_sample_sd_over_training_seeds_beside_the_paper(data
     # 51 and 50 steps (the successes of episodes 0-2 and of episode 0)
     assert "| A | 2/3 | 50.0 ± 35.4 | 12.5 ± 17.7 | 0.0 ± 0.0 | 37.5 ± 53.0 |" in text
     assert "| *paper: A* | | 81.2 ± 1.2 | ~15 |" in text  # stated and derived values
-    assert "| B | 1/1 | 100.0 ± n/a |" in text  # one seed: no SD
+    assert "| B | 1/1 | 100.0 | 0.0 |" in text  # one seed: the mean alone
     assert "| C | 0/1 | not in the logs yet |" in text  # named, never evaluated: still a row
+    assert "| P | — | 50.0 | 0.0 | 0.0 | 50.0 |" in text  # a planner: no training seeds
     # Table 9's ASDT: the mean in-process time per decision of the models with timings
     assert (
-        "| A | 2/3 | 50.0 ± 35.4 | 12.5 ± 17.7 | 0.0 ± 0.0 | 37.5 ± 53.0 | 50.5 ± 0.7 | 2.0 ± n/a |"
+        "| A | 2/3 | 50.0 ± 35.4 | 12.5 ± 17.7 | 0.0 ± 0.0 | 37.5 ± 53.0 | 50.5 ± 0.7 | 2.0 |"
         in text
     )
     # the ROS path: its own episodes and the filter's interventions per episode
-    assert "| B | mission_1 | 1/1 | 50.0 ± n/a | 50.0 ± n/a | 0.0 ± n/a | 3.0 ± n/a |" in text
+    assert "| B | mission_1 | 1/1 | 50.0 | 50.0 | 0.0 | 3.0 |" in text
     missing = text.split("MISSING\n")[1].split("\nSRC")[0]
     assert missing.splitlines() == ["- A: A2", "- C: C0"]
     assert "{{" not in text and (data.parent / "results.md").read_text() == text

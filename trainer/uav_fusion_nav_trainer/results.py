@@ -8,7 +8,8 @@ figure) from the evaluation logs and training logs kept in the repository.
 - ``episodes``: globs of ``uav-fusion-eval`` episode logs (``episodes.jsonl`` or ``.jsonl.gz``);
 - ``timings``: globs of their ``timings.json`` (in-process time per decision, for Table 9's ASDT);
 - ``models``: label -> the method names in those logs, one per training seed, e.g.
-  ``SAC-P: [GUIDE105_S0, GUIDE105_S1, GUIDE105_S2]`` (a classical planner: ``[apf]``);
+  ``SAC-P: [SACP_S0, SACP_S1, SACP_S2]`` (a classical planner: ``[APF]``); ``untrained``: the
+  labels without training (their "training seeds" column reads "—");
 - ``tables``: the labels each table shows: ``drl`` (Tables 5, 7, 8), ``classical`` (Table 6),
   ``sensors`` (Table 9: label -> the paper's sensor name), ``families`` (our held-out scenarios),
   ``ros`` (the ROS path with the safety filter);
@@ -21,7 +22,7 @@ figure) from the evaluation logs and training logs kept in the repository.
   scenarios, ours and the paper's) between the README's ``results:begin`` / ``results:end``
   markers.
 
-Our cells are mean ± SD over **training seeds** (sample SD, n - 1; "n/a" for one seed), each
+Our cells are mean ± SD over **training seeds** (sample SD, n - 1; the mean alone for one), each
 model's rate pooling all its episodes of the scenario (every evaluation seed), as
 :func:`.report.training_seed_rows` computes them. A model named in the spec but absent from the
 logs (not trained or evaluated yet) gets a row that says so, and the ``missing`` block lists it:
@@ -54,7 +55,7 @@ def _fmt(mean: float, sd: float, percent: bool) -> str:
     if not np.isfinite(mean):
         return "n/a"
     scale = 100.0 if percent else 1.0
-    return f"{scale * mean:.1f} ± " + (f"{scale * sd:.1f}" if np.isfinite(sd) else "n/a")
+    return f"{scale * mean:.1f}" + (f" ± {scale * sd:.1f}" if np.isfinite(sd) else "")
 
 
 def _paper_cell(value: Any) -> str:
@@ -82,6 +83,7 @@ class Results:
         records = [r for f in files for r in load_records(Path(f))]
         self.episode_files = files
         self.models: dict[str, list[str]] = {k: list(v) for k, v in self.spec["models"].items()}
+        self.untrained = set(self.spec.get("untrained", []))
         known = {r.method for r in records}
         # a label is present with the seeds whose models are in the logs
         self.present = {k: [m for m in v if m in known] for k, v in self.models.items()}
@@ -95,6 +97,10 @@ class Results:
                 self.timings.update(load_timings(Path(f)))
 
     def seeds(self, label: str) -> str:
+        """``have/planned`` models of ``label``; "—" for a method without training (the spec's
+        ``untrained``: the planners and the oracle)."""
+        if label in self.untrained:
+            return "—"
         return f"{len(self.present.get(label, []))}/{len(self.models.get(label, []))}"
 
     def row(self, label: str, scenario: str, path: str = "in-process") -> dict[str, Any] | None:

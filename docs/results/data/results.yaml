@@ -16,6 +16,7 @@ models:
   APF: [APF]                                  # config/planners.yaml (no training)
   DWA: [DWA]
   oracle: [Oracle]                            # A* on the true map: the feasibility ceiling
+untrained: [APF, DWA, oracle]          # no training: the "training seeds" column reads "—"
 tables:
   drl: [SAC-P, SAC, TD3, DDPG, PPO]
   classical: [SAC-P, APF, DWA, oracle]
