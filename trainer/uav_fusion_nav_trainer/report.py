@@ -168,6 +168,40 @@ def write_report(out: Path, records: list[EpisodeRecord], timings=None, command:
     _figures(out, rows, records)
 
 
+def sr_bar_figure(
+    path: Path,
+    scenarios: list[str],
+    methods: list[str],
+    cells: dict[tuple[str, str], tuple[float, float]],
+    title: str,
+) -> None:
+    """Grouped bars (the paper's Figures 10, 12): success % per scenario, one bar per method,
+    ``cells[(method, scenario)] = (SR mean, SR SD)`` as fractions (a missing cell: no bar; a NaN
+    SD: no error bar)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(min(14.0, max(6.0, 0.25 * len(scenarios) * len(methods))), 4))
+    width = 0.8 / len(methods)
+    for j, m in enumerate(methods):
+        means, sds = [], []
+        for s in scenarios:
+            mean, sd = cells.get((m, s), (np.nan, np.nan))
+            means.append(100 * mean)
+            sds.append(100 * sd if np.isfinite(sd) else 0.0)
+        ax.bar(np.arange(len(scenarios)) + j * width, means, width, yerr=sds, label=m, capsize=2)
+    ax.set_xticks(np.arange(len(scenarios)) + 0.4 - width / 2, scenarios)
+    ax.set_ylabel("success rate %")
+    ax.set_ylim(0, 105)
+    ax.legend(fontsize=7, ncol=min(4, len(methods)))
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def _figures(out: Path, rows: list[dict[str, Any]], records: list[EpisodeRecord]) -> None:
     import matplotlib
 
@@ -177,27 +211,14 @@ def _figures(out: Path, rows: list[dict[str, Any]], records: list[EpisodeRecord]
 
     in_proc = [r for r in rows if r["path"] == "in-process"] or rows
     if in_proc:
-        scenarios = list(dict.fromkeys(r["scenario"] for r in in_proc))
-        methods = list(dict.fromkeys(r["method"] for r in in_proc))
-        fig, ax = plt.subplots(figsize=(max(6, 1.6 * len(scenarios) * len(methods) / 3), 3.6))
-        width = 0.8 / len(methods)
-        for j, m in enumerate(methods):
-            means, sds = [], []
-            for s in scenarios:
-                r = next((x for x in in_proc if x["method"] == m and x["scenario"] == s), None)
-                means.append(100 * r["SR_mean"] if r else np.nan)
-                sds.append(100 * r["SR_sd"] if r else 0)
-            ax.bar(
-                np.arange(len(scenarios)) + j * width, means, width, yerr=sds, label=m, capsize=2
-            )
-        ax.set_xticks(np.arange(len(scenarios)) + 0.4 - width / 2, scenarios)
-        ax.set_ylabel("success rate %")
-        ax.set_ylim(0, 105)
-        ax.legend(fontsize=7, ncol=min(4, len(methods)))
-        ax.set_title("Success rate per scenario (mean ± SD over seeds)")
-        fig.tight_layout()
-        fig.savefig(out / "sr_bars.png", dpi=120)
-        plt.close(fig)
+        by = {(r["method"], r["scenario"]): (r["SR_mean"], r["SR_sd"]) for r in in_proc}
+        sr_bar_figure(
+            out / "sr_bars.png",
+            list(dict.fromkeys(r["scenario"] for r in in_proc)),
+            list(dict.fromkeys(r["method"] for r in in_proc)),
+            by,
+            "Success rate per scenario (mean ± SD over seeds)",
+        )
 
     def draw_obstacles(ax, obstacles):
         for o in obstacles or []:

@@ -273,6 +273,20 @@ class Results:
                 lines.append(f"| *paper: {pname}* | | " + " | ".join(stated) + " |")
         return "\n".join(lines)
 
+    def sr_figure(self, labels: list[str], scenarios: list[str], path: Path) -> None:
+        """The success bars of ``labels`` on ``scenarios`` (mean ± SD over training seeds)."""
+        from .report import sr_bar_figure
+
+        cells = {
+            (label, sc): (r["SR_mean"], r["SR_sd"])
+            for label in labels
+            for sc in scenarios
+            if (r := self.row(label, sc))
+        }
+        sr_bar_figure(
+            path, scenarios, labels, cells, "Success rate (mean ± SD over training seeds)"
+        )
+
     def missing(self) -> str:
         gaps = [
             f"- {label}: " + ", ".join(m for m in ms if m not in self.present[label])
@@ -282,13 +296,30 @@ class Results:
         return "\n".join(gaps) if gaps else "Every model the spec names is in the logs."
 
 
+def _rel(figure: Path, out: Path) -> Path:
+    """``figure`` as the Markdown file ``out`` links it."""
+    return figure.relative_to(out.parent) if figure.is_relative_to(out.parent) else figure
+
+
 def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
     """Writes ``out`` (and its figure next to it, in ``docs/results/``) and, with ``readme``, the
     success summary into its results block; returns the text."""
     res = Results(spec_path)
     t = res.spec["tables"]
     figure = res.root.parent / "convergence.png"
-    rel_fig = figure.relative_to(out.parent) if figure.is_relative_to(out.parent) else figure
+    bars = res.root.parent / "sr_bars.png"
+    res.sr_figure(
+        list(dict.fromkeys(t["drl"] + t["classical"])),
+        [
+            "mission_1",
+            "mission_2",
+            "mission_3",
+            "generalization_1",
+            "generalization_2",
+            *t["families"],
+        ],
+        bars,
+    )
     blocks = {
         "table5": res.scenario_tables("table5", t["drl"], ["mission_1", "mission_2", "mission_3"]),
         "table6": res.scenario_tables(
@@ -311,8 +342,9 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
         + res.families(list(t["sensors"]), t["families"]),
         "families": res.families(t["drl"] + t["classical"], t["families"]),
         "ros": res.ros(t["ros"], t["ros_scenarios"]),
-        "convergence": res.convergence(figure) + f"\n\n![training curves]({rel_fig})",
+        "convergence": res.convergence(figure) + f"\n\n![training curves]({_rel(figure, out)})",
         "missing": res.missing(),
+        "sr_figure": f"![success rates]({_rel(bars, out)})",
         "summary": res.summary(
             list(dict.fromkeys(t["drl"] + t["classical"] + list(t["sensors"]))),
             {k: v for k, v in t["sensors"].items() if v != "fusion"},
