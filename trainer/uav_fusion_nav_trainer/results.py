@@ -220,13 +220,9 @@ class Results:
                 runs.append(run)
                 run_labels.append(label)
             ok = np.array([c for c in convs if c is not None], float)
-            stat = (
-                _fmt(
-                    float(ok.mean()), float(ok.std(ddof=1)) if ok.size > 1 else float("nan"), False
-                )
-                if ok.size
-                else "n/a"
-            )
+            stat = "n/a"
+            if ok.size:
+                stat = f"{ok.mean():,.0f}" + (f" ± {ok.std(ddof=1):,.0f}" if ok.size > 1 else "")
             per = (
                 ", ".join("not converged" if c is None else f"{c:,}" for c in convs)
                 or "not in the logs yet"
