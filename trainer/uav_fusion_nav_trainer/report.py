@@ -203,12 +203,6 @@ def sr_bar_figure(
 
 
 def _figures(out: Path, rows: list[dict[str, Any]], records: list[EpisodeRecord]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle, Rectangle
-
     in_proc = [r for r in rows if r["path"] == "in-process"] or rows
     if in_proc:
         by = {(r["method"], r["scenario"]): (r["SR_mean"], r["SR_sd"]) for r in in_proc}
@@ -219,6 +213,24 @@ def _figures(out: Path, rows: list[dict[str, Any]], records: list[EpisodeRecord]
             by,
             "Success rate per scenario (mean ± SD over seeds)",
         )
+
+    trajectory_figures(out, records)
+
+
+def trajectory_figures(
+    out: Path, records: list[EpisodeRecord], scenarios: list[str] | None = None
+) -> list[Path]:
+    """``out/trajectories_SCENARIO.png`` for each scenario with traced in-process episodes (or
+    those of ``scenarios``; the paper's Figures 11 and 13-15): a fixed map (missions) overlays the
+    first traced episode of each method, a generated one shows three sample episodes per method
+    on their own layouts. Returns the files written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Rectangle
+
+    written = []
 
     def draw_obstacles(ax, obstacles):
         for o in obstacles or []:
@@ -245,6 +257,8 @@ def _figures(out: Path, rows: list[dict[str, Any]], records: list[EpisodeRecord]
         "out_of_bounds": "tab:purple",
     }
     for scenario in dict.fromkeys(r.scenario for r in with_traj):
+        if scenarios is not None and scenario not in scenarios:
+            continue
         recs = [r for r in with_traj if r.scenario == scenario and r.path == "in-process"]
         methods = list(dict.fromkeys(r.method for r in recs))
         fixed = len({json.dumps(r.obstacles, sort_keys=True) for r in recs}) == 1
@@ -289,6 +303,8 @@ def _figures(out: Path, rows: list[dict[str, Any]], records: list[EpisodeRecord]
         fig.tight_layout()
         fig.savefig(out / f"trajectories_{scenario}.png", dpi=120)
         plt.close(fig)
+        written.append(out / f"trajectories_{scenario}.png")
+    return written
 
 
 def training_seed_rows(

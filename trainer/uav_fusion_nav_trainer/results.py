@@ -18,9 +18,9 @@ figure) from the evaluation logs and training logs kept in the repository.
 - ``paper``: the paper's values as its text states them (``paper.yaml``);
 - ``template``: the Markdown text; each ``{{name}}`` in it is replaced by the generated block of
   that name (``table5`` ... ``table9``, ``families``, ``ros``, ``convergence``, ``missing``,
-  ``summary``); ``--readme README.md`` also writes ``summary`` (success on the paper's five
-  scenarios, ours and the paper's) between the README's ``results:begin`` / ``results:end``
-  markers.
+  ``summary``, ``sr_figure``, ``trajectories``); ``--readme README.md`` also writes
+  ``summary`` (success on the paper's five scenarios, ours and the paper's) between the README's
+  ``results:begin`` / ``results:end`` markers.
 
 Our cells are mean ± SD over **training seeds** (sample SD, n - 1; the mean alone for one), each
 model's rate pooling all its episodes of the scenario (every evaluation seed), as
@@ -81,6 +81,7 @@ class Results:
             f for g in self.spec.get("episodes", []) for f in glob.glob(str(self.root / g))
         )
         records = [r for f in files for r in load_records(Path(f))]
+        self.records = records
         self.episode_files = files
         self.models: dict[str, list[str]] = {k: list(v) for k, v in self.spec["models"].items()}
         self.untrained = set(self.spec.get("untrained", []))
@@ -283,6 +284,21 @@ class Results:
             path, scenarios, labels, cells, "Success rate (mean ± SD over training seeds)"
         )
 
+    def trajectories(self, labels: list[str], scenarios: list[str], out_dir: Path) -> list[Path]:
+        """The paper's trajectory figures (11, 13-15) from the traced episodes of each label's
+        first model in the logs (its training seed 0 where present), labelled by the label."""
+        from dataclasses import replace
+
+        from .report import trajectory_figures
+
+        first = {self.present[k][0]: k for k in labels if self.present.get(k)}
+        recs = [
+            replace(r, method=first[r.method])
+            for r in self.records
+            if r.trajectory and r.method in first and r.scenario in scenarios
+        ]
+        return trajectory_figures(out_dir, recs, scenarios)
+
     def missing(self) -> str:
         gaps = [
             f"- {label}: " + ", ".join(m for m in ms if m not in self.present[label])
@@ -316,6 +332,11 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
         ],
         bars,
     )
+    paths = res.trajectories(
+        list(dict.fromkeys(t["drl"] + t["classical"])),
+        ["mission_1", "mission_2", "mission_3", "generalization_2"],
+        res.root.parent,
+    )
     blocks = {
         "table5": res.scenario_tables("table5", t["drl"], ["mission_1", "mission_2", "mission_3"]),
         "table6": res.scenario_tables(
@@ -341,6 +362,7 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
         "convergence": res.convergence(figure) + f"\n\n![training curves]({_rel(figure, out)})",
         "missing": res.missing(),
         "sr_figure": f"![success rates]({_rel(bars, out)})",
+        "trajectories": "\n\n".join(f"![{p.stem}]({_rel(p, out)})" for p in paths),
         "summary": res.summary(
             list(dict.fromkeys(t["drl"] + t["classical"] + list(t["sensors"]))),
             {k: v for k, v in t["sensors"].items() if v != "fusion"},
