@@ -318,10 +318,11 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
     success summary into its results block; returns the text."""
     res = Results(spec_path)
     t = res.spec["tables"]
+    every = list(dict.fromkeys(t["drl"] + t["classical"]))  # SAC-P is in both
     figure = res.root.parent / "convergence.png"
     bars = res.root.parent / "sr_bars.png"
     res.sr_figure(
-        list(dict.fromkeys(t["drl"] + t["classical"])),
+        every,
         [
             "mission_1",
             "mission_2",
@@ -333,7 +334,7 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
         bars,
     )
     paths = res.trajectories(
-        list(dict.fromkeys(t["drl"] + t["classical"])),
+        every,
         ["mission_1", "mission_2", "mission_3", "generalization_2"],
         res.root.parent,
     )
@@ -342,12 +343,8 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
         "table6": res.scenario_tables(
             "table6", t["classical"], ["mission_1", "mission_2", "mission_3"]
         ),
-        "table7": res.scenario_tables(
-            "table7", t["drl"] + t["classical"], ["generalization_1"], metrics=RATES
-        ),
-        "table8": res.scenario_tables(
-            "table8", t["drl"] + t["classical"], ["generalization_2"], metrics=RATES
-        ),
+        "table7": res.scenario_tables("table7", every, ["generalization_1"], metrics=RATES),
+        "table8": res.scenario_tables("table8", every, ["generalization_2"], metrics=RATES),
         "table9": res.scenario_tables(
             "table9",
             list(t["sensors"]),
@@ -357,14 +354,14 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
         )
         + "\n"
         + res.families(list(t["sensors"]), t["families"]),
-        "families": res.families(t["drl"] + t["classical"], t["families"]),
+        "families": res.families(every, t["families"]),
         "ros": res.ros(t["ros"], t["ros_scenarios"]),
         "convergence": res.convergence(figure) + f"\n\n![training curves]({_rel(figure, out)})",
         "missing": res.missing(),
         "sr_figure": f"![success rates]({_rel(bars, out)})",
         "trajectories": "\n\n".join(f"![{p.stem}]({_rel(p, out)})" for p in paths),
         "summary": res.summary(
-            list(dict.fromkeys(t["drl"] + t["classical"] + list(t["sensors"]))),
+            list(dict.fromkeys(every + list(t["sensors"]))),
             {k: v for k, v in t["sensors"].items() if v != "fusion"},
         ),
         "paper_note": PAPER_PATH_NOTE,
