@@ -166,19 +166,24 @@ class Results:
             ]
         return "\n".join(out)
 
-    def families(self, labels: list[str], scenarios: list[str]) -> str:
-        """Success (%) per label on our held-out families: one column per scenario."""
-        lines = [
+    def sr_line(self, label: str, scenarios: list[str]) -> str:
+        """One table row: ``label``'s success (%) per scenario ("—" where not evaluated)."""
+        cells = [
+            _fmt(r["SR_mean"], r["SR_sd"], True) if (r := self.row(label, sc)) else "—"
+            for sc in scenarios
+        ]
+        return f"| {label} | {self.seeds(label)} | " + " | ".join(cells) + " |"
+
+    @staticmethod
+    def sr_header(scenarios: list[str]) -> list[str]:
+        return [
             "| method | training seeds | " + " | ".join(scenarios) + " |",
             "|---|---|" + "---|" * len(scenarios),
         ]
-        for label in labels:
-            cells = []
-            for sc in scenarios:
-                r = self.row(label, sc)
-                cells.append(_fmt(r["SR_mean"], r["SR_sd"], True) if r else "—")
-            lines.append(f"| {label} | {self.seeds(label)} | " + " | ".join(cells) + " |")
-        return "\n".join(lines)
+
+    def families(self, labels: list[str], scenarios: list[str]) -> str:
+        """Success (%) per label on our held-out families: one column per scenario."""
+        return "\n".join(self.sr_header(scenarios) + [self.sr_line(k, scenarios) for k in labels])
 
     def ros(self, labels: list[str], scenarios: list[str]) -> str:
         """The ROS path with the safety filter: SR, CR and interventions per episode."""
@@ -247,16 +252,9 @@ class Results:
             "generalization_1": "table7",
             "generalization_2": "table8",
         }
-        lines = [
-            "| method | training seeds | " + " | ".join(tables) + " |",
-            "|---|---|" + "---|" * len(tables),
-        ]
+        lines = self.sr_header(list(tables))
         for label in labels:
-            cells = []
-            for sc in tables:
-                r = self.row(label, sc)
-                cells.append(_fmt(r["SR_mean"], r["SR_sd"], True) if r else "—")
-            lines.append(f"| {label} | {self.seeds(label)} | " + " | ".join(cells) + " |")
+            lines.append(self.sr_line(label, list(tables)))
             pname = paper_names.get(label, label)
             stated = []
             for sc, table in tables.items():
