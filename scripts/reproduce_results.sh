@@ -25,17 +25,19 @@ SCENARIOS=(mission_1 mission_2 mission_3 generalization_1 generalization_2
 PAPER_SCENARIOS=(mission_1 mission_2 mission_3 generalization_1 generalization_2)
 FAMILIES=(validation/forest validation/baffles validation/warehouse)
 
-# method -> "run-name algo config sensors"; the eval names are results.yaml's (METHOD_SS, upper case)
+# method -> "run-name algo config sensors transitions"; the eval names are results.yaml's
+# (METHOD_SS, upper case)
 declare -A METHOD=(
-  [sacp]="sacp_guide sacp trainer/configs/sacp_guide.yaml fusion"
-  [sacp_depth]="sacp_depth sacp trainer/configs/sacp_depth.yaml depth"
-  [sacp_lidar]="sacp_lidar sacp trainer/configs/sacp_guide.yaml lidar"
-  [sac]="sac_guide sac trainer/configs/baselines_guide.yaml fusion"
-  [td3]="td3_guide td3 trainer/configs/baselines_guide.yaml fusion"
-  [ddpg]="ddpg_guide ddpg trainer/configs/baselines_guide.yaml fusion"
-  [ppo]="ppo_guide ppo trainer/configs/baselines_guide.yaml fusion"
+  [sacp]="sacp_guide sacp trainer/configs/sacp_guide.yaml fusion 300000"
+  [sacp_depth]="sacp_depth sacp trainer/configs/sacp_depth.yaml depth 300000"
+  [sacp_lidar]="sacp_lidar sacp trainer/configs/sacp_guide.yaml lidar 300000"
+  [sac]="sac_guide sac trainer/configs/baselines_guide.yaml fusion 300000"
+  [td3]="td3_guide td3 trainer/configs/baselines_guide.yaml fusion 300000"
+  [ddpg]="ddpg_guide ddpg trainer/configs/baselines_guide.yaml fusion 300000"
+  [ppo]="ppo_guide ppo trainer/configs/baselines_guide.yaml fusion 300000"
+  [ppo600]="ppo_guide600 ppo trainer/configs/baselines_guide.yaml fusion 600000"
 )
-ORDER=(sacp sac td3 ddpg ppo sacp_depth sacp_lidar)
+ORDER=(sacp sac td3 ddpg ppo ppo600 sacp_depth sacp_lidar)
 
 log() { echo "[reproduce] $(date +%T) $*"; }
 
@@ -43,11 +45,12 @@ log() { echo "[reproduce] $(date +%T) $*"; }
 # encoder that every other depth-reading run of that seed reuses (the same features), as
 # scripts/train_baselines.sh does.
 train_one() {
-  local name algo cfg sensors out args
-  read -r name algo cfg sensors <<<"${METHOD[$1]}"
+  local name algo cfg sensors steps out args
+  read -r name algo cfg sensors steps <<<"${METHOD[$1]}"
   out=runs/${name}_s$2
   [[ -f $out/summary.json ]] && { log "$out done"; return 0; }
-  args=(--algo "$algo" --config "$cfg" --sensors "$sensors" --seed "$2" --out "$out" --quiet)
+  args=(--algo "$algo" --config "$cfg" --sensors "$sensors" --seed "$2" --steps "$steps" --out "$out"
+    --quiet)
   [[ -f $out/checkpoint.pkl ]] && args+=(--resume)
   [[ $1 != sacp && $sensors != lidar && -f runs/sacp_guide_s$2/encoder.pt ]] &&
     args+=(--encoder "runs/sacp_guide_s$2/encoder.pt")
