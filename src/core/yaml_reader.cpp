@@ -1,5 +1,7 @@
 #include "uav_fusion_nav/core/yaml_reader.h"
 
+#include <filesystem>
+#include <ios>
 #include <utility>
 
 namespace uav_fusion_nav {
@@ -47,12 +49,19 @@ void YamlReader::fail(const std::string& key, const std::string& what) const {
 }
 
 YAML::Node loadYamlFile(const std::string& path) {
+  // A directory opens as a stream on Linux and then fails to read with std::ios_base::failure
+  // (fuzz_scenario found it: a mixture component naming "" resolves to the scenario's folder).
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError("<file>", path + ": is a directory, not a YAML file");
   try {
     return YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
     throw ConfigError("<file>", path + ": cannot open file");
   } catch (const YAML::Exception& e) {
     throw ConfigError("<file>", path + ": YAML parse error: " + e.what());
+  } catch (const std::ios_base::failure& e) {
+    throw ConfigError("<file>", path + ": cannot read file: " + e.what());
   }
 }
 

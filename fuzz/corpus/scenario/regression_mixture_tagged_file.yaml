@@ -1,0 +1,2 @@
+mixture:
+  - {file: !uzz.yaml, weight: 1.0}
