@@ -20,10 +20,9 @@
 set -eo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 DATA=docs/results/data
-SCENARIOS=(mission_1 mission_2 mission_3 generalization_1 generalization_2
-  validation/forest validation/baffles validation/warehouse training_broad)
 PAPER_SCENARIOS=(mission_1 mission_2 mission_3 generalization_1 generalization_2)
 FAMILIES=(validation/forest validation/baffles validation/warehouse)
+SCENARIOS=("${PAPER_SCENARIOS[@]}" "${FAMILIES[@]}" training_broad)
 
 # method -> "run-name algo config sensors transitions"; the eval names are results.yaml's
 # (METHOD_SS, upper case)

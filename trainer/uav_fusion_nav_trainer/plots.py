@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["convergence_step", "load_run", "load_validation", "main"]
+__all__ = ["convergence_step", "load_run", "load_validation", "main", "plot_runs"]
 
 
 def load_run(run: Path) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
@@ -84,6 +84,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--label", action="append", default=None, help="label per run (in order)")
     p.add_argument("--out", type=Path, required=True, help="PNG to write")
     args = p.parse_args(argv)
+    plot_runs(args.runs, args.label, args.out)
+    return 0
+
+
+def plot_runs(runs: list[Path], labels: list[str] | None, out: Path) -> list[int | None]:
+    """Writes the figure of ``runs`` (``labels``: one per run, else each run's own) to ``out``,
+    prints each run's and label's figures; returns each run's step of convergence (None: not
+    converged)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -91,15 +99,17 @@ def main(argv: list[str] | None = None) -> int:
 
     groups: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = defaultdict(list)
     val_groups: dict[str, list[tuple[np.ndarray, np.ndarray]]] = defaultdict(list)
-    for k, run in enumerate(args.runs):
+    convergence: list[int | None] = []
+    for k, run in enumerate(runs):
         label, steps, ret, sr = load_run(run)
-        if args.label:
-            label = args.label[k]
+        if labels:
+            label = labels[k]
         groups[label].append((steps, ret, sr))
         vsteps, vsr = load_validation(run)
         if len(vsteps):
             val_groups[label].append((vsteps, vsr))
         conv = convergence_step(steps, sr)
+        convergence.append(conv)
         print(
             f"{run}: {label}, {steps[-1] if len(steps) else 0} steps, final sliding success "
             f"{sr[-1] if len(sr) else float('nan'):.2f}, converged at "
@@ -139,10 +149,10 @@ def main(argv: list[str] | None = None) -> int:
         ax.legend(loc="lower right", fontsize=8)
     fig.suptitle("Training curves (mean +- SD over seeds); * = reward variant, see docs/design.md")
     fig.tight_layout()
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.out, dpi=110)
-    print(f"[plot] {args.out}")
-    return 0
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    print(f"[plot] {out}")
+    return convergence
 
 
 if __name__ == "__main__":

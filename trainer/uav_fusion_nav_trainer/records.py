@@ -79,13 +79,16 @@ class EpisodeRecord:
         return json.dumps({k: v for k, v in asdict(self).items() if v is not None})
 
 
+def _read_text(path: Path) -> str:
+    """The text of ``path``, gunzipped when it ends in ``.gz`` (docs/results/data keeps its logs
+    so)."""
+    return gzip.decompress(path.read_bytes()).decode() if path.suffix == ".gz" else path.read_text()
+
+
 def load_records(path: Path) -> list[EpisodeRecord]:
-    """Reads episodes.jsonl, or its gzip (``episodes.jsonl.gz``, as docs/results/data keeps
-    them)."""
-    path = Path(path)
-    text = gzip.decompress(path.read_bytes()).decode() if path.suffix == ".gz" else path.read_text()
+    """Reads episodes.jsonl, or its gzip (``episodes.jsonl.gz``)."""
     recs = []
-    for line in text.splitlines():
+    for line in _read_text(Path(path)).splitlines():
         if line.strip():
             recs.append(EpisodeRecord(**json.loads(line)))
     return recs
@@ -101,8 +104,7 @@ def load_timings(path: Path) -> dict[tuple[str, str, str], list[float]]:
     (``timings.json.gz``) too."""
     if not path.exists():
         return {}
-    text = gzip.decompress(path.read_bytes()).decode() if path.suffix == ".gz" else path.read_text()
-    return {tuple(k.split("|")): v for k, v in json.loads(text).items()}
+    return {tuple(k.split("|")): v for k, v in json.loads(_read_text(path)).items()}
 
 
 def outcome_metrics(

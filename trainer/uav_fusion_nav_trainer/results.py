@@ -44,11 +44,15 @@ from .records import load_records, load_timings
 
 __all__ = ["build", "main"]
 
-PAPER_PATH_NOTE = (
+PAPER_SD_NOTE = (
     "The paper's SDs are over three repeated evaluations of one trained model; ours are over "
     "training seeds."
 )
 RATES = ("SR", "CR", "OR", "TR")
+MISSIONS = ["mission_1", "mission_2", "mission_3"]
+PAPER_SCENARIOS = [*MISSIONS, "generalization_1", "generalization_2"]
+#: the paper's tables in the order the summary looks a method's success up in them
+PAPER_TABLES = ("table5", "table6", "table7", "table8", "table9")
 
 
 def _fmt(mean: float, sd: float, percent: bool) -> str:
@@ -212,19 +216,19 @@ class Results:
         from . import plots
 
         training = self.spec.get("training") or {}
-        runs, run_labels = [], []
+        have = {
+            label: [self.root / d for d in dirs if (self.root / d / "progress.csv").exists()]
+            for label, dirs in training.items()
+        }
+        runs = [run for dirs in have.values() for run in dirs]
+        run_labels = [label for label, dirs in have.items() for _ in dirs]
+        steps = iter(plots.plot_runs(runs, run_labels, figure) if runs else [])
         lines = [
             "| method | training seeds | steps to convergence (mean ± SD) | per seed |",
             "|---|---|---|---|",
         ]
         for label, dirs in training.items():
-            have = [self.root / d for d in dirs if (self.root / d / "progress.csv").exists()]
-            convs = []
-            for run in have:
-                _, steps, _, sr = plots.load_run(run)
-                convs.append(plots.convergence_step(steps, sr))
-                runs.append(run)
-                run_labels.append(label)
+            convs = [next(steps) for _ in have[label]]
             ok = np.array([c for c in convs if c is not None], float)
             stat = "n/a"
             if ok.size:
@@ -233,40 +237,32 @@ class Results:
                 ", ".join("not converged" if c is None else f"{c:,}" for c in convs)
                 or "not in the logs yet"
             )
-            lines.append(f"| {label} | {len(have)}/{len(dirs)} | {stat} | {per} |")
+            lines.append(f"| {label} | {len(have[label])}/{len(dirs)} | {stat} | {per} |")
         pc = (self.paper.get("convergence") or {}).get("SAC-P")
         if pc:
             lines.append(f"| *paper: SAC-P (GPU)* | | {pc:,} | |")
-        if runs:
-            argv = [str(r) for r in runs] + [a for lab in run_labels for a in ("--label", lab)]
-            plots.main([*argv, "--out", str(figure)])
         return "\n".join(lines)
 
     def summary(self, labels: list[str], paper_names: dict[str, str]) -> str:
         """Success (%) on the paper's five scenarios, one row per label and, under it, the
         paper's where it states one (Tables 5-9 in one table, for the README)."""
-        tables = {
-            "mission_1": "table5",
-            "mission_2": "table5",
-            "mission_3": "table5",
-            "generalization_1": "table7",
-            "generalization_2": "table8",
-        }
-        lines = self.sr_header(list(tables))
+        lines = self.sr_header(PAPER_SCENARIOS)
         for label in labels:
-            lines.append(self.sr_line(label, list(tables)))
+            lines.append(self.sr_line(label, PAPER_SCENARIOS))
             pname = paper_names.get(label, label)
-            stated = []
-            for sc, table in tables.items():
-                pv = self.paper.get(table, {}).get(sc, {}).get(pname) or {}
-                if table == "table5" and not pv.get("SR"):  # the classical planners: Table 6
-                    pv = self.paper.get("table6", {}).get(sc, {}).get(pname) or {}
-                if table == "table5" and pname in ("depth", "lidar") and sc == "mission_1":
-                    pv = self.paper.get("table9", {}).get(sc, {}).get(pname) or {}
-                stated.append(_paper_cell(pv.get("SR")))
+            stated = [_paper_cell(self.paper_sr(sc, pname)) for sc in PAPER_SCENARIOS]
             if any(stated):
                 lines.append(f"| *paper: {pname}* | | " + " | ".join(stated) + " |")
         return "\n".join(lines)
+
+    def paper_sr(self, scenario: str, name: str) -> Any:
+        """The paper's success of method ``name`` on ``scenario``: from the first of its tables
+        that states one (None if none does)."""
+        for table in PAPER_TABLES:
+            sr = ((self.paper.get(table) or {}).get(scenario, {}).get(name) or {}).get("SR")
+            if sr:
+                return sr
+        return None
 
     def sr_figure(self, labels: list[str], scenarios: list[str], path: Path) -> None:
         """The success bars of ``labels`` on ``scenarios`` (mean ± SD over training seeds)."""
@@ -319,28 +315,11 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
     every = list(dict.fromkeys(t["drl"] + t["classical"]))  # SAC-P is in both
     figure = res.root.parent / "convergence.png"
     bars = res.root.parent / "sr_bars.png"
-    res.sr_figure(
-        every,
-        [
-            "mission_1",
-            "mission_2",
-            "mission_3",
-            "generalization_1",
-            "generalization_2",
-            *t["families"],
-        ],
-        bars,
-    )
-    paths = res.trajectories(
-        every,
-        ["mission_1", "mission_2", "mission_3", "generalization_2"],
-        res.root.parent,
-    )
+    res.sr_figure(every, [*PAPER_SCENARIOS, *t["families"]], bars)
+    paths = res.trajectories(every, [*MISSIONS, "generalization_2"], res.root.parent)
     blocks = {
-        "table5": res.scenario_tables("table5", t["drl"], ["mission_1", "mission_2", "mission_3"]),
-        "table6": res.scenario_tables(
-            "table6", t["classical"], ["mission_1", "mission_2", "mission_3"]
-        ),
+        "table5": res.scenario_tables("table5", t["drl"], MISSIONS),
+        "table6": res.scenario_tables("table6", t["classical"], MISSIONS),
         "table7": res.scenario_tables("table7", every, ["generalization_1"], metrics=RATES),
         "table8": res.scenario_tables("table8", every, ["generalization_2"], metrics=RATES),
         "table9": res.scenario_tables(
@@ -362,7 +341,7 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
             list(dict.fromkeys(every + list(t["sensors"]))),
             {k: v for k, v in t["sensors"].items() if v != "fusion"},
         ),
-        "paper_note": PAPER_PATH_NOTE,
+        "paper_note": PAPER_SD_NOTE,
         "sources": "\n".join(
             f"- `{Path(f).relative_to(res.root.parent.parent)}`" for f in res.episode_files
         ),

@@ -153,9 +153,11 @@ def load_config(
 def check_sensors(sensors: str, sim_cfg: dict) -> None:
     """Refuses a sensor set the observation cannot honour: the goal guide plans on the LiDAR
     returns, so a depth-only agent with the guide on would read LiDAR through its goal input
-    (ValueError naming the setting; trainer/configs/sacp_depth.yaml is the depth-only config)."""
-    guide = (sim_cfg.get("observation") or {}).get("guide") or {}
-    if sensors == "depth" and guide.get("enabled", False):
+    (ValueError naming the setting; trainer/configs/sacp_depth.yaml is the depth-only config).
+    ``sim_cfg``: the merged sim config, read by the C++ parser (its defaults, not a copy)."""
+    import uav_fusion_nav_sim as sim
+
+    if sensors == "depth" and sim.parse_sim_config(yaml.safe_dump(sim_cfg)).guide["enabled"]:
         raise ValueError(
             "--sensors depth with observation.guide.enabled: the goal guide plans on LiDAR "
             "returns; set train.sim_overrides.observation.guide.enabled false (as "
@@ -304,14 +306,15 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     if args.steps:
         tcfg.total_steps = args.steps
     check_warmup(tcfg, algo)
-    check_sensors(args.sensors, merged_sim_config(tcfg))
+    sim_cfg = merged_sim_config(tcfg)
+    check_sensors(args.sensors, sim_cfg)
     run = RunLog(args.out)
     torch.set_num_threads(1)  # OpenMP and OpenBLAS threads fight on 2 cores (ARCHITECTURE.md)
     torch.manual_seed(args.seed)
     rng = np.random.default_rng(args.seed)
     run.write_config(algo, args.sensors, args.seed, agent_cfg, enc_cfg, tcfg, config)
     # The simulator config this run trains on, overrides applied, kept with the run.
-    tcfg.sim_config = run.write_sim_config(merged_sim_config(tcfg))
+    tcfg.sim_config = run.write_sim_config(sim_cfg)
     encoder = depth_encoder(args.sensors, enc_cfg, args.encoder, run.out, args.seed, args.quiet)
     lidar_clearance = float(getattr(agent_cfg, "lidar_clearance", 0.0))
     # the observation's LiDAR history and track memory are the simulator's (sim_overrides:
