@@ -8,9 +8,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
+#include <vector>
 
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/yaml_reader.h"
@@ -21,11 +24,47 @@ namespace {
 
 using nlohmann::json;
 
-/// Reads a required field at a JSON pointer, naming the manifest and the field on error.
+template <typename T>
+struct IsIntegerVector : std::false_type {};
+template <typename I>
+struct IsIntegerVector<std::vector<I>> : std::is_integral<I> {};
+
+/// `v` as the integer type I: a JSON integer within I's range, else a ConfigError naming the
+/// field. nlohmann's get<int>() converts any number, and a float outside int's range is undefined
+/// behaviour (fuzz_manifest: a shape element of 6.4e79).
+template <typename I>
+I integerValue(const json& v, const std::string& pointer, const std::string& file) {
+  const bool fits =
+      v.is_number_unsigned()
+          ? v.get<uint64_t>() <= static_cast<uint64_t>(std::numeric_limits<I>::max())
+          : v.is_number_integer() && v.get<int64_t>() >= std::numeric_limits<I>::min() &&
+                v.get<int64_t>() <= static_cast<int64_t>(std::numeric_limits<I>::max());
+  if (!fits) {
+    throw ConfigError(pointer, file + ": manifest field '" + pointer +
+                                   "' is missing or invalid (not an integer in range: " + v.dump() +
+                                   ")");
+  }
+  return static_cast<I>(v.is_number_unsigned() ? static_cast<int64_t>(v.get<uint64_t>())
+                                               : v.get<int64_t>());
+}
+
+/// Reads a required field at a JSON pointer, naming the manifest and the field on error; integers
+/// (and arrays of them) must be JSON integers within the target type's range.
 template <typename T>
 T field(const json& j, const std::string& pointer, const std::string& file) {
   try {
-    return j.at(json::json_pointer(pointer)).get<T>();
+    const json& v = j.at(json::json_pointer(pointer));
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      return integerValue<T>(v, pointer, file);
+    } else if constexpr (IsIntegerVector<T>::value) {
+      if (!v.is_array()) return v.get<T>();  // throws json's type_error, reported below
+      T out;
+      out.reserve(v.size());
+      for (const json& e : v) out.push_back(integerValue<typename T::value_type>(e, pointer, file));
+      return out;
+    } else {
+      return v.get<T>();
+    }
   } catch (const json::exception& e) {
     throw ConfigError(pointer, file + ": manifest field '" + pointer + "' is missing or invalid (" +
                                    e.what() + ")");
