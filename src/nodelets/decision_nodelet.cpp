@@ -9,7 +9,6 @@
 
 #include "uav_fusion_nav/DecisionStats.h"
 #include "uav_fusion_nav/core/observation.h"
-#include "uav_fusion_nav/ros/nodelet_params.h"
 #include "uav_fusion_nav/ros/params.h"
 
 namespace uav_fusion_nav {
@@ -23,22 +22,17 @@ double ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::ti
 void DecisionNodelet::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
-  DecisionNodeParams params;
-  params.stale_timeout_s = stale_timeout_s_;
-  params.sync_tolerance_s = sync_tolerance_s_;
   std::string mode = "sync";
   try {
-    ros_params::getFields(pnh, kDecisionNodeFields, params);
+    ros_params::getFields(pnh, kDecisionNodeFields, params_);
     ros_params::get(pnh, "odom_frame", odom_frame_);
     ros_params::get(pnh, "decision_mode", mode);
     ros_params::get(pnh, "episode_sync", episode_sync_);
-    ros_params::validate(pnh, "", params);
+    ros_params::validate(pnh, "", params_);
   } catch (const std::invalid_argument& e) {
     NODELET_FATAL("%s refuses to start: %s", getName().c_str(), e.what());
     throw;
   }
-  stale_timeout_s_ = params.stale_timeout_s;
-  sync_tolerance_s_ = params.sync_tolerance_s;
   if (mode != "sync" && mode != "timer") {
     NODELET_FATAL("%s refuses to start: invalid parameter '%s': '%s' is not one of: sync, timer",
                   getName().c_str(), pnh.resolveName("decision_mode").c_str(), mode.c_str());
@@ -90,8 +84,8 @@ void DecisionNodelet::onInit() {
     episode_sub_ =
         guard_.subscribe(nh, "episode", 10, checkEpisode, &DecisionNodelet::onEpisode, this);
   }
-  watchdog_ =
-      nh.createTimer(ros::Duration(stale_timeout_s_ / 2), &DecisionNodelet::onWatchdog, this);
+  watchdog_ = nh.createTimer(ros::Duration(params_.stale_timeout_s / 2),
+                             &DecisionNodelet::onWatchdog, this);
   if (timer_mode_) {
     decision_timer_ = nh.createTimer(ros::Duration(info().decision_period_s),
                                      &DecisionNodelet::onDecisionTimer, this);
@@ -112,7 +106,7 @@ void DecisionNodelet::onInit() {
       });
   health_->start();
   NODELET_INFO("%s: %s, stale after %.2f s, deciding %s", getName().c_str(),
-               decider_->describe().c_str(), stale_timeout_s_,
+               decider_->describe().c_str(), params_.stale_timeout_s,
                timer_mode_ ? ("every " + std::to_string(info().decision_period_s) + " s").c_str()
                : episode_sync_ ? "on each synchronized set of inputs, its status and its goal"
                                : "on each synchronized set of inputs");
@@ -188,7 +182,7 @@ void DecisionNodelet::resetInputs(double back_s) {
   tf_buffer_.clear();  // static transforms stay
   last_decision_stamp_ = status_stamp_ = episode_start_stamp_ = ros::Time();
   restart_pending_ = true;
-  publish({}, ros::Time::now(), true, 0.0, 0.0, 0.0, Clock::now());
+  publish({}, time_.now(), true, 0.0, 0.0, 0.0, Clock::now());
 }
 
 bool DecisionNodelet::haveInputs() const {
@@ -210,7 +204,7 @@ void DecisionNodelet::tryDecide() {
   if (timer_mode_ || !haveInputs()) return;
   ros::Time newest, oldest;
   inputSpan(&newest, &oldest);
-  if ((newest - oldest).toSec() > sync_tolerance_s_ || newest <= last_decision_stamp_ ||
+  if ((newest - oldest).toSec() > params_.sync_tolerance_s || newest <= last_decision_stamp_ ||
       !episodeReady(newest)) {
     return;
   }
@@ -224,7 +218,8 @@ void DecisionNodelet::onDecisionTimer(const ros::TimerEvent&) {
   try {
     ros::Time newest, oldest;
     inputSpan(&newest, &oldest);
-    if (newest <= last_decision_stamp_ || (ros::Time::now() - oldest).toSec() > stale_timeout_s_) {
+    if (newest <= last_decision_stamp_ ||
+        (time_.now() - oldest).toSec() > params_.stale_timeout_s) {
       return;
     }
     // episode_sync: a new episode has started and some input is still the last episode's (its
@@ -288,11 +283,11 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   }
   const auto t2 = Clock::now();
   last_decision_stamp_ = newest;
-  publish(c, newest, false, (ros::Time::now() - oldest).toSec(), ms(t0, t1), ms(t1, t2), t0);
+  publish(c, newest, false, (time_.now() - oldest).toSec(), ms(t0, t1), ms(t1, t2), t0);
 }
 
 void DecisionNodelet::onWatchdog(const ros::TimerEvent&) {
-  const ros::Time now = ros::Time::now();
+  const ros::Time now = time_.now();
   if (time_.clockBehind(now)) {  // the clock went back and no input came since
     time_.jumpedBack(now);
     resetInputs((last_decision_stamp_ - now).toSec());
@@ -300,9 +295,9 @@ void DecisionNodelet::onWatchdog(const ros::TimerEvent&) {
   }
   if (last_decision_stamp_.isZero()) return;
   const double age = (now - last_decision_stamp_).toSec();
-  if (age <= stale_timeout_s_) return;
+  if (age <= params_.stale_timeout_s) return;
   NODELET_WARN_THROTTLE(5.0, "%s: inputs stale for %.2f s (> %.2f s); sending zero velocity",
-                        getName().c_str(), age, stale_timeout_s_);
+                        getName().c_str(), age, params_.stale_timeout_s);
   publish({}, now, true, age, 0.0, 0.0, Clock::now());
 }
 

@@ -109,7 +109,12 @@ bool TimeJumpDetector::jumpedBack(const ros::Time& stamp, double* back_s) {
 }
 
 bool TimeJumpDetector::clockBehind(const ros::Time& now) const {
-  return !newest_.isZero() && (newest_ - now).toSec() > reset_after_s_;
+  return !newest_.isZero() && !now.isZero() && (newest_ - now).toSec() > reset_after_s_;
+}
+
+ros::Time TimeJumpDetector::now() const {
+  const ros::Time t = ros::Time::now();
+  return t.isZero() ? newest_ : t;
 }
 
 }  // namespace uav_fusion_nav

@@ -47,13 +47,10 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       ros_params::get(pnh, "enabled", c.enabled);
       ros_params::get(pnh, "planar", c.planar);
       ros_params::getFields(pnh, kSafetyFields, c);
-      SafetyFilterNodeParams params;
-      params.stale_timeout_s = stale_timeout_s_;
-      ros_params::getFields(pnh, kSafetyFilterNodeFields, params);
+      ros_params::getFields(pnh, kSafetyFilterNodeFields, params_);
       ros_params::get(pnh, "odom_frame", odom_frame_);
       ros_params::validate(pnh, "", c, "safety.");
-      ros_params::validate(pnh, "", params);
-      stale_timeout_s_ = params.stale_timeout_s;
+      ros_params::validate(pnh, "", params_);
       checker_ = std::make_unique<SafetyChecker>(c, uav);
     } catch (const ConfigError& e) {
       NODELET_FATAL("safety_filter refuses to start: invalid parameter '%s': %s",
@@ -200,14 +197,15 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     // A failure to map the cloud is the cloud's (counted there); the command is still answered.
     guard_.run(cloud_sub_.getTopic(), [this] { insertPending(); });
     SafetyResult r;
-    const ros::Time now = ros::Time::now();
+    const ros::Time now = time_.now();
     if (time_.clockBehind(now)) noteStamp(now);  // the clock went back and no message came yet
-    const bool stale = !odom_ || isStale(now, odom_->header.stamp, stale_timeout_s_) ||
-                       (checker_->config().enabled &&
-                        (cloud_stamp_.isZero() || isStale(now, cloud_stamp_, stale_timeout_s_)));
+    const bool stale =
+        !odom_ || isStale(now, odom_->header.stamp, params_.stale_timeout_s) ||
+        (checker_->config().enabled &&
+         (cloud_stamp_.isZero() || isStale(now, cloud_stamp_, params_.stale_timeout_s)));
     if (stale) {
       NODELET_WARN_THROTTLE(5.0, "safety_filter: odom or cloud older than %.2f s; stopping",
-                            stale_timeout_s_);
+                            params_.stale_timeout_s);
       r.action = SafetyAction::kStale;
     } else {
       const auto& p = odom_->pose.pose;
@@ -238,7 +236,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     }
     cmd_pub_.publish(out);
     SafetyStatus status;
-    status.header.stamp = ros::Time::now();
+    status.header.stamp = time_.now();
     status.requested = requested;
     status.action = static_cast<uint8_t>(r.action);
     status.applied = out;
@@ -253,7 +251,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   InputGuard guard_;  // before the subscribers, which call into it
   TimeJumpDetector time_;
   std::unique_ptr<SafetyChecker> checker_;
-  double stale_timeout_s_ = 1.0;
+  SafetyFilterNodeParams params_;
   std::string odom_frame_ = "odom";
   nav_msgs::OdometryConstPtr odom_;
   ros::Time cloud_stamp_;

@@ -53,17 +53,12 @@ class SimNodelet : public nodelet::Nodelet {
              "': " + e.reason());
     }
     std::string scenario = "training", mode = "lockstep";
-    SimNodeParams params;
-    params.real_time_factor = real_time_factor_;
-    params.max_episodes = max_episodes_;
     ros_params::get(pnh, "scenario", scenario);
     ros_params::get(pnh, "mode", mode);
-    ros_params::getFields(pnh, kSimNodeFields, params);
-    ros_params::getFields(pnh, kSimNodeIntFields, params);
-    ros_params::get(pnh, "cmd_timeout_s", cmd_timeout_s_);
+    ros_params::getFields(pnh, kSimNodeFields, params_);
+    ros_params::getFields(pnh, kSimNodeIntFields, params_);
     ros_params::get(pnh, "auto_reset", auto_reset_);
     ros_params::get(pnh, "episode_log", episode_log_);
-    ros_params::get(pnh, "republish_period_s", republish_period_s_);
     ros_params::get(pnh, "odom_frame", odom_frame_);
     ros_params::get(pnh, "base_frame", base_frame_);
     ros_params::get(pnh, "lidar_frame", lidar_frame_);
@@ -80,13 +75,10 @@ class SimNodelet : public nodelet::Nodelet {
     }
     lockstep_ = mode == "lockstep";
     try {
-      ros_params::validate(pnh, "", params);
+      ros_params::validate(pnh, "", params_);
     } catch (const std::invalid_argument& e) {
       refuse(e.what());
     }
-    real_time_factor_ = params.real_time_factor;
-    max_episodes_ = params.max_episodes;
-    const int seed = params.seed, first_index = params.episode_index;
     try {
       sim_ = std::make_unique<Simulator>(config, loadScenario(resolveScenario(scenario)));
     } catch (const ConfigError& e) {
@@ -115,8 +107,8 @@ class SimNodelet : public nodelet::Nodelet {
                                 &SimNodelet::onBadCmd);
     reset_srv_ = nh.advertiseService("reset_episode", &SimNodelet::onReset, this);
 
-    seed_ = static_cast<uint64_t>(seed);
-    index_ = static_cast<uint64_t>(first_index);
+    seed_ = static_cast<uint64_t>(params_.seed);
+    index_ = static_cast<uint64_t>(params_.episode_index);
     {
       std::lock_guard<std::mutex> lock(mu_);
       startEpisode();
@@ -125,8 +117,8 @@ class SimNodelet : public nodelet::Nodelet {
     // often as the fastest stream.
     const double fastest_s = std::min({config.uav.dt_s, 1.0 / rates_.lidar_rate_hz,
                                        1.0 / rates_.camera_rate_hz, 1.0 / rates_.odom_rate_hz});
-    const double period =
-        lockstep_ ? republish_period_s_ : std::max(1e-3, fastest_s / real_time_factor_);
+    const double period = lockstep_ ? params_.republish_period_s
+                                    : std::max(1e-3, fastest_s / params_.real_time_factor);
     timer_ = nh.createWallTimer(ros::WallDuration(period), &SimNodelet::onTimer, this);
     health_ = std::make_unique<Health>(getName(), "simulator", nh, pnh, guard_);
     health_->setRole("cmd_vel", InputRole::kOptional);  // without commands the UAV hovers
@@ -142,12 +134,14 @@ class SimNodelet : public nodelet::Nodelet {
     health_->start();
     char free_info[160];
     std::snprintf(free_info, sizeof(free_info),
-                  ", real-time factor %g, LiDAR %g Hz, camera %g Hz, odom %g Hz", real_time_factor_,
-                  rates_.lidar_rate_hz, rates_.camera_rate_hz, rates_.odom_rate_hz);
+                  ", real-time factor %g, LiDAR %g Hz, camera %g Hz, odom %g Hz",
+                  params_.real_time_factor, rates_.lidar_rate_hz, rates_.camera_rate_hz,
+                  rates_.odom_rate_hz);
     NODELET_INFO(
         "sim: scenario '%s' (%s), seed %d from episode %d, %s mode%s, decision period %.2f s",
-        sim_->scenario().name.c_str(), sim_->scenario().source.c_str(), seed, first_index,
-        mode.c_str(), lockstep_ ? "" : free_info, config.uav.decisionPeriod());
+        sim_->scenario().name.c_str(), sim_->scenario().source.c_str(), params_.seed,
+        params_.episode_index, mode.c_str(), lockstep_ ? "" : free_info,
+        config.uav.decisionPeriod());
   }
 
   [[noreturn]] void refuse(const std::string& why) {
@@ -215,7 +209,7 @@ class SimNodelet : public nodelet::Nodelet {
       }
       log_ << j.dump() << std::endl;
     }
-    if (max_episodes_ > 0 && episodes_done_ >= max_episodes_) {
+    if (params_.max_episodes > 0 && episodes_done_ >= params_.max_episodes) {
       NODELET_INFO("sim: %d episodes done (%d successful, %.1f %%); shutting down", episodes_done_,
                    successes_, 100.0 * successes_ / episodes_done_);
       finished_ = true;
@@ -288,9 +282,10 @@ class SimNodelet : public nodelet::Nodelet {
     now_s_ = tick.time_s;
     const bool running = sim_->outcome() == Outcome::kRunning;
     if (tick.physics && running) {
-      const bool fresh = have_cmd_ && now_s_ - cmd_time_s_ <= cmd_timeout_s_;
+      const bool fresh = have_cmd_ && now_s_ - cmd_time_s_ <= params_.cmd_timeout_s;
       if (!fresh && have_cmd_)
-        NODELET_WARN_THROTTLE(5.0, "sim: cmd_vel older than %.2f s; hovering", cmd_timeout_s_);
+        NODELET_WARN_THROTTLE(5.0, "sim: cmd_vel older than %.2f s; hovering",
+                              params_.cmd_timeout_s);
       if (sim_->stepPhysics(fresh ? cmd_v_ : 0.0, fresh ? cmd_w_ : 0.0) &&
           sim_->outcome() != Outcome::kRunning) {
         publishAll(false, false);
@@ -340,15 +335,16 @@ class SimNodelet : public nodelet::Nodelet {
     if (finished_) return;
     if (lockstep_) {
       // Nobody answered yet (e.g. the stack started after us): publish the current state again.
-      if ((ros::WallTime::now() - last_publish_).toSec() >= republish_period_s_) publishAll(true);
+      if ((ros::WallTime::now() - last_publish_).toSec() >= params_.republish_period_s)
+        publishAll(true);
       return;
     }
     // Free: run the schedule up to the sim time of the wall clock.
     const ros::WallTime wall = ros::WallTime::now();
-    double target = anchor_sim_s_ + (wall - anchor_wall_).toSec() * real_time_factor_;
+    double target = anchor_sim_s_ + (wall - anchor_wall_).toSec() * params_.real_time_factor;
     if (target - schedule_->nextTime() > kMaxLagS) {
       NODELET_WARN_THROTTLE(5.0, "sim: %.2f s of sim time behind real-time factor %g; slipping",
-                            target - schedule_->nextTime(), real_time_factor_);
+                            target - schedule_->nextTime(), params_.real_time_factor);
       anchor_sim_s_ = target = schedule_->nextTime();
       anchor_wall_ = wall;
     }
@@ -377,14 +373,14 @@ class SimNodelet : public nodelet::Nodelet {
   std::unique_ptr<Simulator> sim_;
   std::mutex mu_;
   bool lockstep_ = true, auto_reset_ = true, finished_ = false, have_cmd_ = false;
-  double real_time_factor_ = 1.0, cmd_timeout_s_ = 1.0, republish_period_s_ = 1.0;
+  SimNodeParams params_;  // real_time_factor, cmd_timeout_s, republish_period_s, seed, ...
   double cmd_v_ = 0.0, cmd_w_ = 0.0, cmd_time_s_ = 0.0;
   SensorRatesConfig rates_;                   // free mode
   std::unique_ptr<SensorSchedule> schedule_;  // free mode
   double now_s_ = 0.0;                        // free mode: sim time of the last tick (s)
   double anchor_sim_s_ = 0.0;                 // free mode: sim time at anchor_wall_
   ros::WallTime anchor_wall_;
-  int max_episodes_ = 0, episodes_done_ = 0, successes_ = 0;
+  int episodes_done_ = 0, successes_ = 0;
   uint64_t seed_ = 0, index_ = 0;
   std::string odom_frame_ = "odom", base_frame_ = "base_link", lidar_frame_ = "velodyne",
               camera_frame_ = "camera_depth_optical_frame", episode_log_;

@@ -482,6 +482,23 @@ TEST(TimeJumpDetector, ReportsOnlyJumpsBackLargerThanItsThreshold) {
   EXPECT_FALSE(d.jumpedBack(ros::Time(9.5), &back));
 }
 
+TEST(TimeJumpDetector, AZeroSimClockIsNotYetStartedNotTimeGoneBack) {
+  // use_sim_time before this process's first /clock: ros::Time::now() reads zero while messages
+  // already carry the sim's stamps (their connections came up first)
+  ros::Time::init();
+  ros::Time::setNow(ros::Time());
+  TimeJumpDetector d(1.0);
+  EXPECT_TRUE(d.now().isZero());  // nothing seen yet
+  EXPECT_FALSE(d.jumpedBack(ros::Time(1.8)));
+  EXPECT_FALSE(d.clockBehind(ros::Time::now()));
+  EXPECT_EQ(d.now(), ros::Time(1.8));  // the newest stamp stands in for the clock
+  EXPECT_FALSE(isStale(d.now(), ros::Time(1.8), 1.0));
+  ros::Time::setNow(ros::Time(2.2));  // the clock has started: it is the time
+  EXPECT_EQ(d.now(), ros::Time(2.2));
+  ros::Time::setNow(ros::Time(0.5));  // and behind the newest stamp, time went back
+  EXPECT_TRUE(d.clockBehind(d.now()));
+}
+
 TEST(IsStale, OldAndFutureStampsAreStale) {
   const ros::Time now(50.0);
   EXPECT_FALSE(isStale(now, ros::Time(49.6), 0.5));

@@ -32,7 +32,10 @@ TEST(NodeletParams, SafetyFilterTable) {
 TEST(NodeletParams, SimTables) {
   using S = SimNodeParams;
   expectTable(kSimNodeFields,
-              {{"real_time_factor", &S::real_time_factor, 0.0, 1e4, Bound::kAboveAtMost}}, "");
+              {{"real_time_factor", &S::real_time_factor, 0.0, 1e4, Bound::kAboveAtMost},
+               {"cmd_timeout_s", &S::cmd_timeout_s, 0.0, kNoUpperBound, Bound::kAbove},
+               {"republish_period_s", &S::republish_period_s, 0.0, kNoUpperBound, Bound::kAbove}},
+              "");
   expectTable(kSimNodeIntFields,
               {{"seed", &S::seed, 0, kNoUpperBound},
                {"episode_index", &S::episode_index, 0, kNoUpperBound},
@@ -43,6 +46,12 @@ TEST(NodeletParams, SimTables) {
   EXPECT_EQ(refusedField([&] { s.validate(); }), "(accepted)");
   s.real_time_factor = 0.0;
   EXPECT_EQ(refusedField([&] { s.validate(); }), "real_time_factor");
+  s = S{};
+  s.republish_period_s = 0.0;  // a zero wall-timer period: the lockstep sim would spin
+  EXPECT_EQ(refusedField([&] { s.validate(); }), "republish_period_s");
+  s = S{};
+  s.cmd_timeout_s = -1.0;  // every command would be dropped at once
+  EXPECT_EQ(refusedField([&] { s.validate(); }), "cmd_timeout_s");
 }
 
 }  // namespace

@@ -39,6 +39,7 @@
 #include "uav_fusion_nav/core/geometry.h"
 #include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
+#include "uav_fusion_nav/ros/nodelet_params.h"
 
 namespace uav_fusion_nav {
 
@@ -87,7 +88,7 @@ class DecisionNodelet : public nodelet::Nodelet {
   Region geofence_, episode_arena_, guide_fence_;  // guide_fence_: the one in use
   bool have_geofence_ = false, have_episode_arena_ = false;
   std::atomic<unsigned long> guide_decisions_{0}, guide_straight_{0};  // for /diagnostics
-  double stale_timeout_s_ = 1.0, sync_tolerance_s_ = 0.05;
+  DecisionNodeParams params_;  // stale_timeout_s, sync_tolerance_s
   bool timer_mode_ = false, episode_sync_ = false;
   std::string odom_frame_ = "odom";
   sensor_msgs::LaserScanConstPtr scan_;

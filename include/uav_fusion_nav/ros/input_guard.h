@@ -8,6 +8,7 @@
 
 #include <ros/node_handle.h>
 #include <ros/subscriber.h>
+#include <ros/transport_hints.h>
 #include <ros/time.h>
 
 #include <boost/function.hpp>
@@ -118,7 +119,10 @@ class InputGuard {
           inputs_.handled(name,
                           std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         };
-    return nh.subscribe<M>(topic, queue_size, cb);
+    // TCP_NODELAY: a control loop's messages are small and spaced by its round trip; with Nagle's
+    // algorithm one may wait for the ACK of the last, which the receiver delays (up to 40 ms).
+    return nh.subscribe<M>(topic, queue_size, cb, ros::VoidConstPtr(),
+                           ros::TransportHints().tcpNoDelay());
   }
 
   /// The same with member functions: subscribe(nh, "odom", 10, check, &Nodelet::onOdom, this).
@@ -186,6 +190,12 @@ class TimeJumpDetector {
   /// True when `now` lies more than reset_after_s before the newest stamp seen (the clock went back
   /// while no message came); does not record `now`.
   bool clockBehind(const ros::Time& now) const;
+  /// The ROS clock, or, while it reads zero (use_sim_time before this process's first /clock),
+  /// the newest stamp seen. The sim's topics reach a node over separate connections: its first
+  /// odometry may come before its first clock, and judged against a zero clock it would look
+  /// one start-up stamp "from the future" (stale, and time gone back: the UAV stopped and the
+  /// lockstep episode one step longer, the flaky ROS-path test of #12).
+  ros::Time now() const;
   void reset() { newest_ = ros::Time(); }
   double resetAfter() const { return reset_after_s_; }
 

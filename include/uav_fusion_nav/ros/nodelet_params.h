@@ -35,17 +35,21 @@ inline void SafetyFilterNodeParams::validate() const {
   validateFields(kSafetyFilterNodeFields, *this, "");
 }
 
-/// The sim nodelet's own numeric parameters (its rates are kSensorRatesFields; cmd_timeout_s and
-/// republish_period_s are read unchecked, as before the table).
+/// The sim nodelet's own numeric parameters (its rates are kSensorRatesFields).
 struct SimNodeParams {
-  double real_time_factor = 1.0;  //!< free mode: sim seconds per wall second
-  int seed = 0;                   //!< scenario seed
-  int episode_index = 0;          //!< index of the first episode
-  int max_episodes = 0;           //!< stop after this many episodes (0: never)
-  void validate() const;          //!< throws ConfigError naming the field (unprefixed)
+  double real_time_factor = 1.0;    //!< free mode: sim seconds per wall second
+  double cmd_timeout_s = 1.0;       //!< free mode: sim seconds after which a command is dropped
+  double republish_period_s = 1.0;  //!< lockstep: wall seconds before an unanswered state repeats
+  int seed = 0;                     //!< scenario seed
+  int episode_index = 0;            //!< index of the first episode
+  int max_episodes = 0;             //!< stop after this many episodes (0: never)
+  void validate() const;            //!< throws ConfigError naming the field (unprefixed)
 };
 inline constexpr NumberField<SimNodeParams> kSimNodeFields[] = {
     {"real_time_factor", &SimNodeParams::real_time_factor, 0.0, 1e4, "1", Bound::kAboveAtMost},
+    {"cmd_timeout_s", &SimNodeParams::cmd_timeout_s, 0.0, kNoUpperBound, "s", Bound::kAbove},
+    {"republish_period_s", &SimNodeParams::republish_period_s, 0.0, kNoUpperBound, "s",
+     Bound::kAbove},
 };
 inline constexpr NumberField<SimNodeParams, int> kSimNodeIntFields[] = {
     {"seed", &SimNodeParams::seed, 0, kNoUpperBound, "1"},
