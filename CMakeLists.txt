@@ -96,6 +96,7 @@ add_library(uav_fusion_nav_ros
   src/nodelets/health.cpp
   src/nodelets/input_guard.cpp
   src/nodelets/params.cpp
+  src/nodelets/parameter_reference.cpp
   src/nodelets/validation.cpp
 )
 add_dependencies(uav_fusion_nav_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
@@ -116,6 +117,11 @@ add_dependencies(uav_fusion_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp $
 target_include_directories(uav_fusion_nav_nodelets SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_compile_options(uav_fusion_nav_nodelets PRIVATE ${UFN_WARNINGS})
 target_link_libraries(uav_fusion_nav_nodelets PUBLIC uav_fusion_nav_ros)
+
+# docs/parameters.md: `rosrun uav_fusion_nav print_parameters > docs/parameters.md`
+add_executable(print_parameters src/tools/print_parameters.cpp)
+target_compile_options(print_parameters PRIVATE ${UFN_WARNINGS})
+target_link_libraries(print_parameters uav_fusion_nav_ros)
 
 # ---------------------------------------------------------------------------------------------------
 # Python bindings: `import uav_fusion_nav_sim` once the workspace is sourced.
@@ -144,7 +150,7 @@ add_executable(bench_decision_latency bench/decision_latency.cpp)
 target_compile_options(bench_decision_latency PRIVATE ${UFN_WARNINGS})
 target_link_libraries(bench_decision_latency uav_fusion_nav_core)
 
-install(TARGETS uav_fusion_nav_core uav_fusion_nav_ros uav_fusion_nav_nodelets
+install(TARGETS uav_fusion_nav_core uav_fusion_nav_ros uav_fusion_nav_nodelets print_parameters
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -197,6 +203,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_ros_conversions test/ros/test_conversions.cpp test/ros/test_health.cpp
     test/ros/test_nodelet_params.cpp)
   target_compile_options(test_ros_conversions PRIVATE ${UFN_WARNINGS})
+  target_compile_definitions(test_ros_conversions PRIVATE UFN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_ros_conversions uav_fusion_nav_ros gtest_main)
 
   add_rostest(test/ros/lidar_downsample_nodelet.test)

@@ -287,12 +287,13 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
 }
 
 void DecisionNodelet::onWatchdog(const ros::TimerEvent&) {
-  const ros::Time now = time_.now();
-  if (time_.clockBehind(now)) {  // the clock went back and no input came since
-    time_.jumpedBack(now);
-    resetInputs((last_decision_stamp_ - now).toSec());
+  // The clock went back (a bag looped) and no input has shown it yet: start over.
+  const ros::Time clock = ros::Time::now();
+  if (time_.clockWentBack(clock) && time_.jumpedBack(clock)) {
+    resetInputs((last_decision_stamp_ - clock).toSec());
     return;
   }
+  const ros::Time now = time_.now();
   if (last_decision_stamp_.isZero()) return;
   const double age = (now - last_decision_stamp_).toSec();
   if (age <= params_.stale_timeout_s) return;

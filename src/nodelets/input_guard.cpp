@@ -108,13 +108,12 @@ bool TimeJumpDetector::jumpedBack(const ros::Time& stamp, double* back_s) {
   return true;
 }
 
-bool TimeJumpDetector::clockBehind(const ros::Time& now) const {
-  return !newest_.isZero() && !now.isZero() && (newest_ - now).toSec() > reset_after_s_;
+bool TimeJumpDetector::clockWentBack(const ros::Time& clock) {
+  const bool back = !newest_clock_.isZero() && (newest_clock_ - clock).toSec() > reset_after_s_;
+  if (back || clock > newest_clock_) newest_clock_ = clock;
+  return back;
 }
 
-ros::Time TimeJumpDetector::now() const {
-  const ros::Time t = ros::Time::now();
-  return t.isZero() ? newest_ : t;
-}
+ros::Time TimeJumpDetector::now() const { return std::max(ros::Time::now(), newest_); }
 
 }  // namespace uav_fusion_nav

@@ -197,8 +197,9 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     // A failure to map the cloud is the cloud's (counted there); the command is still answered.
     guard_.run(cloud_sub_.getTopic(), [this] { insertPending(); });
     SafetyResult r;
+    const ros::Time clock = ros::Time::now();
+    if (time_.clockWentBack(clock)) noteStamp(clock);  // and no message has shown it yet
     const ros::Time now = time_.now();
-    if (time_.clockBehind(now)) noteStamp(now);  // the clock went back and no message came yet
     const bool stale =
         !odom_ || isStale(now, odom_->header.stamp, params_.stale_timeout_s) ||
         (checker_->config().enabled &&

@@ -473,30 +473,40 @@ TEST(TimeJumpDetector, ReportsOnlyJumpsBackLargerThanItsThreshold) {
   EXPECT_FALSE(d.jumpedBack(ros::Time(100.0), &back));
   EXPECT_FALSE(d.jumpedBack(ros::Time(100.4), &back));
   EXPECT_FALSE(d.jumpedBack(ros::Time(99.6), &back));  // reordering: 0.8 s back
-  EXPECT_FALSE(d.clockBehind(ros::Time(99.5)));
-  EXPECT_TRUE(d.clockBehind(ros::Time(99.3)));        // 1.1 s behind the newest (100.4)
-  EXPECT_TRUE(d.jumpedBack(ros::Time(10.0), &back));  // a looping bag
+  EXPECT_TRUE(d.jumpedBack(ros::Time(10.0), &back));   // a looping bag
   EXPECT_NEAR(back, 90.4, 1e-9);
-  EXPECT_FALSE(d.clockBehind(ros::Time(10.0)));
   EXPECT_FALSE(d.jumpedBack(ros::Time(10.1), &back));  // the new timeline goes on
   EXPECT_FALSE(d.jumpedBack(ros::Time(9.5), &back));
 }
 
-TEST(TimeJumpDetector, AZeroSimClockIsNotYetStartedNotTimeGoneBack) {
-  // use_sim_time before this process's first /clock: ros::Time::now() reads zero while messages
-  // already carry the sim's stamps (their connections came up first)
+TEST(TimeJumpDetector, AClockBehindTheStampsIsLagNotTimeGoneBack) {
   ros::Time::init();
-  ros::Time::setNow(ros::Time());
   TimeJumpDetector d(1.0);
+  // under use_sim_time, before this process's first /clock: the clock reads zero while messages
+  // already carry the sim's stamps (their connections came up first)
+  ros::Time::setNow(ros::Time());
   EXPECT_TRUE(d.now().isZero());  // nothing seen yet
+  EXPECT_FALSE(d.clockWentBack(ros::Time::now()));
   EXPECT_FALSE(d.jumpedBack(ros::Time(1.8)));
-  EXPECT_FALSE(d.clockBehind(ros::Time::now()));
   EXPECT_EQ(d.now(), ros::Time(1.8));  // the newest stamp stands in for the clock
   EXPECT_FALSE(isStale(d.now(), ros::Time(1.8), 1.0));
-  ros::Time::setNow(ros::Time(2.2));  // the clock has started: it is the time
-  EXPECT_EQ(d.now(), ros::Time(2.2));
-  ros::Time::setNow(ros::Time(0.5));  // and behind the newest stamp, time went back
-  EXPECT_TRUE(d.clockBehind(d.now()));
+  // the clock lags the sensors by seconds of lockstep sim time (its connection batches)
+  ros::Time::setNow(ros::Time(2.2));
+  EXPECT_FALSE(d.clockWentBack(ros::Time::now()));
+  EXPECT_FALSE(d.jumpedBack(ros::Time(9.4)));
+  EXPECT_FALSE(d.clockWentBack(ros::Time::now()));  // 7.2 s behind the stamps, still not back
+  EXPECT_EQ(d.now(), ros::Time(9.4));
+  EXPECT_FALSE(isStale(d.now(), ros::Time(9.4), 1.0));
+  ros::Time::setNow(ros::Time(12.0));  // a clock ahead of the stamps is the time
+  EXPECT_FALSE(d.clockWentBack(ros::Time::now()));
+  EXPECT_EQ(d.now(), ros::Time(12.0));
+  EXPECT_TRUE(isStale(d.now(), ros::Time(9.4), 1.0));  // no input for 2.6 s
+  ros::Time::setNow(ros::Time(11.5));  // back by less than the threshold: not reported
+  EXPECT_FALSE(d.clockWentBack(ros::Time::now()));
+  ros::Time::setNow(ros::Time(3.0));  // the clock itself went back (a bag looped)
+  EXPECT_TRUE(d.clockWentBack(ros::Time::now()));
+  EXPECT_TRUE(d.jumpedBack(ros::Time::now()));    // so the nodelet starts over
+  EXPECT_FALSE(d.clockWentBack(ros::Time(3.4)));  // the new timeline goes on
 }
 
 TEST(IsStale, OldAndFutureStampsAreStale) {

@@ -2,9 +2,13 @@
 // member and range, and validate() refusing a value outside it naming the parameter.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "../core/field_table_checks.h"
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/ros/nodelet_params.h"
+#include "uav_fusion_nav/ros/parameter_reference.h"
 
 namespace uav_fusion_nav {
 namespace {
@@ -52,6 +56,20 @@ TEST(NodeletParams, SimTables) {
   s = S{};
   s.cmd_timeout_s = -1.0;  // every command would be dropped at once
   EXPECT_EQ(refusedField([&] { s.validate(); }), "cmd_timeout_s");
+}
+
+TEST(ParameterReference, TheCommittedDocumentIsTheTablesOutput) {
+  const std::string doc = parameterReference();
+  // a row per field, rendered from the table (default, range, unit)
+  EXPECT_NE(doc.find("| `republish_period_s` | 1 | > 0 | s |"), std::string::npos);
+  EXPECT_NE(doc.find("| `max_range_m` | 10 | > `min_range_m` | m |"), std::string::npos);
+  EXPECT_NE(doc.find("| `diagnostics/period_s` | 1 | [0.05, 60] | s |"), std::string::npos);
+  std::ifstream in(std::string(UFN_SOURCE_DIR) + "/docs/parameters.md");
+  ASSERT_TRUE(in) << "docs/parameters.md is missing";
+  std::stringstream committed;
+  committed << in.rdbuf();
+  EXPECT_EQ(committed.str(), doc)
+      << "docs/parameters.md is stale: rosrun uav_fusion_nav print_parameters > docs/parameters.md";
 }
 
 }  // namespace

@@ -8,8 +8,8 @@
 
 #include <ros/node_handle.h>
 #include <ros/subscriber.h>
-#include <ros/transport_hints.h>
 #include <ros/time.h>
+#include <ros/transport_hints.h>
 
 #include <boost/function.hpp>
 #include <boost/shared_ptr.hpp>
@@ -187,21 +187,25 @@ class TimeJumpDetector {
   /// `stamp` becomes the newest, `back_s` (if given) is how far time went back, and the caller
   /// resets its state.
   bool jumpedBack(const ros::Time& stamp, double* back_s = nullptr);
-  /// True when `now` lies more than reset_after_s before the newest stamp seen (the clock went back
-  /// while no message came); does not record `now`.
-  bool clockBehind(const ros::Time& now) const;
-  /// The ROS clock, or, while it reads zero (use_sim_time before this process's first /clock),
-  /// the newest stamp seen. The sim's topics reach a node over separate connections: its first
-  /// odometry may come before its first clock, and judged against a zero clock it would look
-  /// one start-up stamp "from the future" (stale, and time gone back: the UAV stopped and the
-  /// lockstep episode one step longer, the flaky ROS-path test of #12).
+  /// Records a reading of the ROS clock. True when it lies more than reset_after_s before the
+  /// newest reading (the clock itself went back: a bag looped, the sim restarted, perhaps while no
+  /// message came); then `clock` becomes the newest reading. A clock behind the messages' stamps
+  /// is not time gone back: /clock is a topic of its own and lags them (next).
+  bool clockWentBack(const ros::Time& clock);
+  /// The time to judge freshness by: the ROS clock, or the newest stamp seen where that is later.
+  /// Under use_sim_time the clock reaches a node over its own connection, which roscpp opens
+  /// without TCP_NODELAY: its small messages wait for the ACKs the receiver delays, so it lags the
+  /// sensors by up to a few tens of ms of wall time (seconds of lockstep sim time), and before the
+  /// first one it reads zero. Against such a clock fresh inputs looked seconds "in the future"
+  /// (stale, time gone back: the UAV stopped, the flaky ROS-path tests of #12).
   ros::Time now() const;
-  void reset() { newest_ = ros::Time(); }
+  void reset() { newest_ = newest_clock_ = ros::Time(); }
   double resetAfter() const { return reset_after_s_; }
 
  private:
   double reset_after_s_;
-  ros::Time newest_;
+  ros::Time newest_;        // newest message stamp
+  ros::Time newest_clock_;  // newest clock reading
 };
 
 /// True when `stamp` is more than `timeout_s` older, or newer, than `now`: a message from the
