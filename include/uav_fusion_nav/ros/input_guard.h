@@ -193,11 +193,11 @@ class TimeJumpDetector {
   /// is not time gone back: /clock is a topic of its own and lags them (next).
   bool clockWentBack(const ros::Time& clock);
   /// The time to judge freshness by: the ROS clock, or the newest stamp seen where that is later.
-  /// Under use_sim_time the clock reaches a node over its own connection, which roscpp opens
-  /// without TCP_NODELAY: its small messages wait for the ACKs the receiver delays, so it lags the
-  /// sensors by up to a few tens of ms of wall time (seconds of lockstep sim time), and before the
-  /// first one it reads zero. Against such a clock fresh inputs looked seconds "in the future"
-  /// (stale, time gone back: the UAV stopped, the flaky ROS-path tests of #12).
+  /// Under use_sim_time the clock reaches a node over its own connection and callback queue
+  /// (roscpp's, without TCP_NODELAY), so it can lag the sensors' stamps by seconds of lockstep sim
+  /// time, and before its first message it reads zero. Against such a clock fresh inputs looked
+  /// seconds "in the future" (stale, time gone back: the UAV stopped, the flaky ROS-path tests of
+  /// #12).
   ros::Time now() const;
   void reset() { newest_ = newest_clock_ = ros::Time(); }
   double resetAfter() const { return reset_after_s_; }
