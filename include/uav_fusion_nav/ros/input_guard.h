@@ -119,8 +119,8 @@ class InputGuard {
           inputs_.handled(name,
                           std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         };
-    // TCP_NODELAY: a control loop's messages are small and spaced by its round trip; with Nagle's
-    // algorithm one may wait for the ACK of the last, which the receiver delays (up to 40 ms).
+    // TCP_NODELAY: a control loop's messages are small and spaced by its round trip; they should
+    // not wait on Nagle's algorithm for the ACK of the last one (no measurable change on loopback).
     return nh.subscribe<M>(topic, queue_size, cb, ros::VoidConstPtr(),
                            ros::TransportHints().tcpNoDelay());
   }
