@@ -33,3 +33,5 @@ training:
   DDPG: [training/ddpg_guide_s0, training/ddpg_guide_s1, training/ddpg_guide_s2]
   PPO: [training/ppo_guide_s0, training/ppo_guide_s1, training/ppo_guide_s2]
   PPO 600k: [training/ppo_guide600_s0]
+  SAC-P depth-only: [training/sacp_depth_s0, training/sacp_depth_s1, training/sacp_depth_s2]
+  SAC-P LiDAR-only: [training/sacp_lidar_s0, training/sacp_lidar_s1, training/sacp_lidar_s2]
