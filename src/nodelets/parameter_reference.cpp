@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <sstream>
+#include <string>
+#include <type_traits>
 
 #include "uav_fusion_nav/core/apf_planner.h"
 #include "uav_fusion_nav/core/depth_preprocessor.h"
@@ -53,8 +55,9 @@ std::string range(const NumberField<C, T> (&fields)[N], const NumberField<C, T>&
 
 /// Rows of one table: `prefix` + key, the default of a default-constructed C, range, unit.
 template <class C, class T, std::size_t N>
-void rows(std::ostringstream& out, const NumberField<C, T> (&fields)[N], const std::string& prefix,
-          const C& defaults = C{}) {
+void rows(std::ostringstream& out, const NumberField<C, T> (&fields)[N],
+          const std::string& prefix) {
+  const C defaults{};
   for (const auto& f : fields) {
     out << "| `" << prefix << f.key << "` | " << number(static_cast<double>(defaults.*f.member))
         << " | " << range(fields, f) << " | " << f.unit << " |\n";

@@ -199,8 +199,6 @@ class TimeJumpDetector {
   /// seconds "in the future" (stale, time gone back: the UAV stopped, the flaky ROS-path tests of
   /// #12).
   ros::Time now() const;
-  void reset() { newest_ = newest_clock_ = ros::Time(); }
-  double resetAfter() const { return reset_after_s_; }
 
  private:
   double reset_after_s_;
