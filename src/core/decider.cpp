@@ -1,5 +1,6 @@
 #include "uav_fusion_nav/core/decider.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 #include <utility>
@@ -102,13 +103,36 @@ ObservationAssembler::ObservationAssembler(const DeciderInfo& info)
       guide_(info.state.guide, info.lidar),
       uses_lidar_(info.uses_lidar),
       scan_norm_(info.lidar.num_bins, 1.f),
-      lidar_in_(info.lidarSize(), 1.f) {}
+      lidar_in_(info.lidarSize(), 1.f),
+      prepared_bins_m_(info.lidar.num_bins, 0.f) {}
+
+void ObservationAssembler::prepareGuide(const float* bins_m, double goal_x_m, double goal_y_m,
+                                        double x_m, double y_m, double yaw_rad) {
+  guide_.update(bins_m, x_m, y_m, yaw_rad, goal_x_m, goal_y_m, &prepared_d_m_,
+                &prepared_theta_rad_);
+  prepared_has_bins_ = bins_m != nullptr;
+  if (bins_m) std::copy(bins_m, bins_m + prepared_bins_m_.size(), prepared_bins_m_.begin());
+  const double key[5] = {x_m, y_m, yaw_rad, goal_x_m, goal_y_m};
+  std::copy(key, key + 5, prepared_pose_goal_);
+  guide_prepared_ = true;
+}
 
 Observation ObservationAssembler::assemble(const float* bins_m, const float* features,
                                            double goal_x_m, double goal_y_m, double v_mps,
                                            double w_radps, double x_m, double y_m, double yaw_rad) {
-  double goal_distance_m = 0, goal_bearing_rad = 0;
-  guide_.update(bins_m, x_m, y_m, yaw_rad, goal_x_m, goal_y_m, &goal_distance_m, &goal_bearing_rad);
+  // the guide's plan from prepareGuide() if it was made of these very inputs
+  const double key[5] = {x_m, y_m, yaw_rad, goal_x_m, goal_y_m};
+  const bool prepared =
+      guide_prepared_ && std::equal(key, key + 5, prepared_pose_goal_) &&
+      prepared_has_bins_ == (bins_m != nullptr) &&
+      (!bins_m || std::equal(prepared_bins_m_.begin(), prepared_bins_m_.end(), bins_m));
+  guide_prepared_ = false;
+  used_prepared_guide_ = prepared;
+  double goal_distance_m = prepared_d_m_, goal_bearing_rad = prepared_theta_rad_;
+  if (!prepared) {
+    guide_.update(bins_m, x_m, y_m, yaw_rad, goal_x_m, goal_y_m, &goal_distance_m,
+                  &goal_bearing_rad);
+  }
   if (uses_lidar_ && bins_m) {
     downsampler_.normalize(bins_m, scan_norm_.data());
     history_.push(scan_norm_.data());

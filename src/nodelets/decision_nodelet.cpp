@@ -99,8 +99,10 @@ void DecisionNodelet::onInit() {
         if (!info().model_id.empty()) stat.add("model id", info().model_id);
         stat.add("decider", decider);
         if (assembler_->guide().config().enabled) {
-          stat.addf("goal guide", "on; %lu of %lu decisions on the straight line (no path)",
-                    guide_straight_.load(), guide_decisions_.load());
+          stat.addf("goal guide",
+                    "on; %lu of %lu decisions on the straight line (no path), %lu updated ahead "
+                    "of the depth features",
+                    guide_straight_.load(), guide_decisions_.load(), guide_ahead_.load());
         }
         monitor_.report(window_s, c, stat);
       });
@@ -179,6 +181,8 @@ void DecisionNodelet::resetInputs(double back_s) {
   scan_.reset();
   feat_.reset();
   odom_.reset();
+  prepared_scan_.reset();
+  prepared_odom_.reset();
   tf_buffer_.clear();  // static transforms stay
   last_decision_stamp_ = status_stamp_ = episode_start_stamp_ = ros::Time();
   restart_pending_ = true;
@@ -201,14 +205,60 @@ void DecisionNodelet::inputSpan(ros::Time* newest, ros::Time* oldest) const {
 }
 
 void DecisionNodelet::tryDecide() {
-  if (timer_mode_ || !haveInputs()) return;
+  if (timer_mode_) return;
   ros::Time newest, oldest;
-  inputSpan(&newest, &oldest);
+  if (haveInputs()) {
+    inputSpan(&newest, &oldest);
+    if ((newest - oldest).toSec() <= params_.sync_tolerance_s && newest > last_decision_stamp_ &&
+        episodeReady(newest)) {
+      decide(newest, oldest);
+      return;
+    }
+  }
+  tryPrepareGuide();
+}
+
+void DecisionNodelet::tryPrepareGuide() {
+  if (!info().uses_depth || !assembler_->guide().config().enabled || !odom_ || !scan_ ||
+      !have_goal_ || (scan_ == prepared_scan_ && odom_ == prepared_odom_)) {
+    return;
+  }
+  const ros::Time newest = std::max(odom_->header.stamp, scan_->header.stamp);
+  const ros::Time oldest = std::min(odom_->header.stamp, scan_->header.stamp);
   if ((newest - oldest).toSec() > params_.sync_tolerance_s || newest <= last_decision_stamp_ ||
       !episodeReady(newest)) {
     return;
   }
-  decide(newest, oldest);
+  const auto& p = odom_->pose.pose;
+  const double gx = goal_.pose.position.x, gy = goal_.pose.position.y;
+  startOverIfDue(p.position.x, p.position.y, gx, gy);
+  assembler_->prepareGuide(scan_->ranges.data(), gx, gy, p.position.x, p.position.y,
+                           tf2::getYaw(p.orientation));
+  prepared_scan_ = scan_;
+  prepared_odom_ = odom_;
+}
+
+void DecisionNodelet::startOverIfDue(double x_m, double y_m, double gx_m, double gy_m) {
+  // The goal guide's geofence: the parameter, else the sim's arena, else a box 20 m around the
+  // UAV and the goal (made again, with an empty map, when a new goal lies outside it).
+  const bool own_box = !have_geofence_ && !have_episode_arena_;
+  auto fence = [&] {
+    if (have_geofence_) return geofence_;
+    if (have_episode_arena_) return episode_arena_;
+    return Region{std::min(x_m, gx_m) - kGuideBoxMarginM, std::max(x_m, gx_m) + kGuideBoxMarginM,
+                  std::min(y_m, gy_m) - kGuideBoxMarginM, std::max(y_m, gy_m) + kGuideBoxMarginM};
+  };
+  // episodeReady() made episode_start_stamp_ the start of the episode of these inputs
+  if (restart_pending_ || (episode_sync_ && episode_start_stamp_ != decided_episode_start_)) {
+    guide_fence_ = fence();
+    assembler_->restart(guide_fence_);  // as the simulator's observation starts over at reset
+  } else if (own_box && assembler_->guide().config().enabled &&
+             !guide_fence_.contains(gx_m, gy_m)) {
+    guide_fence_ = fence();
+    assembler_->restartGuide(guide_fence_);
+  }
+  restart_pending_ = false;
+  decided_episode_start_ = episode_start_stamp_;
 }
 
 void DecisionNodelet::onDecisionTimer(const ros::TimerEvent&) {
@@ -239,27 +289,7 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   const auto& p = odom_->pose.pose;
   const double yaw = tf2::getYaw(p.orientation);
   const double gx = goal_.pose.position.x, gy = goal_.pose.position.y;
-  // The goal guide's geofence: the parameter, else the sim's arena, else a box 20 m around the
-  // UAV and the goal (made again, with an empty map, when a new goal lies outside it).
-  const bool own_box = !have_geofence_ && !have_episode_arena_;
-  auto fence = [&] {
-    if (have_geofence_) return geofence_;
-    if (have_episode_arena_) return episode_arena_;
-    return Region{std::min(p.position.x, gx) - kGuideBoxMarginM,
-                  std::max(p.position.x, gx) + kGuideBoxMarginM,
-                  std::min(p.position.y, gy) - kGuideBoxMarginM,
-                  std::max(p.position.y, gy) + kGuideBoxMarginM};
-  };
-  // episodeReady() made episode_start_stamp_ the start of the episode of these inputs
-  if (restart_pending_ || (episode_sync_ && episode_start_stamp_ != decided_episode_start_)) {
-    guide_fence_ = fence();
-    assembler_->restart(guide_fence_);  // as the simulator's observation starts over at reset
-  } else if (own_box && assembler_->guide().config().enabled && !guide_fence_.contains(gx, gy)) {
-    guide_fence_ = fence();
-    assembler_->restartGuide(guide_fence_);
-  }
-  restart_pending_ = false;
-  decided_episode_start_ = episode_start_stamp_;
+  startOverIfDue(p.position.x, p.position.y, gx, gy);
   const Observation obs = assembler_->assemble(
       assembler_->needsScan() ? scan_->ranges.data() : nullptr,
       info().uses_depth ? feat_->features.data() : nullptr, gx, gy, odom_->twist.twist.linear.x,
@@ -267,6 +297,7 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   if (assembler_->guide().config().enabled) {
     ++guide_decisions_;
     guide_straight_ += !assembler_->guide().guided();
+    guide_ahead_ += assembler_->usedPreparedGuide();
   }
   const auto t1 = Clock::now();
   VelocityCommand c;

@@ -233,16 +233,19 @@ class SimNodelet : public nodelet::Nodelet {
     if (ended) finishEpisode();
   }
 
-  /// Clock, odom, tf and EpisodeStatus; with `sensors` also the cloud and the depth image.
+  /// Clock, odom, tf and EpisodeStatus; with `sensors` also the depth image and the cloud. The
+  /// status goes before the sensors and the image before the cloud: the stack's longest path is
+  /// the depth CNN, which waits for the status of its image's stamp (episode_sync), and the
+  /// decision's goal guide waits for the status too.
   void publishAll(bool republish = false, bool sensors = true) {
     const ros::Time t = stamp();
     publishClock(t);
     publishOdom(t, !republish);  // tf rejects repeated stamps
-    if (sensors) {
-      publishCloud(t);
-      publishDepth(t);
-    }
     episode_pub_.publish(conversions::episodeStatus(*sim_, odom_frame_, t));
+    if (sensors) {
+      publishDepth(t);
+      publishCloud(t);
+    }
     last_publish_ = ros::WallTime::now();
   }
 
@@ -296,15 +299,12 @@ class SimNodelet : public nodelet::Nodelet {
     const ros::Time t = stamp();
     publishClock(t);
     if (tick.odom) publishOdom(t, true);
-    if (running && tick.lidar) {
-      sim_->renderLidar();
-      publishCloud(t);
-    }
-    if (running && tick.camera) {
-      sim_->renderDepth();
-      publishDepth(t);
-    }
-    episode_pub_.publish(conversions::episodeStatus(*sim_, odom_frame_, t));
+    episode_pub_.publish(conversions::episodeStatus(*sim_, odom_frame_, t));  // as publishAll()
+    const bool lidar = running && tick.lidar, camera = running && tick.camera;
+    if (lidar) sim_->renderLidar();  // in this order: the two draw from one noise generator
+    if (camera) sim_->renderDepth();
+    if (camera) publishDepth(t);
+    if (lidar) publishCloud(t);
     last_publish_ = ros::WallTime::now();
   }
 

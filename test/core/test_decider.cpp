@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "test_helpers.h"
@@ -150,9 +151,16 @@ TEST(Decider, FactoryRefusesUnknownKindsAndNamesBadParameters) {
 
 /// The nodelets' path (scan in metres, goal, pose and speeds) gives the simulator's observation
 /// bit for bit, LiDAR history, track memory and goal guide included, once restarted where the
-/// simulator resets (with the episode's arena as the geofence).
+/// simulator resets (with the episode's arena as the geofence); and so it does with the guide's
+/// update done ahead (prepareGuide, as the decision nodelet does while the depth CNN runs), of
+/// the same inputs or of another goal (the goal changed before the decision).
 TEST(ObservationAssembler, RebuildsTheSimulatorsObservationFromDecodedInputs) {
-  for (const bool guide : {false, true}) {
+  enum Prepared { kNone, kSameInputs, kAnotherGoal };
+  for (const auto& [guide, prepared] :
+       {std::pair{false, kNone}, std::pair{true, kNone}, std::pair{true, kSameInputs},
+        std::pair{true, kAnotherGoal}}) {
+    SCOPED_TRACE(std::string(guide ? "guide" : "no guide") + ", prepared " +
+                 std::to_string(prepared));
     SimConfig c = noiselessConfig();
     c.lidar_frames = 3;
     c.track_lags = {1, 3, 8};
@@ -174,9 +182,16 @@ TEST(ObservationAssembler, RebuildsTheSimulatorsObservationFromDecodedInputs) {
       for (int step = 0; step < 14 && sim.outcome() == Outcome::kRunning; ++step) {
         sim.observation(nullptr, lidar.data(), state.data());
         const UavState u = sim.uavState();
+        const double goal_offset_m = prepared == kAnotherGoal ? 3.0 : 0.0;
+        if (prepared != kNone) {
+          assembler.prepareGuide(sim.observationBuilder().binsM().data(),
+                                 sim.episode().goal_x_m + goal_offset_m,
+                                 sim.episode().goal_y_m - goal_offset_m, u.x_m, u.y_m, u.yaw_rad);
+        }
         const Observation obs = assembler.assemble(sim.observationBuilder().binsM().data(), nullptr,
                                                    sim.episode().goal_x_m, sim.episode().goal_y_m,
                                                    u.v_mps, u.w_radps, u.x_m, u.y_m, u.yaw_rad);
+        ASSERT_EQ(assembler.usedPreparedGuide(), prepared == kSameInputs) << step;
         for (int i = 0; i < c.lidarSize(); ++i) ASSERT_EQ(obs.lidar[i], lidar[i]) << step << i;
         for (int i = 0; i < c.stateSize(); ++i) ASSERT_EQ(obs.state[i], state[i]) << step << i;
         double d = 0, theta = 0;

@@ -129,20 +129,36 @@ class ObservationAssembler {
   void restart(const Region& geofence) {
     history_.reset();
     state_.reset();
-    guide_.reset(geofence);
+    restartGuide(geofence);
   }
   /// The goal guide alone starts over (an empty map inside `geofence`): a new geofence mid-flight.
-  void restartGuide(const Region& geofence) { guide_.reset(geofence); }
+  void restartGuide(const Region& geofence) {
+    guide_.reset(geofence);
+    guide_prepared_ = false;
+  }
+  /// The goal guide's part of the next assemble(), done ahead of it: adds the scan to the guide's
+  /// map and plans from the pose to the goal (the same arguments as assemble()'s). The decision
+  /// nodelet calls it when the scan and the pose have come and the depth features are still on
+  /// their way (the depth CNN takes longer than the LiDAR bins), so that the guide's work leaves
+  /// the command's critical path. The next assemble() reads this plan when its scan, goal and
+  /// pose equal these; otherwise it updates the guide again. With the same scan and pose (a new
+  /// goal) that repeat leaves the map as it was (a point in a cell that holds one changes
+  /// nothing): the result is as if nothing had been prepared; a newer pose adds the scan's points
+  /// once more, at that pose.
+  void prepareGuide(const float* bins_m, double goal_x_m, double goal_y_m, double x_m, double y_m,
+                    double yaw_rad);
   /// `bins_m`: the scan (num_bins metres; may be null when the decider reads no LiDAR and has no
   /// goal guide); `features`: may be null when it reads no depth; the goal and the planar pose
   /// in the odometry frame. The result points into this object and `features`, valid until the
   /// next call. One call per decision: each one is a step of the LiDAR history, the track memory
-  /// and the goal guide's map.
+  /// and the goal guide's map (prepared by prepareGuide() or done here).
   Observation assemble(const float* bins_m, const float* features, double goal_x_m, double goal_y_m,
                        double v_mps, double w_radps, double x_m, double y_m, double yaw_rad);
   /// Whether the decider needs the scan: it reads the LiDAR, or its goal guide maps from it.
   bool needsScan() const { return uses_lidar_ || guide_.config().enabled; }
   const GoalGuide& guide() const { return guide_; }
+  /// Whether the last assemble() read the plan of prepareGuide() (false: it updated the guide).
+  bool usedPreparedGuide() const { return used_prepared_guide_; }
 
  private:
   LidarDownsampler downsampler_;
@@ -151,6 +167,13 @@ class ObservationAssembler {
   GoalGuide guide_;
   bool uses_lidar_;
   std::vector<float> scan_norm_, lidar_in_;  // the newest scan; the LiDAR input
+  // prepareGuide(): its inputs (the scan copied: a value, not a pointer that a later message may
+  // reuse) and the guide's output, until the next assemble()
+  bool guide_prepared_ = false, used_prepared_guide_ = false;
+  std::vector<float> prepared_bins_m_;
+  bool prepared_has_bins_ = false;
+  double prepared_pose_goal_[5] = {};  // x, y, yaw, goal x, goal y
+  double prepared_d_m_ = 0, prepared_theta_rad_ = 0;
 };
 
 }  // namespace uav_fusion_nav

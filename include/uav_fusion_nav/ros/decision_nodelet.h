@@ -65,8 +65,17 @@ class DecisionNodelet : public nodelet::Nodelet {
   /// Resets the inputs when `stamp` shows time went backwards.
   void noteStamp(const ros::Time& stamp);
   void resetInputs(double back_s);
-  /// Sync mode: decides when the latest inputs form a new synchronized set.
+  /// Sync mode: decides when the latest inputs form a new synchronized set; until then
+  /// tryPrepareGuide().
   void tryDecide();
+  /// Sync mode, a model with depth features and the goal guide: once the scan, the odometry, the
+  /// goal and (episode_sync) the status of their stamp are in, the guide's update of the coming
+  /// decision (ObservationAssembler::prepareGuide) while the depth CNN still runs: the guide's
+  /// map and path leave the command's critical path. Once per scan and odometry.
+  void tryPrepareGuide();
+  /// Starts the observation over at start-up, after a time jump and at a new episode
+  /// (episode_sync), and the goal guide's map alone when the goal leaves a box of our own.
+  void startOverIfDue(double x_m, double y_m, double gx_m, double gy_m);
   /// Timer mode: decides on the latest inputs if each is at most stale_timeout_s old.
   void onDecisionTimer(const ros::TimerEvent&);
   void decide(const ros::Time& newest, const ros::Time& oldest);
@@ -87,13 +96,16 @@ class DecisionNodelet : public nodelet::Nodelet {
   static constexpr double kGuideBoxMarginM = 20.0;
   Region geofence_, episode_arena_, guide_fence_;  // guide_fence_: the one in use
   bool have_geofence_ = false, have_episode_arena_ = false;
-  std::atomic<unsigned long> guide_decisions_{0}, guide_straight_{0};  // for /diagnostics
+  std::atomic<unsigned long> guide_decisions_{0}, guide_straight_{0},
+      guide_ahead_{0};         // for /diagnostics
   DecisionNodeParams params_;  // stale_timeout_s, sync_tolerance_s
   bool timer_mode_ = false, episode_sync_ = false;
   std::string odom_frame_ = "odom";
   sensor_msgs::LaserScanConstPtr scan_;
   DepthFeaturesConstPtr feat_;
   nav_msgs::OdometryConstPtr odom_;
+  sensor_msgs::LaserScanConstPtr prepared_scan_;  // tryPrepareGuide()'s inputs, once each
+  nav_msgs::OdometryConstPtr prepared_odom_;
   geometry_msgs::PoseStamped goal_;
   ros::Time last_decision_stamp_;
   // The next decision starts the observation's history over (start-up, a time jump; with
