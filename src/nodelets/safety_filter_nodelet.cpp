@@ -1,9 +1,9 @@
 // cmd_vel_raw + velodyne_points + odom -> cmd_vel: a thin shell over core::SafetyChecker (OctoMap
 // built from the clouds, rollouts with the simulator's kinematic model; the check also reads the
-// last mapped cloud's points while it is the latest). `enabled: false` makes it a pass-through so
-// the raw planner can be evaluated; stale inputs stop the UAV. Every input goes
-// through its validator (InputGuard): a bad cloud or odom is dropped (and goes stale), a bad
-// command is answered with zero. Time running back by more than 1 s resets map and inputs.
+// latest cloud's points, which go into the map after the command has gone out). `enabled: false`
+// makes it a pass-through so the raw planner can be evaluated; stale inputs stop the UAV. Every
+// input goes through its validator (InputGuard): a bad cloud or odom is dropped (and goes stale), a
+// bad command is answered with zero. Time running back by more than 1 s resets map and inputs.
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <nodelet/nodelet.h>
@@ -15,6 +15,7 @@
 #include <tf2_ros/transform_listener.h>
 #include <tf2_sensor_msgs/tf2_sensor_msgs.h>
 
+#include <array>
 #include <chrono>
 #include <memory>
 #include <pluginlib/class_list_macros.hpp>
@@ -96,12 +97,15 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     if (msg->step != 0 || msg->header.stamp == episode_start_) return;
     episode_start_ = msg->header.stamp;
     checker_->reset();
-    cloud_stamp_ = ros::Time();
-    // The episode's first cloud may have been mapped before this status: map it again.
-    if (last_cloud_ && last_cloud_->header.stamp >= episode_start_ && !pending_cloud_) {
-      pending_cloud_ = last_cloud_;
+    // The episode's first cloud may have been read (or mapped) before this status: it goes into
+    // the new map after the next check.
+    if (!xyz_stamp_.isZero() && xyz_stamp_ >= episode_start_) {
+      unmapped_ = true;
+    } else {
+      unmapped_ = false;
+      cloud_stamp_ = xyz_stamp_ = ros::Time();
     }
-    insertPending();
+    readPending();
   }
 
   void onOdom(const nav_msgs::OdometryConstPtr& msg) {
@@ -109,14 +113,14 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     odom_ = msg;
     // A cloud that came before the odometry of its stamp is placed now, while the stack decides,
     // rather than on the command's critical path.
-    guard_.run(cloud_sub_.getTopic(), [this] { insertPending(); });
+    guard_.run(cloud_sub_.getTopic(), [this] { readPending(); });
   }
 
   void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
     noteStamp(msg->header.stamp);
     if (msg->header.stamp < episode_start_) return;  // the previous episode's world
     pending_cloud_ = msg;
-    insertPending();
+    readPending();
   }
 
   /// Time went back by more than the detector's threshold (a looping bag): what was mapped and
@@ -129,30 +133,41 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     tf_buffer_.clear();  // static transforms stay
     odom_.reset();
     pending_cloud_.reset();
-    last_cloud_.reset();
-    cloud_stamp_ = episode_start_ = ros::Time();
+    unmapped_ = false;
+    cloud_stamp_ = xyz_stamp_ = episode_start_ = ros::Time();
   }
 
-  /// Maps the latest cloud once tf can place it. Never waits on tf: in lockstep the sim clock
+  /// Reads the latest cloud into odom-frame points (xyz_) once tf can place it; the check reads
+  /// them exactly, and the map takes them after the check (mapRead()), off the command's critical
+  /// path (the OctoMap insertion costs more than the check). A cloud read before still unmapped
+  /// (clouds faster than commands) is mapped first. Never waits on tf: in lockstep the sim clock
   /// stands still until a command goes out, so a blocking lookup would deadlock the loop. The
   /// cloud has passed validation::checkPointCloud, so doTransform finds float32 x, y, z.
-  void insertPending() {
+  void readPending() {
     if (!pending_cloud_) return;
     const sensor_msgs::PointCloud2ConstPtr msg = pending_cloud_;
     geometry_msgs::TransformStamped t;
     if (!cloudTransform(msg->header, &t)) return;  // retried on the next command
     pending_cloud_.reset();
+    mapRead();
     sensor_msgs::PointCloud2 world;
     tf2::doTransform(*msg, world, t);
     // Each of x, y, z at its own offset (it[1], it[2] after an "x" iterator read the 4 and 8 bytes
     // after x, past the point when x was not first: a heap-buffer-overflow fuzz_pointcloud found).
-    xyz_stamp_ = ros::Time();  // xyz_ is the mapped cloud's again once insertCloud returned
+    xyz_stamp_ = ros::Time();             // xyz_ is this cloud's once cloudXyz returned
     conversions::cloudXyz(world, &xyz_);  // NaN points (no return) are skipped there
     const auto& o = t.transform.translation;
-    checker_->insertCloud(xyz_.data(), xyz_.size() / 3, o.x, o.y, o.z);
+    xyz_origin_ = {o.x, o.y, o.z};
     cloud_stamp_ = xyz_stamp_ = msg->header.stamp;
-    xyz_origin_z_ = o.z;
-    last_cloud_ = msg;
+    unmapped_ = true;
+  }
+
+  /// The cloud readPending() read, into the map (once).
+  void mapRead() {
+    if (!unmapped_) return;
+    unmapped_ = false;
+    checker_->insertCloud(xyz_.data(), xyz_.size() / 3, xyz_origin_[0], xyz_origin_[1],
+                          xyz_origin_[2]);
   }
 
   /// odom <- cloud frame at the cloud's stamp: from tf, or else from the odometry of the same stamp
@@ -195,7 +210,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   void onCmd(const geometry_msgs::TwistConstPtr& msg) {
     const auto t0 = std::chrono::steady_clock::now();
     // A failure to map the cloud is the cloud's (counted there); the command is still answered.
-    guard_.run(cloud_sub_.getTopic(), [this] { insertPending(); });
+    guard_.run(cloud_sub_.getTopic(), [this] { readPending(); });
     SafetyResult r;
     const ros::Time clock = ros::Time::now();
     if (time_.clockWentBack(clock)) noteStamp(clock);  // and no message has shown it yet
@@ -212,10 +227,11 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       const auto& p = odom_->pose.pose;
       UavState s{p.position.x, p.position.y, tf2::getYaw(p.orientation),
                  odom_->twist.twist.linear.x, odom_->twist.twist.angular.z};
-      // The map's latest cloud, as points: where it sees an obstacle, the clearance is exact.
+      // The latest cloud, as points: where it sees an obstacle, the clearance is exact; the map
+      // holds the clouds before it (and this one, when it came in a command earlier).
       ScanPoints scan;
       if (!xyz_stamp_.isZero() && xyz_stamp_ == cloud_stamp_) {
-        scan = {xyz_.data(), xyz_.size() / 3, xyz_origin_z_};
+        scan = {xyz_.data(), xyz_.size() / 3, xyz_origin_[2]};
       }
       r = checker_->check(s, p.position.z, {msg->linear.x, msg->angular.z}, scan);
       if (r.action == SafetyAction::kModified || r.action == SafetyAction::kStopped) {
@@ -225,6 +241,8 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       }
     }
     respond(*msg, r, t0);
+    // The latest cloud into the map once the command has gone: the next check reads it there.
+    guard_.run(cloud_sub_.getTopic(), [this] { mapRead(); });
   }
 
   /// Publishes cmd_vel (zero unless the check passed or changed it) and its SafetyStatus.
@@ -255,12 +273,13 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   SafetyFilterNodeParams params_;
   std::string odom_frame_ = "odom";
   nav_msgs::OdometryConstPtr odom_;
-  ros::Time cloud_stamp_;
-  sensor_msgs::PointCloud2ConstPtr pending_cloud_, last_cloud_;
+  ros::Time cloud_stamp_;  // the latest cloud read (xyz_): the map is as fresh as it
+  sensor_msgs::PointCloud2ConstPtr pending_cloud_;  // not read yet (no tf for it yet)
   ros::Time episode_start_;
-  std::vector<float> xyz_;  // the last mapped cloud in odom_frame (stamp xyz_stamp_, sensor at z)
+  std::vector<float> xyz_;  // the latest cloud read, in odom_frame (stamp xyz_stamp_)
   ros::Time xyz_stamp_;
-  double xyz_origin_z_ = 0.0;
+  std::array<double, 3> xyz_origin_{};  // its sensor's position
+  bool unmapped_ = false;               // xyz_ is not in the map yet
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher cmd_pub_, status_pub_;

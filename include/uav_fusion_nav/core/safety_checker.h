@@ -75,8 +75,9 @@ inline constexpr NumberField<SafetyConfig> kSafetyFields[] = {
     {"reverse_mps", &SafetyConfig::reverse_mps, 0.0, 5.0, "m/s"},
 };
 
-/// The latest scan, as passed to insertCloud (world/odom frame xyz triples, sensor height): the
-/// check reads the points of it that insertCloud maps (finite, within +-band of the sensor height).
+/// The latest scan, as passed (or to be passed) to insertCloud (world/odom frame xyz triples,
+/// sensor height): the check reads the points of it that insertCloud maps (finite, within +-band
+/// of the sensor height).
 struct ScanPoints {
   const float* xyz = nullptr;
   size_t num_points = 0;
@@ -111,8 +112,10 @@ class SafetyChecker {
   void reset();
   /// Clearance a rollout must keep: max(min_clearance_m, UAV radius) + margin_m.
   double requiredClearance() const;
-  /// Checks `requested` from `state` at `altitude_m`. `scan`, if given, must be the cloud last
-  /// inserted: where it has points, the clearance is measured to them (see ScanPoints).
+  /// Checks `requested` from `state` at `altitude_m`. `scan`, if given, is the latest cloud,
+  /// inserted already or to be inserted after the check (the safety filter maps it once the
+  /// command has gone): where it has points, the clearance is measured to them (see ScanPoints);
+  /// occupied voxels it has no point in count with their footprint either way.
   SafetyResult check(const UavState& state, double altitude_m, const VelocityCommand& requested,
                      const ScanPoints& scan = {}) const;
   /// Smallest horizontal clearance (body centre to mapped surface) along the rollout of `cmd`:
