@@ -42,7 +42,9 @@ log() { echo "[reproduce] $(date +%T) $*"; }
 
 # train_one METHOD SEED: runs/<run-name>_sS. SAC-P's fusion run of the seed pre-trains the depth
 # encoder that every other depth-reading run of that seed reuses (the same features), as
-# scripts/train_baselines.sh does.
+# scripts/train_baselines.sh does. Without that run (a fresh machine, ONLY without sacp) each run
+# pre-trains its own from the same config and seed: the pre-training is deterministic, so the
+# encoder is the same (seed 1 on 2026-12-23: SAC's and TD3's encoder.pt bit-identical).
 train_one() {
   local name algo cfg sensors steps out args
   read -r name algo cfg sensors steps <<<"${METHOD[$1]}"
