@@ -10,6 +10,7 @@ decided and checked, then sends one cloud without z on velodyne_points and waits
 
 import json
 import os
+import re
 import threading
 import time
 import unittest
@@ -155,6 +156,25 @@ class DiagnosticsTest(unittest.TestCase):
         self.assertEqual(self.value("policy", "model id"), model_id)
         self.assertEqual(self.value("depth_encoder", "model id"), model_id)
         self.assertEqual(self.value("policy", "planner"), "sacp")
+
+    def test_01b_the_goal_guide_is_updated_ahead_of_the_depth_features(self):
+        # The shipped model reads the goal guide: its update runs when the scan comes, while the
+        # CNN still works (ObservationAssembler::prepareGuide), and the decision reads that plan.
+        pattern = re.compile(
+            r"on; (\d+) of (\d+) decisions on the straight line \(no path\), (\d+) updated ahead"
+        )
+
+        def counts():
+            if "policy" not in self.latest:
+                return None
+            m = pattern.match(self.value("policy", "goal guide") or "")
+            return tuple(int(g) for g in m.groups()) if m else None
+
+        self.wait(lambda: counts() is not None and counts()[1] >= 20, "no goal guide counts")
+        straight, decisions, ahead = counts()
+        self.assertLessEqual(straight, decisions)
+        self.assertGreater(ahead, 0, "no decision read a guide update made ahead")
+        self.assertLessEqual(ahead, decisions)
 
     def test_02_a_cloud_without_z_is_counted_as_missing_field(self):
         key = f"{CLOUD}: dropped (missing_field)"
