@@ -97,6 +97,7 @@ add_library(uav_fusion_nav_ros
   src/nodelets/input_guard.cpp
   src/nodelets/params.cpp
   src/nodelets/parameter_reference.cpp
+  src/nodelets/trace.cpp
   src/nodelets/validation.cpp
 )
 add_dependencies(uav_fusion_nav_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})

@@ -8,10 +8,13 @@ and logs p50/p99 per episode in episodes.jsonl. This script aggregates them (wei
 decisions). With --stages it also listens to /diagnostics and prints, per nodelet and input, the
 wall time its callbacks took (validation and the work; mean and max since start, the nodelets'
 own counters), and the policy's decision and the filter's check time: where the time goes.
+With --trace the nodelets log each callback's entry and exit (UFN_TRACE_DIR, ros/trace.h) and
+bench/pipeline_trace.py prints a typical decision's timeline: when each callback starts after the
+state is out and how long it takes, which separates waiting (transport, a busy worker) from work.
 
 Run (workspace sourced):
     .venv/bin/python bench/pipeline_latency.py --model models/sacp_fusion --episodes 10
-        [--no-safety] [--stages] [--launch-arg safety_planar:=false ...]
+        [--no-safety] [--stages] [--trace] [--launch-arg sim_in_stack:=true ...]
 """
 
 import argparse
@@ -77,6 +80,12 @@ def main() -> None:
     p.add_argument("--no-safety", action="store_true", help="safety filter as pass-through")
     p.add_argument("--stages", action="store_true", help="per-nodelet callback times too")
     p.add_argument(
+        "--trace",
+        action="store_true",
+        help="trace every callback (UFN_TRACE_DIR) and print a decision's timeline "
+        "(bench/pipeline_trace.py)",
+    )
+    p.add_argument(
         "--launch-arg",
         action="append",
         default=[],
@@ -90,6 +99,8 @@ def main() -> None:
         if args.stages:
             os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
             listener = DiagnosticsListener()
+        if args.trace:
+            env = dict(env, UFN_TRACE_DIR=str(log_dir))
         cmd = sim_navigation_command(
             port,
             args.scenario,
@@ -123,6 +134,11 @@ def main() -> None:
     if listener is not None:
         print("per nodelet and input: wall time in the callback (validation and the work):")
         print("\n".join(listener.report()))
+    if args.trace:
+        from pipeline_trace import report
+
+        print(f"where a decision's time goes (trace in {log_dir}):")
+        print("\n".join(report(log_dir)))
     print(
         "reproduce: .venv/bin/python bench/pipeline_latency.py "
         + " ".join(
@@ -133,6 +149,7 @@ def main() -> None:
             ]
             + (["--no-safety"] if args.no_safety else [])
             + (["--stages"] if args.stages else [])
+            + (["--trace"] if args.trace else [])
             + [f"--launch-arg {a}" for a in args.launch_arg]
         )
     )

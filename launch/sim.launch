@@ -13,10 +13,12 @@
   <arg name="episode_log" default="" doc="JSONL file, one line per finished episode (empty: none)"/>
   <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml" doc="simulator parameters"/>
   <arg name="ns" default="uav" doc="namespace of the UAV's topics"/>
+  <arg name="manager" default=""
+       doc="nodelet manager (in ns) to load the sim into, sharing messages with the stack by pointer as a sensor driver nodelet would; empty: a process of its own"/>
 
   <param name="/use_sim_time" value="true"/>
   <group ns="$(arg ns)">
-    <node pkg="nodelet" type="nodelet" name="sim" args="standalone uav_fusion_nav/sim"
+    <node pkg="nodelet" type="nodelet" name="sim" args="$(eval 'standalone uav_fusion_nav/sim' if manager == '' else 'load uav_fusion_nav/sim ' + manager)"
           output="screen" required="true">
       <rosparam command="load" file="$(arg config)" ns="sim"/>
       <param name="scenario" value="$(arg scenario)"/>

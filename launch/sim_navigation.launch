@@ -22,6 +22,8 @@
   <arg name="planner" default="policy" doc="policy (the TorchScript model), apf or dwa"/>
   <arg name="config" default="$(find uav_fusion_nav)/config/sim.yaml"
        doc="simulator config, shared by the sim and the stack (the policy checks its model against it)"/>
+  <arg name="sim_in_stack" default="false"
+       doc="load the sim into the stack's nodelet manager (messages by pointer, as sensor driver nodelets in the same manager); false: the sim is a process of its own (messages over TCP)"/>
 
   <include file="$(find uav_fusion_nav)/launch/sim.launch">
     <arg name="scenario" value="$(arg scenario)"/>
@@ -35,6 +37,7 @@
     <arg name="max_episodes" value="$(arg episodes)"/>
     <arg name="episode_log" value="$(arg log_dir)/episodes.jsonl"/>
     <arg name="ns" value="$(arg ns)"/>
+    <arg name="manager" value="$(eval 'nav_manager' if sim_in_stack else '')"/>
   </include>
   <!-- The sim's rays are distinct points: no voxel filter, so the bins equal the training ones. -->
   <include if="$(eval planner == 'policy')" file="$(find uav_fusion_nav)/launch/navigation.launch">

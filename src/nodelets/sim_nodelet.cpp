@@ -247,6 +247,7 @@ class SimNodelet : public nodelet::Nodelet {
       publishCloud(t);
     }
     last_publish_ = ros::WallTime::now();
+    trace::event(getName(), "published");
   }
 
   void publishClock(const ros::Time& t) {

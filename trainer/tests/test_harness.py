@@ -7,6 +7,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -231,13 +232,26 @@ def test_cli_writes_jsonl_tables_and_figures_and_redraws(tmp_path):
     shutil.which("roslaunch") is None and os.environ.get("UFN_REQUIRE_ROS") != "1",
     reason="needs the catkin workspace",
 )
-def test_ros_path_flies_the_same_episodes_through_the_stack(tmp_path):
+@pytest.mark.parametrize(
+    "launch_args", [(), ("sim_in_stack:=true",)], ids=["sim_alone", "sim_in_stack"]
+)
+def test_ros_path_flies_the_same_episodes_through_the_stack(tmp_path, launch_args):
+    """Also with the sim loaded into the stack's nodelet manager (its messages by pointer)."""
     # the suite (scripts/run_tests.sh) sets UFN_REQUIRE_ROS=1: there a missing ROS is a failure
     assert shutil.which("roslaunch"), "roslaunch is not on PATH: source the catkin workspace"
     scenario = str(repo_root() / "test/data/easy.yaml")
     apf = parse_method("apf")
     # safety filter as a pass-through, so that the commands are the planner's own on both paths
-    ros = run_ros(apf, scenario, 3, 2, safety=False, timeout_s=120, log=tmp_path / "launch.log")
+    ros = run_ros(
+        apf,
+        scenario,
+        3,
+        2,
+        safety=False,
+        timeout_s=120,
+        log=tmp_path / "launch.log",
+        launch_args=launch_args,
+    )
     local = run_in_process(apf, scenario, 3, 2)
     assert [r.episode for r in ros] == [0, 1] and all(r.path == "ros" for r in ros)
     assert [r.outcome for r in ros] == [r.outcome for r in local] == ["success", "success"]
@@ -256,11 +270,18 @@ def test_ros_path_flies_the_same_episodes_through_the_stack(tmp_path):
     shutil.which("roslaunch") is None and os.environ.get("UFN_REQUIRE_ROS") != "1",
     reason="needs the catkin workspace",
 )
-def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(tmp_path):
+def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(
+    tmp_path, monkeypatch
+):
     """The shipped policy (depth stack, TorchScript) through the whole stack with the safety
     filter on: the same episodes as in-process, from the first (the filter's first map) to the
-    later ones (each episode's first depth image on a new stack, episode_sync)."""
+    later ones (each episode's first depth image on a new stack, episode_sync). Traced
+    (UFN_TRACE_DIR, ros/trace.h): every decision's callbacks are in bench/pipeline_trace.py's
+    timeline, in the order the pipeline runs them."""
     assert shutil.which("roslaunch"), "roslaunch is not on PATH: source the catkin workspace"
+    trace_dir = tmp_path / "trace"
+    trace_dir.mkdir()
+    monkeypatch.setenv("UFN_TRACE_DIR", str(trace_dir))  # the launch's environment
     policy = parse_method(str(repo_root() / "models/sacp_fusion"))
     ros = run_ros(policy, "mission_3", 0, 3, safety=True, timeout_s=180, log=tmp_path / "l.log")
     local = run_in_process(policy, "mission_3", 0, 3)
@@ -270,6 +291,25 @@ def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(t
     for r, q in same:
         assert (r.outcome, r.steps) == (q.outcome, q.steps), (r, q)
         assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+    from pipeline_trace import decisions, read_events, report
+
+    assert len(list(trace_dir.glob("trace.*"))) == 2  # the sim's process and the manager's
+    windows = decisions(read_events(trace_dir))
+    # each command of the run closes a window but the last (the sim shuts down on it)
+    assert len(windows) == sum(r.steps for r in ros) - 1, len(windows)
+    for w in windows:
+        first = {}
+        for who, topic, start, end in w["calls"]:
+            assert end >= start
+            first.setdefault((who.rsplit("/", 1)[-1], topic.rsplit("/", 1)[-1]), start)
+        # the CNN's features reach the policy after the image reached the encoder, and the
+        # filter's command goes out after the policy's command reached it
+        assert first[("depth_encoder", "image_rect_raw")] < first[("policy", "depth_features")]
+        assert first[("policy", "depth_features")] < first[("safety_filter", "cmd_vel_raw")]
+        assert w["published"] < first[("safety_filter", "cmd_vel_raw")] < w["sent"] < w["cmd"]
+    assert "safety filter's cmd_vel out at" in report(trace_dir)[-1]
 
 
 @pytest.mark.skipif(

@@ -336,9 +336,11 @@ def run_ros(
     safety: bool = True,
     timeout_s: float = 1800.0,
     log: Path | None = None,
+    launch_args: tuple[str, ...] = (),
 ) -> list[EpisodeRecord]:
     """Flies the episodes through ``sim_navigation.launch`` (lockstep, the nodelet stack) and
-    returns their records, with safety interventions and decision times per episode."""
+    returns their records, with safety interventions and decision times per episode.
+    ``launch_args``: more ``name:=value`` for the launch file (e.g. ``sim_in_stack:=true``)."""
     if method.kind == ORACLE:
         raise ValueError("the oracle reads the true layout: it runs in-process only")
     tmp = Path(tempfile.mkdtemp(prefix="ufn_eval_ros_"))
@@ -349,7 +351,7 @@ def run_ros(
     with private_master() as (port, env):
         args = sim_navigation_command(
             port, scenario, seed, episodes, tmp, safety, planner, model_dir
-        )
+        ) + list(launch_args)
         ready = tmp / "listener_ready"
         listener = subprocess.Popen(
             [

@@ -22,6 +22,7 @@
 #include <string>
 #include <utility>
 
+#include "uav_fusion_nav/ros/trace.h"
 #include "uav_fusion_nav/ros/validation.h"
 
 namespace uav_fusion_nav {
@@ -106,6 +107,7 @@ class InputGuard {
         [this, name, check = std::move(check), on_valid = std::move(on_valid),
          on_refused = std::move(on_refused)](const boost::shared_ptr<const M>& msg) {
           const Clock::time_point t0 = Clock::now();
+          trace::event(owner_, "in", name);
           run(name, [&] {
             const validation::Result d = check(*msg);
             inputs_.received(name, !d, t0);
@@ -118,6 +120,7 @@ class InputGuard {
           });
           inputs_.handled(name,
                           std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+          trace::event(owner_, "out", name);
         };
     // TCP_NODELAY: a control loop's messages are small and spaced by its round trip; they should
     // not wait on Nagle's algorithm for the ACK of the last one (no measurable change on loopback).
