@@ -204,13 +204,17 @@ void DecisionNodelet::inputSpan(ros::Time* newest, ros::Time* oldest) const {
   if (info().uses_depth) widen(feat_->header.stamp);
 }
 
+bool DecisionNodelet::isNewSyncedSet(const ros::Time& newest, const ros::Time& oldest) const {
+  return (newest - oldest).toSec() <= params_.sync_tolerance_s && newest > last_decision_stamp_ &&
+         episodeReady(newest);
+}
+
 void DecisionNodelet::tryDecide() {
   if (timer_mode_) return;
   ros::Time newest, oldest;
   if (haveInputs()) {
     inputSpan(&newest, &oldest);
-    if ((newest - oldest).toSec() <= params_.sync_tolerance_s && newest > last_decision_stamp_ &&
-        episodeReady(newest)) {
+    if (isNewSyncedSet(newest, oldest)) {
       decide(newest, oldest);
       return;
     }
@@ -225,10 +229,7 @@ void DecisionNodelet::tryPrepareGuide() {
   }
   const ros::Time newest = std::max(odom_->header.stamp, scan_->header.stamp);
   const ros::Time oldest = std::min(odom_->header.stamp, scan_->header.stamp);
-  if ((newest - oldest).toSec() > params_.sync_tolerance_s || newest <= last_decision_stamp_ ||
-      !episodeReady(newest)) {
-    return;
-  }
+  if (!isNewSyncedSet(newest, oldest)) return;
   const auto& p = odom_->pose.pose;
   const double gx = goal_.pose.position.x, gy = goal_.pose.position.y;
   startOverIfDue(p.position.x, p.position.y, gx, gy);

@@ -24,6 +24,7 @@ from test_bad_input import CLOUD_DEFECTS, cloud, mutated
 
 WAIT = 60.0  # s of wall time: the bound on any one wait
 NS = "uav"
+LIDAR_SEEN = f"/{NS}/velodyne_points: last valid (s ago)"  # lidar_downsample: "never" before one
 CLOUD = f"/{NS}/velodyne_points"
 INPUT_KEYS = (
     "rate (Hz)",
@@ -93,8 +94,11 @@ class DiagnosticsTest(unittest.TestCase):
             cls.cv.notify_all()
 
     def wait(self, condition, what, timeout=WAIT):
+        """Waits until condition() is true; returns that value."""
         with self.cv:
-            self.assertTrue(self.cv.wait_for(condition, timeout=timeout), what)
+            result = self.cv.wait_for(condition, timeout=timeout)
+            self.assertTrue(result, what)
+            return result
 
     def value(self, nodelet, key):
         with self.cv:
@@ -106,7 +110,14 @@ class DiagnosticsTest(unittest.TestCase):
                 return False
             v = values(self.latest["policy"])
             s = values(self.latest["safety_filter"])
-            return int(v.get("decisions", 0)) > 5 and int(s.get("commands", 0)) > 5
+            # each nodelet reports on its own timer: lidar_downsample's latest status may still
+            # be one from before the first cloud when the others have decided and checked
+            cloud = values(self.latest["lidar_downsample"]).get(LIDAR_SEEN, "never")
+            return (
+                int(v.get("decisions", 0)) > 5
+                and int(s.get("commands", 0)) > 5
+                and cloud != "never"
+            )
 
         self.wait(decided_and_checked, "no status with decisions from every nodelet")
         with self.cv:
@@ -123,11 +134,7 @@ class DiagnosticsTest(unittest.TestCase):
             )
             self.assertTrue(s.message, f"{s.name}: empty message")
             self.assertTrue(s.hardware_id, f"{s.name}: no hardware_id")
-        # The stack runs: the sensor streams arrive and commands were checked against the map.
-        for t in ("velodyne_points",):
-            self.assertNotEqual(
-                values(latest["lidar_downsample"])[f"/{NS}/{t}: last valid (s ago)"], "never"
-            )
+        # The stack runs (the wait saw a valid cloud, decisions and checked commands).
         # The time each cloud took to handle is measured, not a placeholder: positive, and the
         # mean at most the max.
         d = values(latest["lidar_downsample"])
@@ -170,8 +177,9 @@ class DiagnosticsTest(unittest.TestCase):
             m = pattern.match(self.value("policy", "goal guide") or "")
             return tuple(int(g) for g in m.groups()) if m else None
 
-        self.wait(lambda: counts() is not None and counts()[1] >= 20, "no goal guide counts")
-        straight, decisions, ahead = counts()
+        straight, decisions, ahead = self.wait(
+            lambda: (c := counts()) is not None and c[1] >= 20 and c, "no goal guide counts"
+        )
         self.assertLessEqual(straight, decisions)
         self.assertGreater(ahead, 0, "no decision read a guide update made ahead")
         self.assertLessEqual(ahead, decisions)

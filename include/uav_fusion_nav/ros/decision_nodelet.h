@@ -62,6 +62,9 @@ class DecisionNodelet : public nodelet::Nodelet {
   void onEpisode(const EpisodeStatusConstPtr& msg);
   /// episode_sync: the status of `stamp` has arrived and the goal belongs to its episode.
   bool episodeReady(const ros::Time& stamp) const;
+  /// Sync mode: inputs stamped `oldest` .. `newest` are one set (within sync_tolerance_s), newer
+  /// than the last decision's, and (episode_sync) their episode is known.
+  bool isNewSyncedSet(const ros::Time& newest, const ros::Time& oldest) const;
   /// Resets the inputs when `stamp` shows time went backwards.
   void noteStamp(const ros::Time& stamp);
   void resetInputs(double back_s);
