@@ -97,6 +97,8 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     if (msg->step != 0 || msg->header.stamp == episode_start_) return;
     episode_start_ = msg->header.stamp;
     checker_->reset();
+    // A cloud still waiting for its pose is the last episode's world: not this one's map.
+    if (pending_cloud_ && pending_cloud_->header.stamp < episode_start_) pending_cloud_.reset();
     // The episode's first cloud may have been read (or mapped) before this status: it goes into
     // the new map after the next check.
     if (!xyz_stamp_.isZero() && xyz_stamp_ >= episode_start_) {

@@ -20,7 +20,7 @@ from geometry_msgs.msg import TransformStamped, Twist, Vector3
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import PointCloud2, PointField
-from uav_fusion_nav.msg import SafetyStatus
+from uav_fusion_nav.msg import EpisodeStatus, SafetyStatus
 
 from rostest_helpers import POLL_S, wait_connected, wait_until
 
@@ -36,15 +36,26 @@ HARMLESS = (0.0, 0.05)
 D_COLL = 1.0  # config/sim.yaml episode.d_coll_m: the clearance the filter keeps
 
 
-def cloud(points, t):
+def cloud(points, t, frame="sensor"):
     msg = PointCloud2()
-    msg.header.frame_id = "sensor"  # a static sensor frame 1.5 m above odom's origin
+    msg.header.frame_id = frame  # "sensor": a static sensor frame 1.5 m above odom's origin
     msg.header.stamp = rospy.Time.from_sec(t)
     msg.height, msg.width = 1, len(points)
     msg.fields = [PointField(n, 4 * i, PointField.FLOAT32, 1) for i, n in enumerate("xyz")]
     msg.point_step, msg.row_step, msg.is_dense = 12, 12 * len(points), True
     msg.data = b"".join(struct.pack("<fff", *p) for p in points)
     return msg
+
+
+def odometry(t):
+    """Hovering at 1.5 m above odom's origin (base_link), 1 m/s forward, at time t."""
+    odom = Odometry()
+    odom.header.stamp, odom.header.frame_id = rospy.Time.from_sec(t), "odom"
+    odom.child_frame_id = "base_link"
+    odom.pose.pose.position.z = 1.5
+    odom.pose.pose.orientation.w = 1.0
+    odom.twist.twist.linear.x = 1.0
+    return odom
 
 
 def twist(v, w):
@@ -68,15 +79,21 @@ class SafetyFilterNodeletTest(unittest.TestCase):
         cls.cmd = rospy.Publisher("cmd_vel_raw", Twist, queue_size=5)
         cls.odom = rospy.Publisher("odom", Odometry, queue_size=5)
         cls.cloud = rospy.Publisher("velodyne_points", PointCloud2, queue_size=5)
+        cls.episode = rospy.Publisher("episode", EpisodeStatus, queue_size=5)
         cls.tf = tf2_ros.StaticTransformBroadcaster()
         t = TransformStamped()
         t.header.frame_id, t.child_frame_id = "odom", "sensor"
         t.transform.translation.z = 1.5
         t.transform.rotation.w = 1.0
-        cls.tf.sendTransform(t)
+        # "mounted": a sensor on base_link, placed by the odometry of the cloud's stamp (no odom
+        # -> base_link tf here), so its clouds wait for that odometry
+        mount = TransformStamped()
+        mount.header.frame_id, mount.child_frame_id = "base_link", "mounted"
+        mount.transform.rotation.w = 1.0
+        cls.tf.sendTransform([t, mount])
         tick = lambda: cls.set_time(1.0)  # noqa: E731
         wait_connected(
-            publishers=(cls.cmd, cls.odom, cls.cloud),
+            publishers=(cls.cmd, cls.odom, cls.cloud, cls.episode),
             subscribers=(status_sub, out_sub),
             tick=tick,
         )
@@ -117,12 +134,7 @@ class SafetyFilterNodeletTest(unittest.TestCase):
         """Odometry (hovering at 1.5 m, 1 m/s forward) and a cloud of time t, the clock at t;
         returns once the filter has them: a harmless command is answered at t, not STALE."""
         self.set_time(t)
-        odom = Odometry()
-        odom.header.stamp, odom.header.frame_id = rospy.Time.from_sec(t), "odom"
-        odom.pose.pose.position.z = 1.5
-        odom.pose.pose.orientation.w = 1.0
-        odom.twist.twist.linear.x = 1.0
-        self.odom.publish(odom)
+        self.odom.publish(odometry(t))
         self.cloud.publish(cloud(points, t))
         return self.answered_at(t, lambda s: s.action != SafetyStatus.STALE, "fresh inputs")
 
@@ -185,6 +197,30 @@ class SafetyFilterNodeletTest(unittest.TestCase):
         after, _ = self.command(*HARMLESS)
         self.assertNotEqual(after.action, SafetyStatus.STALE, "inputs went stale meanwhile")
         self.assertLess(after.header.stamp.to_sec(), 6.5)
+
+    def test_5_a_cloud_of_the_last_episode_is_not_mapped_into_the_next(self):
+        # A wall seen at 7.0 by the mounted sensor waits for the odometry of its stamp; a new
+        # episode starts at 7.2 (a new world) before that odometry comes. The wall is the old
+        # world's: once the odometry places it, it must be neither checked against nor mapped,
+        # so with no cloud of the new episode the command is answered STALE (a stop), not
+        # changed for a wall 1.5 m ahead.
+        self.set_time(7.0)
+        self.cloud.publish(cloud(WALL, 7.0, frame="mounted"))
+        time.sleep(1.0)  # the cloud before the status (else it is dropped on arrival, as it must)
+        self.set_time(7.2)
+        status = EpisodeStatus()
+        status.header.stamp, status.header.frame_id = rospy.Time.from_sec(7.2), "odom"
+        status.step = 0
+        self.episode.publish(status)
+        time.sleep(1.0)
+        self.odom.publish(odometry(7.0))
+        time.sleep(1.0)
+        self.set_time(7.3)
+        s = self.answered_at(7.3, lambda s: True, "status")
+        self.assertEqual(s.action, SafetyStatus.STALE, "the last episode's wall was read")
+        s, out = self.command(1.0)
+        self.assertEqual(s.action, SafetyStatus.STALE, "the last episode's wall was read")
+        self.assertEqual(vw(out), (0.0, 0.0))
 
 
 if __name__ == "__main__":
