@@ -21,13 +21,11 @@ void SafetyConfig::validate() const {
 }
 
 SafetyChecker::SafetyChecker(const SafetyConfig& config, const UavConfig& uav)
-    : config_(config), uav_(uav), tree_(std::make_unique<octomap::OcTree>(config.resolution_m)) {
+    : config_(config), uav_(uav) {
   config_.validate();
   uav_.validate();
-  tree_->setProbHit(config_.prob_hit);
-  tree_->setProbMiss(config_.prob_miss);
-  tree_->setClampingThresMin(config_.clamping_min);
-  tree_->setClampingThresMax(config_.clamping_max);
+  tree_ = newTree();
+  spare_ = newTree();
   // A rollout never flies faster than v_max: held for the horizon, then at most v_max / a_max of
   // braking (one physics step of slack for the discretisation).
   const double travel =
@@ -44,6 +42,15 @@ SafetyChecker::SafetyChecker(const SafetyConfig& config, const UavConfig& uav)
 }
 
 SafetyChecker::~SafetyChecker() = default;
+
+std::unique_ptr<octomap::OcTree> SafetyChecker::newTree() const {
+  auto tree = std::make_unique<octomap::OcTree>(config_.resolution_m);
+  tree->setProbHit(config_.prob_hit);
+  tree->setProbMiss(config_.prob_miss);
+  tree->setClampingThresMin(config_.clamping_min);
+  tree->setClampingThresMax(config_.clamping_max);
+  return tree;
+}
 
 bool SafetyChecker::mappedZ(float x, float y, double oz, float* z) const {
   if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(*z)) return false;
@@ -65,7 +72,20 @@ void SafetyChecker::insertCloud(const float* xyz, size_t n, double ox, double oy
   tree_->insertPointCloud(cloud, octomap::point3d(ox, oy, oz), config_.max_range_m, true, true);
 }
 
-void SafetyChecker::reset() { tree_->clear(); }
+void SafetyChecker::reset() {
+  // Deleting a map's nodes takes about a millisecond, and a new OcTree allocates and zeroes a
+  // 600 kB ray buffer: the spare map, emptied after the last reset, takes over; the old one is
+  // emptied by releaseRetired().
+  std::swap(tree_, spare_);
+  tree_->clear();  // nothing to delete unless releaseRetired() was not called since
+  spare_dirty_ = true;
+}
+
+void SafetyChecker::releaseRetired() {
+  if (!spare_dirty_) return;
+  spare_->clear();
+  spare_dirty_ = false;
+}
 
 double SafetyChecker::requiredClearance() const {
   return std::max(config_.min_clearance_m, uav_.radius_m) + config_.margin_m;

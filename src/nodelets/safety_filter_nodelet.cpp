@@ -244,7 +244,10 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     }
     respond(*msg, r, t0);
     // The latest cloud into the map once the command has gone: the next check reads it there.
-    guard_.run(cloud_sub_.getTopic(), [this] { mapRead(); });
+    guard_.run(cloud_sub_.getTopic(), [this] {
+      mapRead();
+      checker_->releaseRetired();  // the last episode's map, if a new one started
+    });
   }
 
   /// Publishes cmd_vel (zero unless the check passed or changed it) and its SafetyStatus.

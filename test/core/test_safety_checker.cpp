@@ -82,6 +82,40 @@ TEST(SafetyChecker, ResetForgetsTheMap) {
   sc.reset();
   EXPECT_EQ(sc.occupiedVoxels(), 0u);
   EXPECT_EQ(sc.check(UavState{}, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);
+  sc.releaseRetired();  // empties the old map: the new one is unchanged by it
+  EXPECT_EQ(sc.occupiedVoxels(), 0u);
+  EXPECT_EQ(sc.check(UavState{}, 1.5, {1.0, 0.0}).action, SafetyAction::kPassed);
+  // Two resets without a release between: the map is still empty (not the one set aside).
+  for (int i = 0; i < 3; ++i) {
+    sc.insertCloud(pts.data(), pts.size() / 3, 0, 0, 1.5);
+    ASSERT_GT(sc.occupiedVoxels(), 0u);
+    sc.reset();
+    EXPECT_EQ(sc.occupiedVoxels(), 0u) << "reset " << i;
+  }
+}
+
+TEST(SafetyChecker, TheMapAfterAResetHasTheConfiguredSensorModel) {
+  // A strong miss (prob_miss 0.1, not OctoMap's default 0.4): one beam through a voxel hit once
+  // frees it. The wall at 1.2 m, then beams through it to 3 m: nothing stays occupied, before
+  // and after a reset (the new map must carry the config too), with the old map released or not.
+  SafetyConfig c;
+  c.prob_miss = 0.1;
+  SafetyChecker sc(c, UavConfig{});
+  const auto near = wall(1.2, -1.0, 1.0), far = wall(3.0, -4.0, 4.0);  // far: wider in angle
+  for (int round = 0; round < 3; ++round) {
+    SCOPED_TRACE(round);
+    sc.insertCloud(near.data(), near.size() / 3, 0, 0, 1.5);
+    ASSERT_GT(sc.occupiedVoxels(), 0u);
+    const size_t with_far_only = [&] {
+      SafetyChecker fresh(c, UavConfig{});
+      fresh.insertCloud(far.data(), far.size() / 3, 0, 0, 1.5);
+      return fresh.occupiedVoxels();
+    }();
+    sc.insertCloud(far.data(), far.size() / 3, 0, 0, 1.5);
+    EXPECT_EQ(sc.occupiedVoxels(), with_far_only);  // the near wall was cleared by the misses
+    sc.reset();
+    if (round == 1) sc.releaseRetired();
+  }
 }
 
 TEST(SafetyChecker, PlanarMapIsOneLayerAndKeepsWhatLiesLowInTheBand) {

@@ -108,8 +108,13 @@ class SafetyChecker {
   /// Inserts points (world/odom frame, xyz triples) seen from `origin` by ray casting: voxels
   /// along each beam are marked free, the end point occupied.
   void insertCloud(const float* xyz, size_t num_points, double ox, double oy, double oz);
-  /// Forgets the map (a new episode is a new world).
+  /// Forgets the map (a new episode is a new world) at once: checks and insertions read an
+  /// empty map from here on. The old map is emptied by releaseRetired() (call it off the
+  /// critical path, e.g. after the command has gone out) or else by the next reset().
   void reset();
+  /// Empties the map the last reset() set aside (its nodes' deletion: about 1 ms for an
+  /// episode's); a no-op if there is none.
+  void releaseRetired();
   /// Clearance a rollout must keep: max(min_clearance_m, UAV radius) + margin_m.
   double requiredClearance() const;
   /// Checks `requested` from `state` at `altitude_m`. `scan`, if given, is the latest cloud,
@@ -164,7 +169,11 @@ class SafetyChecker {
   void settle(bool found, const UavState& state, SafetyResult* r) const;
   SafetyConfig config_;
   UavConfig uav_;
+  /// An empty map with the config's resolution and sensor model.
+  std::unique_ptr<octomap::OcTree> newTree() const;
   std::unique_ptr<octomap::OcTree> tree_;
+  std::unique_ptr<octomap::OcTree> spare_;  // empty, or the map before the last reset()
+  bool spare_dirty_ = false;                // spare_ holds that map (releaseRetired() empties it)
   double reach_m_ = 0.0;  // farthest a rollout gets from its start, plus the clearance
   int window_ = 0;        // voxel columns across the square of side 2 reach_m_ (bound)
   // Scratch of check(), reserved once (the point buffers grow to the largest scan once).
