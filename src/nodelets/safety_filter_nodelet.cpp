@@ -30,6 +30,7 @@
 #include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/nodelet_params.h"
 #include "uav_fusion_nav/ros/params.h"
+#include "uav_fusion_nav/ros/trace.h"
 
 namespace uav_fusion_nav {
 
