@@ -98,6 +98,7 @@ void DecisionNodelet::onInit() {
         stat.add("planner", info().label);
         if (!info().model_id.empty()) stat.add("model id", info().model_id);
         stat.add("decider", decider);
+        stat.add("repeated commands", repeats_.load());
         if (assembler_->guide().config().enabled) {
           stat.addf("goal guide",
                     "on; %lu of %lu decisions on the straight line (no path), %lu updated ahead "
@@ -218,8 +219,28 @@ void DecisionNodelet::tryDecide() {
       decide(newest, oldest);
       return;
     }
+    if (isRepeatOfLastDecision(newest, oldest)) {
+      decided_feat_ = feat_;
+      decided_scan_ = scan_;
+      ++repeats_;
+      NODELET_WARN_THROTTLE(5.0,
+                            "%s: the inputs of %.3f came again (a state nobody answered, "
+                            "republished): its command sent again",
+                            getName().c_str(), newest.toSec());
+      cmd_pub_.publish(last_cmd_);
+      return;
+    }
   }
   tryPrepareGuide();
+}
+
+bool DecisionNodelet::isRepeatOfLastDecision(const ros::Time& newest,
+                                             const ros::Time& oldest) const {
+  if (last_decision_stamp_.isZero() || newest != last_decision_stamp_ ||
+      (newest - oldest).toSec() > params_.sync_tolerance_s) {
+    return false;
+  }
+  return info().uses_depth ? feat_ != decided_feat_ : scan_ != decided_scan_;
 }
 
 void DecisionNodelet::tryPrepareGuide() {
@@ -315,6 +336,10 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
   }
   const auto t2 = Clock::now();
   last_decision_stamp_ = newest;
+  decided_feat_ = feat_;
+  decided_scan_ = scan_;
+  last_cmd_.linear.x = c.v_mps;
+  last_cmd_.angular.z = c.w_radps;
   publish(c, newest, false, (time_.now() - oldest).toSec(), ms(t0, t1), ms(t1, t2), t0);
 }
 

@@ -145,13 +145,26 @@ class PolicyNodeletTest(PolicyHarness):
         with torch.no_grad():
             a = self.actor(torch.full((1, 128), 0.5), torch.full((1, 128), 0.1), state)[0].numpy()
         np.testing.assert_allclose([s.command.linear.x, s.command.angular.z], a, atol=1e-5)
-        # The same set heard again (each message re-delivered) is no new set: no second decision.
-        # On each topic the repeat comes before the set of t = 1.2, so once the decision of 1.2 is
-        # in, a decision on the repeat would be in too.
+
+        # The same set heard again (each message re-delivered, as the lockstep sim republishes a
+        # state nobody answered) is no new set: no second decision, but its command once more (a
+        # command lost on the way would otherwise stall the loop). On each topic the repeat comes
+        # before the set of t = 1.2, so once the decision of 1.2 is in, so is the repeat.
+        def vw(c):
+            return (c.linear.x, c.angular.z)
+
+        decided = vw(s.command)
+        self.assertTrue(wait_until(self.cv, lambda: decided in map(vw, self.cmds), WAIT_S))
+        with self.cv:
+            n0 = [vw(c) for c in self.cmds].index(decided) + 1  # commands after the decision's
         self.send(1.0)
         self.send(1.2)
-        self.wait_decision(1.2)
+        s2 = self.wait_decision(1.2)
         self.assertEqual(len(self.decisions_of(rospy.Time.from_sec(1.0))), 1)
+        self.assertTrue(wait_until(self.cv, lambda: len(self.cmds) >= n0 + 2, WAIT_S))
+        with self.cv:
+            after = [vw(c) for c in self.cmds[n0:]]
+        self.assertEqual(after, [decided, vw(s2.command)], "the repeat's command, then 1.2's")
 
     def test_2_inputs_of_the_wrong_size_or_model_are_dropped(self):
         # Each bad set: its bad message is seen dropped for its cause before the next set goes.

@@ -68,9 +68,15 @@ class DecisionNodelet : public nodelet::Nodelet {
   /// Resets the inputs when `stamp` shows time went backwards.
   void noteStamp(const ros::Time& stamp);
   void resetInputs(double back_s);
-  /// Sync mode: decides when the latest inputs form a new synchronized set; until then
-  /// tryPrepareGuide().
+  /// Sync mode: decides when the latest inputs form a new synchronized set; sends the last
+  /// command again when they are the last decision's inputs once more (isRepeatOfLastDecision);
+  /// else tryPrepareGuide().
   void tryDecide();
+  /// Sync mode: the inputs of the last decision's stamp came again as new messages (the depth
+  /// features, or the scan for a model without depth): the lockstep sim republishes a state
+  /// nobody answered, e.g. when a command was lost while a subscriber downstream was still
+  /// connecting. The decision stands; only its command is sent again, so the loop goes on.
+  bool isRepeatOfLastDecision(const ros::Time& newest, const ros::Time& oldest) const;
   /// Sync mode, a model with depth features and the goal guide: once the scan, the odometry, the
   /// goal and (episode_sync) the status of their stamp are in, the guide's update of the coming
   /// decision (ObservationAssembler::prepareGuide) while the depth CNN still runs: the guide's
@@ -111,6 +117,11 @@ class DecisionNodelet : public nodelet::Nodelet {
   nav_msgs::OdometryConstPtr prepared_odom_;
   geometry_msgs::PoseStamped goal_;
   ros::Time last_decision_stamp_;
+  // the last decision's triggering input (features, or the scan without depth) and its command
+  DepthFeaturesConstPtr decided_feat_;
+  sensor_msgs::LaserScanConstPtr decided_scan_;
+  geometry_msgs::Twist last_cmd_;
+  std::atomic<unsigned long> repeats_{0};  // commands sent again (for /diagnostics)
   // The next decision starts the observation's history over (start-up, a time jump; with
   // episode_sync each episode's first decision too). Without episode_sync (a real robot) episodes
   // are not seen: only start-up and time jumps.
