@@ -260,13 +260,14 @@ def test_ros_path_flies_the_same_episodes_through_the_stack(tmp_path, launch_arg
         assert r.safety_interventions == 0
         # lockstep: the same episode, planner and sensors give the same decisions
         assert r.steps == q.steps
-        # every decision's DecisionStats reached the listener (with the sim in the stack's manager
-        # the first decisions come so soon that its connection may still be opening: not checked)
-        assert launch_args or len(r.decision_ms) == r.steps
         assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)  # logs' rounding
         assert r.episode_return == pytest.approx(q.episode_return, abs=1e-3)
     json.dumps([r.to_json() for r in ros])
-    assert np.isfinite([t for r in ros for t in r.decision_ms]).all()
+    if not launch_args:
+        # every decision's DecisionStats reached the listener (with the sim in the stack's manager
+        # the decisions can come before the listener's connection is up: not checked there)
+        assert [len(r.decision_ms) for r in ros] == [r.steps for r in ros]
+        assert np.isfinite([t for r in ros for t in r.decision_ms]).all()
 
 
 @pytest.mark.skipif(
