@@ -259,7 +259,8 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       out.linear.x = r.applied.v_mps;
       out.angular.z = r.applied.w_radps;
     }
-    trace::event(getName(), "sending", cmd_pub_.getTopic());  // before: the sim may log it first
+    if (trace::enabled())
+      trace::event(getName(), "sending", cmd_pub_.getTopic());  // before: the sim may log it first
     cmd_pub_.publish(out);
     SafetyStatus status;
     status.header.stamp = time_.now();
