@@ -16,13 +16,17 @@
        doc="safety filter: map the altitude band onto the sensor plane (false: the band in 3D)"/>
   <arg name="cmd_topic" default="cmd_vel" doc="the command the stack sends to the vehicle"/>
   <arg name="manager" default="nav_manager"/>
+  <arg name="num_worker_threads" default="0"
+       doc="the nodelet manager's worker threads (0: nodelet's default, one per CPU); each nodelet's callbacks run one at a time, on whichever worker is free"/>
   <arg name="decision_mode" default="sync"
        doc="sync (decide on each set of inputs of one stamp) or timer (every decision period of the sim config on the latest inputs)"/>
   <arg name="episode_sync" default="false"
        doc="sync mode behind the simulator: each decision waits for the EpisodeStatus of its inputs' stamp and that episode's goal"/>
 
   <group ns="$(arg ns)">
-    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
+    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
+      <param name="num_worker_threads" value="$(arg num_worker_threads)"/>
+    </node>
     <!-- lidar_downsample's defaults are sim.yaml's lidar_bins (128 bins from -pi, 0.1-10 m) -->
     <node pkg="nodelet" type="nodelet" name="lidar_downsample"
           args="load uav_fusion_nav/lidar_downsample $(arg manager)" output="screen" required="true">

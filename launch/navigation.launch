@@ -18,13 +18,17 @@
   <arg name="geofence" default=""
        doc="policy with a goal guide: [x_min, x_max, y_min, y_max] in metres (odom frame) its planned path stays inside; empty: the sim's arena (episode_sync), else 20 m around the UAV and the goal"/>
   <arg name="manager" default="nav_manager"/>
+  <arg name="num_worker_threads" default="0"
+       doc="the nodelet manager's worker threads (0: nodelet's default, one per CPU); each nodelet's callbacks run one at a time, on whichever worker is free"/>
   <arg name="decision_mode" default="sync"
        doc="policy: sync (decide on each set of inputs of one stamp, as behind the lockstep sim) or timer (every trained decision period on the latest inputs: sensors at rates of their own)"/>
   <arg name="episode_sync" default="false"
        doc="behind the simulator, which publishes an EpisodeStatus per state: depth_encoder waits for the status of each image's stamp, the policy (sync mode) for the status of its inputs' stamp and that episode's goal"/>
 
   <group ns="$(arg ns)">
-    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
+    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
+      <param name="num_worker_threads" value="$(arg num_worker_threads)"/>
+    </node>
     <node pkg="nodelet" type="nodelet" name="lidar_downsample"
           args="load uav_fusion_nav/lidar_downsample $(arg manager)" output="screen" required="true">
       <param name="model_dir" value="$(arg model_dir)"/>

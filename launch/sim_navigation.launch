@@ -25,6 +25,8 @@
   <arg name="sim_in_stack" default="false"
        doc="load the sim into the stack's nodelet manager (messages by pointer, as sensor driver nodelets in the same manager); false: the sim is a process of its own (messages over TCP)"/>
 
+  <arg name="num_worker_threads" default="0"
+       doc="the stack's nodelet manager's worker threads (0: one per CPU)"/>
   <include file="$(find uav_fusion_nav)/launch/sim.launch">
     <arg name="scenario" value="$(arg scenario)"/>
     <arg name="config" value="$(arg config)"/>
@@ -51,6 +53,7 @@
     <arg name="safety" value="$(arg safety)"/>
     <arg name="safety_resolution_m" value="$(arg safety_resolution_m)"/>
     <arg name="safety_planar" value="$(arg safety_planar)"/>
+    <arg name="num_worker_threads" value="$(arg num_worker_threads)"/>
   </include>
   <include unless="$(eval planner == 'policy')" file="$(find uav_fusion_nav)/launch/baselines.launch">
     <arg name="planner" value="$(arg planner)"/>
@@ -62,6 +65,7 @@
     <arg name="safety" value="$(arg safety)"/>
     <arg name="safety_resolution_m" value="$(arg safety_resolution_m)"/>
     <arg name="safety_planar" value="$(arg safety_planar)"/>
+    <arg name="num_worker_threads" value="$(arg num_worker_threads)"/>
   </include>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-o $(arg log_dir)/sim_navigation $(arg ns)/episode $(arg ns)/odom $(arg ns)/goal

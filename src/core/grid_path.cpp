@@ -101,11 +101,15 @@ void GridPathPlanner::addObstaclePoint(double px, double py) {
   const int pi = pc % nx_, pj = pc / nx_;
   const int reach = static_cast<int>(std::ceil(cap_m_ / res));
   for (int j = std::max(0, pj - reach); j <= std::min(ny_ - 1, pj + reach); ++j) {
-    const double y = arena_.y_min + (j + 0.5) * res;
+    const double dy = arena_.y_min + (j + 0.5) * res - py;
     for (int i = std::max(0, pi - reach); i <= std::min(nx_ - 1, pi + reach); ++i) {
-      const double x = arena_.x_min + (i + 0.5) * res;
+      const double dx = arena_.x_min + (i + 0.5) * res - px;
       float& c = clearance_[static_cast<size_t>(j) * nx_ + i];
-      const double d = std::hypot(x - px, y - py);
+      // hypot (slow) only where the cell may get closer: the squared test with a margin far
+      // above its rounding skips only cells hypot would leave as they are.
+      const double c2 = static_cast<double>(c) * c;
+      if (dx * dx + dy * dy >= c2 * (1.0 + 1e-9)) continue;
+      const double d = std::hypot(dx, dy);
       if (d < c) c = static_cast<float>(d);
     }
   }
@@ -147,7 +151,16 @@ void GridPathPlanner::replan(double sx, double sy, double gx, double gy, bool re
     return 1.0 + config_.clearance_weight * std::max(0.0, pref - clearance_[c]) / pref;
   };
   const int gi = g % nx_, gj = g / nx_;
-  auto h = [&](int c) { return res * std::hypot(c % nx_ - gi, c / nx_ - gj); };
+  if (offset_hypot_.size() != n || offset_nx_ != nx_) {
+    offset_hypot_.assign(n, -1.0);
+    offset_nx_ = nx_;
+  }
+  auto h = [&](int i, int j) {  // of cell (i, j)
+    const int di = std::abs(i - gi), dj = std::abs(j - gj);
+    double& d = offset_hypot_[static_cast<size_t>(dj) * nx_ + di];
+    if (d < 0.0) d = std::hypot(di, dj);
+    return res * d;
+  };
   // A min-heap on a member vector: no allocation once it has grown (std::priority_queue owns its
   // storage and would allocate on every call).
   open_.clear();
@@ -156,7 +169,7 @@ void GridPathPlanner::replan(double sx, double sy, double gx, double gy, bool re
     std::push_heap(open_.begin(), open_.end(), std::greater<>());
   };
   g_[s] = 0.f;
-  push(static_cast<float>(h(s)), s);
+  push(static_cast<float>(h(s % nx_, s / nx_)), s);
   static constexpr int kDi[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static constexpr int kDj[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   while (!open_.empty()) {
@@ -178,7 +191,7 @@ void GridPathPlanner::replan(double sx, double sy, double gx, double gy, bool re
       if (cand < g_[nc]) {
         g_[nc] = cand;
         parent_[nc] = c;
-        push(static_cast<float>(cand + h(nc)), nc);
+        push(static_cast<float>(cand + h(ni, nj)), nc);
       }
     }
   }

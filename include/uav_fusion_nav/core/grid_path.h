@@ -108,6 +108,10 @@ class GridPathPlanner {
   std::vector<int> cells_, kept_;            // replan()'s grid path and its shortcut cells
   std::vector<float> field_;  // buildGoalField(): metres to the goal, infinity where unreached
   std::vector<uint8_t> point_cell_;  // addObstaclePoint(): the cell already holds a point
+  // replan()'s heuristic: std::hypot(di, dj) of a cell offset (|di| + nx * |dj|), filled as A*
+  // first needs each (negative: not yet); the same values as calling hypot, without its cost.
+  std::vector<double> offset_hypot_;
+  int offset_nx_ = 0;  // the grid width offset_hypot_ is indexed with
 };
 
 }  // namespace uav_fusion_nav
