@@ -1,9 +1,13 @@
-"""Waiting code shared by the nodelet rostests (imported, not run: not a test of its own).
+"""Code shared by the nodelet rostests (imported, not run: not a test of its own): waiting, and
+the messages several of them send.
 
 Every wait has a deadline and polls a condition; none is a fixed sleep standing in for one.
 """
 
 import time
+
+import rospy
+from nav_msgs.msg import Odometry
 
 POLL_S = 0.05  # s of wall time between two looks at a condition
 
@@ -55,3 +59,14 @@ def wait_until(cv, predicate, timeout_s, tick=None, tick_period_s=0.1):
                 continue
         tick()
         next_tick = time.monotonic() + tick_period_s
+
+
+def hover_odometry(t, v_mps=0.0):
+    """Odometry at time t (s): base_link 1.5 m above odom's origin, level, v_mps forward."""
+    msg = Odometry()
+    msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(t), "odom"
+    msg.child_frame_id = "base_link"
+    msg.pose.pose.position.z = 1.5
+    msg.pose.pose.orientation.w = 1.0
+    msg.twist.twist.linear.x = v_mps
+    return msg

@@ -37,6 +37,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Image, LaserScan, PointCloud2, PointField
 from uav_fusion_nav.msg import DecisionStats, DepthFeatures, EpisodeStatus, SafetyStatus
 
+from rostest_helpers import hover_odometry
+
 DT = 0.25  # s of sim time per step (the stack runs with stale_timeout_s 0.5)
 WAIT = 20.0  # s of wall time: the bound on any one wait
 NAN, INF = float("nan"), float("inf")
@@ -77,15 +79,6 @@ def image(t):
     msg.height, msg.width = depth.shape
     msg.encoding, msg.is_bigendian, msg.step = "32FC1", 0, 96 * 4
     msg.data = depth.tobytes()
-    return msg
-
-
-def odom(t):
-    msg = Odometry()
-    msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(t), "odom"
-    msg.child_frame_id = "base_link"
-    msg.pose.pose.position.z = 1.5
-    msg.pose.pose.orientation.w = 1.0
     return msg
 
 
@@ -333,7 +326,7 @@ class BadInputTest(unittest.TestCase):
         t = self.t
         self.set_clock(t)
         self.tf.sendTransform(transform("odom", "base_link", 1.5, t))
-        msgs = {ODOM: odom(t), CLOUD: cloud(t), IMAGE: image(t)}
+        msgs = {ODOM: hover_odometry(t), CLOUD: cloud(t), IMAGE: image(t)}
         for topic in withhold:
             msgs.pop(topic)
         if bad:
@@ -493,7 +486,7 @@ class BadInputTest(unittest.TestCase):
         self.bad_phase(IMAGE, [(w, mutated(image, c)) for w, c in IMAGE_DEFECTS], features=False)
 
     def test_03_bad_odometry(self):
-        self.bad_phase(ODOM, [(w, mutated(odom, c)) for w, c in ODOM_DEFECTS])
+        self.bad_phase(ODOM, [(w, mutated(hover_odometry, c)) for w, c in ODOM_DEFECTS])
 
     def test_04_bad_scans(self):
         # Injected on scan_128 in place of lidar_downsample's (no cloud is sent).

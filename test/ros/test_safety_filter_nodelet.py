@@ -22,7 +22,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import PointCloud2, PointField
 from uav_fusion_nav.msg import EpisodeStatus, SafetyStatus
 
-from rostest_helpers import POLL_S, wait_connected, wait_until
+from rostest_helpers import POLL_S, hover_odometry, wait_connected, wait_until
 
 WAIT_S = 20.0  # s of wall time: the bound on any one wait
 # One return beyond max_range_m (5 m): nothing is mapped near the UAV.
@@ -45,17 +45,6 @@ def cloud(points, t, frame="sensor"):
     msg.point_step, msg.row_step, msg.is_dense = 12, 12 * len(points), True
     msg.data = b"".join(struct.pack("<fff", *p) for p in points)
     return msg
-
-
-def odometry(t):
-    """Hovering at 1.5 m above odom's origin (base_link), 1 m/s forward, at time t."""
-    odom = Odometry()
-    odom.header.stamp, odom.header.frame_id = rospy.Time.from_sec(t), "odom"
-    odom.child_frame_id = "base_link"
-    odom.pose.pose.position.z = 1.5
-    odom.pose.pose.orientation.w = 1.0
-    odom.twist.twist.linear.x = 1.0
-    return odom
 
 
 def twist(v, w):
@@ -134,7 +123,7 @@ class SafetyFilterNodeletTest(unittest.TestCase):
         """Odometry (hovering at 1.5 m, 1 m/s forward) and a cloud of time t, the clock at t;
         returns once the filter has them: a harmless command is answered at t, not STALE."""
         self.set_time(t)
-        self.odom.publish(odometry(t))
+        self.odom.publish(hover_odometry(t, v_mps=1.0))
         self.cloud.publish(cloud(points, t))
         return self.answered_at(t, lambda s: s.action != SafetyStatus.STALE, "fresh inputs")
 
@@ -213,7 +202,7 @@ class SafetyFilterNodeletTest(unittest.TestCase):
         status.step = 0
         self.episode.publish(status)
         time.sleep(1.0)
-        self.odom.publish(odometry(7.0))
+        self.odom.publish(hover_odometry(7.0, v_mps=1.0))
         time.sleep(1.0)
         self.set_time(7.3)
         s = self.answered_at(7.3, lambda s: True, "status")
