@@ -239,6 +239,23 @@ class DepthEncoderNodeletTest(unittest.TestCase):
         self.assert_fresh(self.sync_frame(A_M, 20.9, 1), frames_valid=2)
         self.assertEqual(len(self.sync.of(20.8)), 1)
 
+    def test_6b_episode_sync_an_image_before_a_later_steps_status_joins_the_stack_once(self):
+        # Encoded once its status says the episode goes on, on the running stack: the same
+        # features as the control, the same frames with each status first, and only once.
+        for k, t in enumerate((22.0, 22.1, 22.2)):
+            self.sync_frame(B_M, t, k + 1)
+        self.send_counted(self.sync, self.sync.image, frame(A_M, 22.3), IMAGE)
+        self.assertEqual(self.sync.of(22.3), [], "features sent before their image's status")
+        self.sync.episode.publish(status(22.3, 4))
+        got = wait_until(self.cv, lambda: self.sync.of(22.3), WAIT_S)
+        self.assertTrue(got, "no depth_features once the image's status came")
+        for k, t in enumerate((22.4, 22.5, 22.6)):
+            self.sync_frame(B_M, t, k + 5)
+        control = self.sync_frame(A_M, 22.7, 8)
+        self.assert_not_fresh(got[0])
+        np.testing.assert_allclose(got[0].features, control.features, atol=1e-6)
+        self.assertEqual(len(self.sync.of(22.3)), 1)
+
     def test_7_episode_sync_a_status_before_its_image(self):
         for k, t in enumerate((21.0, 21.1, 21.2, 21.3)):
             self.sync_frame(B_M, t, k + 2)
