@@ -64,6 +64,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     }
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_);
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+    cmd_topic_ = cmd_pub_.getTopic();  // once: getTopic() copies the name, the trace reads it
     status_pub_ = nh.advertise<SafetyStatus>("safety_status", 10);
     guard_.setOwner(getName());
     cmd_sub_ = guard_.subscribe(nh, "cmd_vel_raw", 1, validation::checkTwist,
@@ -259,8 +260,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       out.linear.x = r.applied.v_mps;
       out.angular.z = r.applied.w_radps;
     }
-    if (trace::enabled())
-      trace::event(getName(), "sending", cmd_pub_.getTopic());  // before: the sim may log it first
+    trace::event(getName(), "sending", cmd_topic_);  // before: the sim may log it first
     cmd_pub_.publish(out);
     SafetyStatus status;
     status.header.stamp = time_.now();
@@ -291,6 +291,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher cmd_pub_, status_pub_;
+  std::string cmd_topic_;  // cmd_pub_'s resolved name, as InputGuard keeps each input's
   ros::Subscriber cmd_sub_, odom_sub_, cloud_sub_, episode_sub_;
   SafetyMonitor monitor_;
   std::unique_ptr<Health> health_;  // last: its timer reads the guard and the monitor
