@@ -1,6 +1,7 @@
 #include "uav_fusion_nav/core/torch_model.h"
 
 #include <ATen/Parallel.h>
+#include <dlfcn.h>
 #include <torch/script.h>
 
 #include <algorithm>
@@ -287,12 +288,23 @@ struct TorchModel::Impl {
 
 void TorchModelConfig::validate() const { validateFields(kTorchModelIntFields, *this, ""); }
 
+void TorchModel::setNumThreads(int n) {
+  at::set_num_threads(n);
+  // LibTorch's matmuls go to the system BLAS (Debian: OpenBLAS's pthread build, picked at run
+  // time), whose own pool (one thread per CPU) at::set_num_threads does not reach: cap it too,
+  // so that num_threads = 1 is one thread. Looked up, not linked: another BLAS has no such call.
+  using SetThreads = void (*)(int);
+  if (auto* f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
+    f(n);
+  }
+}
+
 TorchModel::TorchModel(const std::string& file,
                        const std::vector<std::vector<int64_t>>& input_shapes,
                        const std::vector<int64_t>& output_shape, const TorchModelConfig& config)
     : impl_(std::make_unique<Impl>()), file_(file) {
   config.validate();
-  at::set_num_threads(config.num_threads);
+  setNumThreads(config.num_threads);
   try {
     impl_->module = torch::jit::load(file);
   } catch (const c10::Error& e) {

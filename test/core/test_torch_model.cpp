@@ -1,3 +1,5 @@
+#include <ATen/Parallel.h>
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -239,6 +241,20 @@ TEST(TorchModel, LibTorchReproducesPythonOnReferenceInputs) {
     EXPECT_NEAR(c.v_mps, action[0] * m.state.v_max_mps, 1e-5) << sensors;
     EXPECT_NEAR(c.w_radps, action[1] * m.state.w_max_radps, 1e-5) << sensors;
   }
+}
+
+/// num_threads reaches OpenBLAS's pool too (Debian's LibTorch does its matmuls there), which
+/// at::set_num_threads alone leaves at one thread per CPU.
+TEST(TorchModel, NumThreadsCapsOpenBlasToo) {
+  using GetThreads = int (*)();
+  auto* get = reinterpret_cast<GetThreads>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  if (get == nullptr) GTEST_SKIP() << "LibTorch's BLAS here is not OpenBLAS";
+  TorchModel::setNumThreads(2);
+  EXPECT_EQ(get(), 2);
+  const ModelManifest m = ModelManifest::load(modelDir("fusion") + "/manifest.json");
+  Policy policy(m, {});  // num_threads 1, the default
+  EXPECT_EQ(get(), 1);
+  EXPECT_EQ(at::get_num_threads(), 1);
 }
 
 TEST(TorchModel, MissingFilesAndFieldsAreNamed) {

@@ -56,7 +56,7 @@ struct ModelManifest {
 };
 
 struct TorchModelConfig {
-  int num_threads = 1;   //!< intra-op threads of LibTorch (process-wide)
+  int num_threads = 1;   //!< intra-op threads of LibTorch and of OpenBLAS (process-wide)
   bool optimize = true;  //!< torch::jit::optimize_for_inference after loading
   /// Throws ConfigError naming the field (num_threads, unprefixed: the nodelets' ~num_threads).
   void validate() const;
@@ -76,6 +76,10 @@ class TorchModel {
              const std::vector<int64_t>& output_shape, const TorchModelConfig& config);
   ~TorchModel();
   TorchModel(const TorchModel&) = delete;
+  /// The process's inference threads: LibTorch's intra-op pool and, where LibTorch's BLAS is
+  /// OpenBLAS, its pool too (which at::set_num_threads leaves at one thread per CPU). The
+  /// constructor calls it with its config's num_threads.
+  static void setNumThreads(int n);
   TorchModel& operator=(const TorchModel&) = delete;
 
   /// inputs[i] points at a contiguous float array of input_shapes[i]; writes the output.
