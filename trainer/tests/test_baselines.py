@@ -11,8 +11,10 @@ import torch
 from uav_fusion_nav_trainer.ppo import PPO, PPOConfig, RolloutBuffer, gae
 from uav_fusion_nav_trainer.td3 import TD3, TD3Config
 from uav_fusion_nav_trainer.train import (
+    FeatureObs,
     check_sensors,
     default_config,
+    evaluate,
     load_config,
     merged_sim_config,
 )
@@ -45,6 +47,28 @@ def _params(m):
 
 def _changed(before, module):
     return any(not torch.equal(b, p) for b, p in zip(before, module.parameters(), strict=True))
+
+
+def test_evaluation_counts_the_decisions_a_saturated_actor_makes_at_its_bounds():
+    """TD3's collapse (docs/results.md): an actor whose tanh is saturated answers every state with
+    the same bounds; the periodic evaluation reports it as ``at_bounds`` (and the log warns)."""
+    torch.manual_seed(0)
+    agent = TD3(TD3Config(hidden=(32, 32)), sensors="lidar", depth_features=False)
+    features = FeatureObs(None, "lidar")
+
+    def run():
+        return evaluate(agent, features, "training_broad", "lidar", 0, 4, num_envs=4)
+
+    with torch.no_grad():
+        agent.actor.out.weight.zero_()
+        agent.actor.out.bias.fill_(0.3)  # inside the bounds whatever the state
+    assert run()["at_bounds"] == 0.0
+    with torch.no_grad():
+        agent.actor.out.bias.copy_(torch.tensor([20.0, -20.0]))  # tanh = (+1, -1)
+    assert run()["at_bounds"] == 1.0
+    with torch.no_grad():
+        agent.actor.out.bias.copy_(torch.tensor([20.0, 0.0]))  # one component only
+    assert run()["at_bounds"] == 0.0
 
 
 def test_td3_delays_actor_and_target_updates():

@@ -141,3 +141,22 @@ def test_log_eval_writes_actor_best_where_the_rule_selects_and_marks_the_record(
     marks = [json.loads(x)["selected"] for x in (tmp_path / "eval.jsonl").read_text().splitlines()]
     assert marks == [True, True, False, True]  # 0.88 is within 0.9's SE (0.043) of 48 episodes
     assert float(torch.load(tmp_path / "actor_best.pt")["weight"][0, 0]) == 3.0
+
+
+def test_log_eval_warns_of_a_saturated_actor_only_past_the_threshold(tmp_path, capsys):
+    from uav_fusion_nav_trainer.runlog import SATURATION_WARNING
+
+    run = RunLog(tmp_path)
+    actor = torch.nn.Linear(2, 1)
+    for step, at_bounds in enumerate((SATURATION_WARNING - 0.01, SATURATION_WARNING)):
+        result = {
+            "SR": 0.0,
+            "CR": 0.5,
+            "return": -30.0,
+            "ATS": float("nan"),
+            "at_bounds": at_bounds,
+        }
+        run.log_eval(step, result, {}, actor, 48)
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.startswith("[train] warning") for line in lines] == [False, False, True]
+    assert f"at bounds {SATURATION_WARNING - 0.01:.2f}" in lines[0]

@@ -39,6 +39,10 @@ from .records import strict_json
 
 __all__ = ["PROGRESS_COLUMNS", "RunLog", "TrainStats"]
 
+#: ``at_bounds`` of an evaluation (the fraction of its decisions with every action at its bound)
+#: from which its log line warns of a saturated actor
+SATURATION_WARNING = 0.9
+
 #: The columns of progress.csv (plots.py and docs/training.md read them by name).
 PROGRESS_COLUMNS = [
     "step",
@@ -244,8 +248,16 @@ class RunLog:
             f"[eval] step {step}: success {result['SR']:.2f} "
             f"collision {result['CR']:.2f} "
             f"return {result['return']:.1f} ATS {result['ATS']:.1f}"
+            + (f" at bounds {result['at_bounds']:.2f}" if "at_bounds" in result else "")
             + "".join(f" | {n} {m['SR']:.2f}" for n, m in val.items())
         )
+        if result.get("at_bounds", 0.0) >= SATURATION_WARNING:
+            tqdm.write(
+                f"[train] warning: {result['at_bounds']:.0%} of the evaluation's decisions have "
+                "every action at its bound: the actor's tanh is saturated, where its gradient "
+                "vanishes. Our TD3 seeds sat so for 50,000 transitions and more after the warm-up "
+                "(two of three got out, docs/results.md); a run that stays there has collapsed."
+            )
         if self.tb:
             for k, v in result.items():
                 self.tb.add_scalar(f"eval/{k}", v, step)

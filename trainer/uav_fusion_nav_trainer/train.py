@@ -56,6 +56,8 @@ from .td3 import TD3, TD3Config
 __all__ = ["TrainConfig", "evaluate", "load_config", "main", "merged_sim_config", "train"]
 
 EVAL_SEED_OFFSET = 1_000_003  #: evaluation seed = training seed + this (disjoint episodes)
+#: |action| from which an action component counts as at its bound (the actors' tanh saturated)
+AT_BOUND = 0.999
 
 
 @dataclasses.dataclass
@@ -241,16 +243,21 @@ def evaluate(
     num_envs: int = 8,
     sim_config: str | None = None,
 ) -> dict[str, float]:
-    """The deterministic policy on episodes ``0..episodes-1`` of ``(scenario, seed)``."""
-    return run_episodes(
-        lambda obs: agent.act(as_tensors(features(obs)), deterministic=True),
-        scenario,
-        seed,
-        episodes,
-        num_envs,
-        sensors,
-        sim_config,
-    )
+    """The deterministic policy on episodes ``0..episodes-1`` of ``(scenario, seed)``; besides
+    :func:`run_episodes`'s metrics ``at_bounds``: the fraction of its decisions with every action
+    component at its bound (|a| >= AT_BOUND), where a tanh actor's gradient vanishes."""
+    decisions = at_bounds = 0
+
+    def policy(obs: dict[str, np.ndarray]) -> np.ndarray:
+        nonlocal decisions, at_bounds
+        a = agent.act(as_tensors(features(obs)), deterministic=True)
+        decisions += len(a)
+        at_bounds += int(np.count_nonzero(np.all(np.abs(a) >= AT_BOUND, axis=1)))
+        return a
+
+    result = run_episodes(policy, scenario, seed, episodes, num_envs, sensors, sim_config)
+    result["at_bounds"] = at_bounds / max(decisions, 1)
+    return result
 
 
 def periodic_evaluation(
