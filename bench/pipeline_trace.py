@@ -9,7 +9,8 @@ previous command and "published" count as before it, at negative times: with the
 stack's manager its messages are handled while it still publishes). Printed per nodelet and topic,
 in the order of a typical decision: when its callback starts after "published" and how long it
 takes (medians and 90th percentiles over the decisions), then the safety filter's cmd_vel and
-the sim's receipt of it.
+the sim's receipt of it, then the command's own chain (its input's producer, the decision, the
+filter) with the waits between them: what is work and what is waiting on this decision's path.
 
 Run on a trace directory (the files of the sim and of the nodelet manager):
     .venv/bin/python bench/pipeline_trace.py DIR
@@ -60,6 +61,48 @@ def decisions(events):
     return [w for w in windows if "published" in w and "sent" in w]
 
 
+#: the nodelet that publishes each topic a decision can be taken on (odom and episode: the sim)
+PRODUCERS = {"depth_features": "depth_encoder", "scan_128": "lidar_downsample"}
+
+
+def chain(w) -> dict[str, float | str] | None:
+    """The command's own chain in window ``w`` (ms after "published"): the safety filter's
+    cmd_vel_raw callback that sent it, the policy callback that decided it (the last to start
+    before the filter's), and the producer of the topic it decided on (its last call to start
+    before the decision: the CNN for depth_features, the LiDAR bins for scan_128). Each wait is
+    from one link's start-of-output to the next link's start; a link's output goes out before
+    its callback ends, so a wait can be negative. None when a link is not in the window."""
+    t0 = w["published"]
+    calls = [
+        (who.rsplit("/", 1)[-1], topic.rsplit("/", 1)[-1], 1e3 * (s - t0), 1e3 * (e - t0))
+        for who, topic, s, e in w["calls"]
+    ]
+    sent = 1e3 * (w["sent"] - t0)
+
+    def last_start(who, before, topic=None):
+        cs = [c for c in calls if c[0] == who and c[2] <= before and topic in (None, c[1])]
+        return max(cs, key=lambda c: c[2]) if cs else None
+
+    filt = last_start("safety_filter", sent, "cmd_vel_raw")
+    pol = filt and last_start("policy", filt[2])
+    if pol is None:
+        return None
+    producer = PRODUCERS.get(pol[1])
+    src = last_start(producer, pol[2]) if producer else None
+    if producer and src is None:
+        return None
+    src_start, src_end = (src[2], src[3]) if src else (0.0, 0.0)
+    return {
+        "decided on": pol[1],
+        "input's producer starts at": src_start,
+        "input's producer takes": src_end - src_start,
+        "wait for the policy": pol[2] - src_end,
+        "the decision takes": pol[3] - pol[2],
+        "wait for the safety filter": filt[2] - pol[3],
+        "the filter's check and send": sent - filt[2],
+    }
+
+
 def pct(xs: list[float], q: float) -> float:
     xs = sorted(xs)
     return xs[min(len(xs) - 1, int(q * len(xs)))]
@@ -98,6 +141,18 @@ def report(trace_dir: Path) -> list[str]:
         f"at the sim {pct(back, 0.5):.3f} / {pct(back, 0.9):.3f} ms later; "
         f"state -> cmd_vel {pct(total, 0.5):.3f} / {pct(total, 0.9):.3f} ms",
     ]
+    by_topic = defaultdict(list)
+    for c in filter(None, map(chain, ws)):
+        by_topic[c["decided on"]].append(c)
+    for topic, cs in sorted(by_topic.items(), key=lambda kv: -len(kv[1])):
+        producer = PRODUCERS.get(topic, "sim")
+        lines.append(
+            f"the command's own chain where the policy decided on {topic} ({len(cs)} of {n} "
+            f"decisions; the input's producer: {producer}; p50 / p90 ms):"
+        )
+        for key in list(cs[0])[1:]:
+            xs = [float(c[key]) for c in cs]
+            lines.append(f"  {key:<28} {pct(xs, 0.5):6.3f} / {pct(xs, 0.9):6.3f}")
     return lines
 
 

@@ -297,7 +297,7 @@ def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(
         assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
-    from pipeline_trace import decisions, read_events, report
+    from pipeline_trace import chain, decisions, read_events, report
 
     assert len(list(trace_dir.glob("trace.*"))) == 2  # the sim's process and the manager's
     windows = decisions(read_events(trace_dir))
@@ -313,7 +313,17 @@ def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(
         assert first[("depth_encoder", "image_rect_raw")] < first[("policy", "depth_features")]
         assert first[("policy", "depth_features")] < first[("safety_filter", "cmd_vel_raw")]
         assert w["published"] < first[("safety_filter", "cmd_vel_raw")] < w["sent"] < w["cmd"]
-    assert "safety filter's cmd_vel out at" in report(trace_dir)[-1]
+    lines = report(trace_dir)
+    assert any(line.startswith("  safety filter's cmd_vel out at") for line in lines)
+    # each command's own chain: the decision it came from, on one of the policy's inputs, and
+    # for the features or the scan the nodelet that produced them, each link started in order
+    chains = [c for c in map(chain, windows) if c is not None]
+    assert len(chains) >= 0.9 * len(windows), (len(chains), len(windows))
+    for c in chains:
+        assert c["decided on"] in ("depth_features", "scan_128", "odom", "episode", "goal"), c
+        assert c["input's producer takes"] >= 0 and c["the decision takes"] >= 0, c
+        assert c["the filter's check and send"] >= 0, c
+    assert any(line.startswith("the command's own chain where the policy") for line in lines)
 
 
 @pytest.mark.skipif(
