@@ -76,11 +76,11 @@ class TorchModel {
              const std::vector<int64_t>& output_shape, const TorchModelConfig& config);
   ~TorchModel();
   TorchModel(const TorchModel&) = delete;
+  TorchModel& operator=(const TorchModel&) = delete;
   /// The process's inference threads: LibTorch's intra-op pool and, where LibTorch's BLAS is
   /// OpenBLAS, its pool too (which at::set_num_threads leaves at one thread per CPU). The
   /// constructor calls it with its config's num_threads.
   static void setNumThreads(int n);
-  TorchModel& operator=(const TorchModel&) = delete;
 
   /// inputs[i] points at a contiguous float array of input_shapes[i]; writes the output.
   void forward(const std::vector<const float*>& inputs, float* output) const;
