@@ -71,6 +71,25 @@ def test_evaluation_counts_the_decisions_a_saturated_actor_makes_at_its_bounds()
     assert run()["at_bounds"] == 0.0
 
 
+def test_preactivation_penalty_pulls_a_saturated_actor_back_where_tanh_gives_no_gradient():
+    """An actor stuck at a corner (pre-tanh bias 20: tanh's gradient about 1e-17): the critic's
+    gradient cannot move it, the opt-in penalty on the squared pre-tanh action does; 0, the
+    default (SB3's TD3), leaves the loss as it was."""
+    biases = {}
+    for penalty in (0.0, 0.05):
+        torch.manual_seed(0)
+        agent = TD3(TD3Config(hidden=(32, 32), policy_delay=1, preactivation_penalty=penalty))
+        with torch.no_grad():
+            agent.actor.out.bias.fill_(20.0)
+        for _ in range(5):
+            agent.update(_batch(), torch.ones(64))
+        biases[penalty] = agent.actor.out.bias.detach().clone()
+    assert torch.allclose(biases[0.0], torch.full((2,), 20.0), atol=1e-6)  # stuck
+    assert (biases[0.05] < 20.0 - 1e-3).all()  # Adam steps it back, 3e-4 per update
+    with pytest.raises(ValueError, match="preactivation_penalty"):
+        TD3(TD3Config(preactivation_penalty=-1.0))
+
+
 def test_td3_delays_actor_and_target_updates():
     torch.manual_seed(0)
     agent = TD3(TD3Config(hidden=(32, 32), policy_delay=2))

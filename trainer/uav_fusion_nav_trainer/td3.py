@@ -18,6 +18,7 @@ evaluation and the export (see docs/training.md).
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -47,6 +48,9 @@ class TD3Config:
     target_noise: float = 0.2  #: SD of the target policy smoothing noise (0: none)
     target_noise_clip: float = 0.5
     explore_noise: float = 0.1  #: SD of the Gaussian exploration noise on [-1, 1] actions
+    #: weight of the mean squared pre-tanh action in the actor's loss (0: SB3's TD3 and DDPG); it
+    #: pulls a saturated actor back where tanh's gradient has vanished (docs/training.md)
+    preactivation_penalty: float = 0.0
     #: the LiDAR branch's extra channels, as SAC-P's (sac_p.SACPConfig; 0: the paper's branch),
     #: so that a baseline can read the same inputs as SAC-P
     lidar_proximity: float = 0.0
@@ -74,6 +78,10 @@ class TD3:
         default, or a standard task's, :mod:`.reference`)."""
         if cfg.policy_delay < 1:
             raise ValueError(f"policy_delay must be >= 1, got {cfg.policy_delay}")
+        if not (math.isfinite(cfg.preactivation_penalty) and cfg.preactivation_penalty >= 0):
+            raise ValueError(
+                f"preactivation_penalty must be finite and >= 0, got {cfg.preactivation_penalty}"
+            )
         self.cfg = cfg
         hidden = tuple(cfg.hidden)
         lidar = {"lidar_proximity": cfg.lidar_proximity, "lidar_clearance": cfg.lidar_clearance}
@@ -145,7 +153,10 @@ class TD3:
 
         if self.updates % cfg.policy_delay == 0:
             self.critic.requires_grad_(False)
-            actor_loss = -self.critic.q1(obs, self.actor(obs)).mean()
+            u = self.actor.policy_head()(self.actor.encoder(obs))  # pre-tanh
+            actor_loss = -self.critic.q1(obs, torch.tanh(u)).mean()
+            if cfg.preactivation_penalty > 0:
+                actor_loss = actor_loss + cfg.preactivation_penalty * u.pow(2).mean()
             self.actor_opt.zero_grad(set_to_none=True)
             actor_loss.backward()
             if cfg.grad_clip > 0:
