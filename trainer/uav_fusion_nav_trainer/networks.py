@@ -655,9 +655,13 @@ class DeterministicActor(nn.Module):
         self.out = nn.Linear(hidden[-1], action_dim)
         self.action_dim = action_dim
 
+    def preactivation(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """``[B, A]`` action before its tanh (TD3's optional penalty reads it)."""
+        return self.out(self.trunk(self.encoder(obs)))
+
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
         """``[B, A]`` action in [-1, 1]."""
-        return torch.tanh(self.out(self.trunk(self.encoder(obs))))
+        return torch.tanh(self.preactivation(obs))
 
     @torch.jit.export
     def deterministic(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:

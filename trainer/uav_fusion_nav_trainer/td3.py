@@ -153,7 +153,7 @@ class TD3:
 
         if self.updates % cfg.policy_delay == 0:
             self.critic.requires_grad_(False)
-            u = self.actor.policy_head()(self.actor.encoder(obs))  # pre-tanh
+            u = self.actor.preactivation(obs)
             actor_loss = -self.critic.q1(obs, torch.tanh(u)).mean()
             if cfg.preactivation_penalty > 0:
                 actor_loss = actor_loss + cfg.preactivation_penalty * u.pow(2).mean()
