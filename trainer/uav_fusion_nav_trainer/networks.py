@@ -42,6 +42,7 @@ __all__ = [
     "SENSORS",
     "STATE_DIM",
     "Actor",
+    "CompactDepthEncoder",
     "Critic",
     "DepthEncoder",
     "DeterministicActor",
@@ -52,6 +53,7 @@ __all__ = [
     "PPOActor",
     "StateEncoder",
     "ValueFunction",
+    "conv_macs",
     "count_parameters",
     "lidar_free_travel",
     "mlp",
@@ -797,6 +799,82 @@ class ExportableActor(nn.Module):
         )
 
 
+class CompactDepthEncoder(nn.Module):
+    """A cheaper stand-in for a trained :class:`DepthEncoder`, distilled to compute its features.
+
+    The paper's CNN costs 13.5 M multiply-adds per stack (its second convolution and residual
+    block 11.4 M of them) and is most of a decision's critical path in the ROS pipeline
+    (docs/nodelets.md). This network keeps its first two convolutions' geometry with fewer
+    channels and drops the residual block::
+
+        input                    4 x 64 x 64
+        conv (4,3)/2 pad (2,1)  c1 x 33 x 32   + ReLU
+        conv (4,3)/2 pad (2,1)  c2 x 17 x 16   + ReLU
+        avg pool 2x2            c2 x  8 x  8
+        flatten -> FC (linear)  128
+
+    It has no pre-training of its own: :mod:`.distill` fits it to reproduce a teacher
+    encoder's standardised features (what the teacher's actor was trained on), so its output is
+    already in the teacher's units and it needs no ``feature_mean``/``feature_std``.
+    """
+
+    def __init__(
+        self,
+        channels: tuple[int, int] = (16, 16),
+        in_shape: tuple[int, int, int] = DEPTH_SHAPE,
+        out_dim: int = FEATURE_DIM,
+    ):
+        """Build the CNN with ``channels`` = (c1, c2) for inputs of ``in_shape`` (C, H, W)."""
+        super().__init__()
+        c1, c2 = (int(c) for c in channels)
+        if c1 < 1 or c2 < 1:
+            raise ValueError(f"CompactDepthEncoder channels must be positive, got {channels}")
+        self.conv1 = nn.Conv2d(in_shape[0], c1, kernel_size=(4, 3), stride=2, padding=(2, 1))
+        self.conv2 = nn.Conv2d(c1, c2, kernel_size=(4, 3), stride=2, padding=(2, 1))
+        self.pool = nn.AvgPool2d(2)
+        with torch.no_grad():
+            n_flat = self._conv_features(torch.zeros(1, *in_shape)).shape[1]
+        self.fc = nn.Linear(n_flat, out_dim)
+        self.channels = (c1, c2)
+        self.in_shape = tuple(in_shape)
+        self.out_dim = int(out_dim)
+
+    def _conv_features(self, depth: torch.Tensor) -> torch.Tensor:
+        x = F.relu(self.conv1(depth))
+        x = F.relu(self.conv2(x))
+        return torch.flatten(self.pool(x), 1)
+
+    def forward(self, depth: torch.Tensor) -> torch.Tensor:
+        """``[B, 4, 64, 64]`` -> ``[B, 128]``, in the teacher's standardised feature units."""
+        return self.fc(self._conv_features(depth))
+
+
+def conv_macs(module: nn.Module, in_shape: tuple[int, ...] = DEPTH_SHAPE) -> int:
+    """Multiply-adds of one forward pass of ``module`` (its Conv2d and Linear layers) at batch 1."""
+    total = 0
+
+    def hook(layer: nn.Module, _inp: tuple[torch.Tensor, ...], out: torch.Tensor) -> None:
+        nonlocal total
+        if isinstance(layer, nn.Conv2d):
+            k = layer.in_channels // layer.groups * layer.kernel_size[0] * layer.kernel_size[1]
+            total += out.numel() * k
+        elif isinstance(layer, nn.Linear):
+            total += layer.in_features * layer.out_features
+
+    handles = [
+        m.register_forward_hook(hook)
+        for m in module.modules()
+        if isinstance(m, nn.Conv2d | nn.Linear)
+    ]
+    try:
+        with torch.no_grad():
+            module(torch.zeros(1, *in_shape))
+    finally:
+        for h in handles:
+            h.remove()
+    return total
+
+
 class ExportableDepthEncoder(nn.Module):
     """Deployment CNN: depth stack ``[B, 4, 64, 64]`` -> ``[B, 128]`` features (a deep copy).
 
@@ -804,11 +882,14 @@ class ExportableDepthEncoder(nn.Module):
     copied with it and become constants of the frozen TorchScript graph.
     """
 
-    def __init__(self, encoder: DepthEncoder) -> None:
-        """Wrap a :class:`DepthEncoder` (e.g. ``actor.encoder.depth``)."""
+    def __init__(self, encoder: nn.Module) -> None:
+        """Wrap a :class:`DepthEncoder` (e.g. ``actor.encoder.depth``) or a distilled
+        :class:`CompactDepthEncoder`."""
         super().__init__()
-        if not isinstance(encoder, DepthEncoder):
-            raise TypeError(f"expected a DepthEncoder, got {type(encoder).__name__}")
+        if not isinstance(encoder, DepthEncoder | CompactDepthEncoder):
+            raise TypeError(
+                f"expected a DepthEncoder or CompactDepthEncoder, got {type(encoder).__name__}"
+            )
         self.encoder = copy.deepcopy(encoder)
 
     def forward(self, depth: torch.Tensor) -> torch.Tensor:
