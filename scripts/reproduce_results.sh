@@ -7,7 +7,8 @@
 # From scratch: retrains every model docs/results/data/results.yaml names, one run at a time
 # (SAC-P fusion, depth-only and LiDAR-only, SAC, TD3, DDPG, PPO; seeds 0 1 2; about 25-35 min per
 # run on two CPU cores, a restarted run resumes from its checkpoint and a finished one is skipped),
-# exports each (--best), evaluates it on the protocol (missions 1-3, generalization 1-2, our
+# exports each (--best), distils SAC-P seed 0's depth CNN (models/sacp_fusion_compact's recipe),
+# evaluates each on the protocol (missions 1-3, generalization 1-2, our
 # families, training_broad: evaluation seeds 0 1 2 x 100 episodes in-process; SAC-P, APF and DWA
 # also through the ROS stack with the safety filter), copies the logs into docs/results/data/ and
 # regenerates the document:
@@ -16,7 +17,8 @@
 #   ONLY="sac td3" bash scripts/reproduce_results.sh --retrain 0  # some methods (and classical)
 #
 # Runs go to runs/ (not in git): runs/NAME_sS (training; NAME: sacp_guide, sac_guide, ...,
-# sacp_depth, sacp_lidar), runs/export_NAME_sS, runs/eval_NAME_sS, runs/eval_ros_NAME_sS.
+# sacp_depth, sacp_lidar), runs/export_NAME_sS (and export_sacp_compact_s0), runs/eval_NAME_sS,
+# runs/eval_ros_NAME_sS.
 set -eo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 DATA=docs/results/data
@@ -80,6 +82,23 @@ evaluate_one() {
   collect_training "$run"
 }
 
+# evaluate_compact SEED: SAC-P's exported model of the seed with its depth CNN distilled into the
+# compact one (uav-fusion-distill; the actor kept), on the same protocols as SAC-P. Seed 0's is
+# models/sacp_fusion_compact (distilled from models/sacp_fusion, which is SACP_S0).
+evaluate_compact() {
+  local out=runs/export_sacp_compact_s$1 label=SACP_COMPACT_S$1
+  log "distil runs/export_sacp_guide_s$1 -> $out"
+  .venv/bin/uav-fusion-distill --model "runs/export_sacp_guide_s$1" --out "$out" --no-progress \
+    >"$out.log" 2>&1
+  log "evaluate $label"
+  .venv/bin/uav-fusion-eval --methods "$label=$out" --scenarios "${SCENARIOS[@]}" --seeds 0 1 2 \
+    --episodes 100 --num-envs 16 --trajectories 1 --sim-config "runs/sacp_guide_s$1/sim.yaml" \
+    --out "runs/eval_sacp_compact_s$1" >"runs/eval_sacp_compact_s$1.log" 2>&1
+  collect_eval "runs/eval_sacp_compact_s$1" "$label"
+  ros_protocol "$label=$out" "runs/eval_ros_sacp_compact_s$1"
+  collect_eval "runs/eval_ros_sacp_compact_s$1" "ros_$label"
+}
+
 # ros_protocol METHOD OUT: the ROS path, safety filter on: 50 episodes per paper scenario, 30 per
 # family of ours, evaluation seed 0; OUT/episodes.jsonl holds both.
 ros_protocol() {
@@ -114,7 +133,7 @@ main() {
     shift
     seeds=("$@")
     [[ ${#seeds[@]} -gt 0 ]] || seeds=(0 1 2)
-    read -r -a only <<<"${ONLY:-${ORDER[*]} classical}"
+    read -r -a only <<<"${ONLY:-${ORDER[*]} sacp_compact classical}"
     bash catkin_ws_setup.sh
     source .catkin_ws/devel/setup.bash
     for s in "${seeds[@]}"; do
@@ -122,6 +141,9 @@ main() {
         [[ " ${only[*]} " == *" $m "* ]] || continue
         train_one "$m" "$s"
         evaluate_one "$m" "$s"
+        if [[ $m == sacp && $s == 0 && " ${only[*]} " == *" sacp_compact "* ]]; then
+          evaluate_compact "$s"
+        fi
       done
     done
     if [[ " ${only[*]} " == *" classical "* ]]; then

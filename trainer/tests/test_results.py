@@ -55,7 +55,8 @@ def data(tmp_path):
         )
     )
     (d / "results.md.in").write_text(
-        "T5\n{{table5}}\nT9\n{{table9}}\nROS\n{{ros}}\nMISSING\n{{missing}}\nSRC\n{{sources}}\n"
+        "T5\n{{table5}}\nT9\n{{table9}}\nROS\n{{ros}}\nCMP\n{{compact}}\nMISSING\n{{missing}}\n"
+        "SRC\n{{sources}}\n"
     )
     spec = {
         "paper": "paper.yaml",
@@ -71,6 +72,7 @@ def data(tmp_path):
             "families": ["forest"],
             "ros": ["B"],
             "ros_scenarios": ["mission_1"],
+            "compact": ["B", "A"],
         },
     }
     (d / "results.yaml").write_text(yaml.safe_dump(spec))
@@ -93,6 +95,14 @@ def test_tables_are_mean_and_sample_sd_over_training_seeds_beside_the_paper(data
     )
     # the ROS path: its own episodes and the filter's interventions per episode
     assert "| B | mission_1 | 1/1 | 50.0 | 50.0 | 0.0 | 3.0 |" in text
+    # a derived model beside its source: mission_1 with ASDT (no paper row), then SR everywhere
+    compact = text.split("CMP\n")[1].split("\nMISSING")[0]
+    assert "| B | 1/1 | 100.0 | 0.0 | 0.0 | 0.0 | 51.5 | n/a |" in compact
+    assert "| A | 2/3 | 50.0 ± 35.4 | 12.5 ± 17.7 | 0.0 ± 0.0 | 37.5 ± 53.0 | 50.5 ± 0.7 | 2.0 |" in (
+        compact
+    )
+    assert "*paper" not in compact
+    assert "| B | 1/1 | 100.0 | — | — | — | — | — |" in compact  # mission_1 .. forest
     missing = text.split("MISSING\n")[1].split("\nSRC")[0]
     assert missing.splitlines() == ["- A: A2", "- C: C0"]
     assert "{{" not in text and (data.parent / "results.md").read_text() == text

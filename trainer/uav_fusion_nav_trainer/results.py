@@ -12,13 +12,15 @@ figure) from the evaluation logs and training logs kept in the repository.
   labels without training (their "training seeds" column reads "—");
 - ``tables``: the labels each table shows: ``drl`` (Tables 5, 7, 8), ``classical`` (Table 6),
   ``sensors`` (Table 9: label -> the paper's sensor name), ``families`` (our held-out scenarios),
-  ``ros`` (the ROS path with the safety filter);
+  ``ros`` (the ROS path with the safety filter), ``compact`` (optional: a model derived from
+  another, the distilled depth CNN, beside its source: mission_1 with ASDT, then success on every
+  scenario);
 - ``training``: label -> run directories (``config.json``, ``progress.csv``, ``eval.jsonl``),
   one per training seed, for the convergence figure and the steps to convergence;
 - ``paper``: the paper's values as its text states them (``paper.yaml``);
 - ``template``: the Markdown text; each ``{{name}}`` in it is replaced by the generated block of
-  that name (``table5`` ... ``table9``, ``families``, ``ros``, ``convergence``, ``missing``,
-  ``summary``, ``sr_figure``, ``trajectories``); ``--readme README.md`` also writes
+  that name (``table5`` ... ``table9``, ``families``, ``compact``, ``ros``, ``convergence``,
+  ``missing``, ``summary``, ``sr_figure``, ``trajectories``); ``--readme README.md`` also writes
   ``summary`` (success on the paper's five scenarios, ours and the paper's) between the README's
   ``results:begin`` / ``results:end`` markers.
 
@@ -313,6 +315,7 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
     res = Results(spec_path)
     t = res.spec["tables"]
     every = list(dict.fromkeys(t["drl"] + t["classical"]))  # SAC-P is in both
+    compact = t.get("compact", [])  # a derived model beside the one it was derived from
     figure = res.root.parent / "convergence.png"
     bars = res.root.parent / "sr_bars.png"
     res.sr_figure(every, [*PAPER_SCENARIOS, *t["families"]], bars)
@@ -332,6 +335,11 @@ def build(spec_path: Path, out: Path, readme: Path | None = None) -> str:
         + "\n"
         + res.families(list(t["sensors"]), t["families"]),
         "families": res.families(every, t["families"]),
+        "compact": res.scenario_tables("compact", compact, ["mission_1"], extra=("ASDT ms",))
+        + "\n"
+        + res.families(compact, [*PAPER_SCENARIOS, *t["families"]])
+        if compact
+        else "",
         "ros": res.ros(t["ros"], t["ros_scenarios"]),
         "convergence": res.convergence(figure) + f"\n\n![training curves]({_rel(figure, out)})",
         "missing": res.missing(),

@@ -14,6 +14,8 @@ models:
   PPO 600k: [PPO600_S0]    # 600,000 transitions (on-policy: the issue allows more); seed 0 = PPO_S0's run resumed
   SAC-P depth-only: [SACP_DEPTH_S0, SACP_DEPTH_S1, SACP_DEPTH_S2]   # sacp_guide.yaml --sensors depth
   SAC-P LiDAR-only: [SACP_LIDAR_S0, SACP_LIDAR_S1, SACP_LIDAR_S2]   # sacp_guide.yaml --sensors lidar
+  SAC-P seed 0: [SACP_S0]                      # the shipped models/sacp_fusion
+  SAC-P compact CNN: [SACP_COMPACT_S0]         # models/sacp_fusion_compact: its depth CNN distilled (uav-fusion-distill)
   APF: [APF]                                  # config/planners.yaml (no training)
   DWA: [DWA]
   oracle: [Oracle]                            # A* on the true map: the feasibility ceiling
@@ -23,7 +25,8 @@ tables:
   classical: [SAC-P, APF, DWA, oracle]
   sensors: {SAC-P depth-only: depth, SAC-P LiDAR-only: lidar, SAC-P: fusion}
   families: [forest, baffles, warehouse, training_broad]
-  ros: [SAC-P, APF, DWA]
+  ros: [SAC-P, SAC-P compact CNN, APF, DWA]
+  compact: [SAC-P seed 0, SAC-P compact CNN]   # the distilled model beside its teacher, episode for episode
   ros_scenarios: [mission_1, mission_2, mission_3, generalization_1, generalization_2,
                   forest, baffles, warehouse]
 training:
