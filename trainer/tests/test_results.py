@@ -98,9 +98,8 @@ def test_tables_are_mean_and_sample_sd_over_training_seeds_beside_the_paper(data
     # a derived model beside its source: mission_1 with ASDT (no paper row), then SR everywhere
     compact = text.split("CMP\n")[1].split("\nMISSING")[0]
     assert "| B | 1/1 | 100.0 | 0.0 | 0.0 | 0.0 | 51.5 | n/a |" in compact
-    assert "| A | 2/3 | 50.0 ± 35.4 | 12.5 ± 17.7 | 0.0 ± 0.0 | 37.5 ± 53.0 | 50.5 ± 0.7 | 2.0 |" in (
-        compact
-    )
+    a_row = "| A | 2/3 | 50.0 ± 35.4 | 12.5 ± 17.7 | 0.0 ± 0.0 | 37.5 ± 53.0 | 50.5 ± 0.7 | 2.0 |"
+    assert a_row in compact
     assert "*paper" not in compact
     assert "| B | 1/1 | 100.0 | — | — | — | — | — |" in compact  # mission_1 .. forest
     missing = text.split("MISSING\n")[1].split("\nSRC")[0]
