@@ -84,3 +84,21 @@ def test_a_model_without_a_depth_camera_is_refused(tmp_path):
         distill_encoder(lidar_only, tmp_path / "out", DistillConfig(), show_progress=False)
     with pytest.raises(ValueError, match="teacher's own"):
         distill_encoder(TEACHER, TEACHER, DistillConfig(), show_progress=False)
+
+
+def test_the_shipped_compact_model_is_the_shipped_actor_with_a_faithful_student():
+    compact = repo_root() / "models/sacp_fusion_compact"
+    manifest = json.loads((compact / "manifest.json").read_text())
+    teacher_manifest = json.loads((TEACHER / "manifest.json").read_text())
+    assert manifest["depth_encoder"]["distilled_from"] == teacher_manifest["model_id"]
+    assert (compact / "actor.pt").read_bytes() == (TEACHER / "actor.pt").read_bytes()
+    # on fresh depth stacks of the training scenario (not the distillation's: another seed) the
+    # student reproduces the teacher's standardised features
+    from uav_fusion_nav_trainer.encoder_pretrain import collect_depth
+
+    x = torch.from_numpy(collect_depth(128, 99, 8, "training_broad").astype(np.float32) / 255.0)
+    with torch.no_grad():
+        t = torch.jit.load(str(TEACHER / "depth_encoder.pt"))(x)
+        s = torch.jit.load(str(compact / "depth_encoder.pt"))(x)
+    r2 = 1.0 - float(((s - t) ** 2).sum() / ((t - t.mean(0)) ** 2).sum())
+    assert r2 > 0.9, r2
