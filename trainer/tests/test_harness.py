@@ -330,6 +330,28 @@ def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(
     shutil.which("roslaunch") is None and os.environ.get("UFN_REQUIRE_ROS") != "1",
     reason="needs the catkin workspace",
 )
+def test_ros_path_flies_the_compact_model_as_in_process(tmp_path):
+    """models/sacp_fusion_compact (the distilled depth CNN) is a model like any other to the stack:
+    the depth_encoder nodelet runs its CNN, and each episode ends as in-process, in as many
+    decisions. Not to the last bit: the nodelet's CNN (optimize_for_inference, batch 1) and the
+    harness's (the frozen file as saved, batched) differ by about 1e-6 in the features, and the
+    closed loop turned that into paths 0.1-0.2 m apart on mission_2 (the shipped model's
+    differences happened not to grow there: test above)."""
+    assert shutil.which("roslaunch"), "roslaunch is not on PATH: source the catkin workspace"
+    compact = parse_method(str(repo_root() / "models/sacp_fusion_compact"))
+    ros = run_ros(compact, "mission_2", 0, 3, safety=True, timeout_s=120, log=tmp_path / "l.log")
+    local = run_in_process(compact, "mission_2", 0, 3)
+    assert [r.outcome for r in local] == ["success"] * 3
+    for r, q in zip(ros, local, strict=True):
+        assert r.safety_interventions == 0  # mission_2's walls leave the filter nothing to change
+        assert (r.outcome, r.steps) == (q.outcome, q.steps), (r, q)
+        assert r.path_length_m == pytest.approx(q.path_length_m, abs=0.5)
+
+
+@pytest.mark.skipif(
+    shutil.which("roslaunch") is None and os.environ.get("UFN_REQUIRE_ROS") != "1",
+    reason="needs the catkin workspace",
+)
 @pytest.mark.parametrize(
     ("memory", "scenario"),
     [
