@@ -5,13 +5,13 @@
 #   bash scripts/reproduce_results.sh
 #
 # From scratch: retrains every model docs/results/data/results.yaml names, one run at a time
-# (SAC-P fusion, depth-only and LiDAR-only, SAC, TD3, DDPG, PPO; seeds 0 1 2; about 25-35 min per
-# run on two CPU cores, a restarted run resumes from its checkpoint and a finished one is skipped),
-# exports each (--best), distils SAC-P seed 0's depth CNN (models/sacp_fusion_compact's recipe),
-# evaluates each on the protocol (missions 1-3, generalization 1-2, our
-# families, training_broad: evaluation seeds 0 1 2 x 100 episodes in-process; SAC-P, APF and DWA
-# also through the ROS stack with the safety filter), copies the logs into docs/results/data/ and
-# regenerates the document:
+# (SAC-P fusion, depth-only and LiDAR-only, SAC, TD3, DDPG, PPO, TD3 with the pre-tanh penalty;
+# seeds 0 1 2; about 25-35 min per run on two CPU cores, a restarted run resumes from its
+# checkpoint and a finished one is skipped), exports each (--best), distils SAC-P seed 0's depth
+# CNN (models/sacp_fusion_compact's recipe), evaluates each on the protocol (missions 1-3,
+# generalization 1-2, our families, training_broad: evaluation seeds 0 1 2 x 100 episodes
+# in-process; SAC-P, its compact CNN, APF and DWA also through the ROS stack with the safety
+# filter), copies the logs into docs/results/data/ and regenerates the document:
 #
 #   bash scripts/reproduce_results.sh --retrain [SEED...]        # default seeds: 0 1 2
 #   ONLY="sac td3" bash scripts/reproduce_results.sh --retrain 0  # some methods (and classical)
@@ -37,8 +37,9 @@ declare -A METHOD=(
   [ddpg]="ddpg_guide ddpg trainer/configs/baselines_guide.yaml fusion 300000"
   [ppo]="ppo_guide ppo trainer/configs/baselines_guide.yaml fusion 300000"
   [ppo600]="ppo_guide600 ppo trainer/configs/baselines_guide.yaml fusion 600000"
+  [td3pen]="td3pen td3 trainer/configs/baselines_guide_penalty.yaml fusion 300000"
 )
-ORDER=(sacp sac td3 ddpg ppo ppo600 sacp_depth sacp_lidar)
+ORDER=(sacp sac td3 ddpg ppo ppo600 sacp_depth sacp_lidar td3pen)
 
 log() { echo "[reproduce] $(date +%T) $*"; }
 
