@@ -46,7 +46,7 @@ import torch
 import torch.nn.functional as F
 from tqdm import tqdm
 
-from .encoder_pretrain import collect_depth
+from .encoder_pretrain import apply_to_stacks, collect_depth
 from .envs import UavFusionNavVecEnv
 from .evaluate import torchscript_policy
 from .export import _check_roundtrip
@@ -143,17 +143,6 @@ def collect_policy_stacks(
     return out
 
 
-@torch.no_grad()
-def _apply(module: Any, stacks: np.ndarray, batch: int = 512) -> torch.Tensor:
-    """``module`` on uint8 stacks (value * 255), in batches: ``[N, 128]``."""
-    return torch.cat(
-        [
-            module(torch.from_numpy(stacks[i : i + batch].astype(np.float32) / 255.0))
-            for i in range(0, len(stacks), batch)
-        ]
-    )
-
-
 def _split(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Indices of the first 90 % and the held-out last 10 % of a collection of ``n``."""
     cut = n - max(1, int(round(n * HELD_OUT)))
@@ -214,7 +203,7 @@ def distill_encoder(
         val_idx.append(va + offset)
         offset += len(p)
     stacks = np.concatenate(parts)
-    target = _apply(teacher, stacks)
+    target = apply_to_stacks(teacher, stacks, 512)
     train_i, val_i = np.concatenate(train_idx), np.concatenate(val_idx)
 
     torch.set_num_threads(cfg.threads)  # torchscript_policy set one (the harness's timing rule)
@@ -241,7 +230,7 @@ def distill_encoder(
     student.eval()
     t_train = time.monotonic() - t0 - t_collect
 
-    pred = _apply(student, stacks[val_i])
+    pred = apply_to_stacks(student, stacks[val_i], 512)
     err = ((pred - target[val_i]) ** 2).mean(0)
     var = target[val_i].var(0, unbiased=False)
     metrics: dict[str, Any] = {

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -46,6 +47,7 @@ from .networks import DEPTH_SHAPE, FEATURE_DIM, DepthEncoder
 
 __all__ = [
     "MIN_FEATURE_STD",
+    "apply_to_stacks",
     "DepthDecoder",
     "PretrainConfig",
     "collect_depth",
@@ -109,6 +111,20 @@ def collect_depth(
 
 
 @torch.no_grad()
+def apply_to_stacks(
+    fn: Callable[[torch.Tensor], torch.Tensor], stacks: np.ndarray, batch_size: int = 256
+) -> torch.Tensor:
+    """``fn`` (an encoder, or its ``raw_features``) on uint8 depth stacks ``[N, 4, 64, 64]``
+    (value * 255, as :func:`collect_depth` returns them), ``batch_size`` at a time: ``[N, 128]``."""
+    return torch.cat(
+        [
+            fn(torch.from_numpy(stacks[i : i + batch_size].astype(np.float32) / 255))
+            for i in range(0, len(stacks), batch_size)
+        ]
+    )
+
+
+@torch.no_grad()
 def fit_feature_stats(
     encoder: DepthEncoder,
     stacks: np.ndarray,
@@ -127,11 +143,7 @@ def fit_feature_stats(
         raise ValueError("feature statistics need at least 2 depth stacks")
     was_training = encoder.training
     encoder.eval()
-    chunks = [
-        encoder.raw_features(torch.from_numpy(stacks[i : i + batch_size].astype(np.float32) / 255))
-        for i in range(0, len(stacks), batch_size)
-    ]
-    raw = torch.cat(chunks).double()
+    raw = apply_to_stacks(encoder.raw_features, stacks, batch_size).double()
     encoder.train(was_training)
     mean, std = raw.mean(0), raw.std(0, unbiased=False)
     floored = encoder.set_feature_stats(mean.float(), std.float(), min_std)
