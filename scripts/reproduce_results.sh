@@ -65,21 +65,14 @@ train_one() {
 # evaluate_one METHOD SEED: export the selected actor (--best), the in-process protocol and, for
 # SAC-P, the ROS path; then copy the logs into docs/results/data.
 evaluate_one() {
-  local name run label
+  local name run label ros=
   read -r name _ <<<"${METHOD[$1]}"
   run=runs/${name}_s$2
   label="$(tr '[:lower:]' '[:upper:]' <<<"$1")_S$2"
+  [[ $1 == sacp ]] && ros=ros
   .venv/bin/uav-fusion-export --run "$run" --out "runs/export_${name}_s$2" --best \
     >"runs/export_${name}_s$2.log" 2>&1
-  log "evaluate $label"
-  .venv/bin/uav-fusion-eval --methods "$label=runs/export_${name}_s$2" --scenarios "${SCENARIOS[@]}" \
-    --seeds 0 1 2 --episodes 100 --num-envs 16 --trajectories 1 --sim-config "$run/sim.yaml" \
-    --out "runs/eval_${name}_s$2" >"runs/eval_${name}_s$2.log" 2>&1
-  collect_eval "runs/eval_${name}_s$2" "$label"
-  if [[ $1 == sacp ]]; then
-    ros_protocol "$label=runs/export_${name}_s$2" "runs/eval_ros_${name}_s$2"
-    collect_eval "runs/eval_ros_${name}_s$2" "ros_$label"
-  fi
+  protocols "$label" "runs/export_${name}_s$2" "$run/sim.yaml" "${name}_s$2" "$ros"
   collect_training "$run"
 }
 
@@ -87,17 +80,26 @@ evaluate_one() {
 # compact one (uav-fusion-distill; the actor kept), on the same protocols as SAC-P. Seed 0's is
 # models/sacp_fusion_compact (distilled from models/sacp_fusion, which is SACP_S0).
 evaluate_compact() {
-  local out=runs/export_sacp_compact_s$1 label=SACP_COMPACT_S$1
+  local out=runs/export_sacp_compact_s$1
   log "distil runs/export_sacp_guide_s$1 -> $out"
   .venv/bin/uav-fusion-distill --model "runs/export_sacp_guide_s$1" --out "$out" --no-progress \
     >"$out.log" 2>&1
-  log "evaluate $label"
-  .venv/bin/uav-fusion-eval --methods "$label=$out" --scenarios "${SCENARIOS[@]}" --seeds 0 1 2 \
-    --episodes 100 --num-envs 16 --trajectories 1 --sim-config "runs/sacp_guide_s$1/sim.yaml" \
-    --out "runs/eval_sacp_compact_s$1" >"runs/eval_sacp_compact_s$1.log" 2>&1
-  collect_eval "runs/eval_sacp_compact_s$1" "$label"
-  ros_protocol "$label=$out" "runs/eval_ros_sacp_compact_s$1"
-  collect_eval "runs/eval_ros_sacp_compact_s$1" "ros_$label"
+  protocols "SACP_COMPACT_S$1" "$out" "runs/sacp_guide_s$1/sim.yaml" "sacp_compact_s$1" ros
+}
+
+# protocols LABEL MODEL_DIR SIM_CONFIG NAME [ros]: the in-process protocol of the model as LABEL
+# (runs/eval_NAME) and, with "ros", the ROS path (runs/eval_ros_NAME); their logs into
+# docs/results/data (LABEL, ros_LABEL).
+protocols() {
+  log "evaluate $1"
+  .venv/bin/uav-fusion-eval --methods "$1=$2" --scenarios "${SCENARIOS[@]}" --seeds 0 1 2 \
+    --episodes 100 --num-envs 16 --trajectories 1 --sim-config "$3" --out "runs/eval_$4" \
+    >"runs/eval_$4.log" 2>&1
+  collect_eval "runs/eval_$4" "$1"
+  if [[ ${5:-} == ros ]]; then
+    ros_protocol "$1=$2" "runs/eval_ros_$4"
+    collect_eval "runs/eval_ros_$4" "ros_$1"
+  fi
 }
 
 # ros_protocol METHOD OUT: the ROS path, safety filter on: 50 episodes per paper scenario, 30 per
