@@ -188,10 +188,11 @@ if(CATKIN_ENABLE_TESTING)
 
   # Small models exported through the trainer's real export path, for the LibTorch tests.
   set(UFN_TEST_MODELS ${CMAKE_CURRENT_BINARY_DIR}/test_models)
-  # The export writes the manifest's observation sections through the C++ bindings (built here).
+  # The export writes the manifest's observation sections through the C++ bindings (built here);
+  # this tree's trainer first, whichever checkout the venv's editable install points at.
   add_custom_command(OUTPUT ${UFN_TEST_MODELS}/stamp
     COMMAND ${CMAKE_COMMAND} -E env
-            "PYTHONPATH=${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION}:$ENV{PYTHONPATH}"
+            "PYTHONPATH=${PROJECT_SOURCE_DIR}/trainer:${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION}:$ENV{PYTHONPATH}"
             ${UFN_VENV_PYTHON} ${PROJECT_SOURCE_DIR}/test/data/make_test_models.py ${UFN_TEST_MODELS}
     DEPENDS test/data/make_test_models.py trainer/uav_fusion_nav_trainer/networks.py
             trainer/uav_fusion_nav_trainer/export.py config/sim.yaml uav_fusion_nav_sim

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
@@ -28,6 +29,19 @@ PolicyDecider::PolicyDecider(std::shared_ptr<const Policy> policy) : policy_(std
   info_.feature_dim = m.feature_dim;
   info_.decision_period_s = m.decision_period_s;
   features_.assign(m.feature_dim, 0.f);
+  if (policy_->splitsLidar()) {
+    prepared_lidar_.assign(info_.lidarSize(), 0.f);
+    lidar_features_.assign(m.feature_dim, 0.f);
+  }
+}
+
+bool PolicyDecider::prepareLidar(const float* lidar) {
+  prepared_ = false;
+  if (!policy_->splitsLidar() || !lidar) return false;
+  std::copy(lidar, lidar + prepared_lidar_.size(), prepared_lidar_.begin());
+  policy_->encodeLidar(prepared_lidar_.data(), lidar_features_.data());
+  prepared_ = true;
+  return true;
 }
 
 VelocityCommand PolicyDecider::decide(const Observation& obs) {
@@ -40,6 +54,12 @@ VelocityCommand PolicyDecider::decide(const Observation& obs) {
     policy_->encodeDepth(obs.depth, features_.data());
     features = features_.data();
   }
+  // the LiDAR branch of prepareLidar() if it was run on this very input
+  used_prepared_ = prepared_ && std::memcmp(prepared_lidar_.data(), obs.lidar,
+                                            prepared_lidar_.size() * sizeof(float)) == 0;
+  prepared_ = false;
+  if (used_prepared_)
+    return policy_->actOnLidarFeatures(lidar_features_.data(), features, obs.state);
   return policy_->act(obs.lidar, features, obs.state);
 }
 
@@ -104,7 +124,18 @@ ObservationAssembler::ObservationAssembler(const DeciderInfo& info)
       uses_lidar_(info.uses_lidar),
       scan_norm_(info.lidar.num_bins, 1.f),
       lidar_in_(info.lidarSize(), 1.f),
+      preview_history_(history_),
+      preview_in_(info.lidarSize(), 1.f),
       prepared_bins_m_(info.lidar.num_bins, 0.f) {}
+
+const float* ObservationAssembler::previewLidar(const float* bins_m) {
+  if (!uses_lidar_ || !bins_m) return nullptr;
+  preview_history_ = history_;  // same sizes: copies, never allocates
+  downsampler_.normalize(bins_m, scan_norm_.data());
+  preview_history_.push(scan_norm_.data());
+  preview_history_.write(preview_in_.data());
+  return preview_in_.data();
+}
 
 void ObservationAssembler::prepareGuide(const float* bins_m, double goal_x_m, double goal_y_m,
                                         double x_m, double y_m, double yaw_rad) {

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -281,9 +282,31 @@ std::vector<std::string> ModelManifest::mismatches(const LidarDownsamplerConfig&
   return out;
 }
 
+namespace {
+// One method of a loaded module, with the shapes its inputs are wrapped in (batch 1).
+struct BoundMethod {
+  std::string name;
+  std::vector<std::vector<int64_t>> input_shapes;
+  size_t output_size = 0;
+
+  void run(torch::jit::script::Module& module, const std::vector<const float*>& inputs,
+           float* output) const {
+    torch::NoGradGuard no_grad;
+    std::vector<torch::jit::IValue> in;
+    in.reserve(inputs.size());
+    for (size_t i = 0; i < inputs.size(); ++i) {
+      in.emplace_back(torch::from_blob(const_cast<float*>(inputs[i]), input_shapes[i]));
+    }
+    const torch::Tensor out = module.get_method(name)(std::move(in)).toTensor().contiguous();
+    std::memcpy(output, out.data_ptr<float>(), output_size * sizeof(float));
+  }
+};
+}  // namespace
+
 struct TorchModel::Impl {
   mutable torch::jit::script::Module module;
-  std::vector<std::vector<int64_t>> input_shapes;
+  BoundMethod forward;
+  std::vector<std::optional<BoundMethod>> optional;
 };
 
 void TorchModelConfig::validate() const { validateFields(kTorchModelIntFields, *this, ""); }
@@ -299,9 +322,43 @@ void TorchModel::setNumThreads(int n) {
   }
 }
 
+namespace {
+// Runs zeros of `m`'s input shapes through it: throws naming the file and the method unless it
+// takes them and returns `output_shape`; returns the bound method.
+BoundMethod checkMethod(torch::jit::script::Module& module, const std::string& file,
+                        const TorchMethod& m) {
+  std::vector<std::vector<float>> zeros;
+  std::vector<torch::jit::IValue> in;
+  for (const auto& s : m.input_shapes) {
+    size_t n = 1;
+    for (int64_t d : s) n *= static_cast<size_t>(d);
+    zeros.emplace_back(n, 0.f);
+    in.emplace_back(torch::from_blob(zeros.back().data(), s));
+  }
+  const std::string what = m.name == "forward" ? "the model" : "the model's " + m.name + "()";
+  torch::NoGradGuard no_grad;
+  torch::Tensor out;
+  try {
+    out = module.get_method(m.name)(std::move(in)).toTensor();
+  } catch (const std::exception& e) {
+    std::string shapes;
+    for (const auto& s : m.input_shapes) shapes += shapeString(s) + " ";
+    throw std::runtime_error(file + ": " + what + " does not accept inputs of shapes " + shapes +
+                             "(as the manifest describes them): " + e.what());
+  }
+  if (out.sizes().vec() != m.output_shape) {
+    throw std::runtime_error(file + ": " + what + "'s output has shape " +
+                             shapeString(out.sizes().vec()) + ", the manifest says " +
+                             shapeString(m.output_shape));
+  }
+  return BoundMethod{m.name, m.input_shapes, static_cast<size_t>(out.numel())};
+}
+}  // namespace
+
 TorchModel::TorchModel(const std::string& file,
                        const std::vector<std::vector<int64_t>>& input_shapes,
-                       const std::vector<int64_t>& output_shape, const TorchModelConfig& config)
+                       const std::vector<int64_t>& output_shape, const TorchModelConfig& config,
+                       const std::vector<TorchMethod>& optional)
     : impl_(std::make_unique<Impl>()), file_(file) {
   config.validate();
   setNumThreads(config.num_threads);
@@ -312,57 +369,43 @@ TorchModel::TorchModel(const std::string& file,
                              ": cannot load TorchScript model: " + e.what_without_backtrace());
   }
   impl_->module.eval();
+  std::vector<std::string> present;
+  for (const auto& m : optional) {
+    if (impl_->module.find_method(m.name)) present.push_back(m.name);
+  }
   if (config.optimize) {
     try {
-      impl_->module = torch::jit::optimize_for_inference(impl_->module);
+      impl_->module = torch::jit::optimize_for_inference(impl_->module, present);
     } catch (const c10::Error&) {
       // Not frozen or not optimisable: run it as saved.
     }
   }
-  impl_->input_shapes = input_shapes;
-  // Validate by running zeros through it.
-  std::vector<std::vector<float>> zeros;
-  std::vector<const float*> ptrs;
-  for (const auto& s : input_shapes) {
-    size_t n = 1;
-    for (int64_t d : s) n *= static_cast<size_t>(d);
-    zeros.emplace_back(n, 0.f);
-    ptrs.push_back(zeros.back().data());
+  impl_->forward = checkMethod(impl_->module, file, {"forward", input_shapes, output_shape});
+  for (const auto& m : optional) {
+    impl_->optional.emplace_back();
+    if (std::find(present.begin(), present.end(), m.name) != present.end()) {
+      impl_->optional.back() = checkMethod(impl_->module, file, m);
+    }
   }
-  torch::NoGradGuard no_grad;
-  std::vector<torch::jit::IValue> in;
-  for (size_t i = 0; i < input_shapes.size(); ++i) {
-    in.emplace_back(torch::from_blob(const_cast<float*>(ptrs[i]), input_shapes[i]));
-  }
-  torch::Tensor out;
-  try {
-    out = impl_->module.forward(in).toTensor();
-  } catch (const std::exception& e) {
-    std::string shapes;
-    for (const auto& s : input_shapes) shapes += shapeString(s) + " ";
-    throw std::runtime_error(file + ": the model does not accept inputs of shapes " + shapes +
-                             "(as the manifest describes them): " + e.what());
-  }
-  if (out.sizes().vec() != output_shape) {
-    throw std::runtime_error(file + ": the model's output has shape " +
-                             shapeString(out.sizes().vec()) + ", the manifest says " +
-                             shapeString(output_shape));
-  }
-  output_size_ = static_cast<size_t>(out.numel());
 }
 
 TorchModel::~TorchModel() = default;
 
 void TorchModel::forward(const std::vector<const float*>& inputs, float* output) const {
-  torch::NoGradGuard no_grad;
-  std::vector<torch::jit::IValue> in;
-  in.reserve(inputs.size());
-  for (size_t i = 0; i < inputs.size(); ++i) {
-    in.emplace_back(torch::from_blob(const_cast<float*>(inputs[i]), impl_->input_shapes[i]));
-  }
-  const torch::Tensor out = impl_->module.forward(in).toTensor().contiguous();
-  std::memcpy(output, out.data_ptr<float>(), output_size_ * sizeof(float));
+  impl_->forward.run(impl_->module, inputs, output);
 }
+
+bool TorchModel::has(size_t i) const {
+  return i < impl_->optional.size() && impl_->optional[i].has_value();
+}
+
+void TorchModel::call(size_t i, const std::vector<const float*>& inputs, float* output) const {
+  if (!has(i))
+    throw std::logic_error(file_ + ": TorchModel::call: no optional method " + std::to_string(i));
+  impl_->optional[i]->run(impl_->module, inputs, output);
+}
+
+size_t TorchModel::outputSize() const { return impl_->forward.output_size; }
 
 Policy::Policy(const ModelManifest& manifest, const TorchModelConfig& config)
     : manifest_(manifest) {
@@ -374,10 +417,18 @@ Policy::Policy(const ModelManifest& manifest, const TorchModelConfig& config)
             {1, manifest_.depth.frames, manifest_.depth.out_height, manifest_.depth.out_width}},
         std::vector<int64_t>{1, f}, config);
   }
+  // A fusion actor's LiDAR branch as methods of its own: the decision runs it ahead of the
+  // depth features (splitsLidar()). Other actors need no split: one input is all they wait for.
+  std::vector<TorchMethod> split;
+  if (manifest_.usesDepth() && manifest_.sensors != "depth") {
+    split = {{"lidar_features", {{1, l}}, {1, f}},
+             {"act_on_lidar_features", {{1, f}, {1, f}, {1, manifest_.state.size()}}, {1, 2}}};
+  }
   actor_ = std::make_unique<TorchModel>(
       manifest_.actor_file,
       std::vector<std::vector<int64_t>>{{1, l}, {1, f}, {1, manifest_.state.size()}},
-      std::vector<int64_t>{1, 2}, config);
+      std::vector<int64_t>{1, 2}, config, split);
+  splits_lidar_ = actor_->has(0) && actor_->has(1);
   zeros_.assign(static_cast<size_t>(std::max(f, l)), 0.f);
 }
 
@@ -393,6 +444,29 @@ VelocityCommand Policy::act(const float* lidar, const float* depth_features,
   actor_->forward({manifest_.sensors == "depth" ? zeros_.data() : lidar,
                    manifest_.sensors == "lidar" ? zeros_.data() : depth_features, state},
                   a);
+  return toCommand(a);
+}
+
+void Policy::encodeLidar(const float* lidar, float* lidar_features) const {
+  if (!splits_lidar_) {
+    throw std::logic_error("Policy::encodeLidar: model '" + manifest_.model_id +
+                           "' has no separate LiDAR branch");
+  }
+  actor_->call(0, {lidar}, lidar_features);
+}
+
+VelocityCommand Policy::actOnLidarFeatures(const float* lidar_features, const float* depth_features,
+                                           const float* state) const {
+  if (!splits_lidar_) {
+    throw std::logic_error("Policy::actOnLidarFeatures: model '" + manifest_.model_id +
+                           "' has no separate LiDAR branch");
+  }
+  float a[2];
+  actor_->call(1, {lidar_features, depth_features, state}, a);
+  return toCommand(a);
+}
+
+VelocityCommand Policy::toCommand(const float a[2]) const {
   if (!std::isfinite(a[0]) || !std::isfinite(a[1])) {
     throw std::runtime_error("policy '" + manifest_.model_id + "' returned a non-finite action");
   }

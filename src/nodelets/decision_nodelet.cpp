@@ -99,6 +99,10 @@ void DecisionNodelet::onInit() {
         if (!info().model_id.empty()) stat.add("model id", info().model_id);
         stat.add("decider", decider);
         stat.add("repeated commands", repeats_.load());
+        if (info().uses_depth && info().uses_lidar) {
+          stat.addf("LiDAR branch ahead of the depth features", "%lu of %lu decisions",
+                    lidar_ahead_.load(), decisions_on_features_.load());
+        }
         if (assembler_->guide().config().enabled) {
           stat.addf("goal guide",
                     "on; %lu of %lu decisions on the straight line (no path), %lu updated ahead "
@@ -231,7 +235,7 @@ void DecisionNodelet::tryDecide() {
       return;
     }
   }
-  tryPrepareGuide();
+  tryPrepareAhead();
 }
 
 bool DecisionNodelet::isRepeatOfLastDecision(const ros::Time& newest,
@@ -243,9 +247,10 @@ bool DecisionNodelet::isRepeatOfLastDecision(const ros::Time& newest,
   return info().uses_depth ? feat_ != decided_feat_ : scan_ != decided_scan_;
 }
 
-void DecisionNodelet::tryPrepareGuide() {
-  if (!info().uses_depth || !assembler_->guide().config().enabled || !odom_ || !scan_ ||
-      !have_goal_ || (scan_ == prepared_scan_ && odom_ == prepared_odom_)) {
+void DecisionNodelet::tryPrepareAhead() {
+  const bool guide = assembler_->guide().config().enabled;
+  if (!info().uses_depth || !(guide || info().uses_lidar) || !odom_ || !scan_ || !have_goal_ ||
+      (scan_ == prepared_scan_ && odom_ == prepared_odom_)) {
     return;
   }
   const ros::Time newest = std::max(odom_->header.stamp, scan_->header.stamp);
@@ -254,8 +259,18 @@ void DecisionNodelet::tryPrepareGuide() {
   const auto& p = odom_->pose.pose;
   const double gx = goal_.pose.position.x, gy = goal_.pose.position.y;
   startOverIfDue(p.position.x, p.position.y, gx, gy);
-  assembler_->prepareGuide(scan_->ranges.data(), gx, gy, p.position.x, p.position.y,
-                           tf2::getYaw(p.orientation));
+  if (guide) {
+    assembler_->prepareGuide(scan_->ranges.data(), gx, gy, p.position.x, p.position.y,
+                             tf2::getYaw(p.orientation));
+  }
+  if (info().uses_lidar) {
+    try {
+      decider_->prepareLidar(assembler_->previewLidar(scan_->ranges.data()));
+    } catch (const std::exception& e) {  // the decision will run the branch again, and say why
+      NODELET_ERROR_THROTTLE(2.0, "%s: the LiDAR branch ahead of the depth features: %s",
+                             getName().c_str(), e.what());
+    }
+  }
   prepared_scan_ = scan_;
   prepared_odom_ = odom_;
 }
@@ -321,6 +336,7 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
     guide_straight_ += !assembler_->guide().guided();
     guide_ahead_ += assembler_->usedPreparedGuide();
   }
+  decisions_on_features_ += info().uses_depth;
   const auto t1 = Clock::now();
   VelocityCommand c;
   try {
@@ -335,6 +351,7 @@ void DecisionNodelet::decide(const ros::Time& newest, const ros::Time& oldest) {
     monitor_.recordFailure();
   }
   const auto t2 = Clock::now();
+  lidar_ahead_ += decider_->usedPreparedLidar();
   last_decision_stamp_ = newest;
   decided_feat_ = feat_;
   decided_scan_ = scan_;

@@ -94,6 +94,63 @@ TEST(Decider, PolicyDecidesAsThePolicyOnTheStackOrOnItsFeatures) {
   }
 }
 
+/// A fusion model's LiDAR branch ahead of the depth features (prepareLidar, as the decision
+/// nodelet runs it when the scan comes): the same command bit for bit, reused only for the input
+/// it was run on; a model saved without the split (exports from before it) and a LiDAR-only one
+/// decide on act() alone.
+TEST(Decider, PolicyRunsTheLidarBranchAheadWithTheSameCommand) {
+  for (const auto& [name, splits] :
+       {std::pair{"fusion", true}, std::pair{"lidar_history", true},
+        std::pair{"fusion_unsplit", false}, std::pair{"lidar", false}}) {
+    SCOPED_TRACE(name);
+    DeciderSpec spec;
+    spec.kind = "policy";
+    spec.model_dir = modelDir(name);
+    const ModelManifest m = ModelManifest::load(spec.model_dir + "/manifest.json");
+    spec.policy = std::make_shared<const Policy>(m, TorchModelConfig{});
+    const std::unique_ptr<Decider> decider = makeDecider(spec);
+    ASSERT_EQ(spec.policy->splitsLidar(), splits);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    std::normal_distribution<float> n(0.f, 1.f);
+    std::vector<float> lidar(m.lidarSize()), other(m.lidarSize()), feats(m.feature_dim),
+        state(m.state.size()), lidar_feats(m.feature_dim);
+    for (int trial = 0; trial < 20; ++trial) {
+      for (auto& x : lidar) x = u(rng);
+      other = lidar;
+      other[trial % other.size()] *= 0.5f;  // one bin apart
+      for (auto& x : feats) x = n(rng);
+      for (auto& x : state) x = u(rng);
+      const VelocityCommand want = spec.policy->act(lidar.data(), feats.data(), state.data());
+      if (splits) {  // the two halves are act()
+        spec.policy->encodeLidar(lidar.data(), lidar_feats.data());
+        const VelocityCommand c =
+            spec.policy->actOnLidarFeatures(lidar_feats.data(), feats.data(), state.data());
+        ASSERT_EQ(c.v_mps, want.v_mps);
+        ASSERT_EQ(c.w_radps, want.w_radps);
+      } else {
+        EXPECT_THROW(spec.policy->encodeLidar(lidar.data(), lidar_feats.data()), std::logic_error);
+      }
+      Observation obs;
+      obs.lidar = lidar.data();
+      obs.depth_features = feats.data();
+      obs.state = state.data();
+      // prepared on this input: reused; on another: thrown away; none: act()
+      for (const float* prepared : {lidar.data(), other.data(), static_cast<float*>(nullptr)}) {
+        if (prepared) {
+          EXPECT_EQ(decider->prepareLidar(prepared), splits);
+        }
+        const VelocityCommand c = decider->decide(obs);
+        EXPECT_EQ(decider->usedPreparedLidar(), splits && prepared == lidar.data());
+        ASSERT_EQ(c.v_mps, want.v_mps);
+        ASSERT_EQ(c.w_radps, want.w_radps);
+      }
+      decider->decide(obs);  // a preparation serves one decision only
+      EXPECT_FALSE(decider->usedPreparedLidar());
+    }
+  }
+}
+
 TEST(Decider, PlannersDecideAsThePlannerOnTheNewestScan) {
   SimConfig sim = noiselessConfig();
   sim.lidar_frames = 3;
@@ -208,6 +265,31 @@ TEST(ObservationAssembler, RebuildsTheSimulatorsObservationFromDecodedInputs) {
       EXPECT_GE(bent, checked / 2) << "the goal guide did not bend the bearing";
     } else {
       EXPECT_EQ(bent, 0);
+    }
+  }
+}
+
+/// previewLidar() is the LiDAR input of the next assemble() of the same scan, and leaves the
+/// history as it was (three frames: the preview's scan is the newest of the next input).
+TEST(ObservationAssembler, PreviewsTheNextLidarInputWithoutChangingTheHistory) {
+  SimConfig c = noiselessConfig();
+  c.lidar_frames = 3;
+  const DeciderInfo info = makeDecider(plannerSpec("apf", c))->info();
+  ObservationAssembler previewed(info), plain(info);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(0.2f, 12.f);
+  std::vector<float> bins(c.lidar_bins.num_bins), decoy(bins.size());
+  for (int step = 0; step < 6; ++step) {
+    for (auto& x : bins) x = u(rng);
+    for (auto& x : decoy) x = u(rng);
+    previewed.previewLidar(decoy.data());  // a scan that never reaches assemble()
+    const float* preview = previewed.previewLidar(bins.data());
+    const std::vector<float> seen(preview, preview + info.lidarSize());
+    const Observation a = previewed.assemble(bins.data(), nullptr, 5, 0, 0.5, 0, 0, 0, 0);
+    const Observation b = plain.assemble(bins.data(), nullptr, 5, 0, 0.5, 0, 0, 0, 0);
+    for (int i = 0; i < info.lidarSize(); ++i) {
+      ASSERT_EQ(seen[i], a.lidar[i]) << step << " " << i;
+      ASSERT_EQ(a.lidar[i], b.lidar[i]) << step << " " << i;
     }
   }
 }

@@ -8,10 +8,13 @@ DepthEncoder, saved like a uav-fusion-train run and exported with uav-fusion-exp
 export_models. Also writes reference.json: random inputs and the Python actor's deterministic
 action for them, so the C++ side can check that LibTorch reproduces Python. lidar_history is a
 fusion model on three LiDAR frames (the run's sim.yaml: config/sim.yaml with
-observation.lidar_frames 3), LiDAR input [1, 384].
+observation.lidar_frames 3), LiDAR input [1, 384]. fusion_unsplit is the fusion model with its
+actor saved as exports were before the actor's LiDAR branch became a method of its own (forward
+alone): the C++ policy's fallback, and the input of `uav-fusion-export --upgrade`.
 """
 
 import json
+import shutil
 import sys
 from pathlib import Path
 
@@ -19,12 +22,12 @@ import torch
 import yaml
 
 from uav_fusion_nav_trainer.export import export_models
-from uav_fusion_nav_trainer.networks import Actor, DepthEncoder
+from uav_fusion_nav_trainer.networks import Actor, DepthEncoder, ExportableActor
 
 
 def make(
     out: Path, sensors: str, seed: int, name: str | None = None, lidar_frames: int = 1
-) -> None:
+) -> Actor:
     name = name or sensors
     torch.manual_seed(seed)
     run = out / f"run_{name}"
@@ -58,11 +61,19 @@ def make(
         "action": action.flatten().tolist(),
     }
     (out / name / "reference.json").write_text(json.dumps(ref))
+    return actor
+
+
+def make_unsplit(out: Path, actor: Actor) -> None:
+    """out/fusion_unsplit: out/fusion with the actor frozen as forward alone."""
+    shutil.copytree(out / "fusion", out / "fusion_unsplit", dirs_exist_ok=True)
+    scripted = torch.jit.script(ExportableActor(actor, "depth_features").eval())
+    torch.jit.freeze(scripted).save(str(out / "fusion_unsplit" / "actor.pt"))
 
 
 def main() -> int:
     out = Path(sys.argv[1])
-    make(out, "fusion", 11)
+    make_unsplit(out, make(out, "fusion", 11))
     make(out, "lidar", 12)
     make(out, "fusion", 13, name="lidar_history", lidar_frames=3)
     (out / "stamp").write_text("ok\n")

@@ -666,3 +666,126 @@ def test_lidar_history_is_refused_for_algorithms_without_it(tmp_path):
     (run / "sim.yaml").write_text("observation: {track_lags: [2]}\n")
     with pytest.raises(ValueError, match="lidar_frames 1, state of 7 floats: .* not td3"):
         export_models(run, tmp_path / "model")
+
+
+def test_free_travel_is_the_direct_form_bit_for_bit():
+    """free_travel's in-place, [ray, return] form gives the direct form's numbers exactly (the
+    graph every exported actor runs; the direct form is the one its docstring defines)."""
+    from uav_fusion_nav_trainer.networks import bin_offsets, free_travel
+
+    def direct(lidar, c):
+        i = torch.arange(128, dtype=torch.float32)
+        delta = (2.0 * math.pi / 128) * (i[None, :] - i[:, None])  # [return, ray]
+        r = lidar[:, :, None]
+        along, across2 = r * torch.cos(delta), (r * torch.sin(delta)) ** 2
+        half = torch.sqrt(torch.clamp(c * c - across2, min=0.0))
+        hit = (across2 < c * c) & (along + half > 0.0) & (r < 0.999)
+        travel = torch.where(hit, torch.clamp(along - half, min=0.0), torch.ones_like(along))
+        return torch.clamp(travel.min(dim=1).values, max=1.0)
+
+    g = torch.Generator().manual_seed(3)
+    x = torch.cat(
+        [
+            torch.rand(300, 128, generator=g),
+            0.15 * torch.rand(300, 128, generator=g),  # returns within the disc's reach
+            (torch.rand(100, 128, generator=g) < 0.5).float(),  # at 0 or no return
+            torch.full((2, 128), 0.999),
+            torch.full((2, 128), 0.1),
+        ]
+    )
+    for c in (0.1, 0.05):
+        got, want = free_travel(x, c, *bin_offsets(128)), direct(x, c)
+        assert torch.equal(got, want), (got - want).abs().max()
+        assert bool((got < 1.0).any()) and bool((got == 1.0).any())
+
+
+@pytest.mark.parametrize("sensors", ["fusion", "lidar", "depth"])
+def test_exported_actor_splits_its_lidar_branch_bit_for_bit(tmp_path, sensors):
+    """lidar_features + act_on_lidar_features (what the C++ decision runs as the scan and then
+    the depth features come) are forward exactly: as saved, and as LibTorch optimises it."""
+    from uav_fusion_nav_trainer.networks import EXPORTED_METHODS, ExportableActor, to_torchscript
+
+    torch.manual_seed(4)
+    actor = Actor(sensors, True, action_gain=1.2, lidar_proximity=0.1, lidar_clearance=0.1)
+    path = tmp_path / "actor.pt"
+    to_torchscript(ExportableActor(actor, "depth_features")).save(str(path))
+    saved = torch.jit.load(str(path))
+    assert all(hasattr(saved, m) for m in EXPORTED_METHODS)
+    optimised = torch.jit.optimize_for_inference(
+        torch.jit.load(str(path)), other_methods=list(EXPORTED_METHODS)
+    )
+    lidar, feats, state = torch.rand(6, 128), torch.randn(6, 128), torch.rand(6, 5)
+    with torch.no_grad():
+        want = actor.deterministic({"lidar": lidar, "depth_features": feats, "state": state})
+        for m in (saved, optimised):
+            for rows in (slice(None), slice(2, 3)):
+                x = (lidar[rows], feats[rows], state[rows])
+                lf = m.lidar_features(x[0])
+                assert lf.shape == (x[0].shape[0], 0 if sensors == "depth" else 128)
+                assert torch.equal(m.act_on_lidar_features(lf, x[1], x[2]), m(*x))
+        torch.testing.assert_close(saved(lidar, feats, state), want, atol=1e-6, rtol=0)
+
+
+def test_upgrade_resaves_an_old_export_with_the_split_and_the_same_actions(tmp_path):
+    """uav-fusion-export --upgrade: an actor.pt saved as forward alone (exports from before the
+    split) gets the split, with the weights of the file and actions equal bit for bit; a run
+    config that is not the model's (another action gain) is refused and nothing is written."""
+    from uav_fusion_nav_trainer.export import main, upgrade_actor
+    from uav_fusion_nav_trainer.networks import ExportableActor
+
+    torch.manual_seed(8)
+    cfg = SACPConfig(hidden=(32, 32), action_gain=1.2, lidar_proximity=0.1, lidar_clearance=0.1)
+    actor = Actor(
+        "fusion", True, hidden=(32, 32), action_gain=1.2, lidar_proximity=0.1, lidar_clearance=0.1
+    )
+    run, model = tmp_path / "run", tmp_path / "model"
+    run.mkdir()
+    model.mkdir()
+    config = {"algo": "sacp", "sensors": "fusion", "seed": 0, "agent": cfg.to_dict()}
+    (run / "config.json").write_text(json.dumps(config))
+    old = torch.jit.freeze(torch.jit.script(ExportableActor(actor, "depth_features").eval()))
+    old.save(str(model / "actor.pt"))  # forward alone: the methods are not preserved
+    assert not hasattr(torch.jit.load(str(model / "actor.pt")), "lidar_features")
+    manifest = {
+        "model_id": "m",
+        "files": {"actor": "actor.pt"},
+        "observation": {"lidar_frames": 1, "lidar": {"shape": [128]}, "state": {"shape": [5]}},
+    }
+    (model / "manifest.json").write_text(json.dumps(manifest))
+    before = (model / "actor.pt").read_bytes()
+
+    wrong = tmp_path / "wrong"
+    wrong.mkdir()
+    config["agent"]["action_gain"] = 1.0
+    (wrong / "config.json").write_text(json.dumps(config))
+    with pytest.raises(RuntimeError, match="differ"):
+        upgrade_actor(model, wrong, checks=64)
+    assert (model / "actor.pt").read_bytes() == before
+    assert sorted(p.name for p in model.iterdir()) == ["actor.pt", "manifest.json"]
+
+    assert main(["--run", str(run), "--out", str(model), "--upgrade"]) == 0
+    new = torch.jit.load(str(model / "actor.pt"))
+    lidar, feats, state = torch.rand(9, 128), torch.randn(9, 128), torch.rand(9, 5)
+    with torch.no_grad():
+        assert torch.equal(new(lidar, feats, state), old(lidar, feats, state))
+        split = new.act_on_lidar_features(new.lidar_features(lidar), feats, state)
+        assert torch.equal(split, old(lidar, feats, state))
+    record = json.loads((model / "manifest.json").read_text())["actor_upgrade"]
+    assert record["methods"] == ["lidar_features", "act_on_lidar_features"]
+    assert record["from_sha256"] == __import__("hashlib").sha256(before).hexdigest()
+    upgraded = (model / "actor.pt").read_bytes()
+    upgrade_actor(model, run)  # already split: left as it is
+    assert (model / "actor.pt").read_bytes() == upgraded
+
+
+def test_shipped_models_split_their_lidar_branch():
+    """The shipped fusion models have the split, so the decision nodelet runs their LiDAR branch
+    ahead of the depth features (models/*/manifest.json's actor_upgrade says from which file)."""
+    from uav_fusion_nav_trainer.networks import EXPORTED_METHODS
+    from uav_fusion_nav_trainer.paths import repo_root
+
+    dirs = sorted((repo_root() / "models").glob("*/manifest.json"))
+    assert len(dirs) >= 2
+    for manifest in dirs:
+        actor = torch.jit.load(str(manifest.parent / "actor.pt"))
+        assert all(hasattr(actor, m) for m in EXPORTED_METHODS), manifest.parent

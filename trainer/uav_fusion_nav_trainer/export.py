@@ -28,6 +28,7 @@ from typing import Any
 import torch
 
 from .networks import (
+    EXPORTED_METHODS,
     FEATURE_DIM,
     Actor,
     DepthEncoder,
@@ -42,7 +43,7 @@ from .paths import default_sim_config
 from .records import strict_json
 from .runlog import validation_success
 
-__all__ = ["MANIFEST_VERSION", "export_models", "main"]
+__all__ = ["MANIFEST_VERSION", "export_models", "main", "upgrade_actor"]
 
 MANIFEST_VERSION = 1
 
@@ -55,7 +56,13 @@ def _check_roundtrip(
     scripted.save(str(path))
     loaded = torch.jit.load(str(path))
     with torch.no_grad():
-        diff = (loaded(*inputs) - module.eval()(*inputs)).abs().max().item()
+        out = loaded(*inputs)
+        diff = (out - module.eval()(*inputs)).abs().max().item()
+        if hasattr(loaded, "act_on_lidar_features"):  # an actor's split of forward: the same
+            lidar, *rest = inputs
+            split = loaded.act_on_lidar_features(loaded.lidar_features(lidar), *rest)
+            if not torch.equal(split, out):
+                raise RuntimeError(f"{path}: lidar_features + act_on_lidar_features != forward")
     if not diff <= 1e-5:
         raise RuntimeError(f"{path}: TorchScript output differs from eager by {diff}")
     return float(diff)
@@ -90,6 +97,33 @@ def _actor_state(run: Path, from_checkpoint: bool, best: bool = False) -> dict[s
     return torch.load(run / "actor.pt")
 
 
+def _build_actor(cfg: dict[str, Any], lidar_frames: int, state_dim: int) -> torch.nn.Module:
+    """The run's actor network (untrained) from its config.json: TD3 and DDPG have a
+    deterministic actor; SAC-P, SAC and PPO the squashed Gaussian (with SAC-P's action gain;
+    runs from before it, and PPO, have none: gain 1, plain tanh)."""
+    sensors = cfg["sensors"]
+    agent_cfg = cfg.get("agent", cfg.get("sac"))
+    hidden = tuple(agent_cfg["hidden"])
+    lidar = {
+        "lidar_proximity": float(agent_cfg.get("lidar_proximity", 0.0)),
+        "lidar_clearance": float(agent_cfg.get("lidar_clearance", 0.0)),
+    }
+    if cfg["algo"] in ("td3", "ddpg"):
+        return DeterministicActor(sensors, depth_features=True, hidden=hidden, **lidar)
+    if cfg["algo"] == "ppo":  # its log-std is one vector (no head); the same tanh(mean) export
+        return PPOActor(sensors, True, hidden=hidden, state_dim=state_dim, **lidar)
+    return Actor(
+        sensors,
+        depth_features=True,
+        hidden=hidden,
+        action_gain=float(agent_cfg.get("action_gain", 1.0)),
+        **lidar,
+        forward_only=bool(agent_cfg.get("forward_only", False)),
+        lidar_frames=lidar_frames,
+        state_dim=state_dim,
+    )
+
+
 def export_models(
     run: Path,
     out: Path,
@@ -103,8 +137,6 @@ def export_models(
     cfg_text = (run / "config.json").read_text()
     cfg = json.loads(cfg_text)
     sensors = cfg["sensors"]
-    agent_cfg = cfg.get("agent", cfg.get("sac"))
-    hidden = tuple(agent_cfg["hidden"])
     # The run's own simulator config (overrides applied) unless one is given: its observation is
     # the one the model was trained on (the LiDAR history's frames included).
     if sim_config is None:
@@ -113,27 +145,7 @@ def export_models(
     lidar_frames = int(sections["observation"]["lidar_frames"])
     state_dim = int(sections["observation"]["state"]["shape"][0])  # 5 + 2 per track lag
     require_memory_support(cfg["algo"], lidar_frames, state_dim, f"{run}: ")
-    # TD3 and DDPG have a deterministic actor; SAC-P, SAC and PPO the squashed Gaussian (with
-    # SAC-P's action gain; runs from before it, and PPO, have none: gain 1, plain tanh).
-    lidar = {
-        "lidar_proximity": float(agent_cfg.get("lidar_proximity", 0.0)),
-        "lidar_clearance": float(agent_cfg.get("lidar_clearance", 0.0)),
-    }
-    if cfg["algo"] in ("td3", "ddpg"):
-        actor = DeterministicActor(sensors, depth_features=True, hidden=hidden, **lidar)
-    elif cfg["algo"] == "ppo":  # its log-std is one vector (no head); the same tanh(mean) export
-        actor = PPOActor(sensors, True, hidden=hidden, state_dim=state_dim, **lidar)
-    else:
-        actor = Actor(
-            sensors,
-            depth_features=True,
-            hidden=hidden,
-            action_gain=float(agent_cfg.get("action_gain", 1.0)),
-            **lidar,
-            forward_only=bool(agent_cfg.get("forward_only", False)),
-            lidar_frames=lidar_frames,
-            state_dim=state_dim,
-        )
+    actor = _build_actor(cfg, lidar_frames, state_dim)
     actor.load_state_dict(_actor_state(run, from_checkpoint, best))
     out.mkdir(parents=True, exist_ok=True)
     bins = sections["observation"]["lidar"]["shape"][0]  # lidar_frames x bins of a scan
@@ -204,6 +216,96 @@ def export_models(
     return manifest
 
 
+def upgrade_actor(model_dir: Path, run: Path, checks: int = 4096, seed: int = 0) -> dict[str, Any]:
+    """Re-saves an exported model's ``actor.pt`` in the current export graph (forward and its
+    split, ``lidar_features`` + ``act_on_lidar_features``, which the C++ decision runs as the
+    inputs come), the weights read from the file itself and the architecture (LiDAR channels,
+    action gain) from ``run``'s config.json. Writes nothing unless the new file's actions equal
+    the old file's bit for bit on ``checks`` random inputs, as saved and as LibTorch runs it
+    (``optimize_for_inference``, batch 1 and batched): the proof that the config was the
+    model's. The manifest keeps its ``model_id`` (the same policy) and records the upgrade under
+    ``actor_upgrade``. Returns the manifest; an actor that already has the split is left as it
+    is."""
+    model_dir, run = Path(model_dir), Path(run)
+    manifest = json.loads((model_dir / "manifest.json").read_text())
+    path = model_dir / manifest["files"]["actor"]
+    old = torch.jit.load(str(path))
+    if hasattr(old, "act_on_lidar_features"):
+        return manifest
+    cfg_text = (run / "config.json").read_text()
+    obs = manifest["observation"]
+    state_dim = int(obs["state"]["shape"][0])
+    module = ExportableActor(
+        _build_actor(json.loads(cfg_text), int(obs["lidar_frames"]), state_dim), "depth_features"
+    )
+    # the frozen graph's linear layers, in forward's order: the LiDAR branch, state, head
+    saved = [
+        (n.inputsAt(1).node().t("value"), n.inputsAt(2).node().t("value"))
+        for n in old.graph.nodes()
+        if n.kind() == "aten::linear"
+    ]
+    layers = [
+        m
+        for part in (module.lidar, module.state, module.head)
+        if part is not None
+        for m in part.modules()
+        if isinstance(m, torch.nn.Linear)
+    ]
+    shapes = [tuple(w.shape) for w, _ in saved]
+    if shapes != [tuple(m.weight.shape) for m in layers]:
+        raise ValueError(
+            f"{path}: its linear layers {shapes} are not those of {run}'s actor "
+            f"{[tuple(m.weight.shape) for m in layers]}"
+        )
+    with torch.no_grad():
+        for m, (w, b) in zip(layers, saved, strict=True):
+            m.weight.copy_(w)
+            m.bias.copy_(b)
+    g = torch.Generator().manual_seed(seed)
+    lidar = torch.rand(checks, int(obs["lidar"]["shape"][0]), generator=g)
+    lidar[torch.rand(lidar.shape, generator=g) < 0.2] = 1.0  # no return
+    inputs = (
+        lidar,
+        torch.randn(checks, FEATURE_DIM, generator=g),
+        torch.rand(checks, state_dim, generator=g) * 2.0 - 1.0,
+    )
+    tmp = path.with_suffix(".pt.new")
+    try:
+        _check_roundtrip(module, tmp, inputs)
+        new = torch.jit.load(str(tmp))
+        methods = [m for m in EXPORTED_METHODS if hasattr(new, m)]
+        runs = {
+            "as saved": (old, new),
+            "optimised": (
+                torch.jit.optimize_for_inference(torch.jit.load(str(path))),
+                torch.jit.optimize_for_inference(torch.jit.load(str(tmp)), other_methods=methods),
+            ),
+        }
+        with torch.no_grad():
+            for how, (a, b) in runs.items():
+                for rows in (slice(None), *(slice(i, i + 1) for i in range(min(checks, 256)))):
+                    x = tuple(t[rows] for t in inputs)
+                    if not torch.equal(a(*x), b(*x)):
+                        raise RuntimeError(
+                            f"{path}: the upgraded actor's actions differ from the saved one's "
+                            f"({how}, rows {rows}); nothing written"
+                        )
+        old_sha = hashlib.sha256(path.read_bytes()).hexdigest()
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    manifest["actor_upgrade"] = {
+        "methods": methods,
+        "from_sha256": old_sha,
+        "checked_inputs": checks,
+        "max_abs_diff": 0.0,
+        "torch_version": torch.__version__,
+        "upgraded_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    }
+    (model_dir / "manifest.json").write_text(strict_json(manifest, indent=2) + "\n")
+    return manifest
+
+
 def _legacy_score(e: dict) -> float:
     return validation_success(e["train"], e["validation"])
 
@@ -230,7 +332,20 @@ def main(argv: list[str] | None = None) -> int:
         help="export actor_best.pt (model selection on train.validation: the latest evaluation "
         "within one standard error of the best) instead of actor.pt",
     )
+    p.add_argument(
+        "--upgrade",
+        action="store_true",
+        help="--out is an exported model: re-save its actor.pt in this version's graph (with the "
+        "LiDAR branch as a method of its own, which the C++ decision runs ahead of the depth "
+        "features), weights from the file, architecture from --run's config.json; written only "
+        "if its actions are bit for bit the old file's",
+    )
     args = p.parse_args(argv)
+    if args.upgrade:
+        m = upgrade_actor(args.out, args.run)
+        how = "upgraded" if "actor_upgrade" in m else "already has its LiDAR branch as a method"
+        print(f"[export] {m['model_id']}: {args.out / m['files']['actor']} {how}")
+        return 0
     m = export_models(args.run, args.out, args.sim_config, args.from_checkpoint, args.best)
     print(
         f"[export] {m['model_id']} -> {args.out} ({', '.join(m['files'].values())}, manifest.json)"

@@ -35,6 +35,7 @@ from torch import nn
 __all__ = [
     "ACTION_DIM",
     "DEPTH_SHAPE",
+    "EXPORTED_METHODS",
     "FEATURE_DIM",
     "LIDAR_DIM",
     "LOG_STD_MAX",
@@ -243,10 +244,11 @@ class DepthEncoder(nn.Module):
 
 @functools.lru_cache(maxsize=4)
 def bin_offsets(n: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """``(cos, sin)`` of the angle from bin ``i`` to bin ``j`` of ``n`` uniform bins, ``[n, n]``:
-    the fixed table :func:`free_travel` reads (computed once per ``n``; shared, never modified)."""
+    """``(cos, sin)`` of the angle from bin ``i`` to bin ``j`` of ``n`` uniform bins, ``[n, n]``
+    indexed ``[j, i]`` (ray ``j``, return ``i``): the fixed table :func:`free_travel` reads
+    (computed once per ``n``; shared, never modified)."""
     idx = torch.arange(n, dtype=torch.float32)
-    delta = (2.0 * math.pi / n) * (idx[None, :] - idx[:, None])  # [i, j]: ray j from return i
+    delta = (2.0 * math.pi / n) * (idx[:, None] - idx[None, :])  # [j, i]: ray j from return i
     return torch.cos(delta), torch.sin(delta)
 
 
@@ -256,15 +258,24 @@ def free_travel(
     """``[B, N]`` normalised ranges (bins uniform over 360 deg) -> ``[B, N]``: how far a disc of
     radius ``clearance`` flies along each bin's centre ray before it touches a return, each bin's
     return placed at its centre angle; capped at 1 (the maximum range, also "no return").
-    ``cos_delta``, ``sin_delta``: :func:`bin_offsets` of N."""
-    r = lidar[:, :, None]
+    ``cos_delta``, ``sin_delta``: :func:`bin_offsets` of N.
+
+    Written for the deployed batch of one (a decision's LiDAR branch, the graph the C++ actor
+    runs): the ``[B, ray, return]`` layout makes the minimum over the returns a contiguous
+    reduction, and the misses are one mask filled in place. The values are exactly those of the
+    direct form (``hit = across2 < c2 & along + half > 0 & r < 0.999``, ``travel = where(hit,
+    max(along - half, 0), 1)``): the same products, square root and minimum (order-free).
+    """
+    r = lidar[:, None, :]  # [B, 1, return]
     along = r * cos_delta  # return i's distance along ray j
-    across2 = (r * sin_delta) ** 2  # its squared distance from ray j
-    half = torch.sqrt(torch.clamp(clearance * clearance - across2, min=0.0))
-    # touched: within the disc's reach of the ray, not behind it, and a real return (< max range)
-    hit = (across2 < clearance * clearance) & (along + half > 0.0) & (r < 0.999)
-    travel = torch.where(hit, torch.clamp(along - half, min=0.0), torch.ones_like(along))
-    return torch.clamp(travel.min(dim=1).values, max=1.0)
+    s = r * sin_delta
+    across2 = s * s  # its squared distance from ray j
+    c2 = clearance * clearance
+    half = torch.sqrt(torch.clamp_min(c2 - across2, 0.0))
+    # missed: beyond the disc's reach of the ray, behind it, or no return (the maximum range)
+    miss = (across2 >= c2) | (along + half <= 0.0) | (r >= 0.999)
+    travel = torch.clamp_min(along - half, 0.0).masked_fill_(miss, 1.0)
+    return torch.clamp_max(travel.amin(dim=2), 1.0)
 
 
 def lidar_free_travel(
@@ -763,6 +774,10 @@ class ExportableActor(nn.Module):
     features come from the actor's own CNN. A branch the actor's ``sensors`` lacks ignores its
     argument (the signature stays the same for every model). The module holds deep copies, so
     further training does not change an export.
+
+    ``forward`` is :meth:`lidar_features` then :meth:`act_on_lidar_features`, both exported
+    (:data:`EXPORTED_METHODS`): the C++ decision runs the LiDAR branch when the scan comes, while
+    the depth CNN is still at work, and the rest when the features come.
     """
 
     def __init__(self, actor: nn.Module, depth_input: str = "depth") -> None:
@@ -788,9 +803,26 @@ class ExportableActor(nn.Module):
         self, lidar: torch.Tensor, depth: torch.Tensor, state: torch.Tensor
     ) -> torch.Tensor:
         """Deterministic action ``[B, 2]`` in [-1, 1]."""
+        return self.act_on_lidar_features(self.lidar_features(lidar), depth, state)
+
+    @torch.jit.export
+    def lidar_features(self, lidar: torch.Tensor) -> torch.Tensor:
+        """The LiDAR branch alone: ``[B, K * 128]`` -> ``[B, 128]`` (``[B, 0]`` for an actor
+        without one). The C++ decision runs it when the scan comes, ahead of the depth features
+        (``act_on_lidar_features`` then finishes the decision): the split of ``forward``, with
+        the same operations, so the same numbers."""
+        if self.lidar is None:
+            return torch.zeros(lidar.shape[0], 0)
+        return self.lidar(lidar)
+
+    @torch.jit.export
+    def act_on_lidar_features(
+        self, lidar_features: torch.Tensor, depth: torch.Tensor, state: torch.Tensor
+    ) -> torch.Tensor:
+        """``forward`` with its LiDAR branch's output given (:meth:`lidar_features`)."""
         feats: list[torch.Tensor] = []
         if self.lidar is not None:
-            feats.append(self.lidar(lidar))
+            feats.append(lidar_features)
         if self.depth is not None:
             feats.append(self.depth(depth))
         feats.append(self.state(state))
@@ -897,6 +929,11 @@ class ExportableDepthEncoder(nn.Module):
         return self.encoder(depth)
 
 
+#: Methods of an exported module besides ``forward`` that freezing keeps and the C++ core may
+#: call (core::Policy): :class:`ExportableActor`'s split of its forward pass.
+EXPORTED_METHODS = ("lidar_features", "act_on_lidar_features")
+
+
 def to_torchscript(
     module: nn.Module, freeze: bool = True, optimize: bool = False
 ) -> torch.jit.ScriptModule:
@@ -910,8 +947,11 @@ def to_torchscript(
     """
     m = copy.deepcopy(module).eval()
     scripted = torch.jit.script(m)
+    # exported methods besides forward survive freezing (ExportableActor's split of forward)
+    methods = [n for n in EXPORTED_METHODS if hasattr(scripted, n)]
     if optimize:
-        return torch.jit.optimize_for_inference(torch.jit.freeze(scripted))
+        frozen = torch.jit.freeze(scripted, preserved_attrs=methods)
+        return torch.jit.optimize_for_inference(frozen, other_methods=methods)
     if freeze:
-        return torch.jit.freeze(scripted)
+        return torch.jit.freeze(scripted, preserved_attrs=methods)
     return scripted

@@ -59,6 +59,14 @@ class Decider {
   /// Throws std::invalid_argument for a missing input it needs and std::runtime_error if the
   /// decision failed (a non-finite model output).
   virtual VelocityCommand decide(const Observation& obs) = 0;
+  /// The LiDAR-only part of the next decide(), done ahead of it: `lidar` is the LiDAR input
+  /// (info().lidarSize() floats) that decide()'s observation will bring. The decision nodelet
+  /// calls it when the scan has come and the depth features are still on their way. decide()
+  /// then reuses the work if its observation's LiDAR input equals `lidar`, with the command it
+  /// would have made anyway. Returns whether there was such work (the default: none).
+  virtual bool prepareLidar(const float* /*lidar*/) { return false; }
+  /// Whether the last decide() reused the work of prepareLidar().
+  virtual bool usedPreparedLidar() const { return false; }
   const DeciderInfo& info() const { return info_; }
   /// A line for logs: what decides, on which inputs.
   virtual std::string describe() const = 0;
@@ -72,11 +80,17 @@ class PolicyDecider : public Decider {
  public:
   explicit PolicyDecider(std::shared_ptr<const Policy> policy);
   VelocityCommand decide(const Observation& obs) override;
+  /// The actor's LiDAR branch (Policy::encodeLidar) when the model splits it off.
+  bool prepareLidar(const float* lidar) override;
+  bool usedPreparedLidar() const override { return used_prepared_; }
   std::string describe() const override;
 
  private:
   std::shared_ptr<const Policy> policy_;
   std::vector<float> features_;  // the CNN's output when the observation brings the stack
+  // prepareLidar(): its input (copied) and the branch's output, until the next decide()
+  std::vector<float> prepared_lidar_, lidar_features_;
+  bool prepared_ = false, used_prepared_ = false;
 };
 
 /// A classical planner (core::Planner) on the observation undone to metres: the newest scan and
@@ -147,6 +161,11 @@ class ObservationAssembler {
   /// once more, at that pose.
   void prepareGuide(const float* bins_m, double goal_x_m, double goal_y_m, double x_m, double y_m,
                     double yaw_rad);
+  /// The LiDAR input that the next assemble() makes of the scan `bins_m` (num_bins metres): the
+  /// LiDAR history with it as the newest scan, the history itself unchanged (Decider::prepareLidar
+  /// reads it). Points into this object, valid until the next call; null when the decider reads
+  /// no LiDAR.
+  const float* previewLidar(const float* bins_m);
   /// `bins_m`: the scan (num_bins metres; may be null when the decider reads no LiDAR and has no
   /// goal guide); `features`: may be null when it reads no depth; the goal and the planar pose
   /// in the odometry frame. The result points into this object and `features`, valid until the
@@ -167,6 +186,8 @@ class ObservationAssembler {
   GoalGuide guide_;
   bool uses_lidar_;
   std::vector<float> scan_norm_, lidar_in_;  // the newest scan; the LiDAR input
+  LidarHistory preview_history_;             // previewLidar(): the history with its scan
+  std::vector<float> preview_in_;            // and the LiDAR input it makes
   // prepareGuide(): its inputs (the scan copied: a value, not a pointer that a later message may
   // reuse) and the guide's output, until the next assemble()
   bool guide_prepared_ = false, used_prepared_guide_ = false;

@@ -67,13 +67,23 @@ inline constexpr NumberField<TorchModelConfig, int> kTorchModelIntFields[] = {
     {"num_threads", &TorchModelConfig::num_threads, 1, 64, "1"},
 };
 
+/// A method of a TorchScript module besides forward: its name, input shapes (batch 1) and output.
+struct TorchMethod {
+  std::string name;
+  std::vector<std::vector<int64_t>> input_shapes;
+  std::vector<int64_t> output_shape;
+};
+
 /// One TorchScript module with fixed input shapes (batch 1) and one float32 output.
 class TorchModel {
  public:
   /// Loads `file` and runs zeros of `input_shapes` through it; throws std::runtime_error naming
   /// the file if loading fails, the forward fails, or the output is not `output_shape`.
+  /// `optional`: methods the module may have (a model exported before them has not): each one it
+  /// has is kept through optimize_for_inference and checked like forward (callable with call()).
   TorchModel(const std::string& file, const std::vector<std::vector<int64_t>>& input_shapes,
-             const std::vector<int64_t>& output_shape, const TorchModelConfig& config);
+             const std::vector<int64_t>& output_shape, const TorchModelConfig& config,
+             const std::vector<TorchMethod>& optional = {});
   ~TorchModel();
   TorchModel(const TorchModel&) = delete;
   TorchModel& operator=(const TorchModel&) = delete;
@@ -84,14 +94,17 @@ class TorchModel {
 
   /// inputs[i] points at a contiguous float array of input_shapes[i]; writes the output.
   void forward(const std::vector<const float*>& inputs, float* output) const;
-  size_t outputSize() const { return output_size_; }
+  /// Whether the module has optional method `i` (the constructor's `optional[i]`).
+  bool has(size_t i) const;
+  /// forward() for optional method `i`, which the module has (std::logic_error otherwise).
+  void call(size_t i, const std::vector<const float*>& inputs, float* output) const;
+  size_t outputSize() const;
   const std::string& file() const { return file_; }
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::string file_;
-  size_t output_size_ = 0;
 };
 
 /// The deployed SAC-P policy: depth CNN (optional) + actor, as the manifest describes them.
@@ -107,11 +120,25 @@ class Policy {
   /// a non-finite action.
   VelocityCommand act(const float* lidar, const float* depth_features, const float* state) const;
 
+  /// Whether act() can be run in two parts, encodeLidar() when the scan comes and
+  /// actOnLidarFeatures() when the depth features do: a fusion model whose actor has its LiDAR
+  /// branch as methods of its own (the trainer's ExportableActor since they were added, or
+  /// `uav-fusion-export --upgrade`). The two give act()'s command bit for bit (the same graph,
+  /// cut where the branch joins the others).
+  bool splitsLidar() const { return splits_lidar_; }
+  /// act()'s LiDAR branch: its input (as act()'s) -> feature_dim floats. Requires splitsLidar().
+  void encodeLidar(const float* lidar, float* lidar_features) const;
+  /// act() with its LiDAR branch's output given (encodeLidar()). Requires splitsLidar().
+  VelocityCommand actOnLidarFeatures(const float* lidar_features, const float* depth_features,
+                                     const float* state) const;
+
   const ModelManifest& manifest() const { return manifest_; }
 
  private:
+  VelocityCommand toCommand(const float a[2]) const;
   ModelManifest manifest_;
   std::unique_ptr<TorchModel> encoder_, actor_;
+  bool splits_lidar_ = false;
   std::vector<float> zeros_;  // stands in for an input the model does not use
 };
 

@@ -70,18 +70,19 @@ class DecisionNodelet : public nodelet::Nodelet {
   void resetInputs(double back_s);
   /// Sync mode: decides when the latest inputs form a new synchronized set; sends the last
   /// command again when they are the last decision's inputs once more (isRepeatOfLastDecision);
-  /// else tryPrepareGuide().
+  /// else tryPrepareAhead().
   void tryDecide();
   /// Sync mode: the inputs of the last decision's stamp came again as new messages (the depth
   /// features, or the scan for a model without depth): the lockstep sim republishes a state
   /// nobody answered, e.g. when a command was lost while a subscriber downstream was still
   /// connecting. The decision stands; only its command is sent again, so the loop goes on.
   bool isRepeatOfLastDecision(const ros::Time& newest, const ros::Time& oldest) const;
-  /// Sync mode, a model with depth features and the goal guide: once the scan, the odometry, the
-  /// goal and (episode_sync) the status of their stamp are in, the guide's update of the coming
-  /// decision (ObservationAssembler::prepareGuide) while the depth CNN still runs: the guide's
-  /// map and path leave the command's critical path. Once per scan and odometry.
-  void tryPrepareGuide();
+  /// Sync mode, a model with depth features: once the scan, the odometry, the goal and
+  /// (episode_sync) the status of their stamp are in, the coming decision's work on them while
+  /// the depth CNN still runs, so that it leaves the command's critical path: the goal guide's
+  /// update (ObservationAssembler::prepareGuide) and the actor's LiDAR branch
+  /// (Decider::prepareLidar, a fusion model that splits it off). Once per scan and odometry.
+  void tryPrepareAhead();
   /// Starts the observation over at start-up, after a time jump and at a new episode
   /// (episode_sync), and the goal guide's map alone when the goal leaves a box of our own.
   void startOverIfDue(double x_m, double y_m, double gx_m, double gy_m);
@@ -105,15 +106,15 @@ class DecisionNodelet : public nodelet::Nodelet {
   static constexpr double kGuideBoxMarginM = 20.0;
   Region geofence_, episode_arena_, guide_fence_;  // guide_fence_: the one in use
   bool have_geofence_ = false, have_episode_arena_ = false;
-  std::atomic<unsigned long> guide_decisions_{0}, guide_straight_{0},
-      guide_ahead_{0};         // for /diagnostics
-  DecisionNodeParams params_;  // stale_timeout_s, sync_tolerance_s
+  std::atomic<unsigned long> guide_decisions_{0}, guide_straight_{0}, guide_ahead_{0},
+      decisions_on_features_{0}, lidar_ahead_{0};  // for /diagnostics
+  DecisionNodeParams params_;                      // stale_timeout_s, sync_tolerance_s
   bool timer_mode_ = false, episode_sync_ = false;
   std::string odom_frame_ = "odom";
   sensor_msgs::LaserScanConstPtr scan_;
   DepthFeaturesConstPtr feat_;
   nav_msgs::OdometryConstPtr odom_;
-  sensor_msgs::LaserScanConstPtr prepared_scan_;  // tryPrepareGuide()'s inputs, once each
+  sensor_msgs::LaserScanConstPtr prepared_scan_;  // tryPrepareAhead()'s inputs, once each
   nav_msgs::OdometryConstPtr prepared_odom_;
   geometry_msgs::PoseStamped goal_;
   ros::Time last_decision_stamp_;
