@@ -63,6 +63,9 @@ class DiagnosticsListener:
                         f"  {nodelet:<17} {topic:<32} {n:>6} msgs  mean {value} ms  "
                         f"max {longest} ms"
                     )
+            for key in ("LiDAR branch ahead of the depth features", "goal guide"):
+                if key in v:  # how often the decision's work on the scan was done ahead
+                    lines.append(f"  {nodelet:<17} {key}: {v[key]}")
             for what in ("decision", "check"):
                 if f"{what} time mean (ms)" in v:
                     lines.append(

@@ -324,7 +324,10 @@ void TorchModel::setNumThreads(int n) {
 
 namespace {
 // Runs zeros of `m`'s input shapes through it: throws naming the file and the method unless it
-// takes them and returns `output_shape`; returns the bound method.
+// takes them and returns `output_shape`; returns the bound method. Then runs them again: LibTorch's
+// profiling executor profiles a graph's first call and compiles its optimised plan on the next,
+// which would otherwise be the first decisions' (a 5-10 ms stall each in the first episode).
+constexpr int kWarmupCalls = 3;
 BoundMethod checkMethod(torch::jit::script::Module& module, const std::string& file,
                         const TorchMethod& m) {
   std::vector<std::vector<float>> zeros;
@@ -351,7 +354,12 @@ BoundMethod checkMethod(torch::jit::script::Module& module, const std::string& f
                              shapeString(out.sizes().vec()) + ", the manifest says " +
                              shapeString(m.output_shape));
   }
-  return BoundMethod{m.name, m.input_shapes, static_cast<size_t>(out.numel())};
+  BoundMethod bound{m.name, m.input_shapes, static_cast<size_t>(out.numel())};
+  std::vector<float> sink(bound.output_size);
+  std::vector<const float*> ptrs;
+  for (const auto& z : zeros) ptrs.push_back(z.data());
+  for (int i = 1; i < kWarmupCalls; ++i) bound.run(module, ptrs, sink.data());
+  return bound;
 }
 }  // namespace
 
