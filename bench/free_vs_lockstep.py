@@ -8,7 +8,7 @@ default sensor rates (LiDAR 10, camera 30, odometry 50 Hz of sim time) unless gi
 
 Run (workspace sourced):
     bench/free_vs_lockstep.py --episodes 30 [--scenario mission_1] [--real-time-factor 4]
-        [--model models/sacp_fusion] [--launch-arg camera_rate_hz:=15 ...]
+        [--model models/sacp_fusion_compact] [--launch-arg camera_rate_hz:=15 ...]
 """
 
 import argparse
@@ -45,7 +45,7 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--real-time-factor", type=float, default=4.0, help="free mode")
     repo = Path(__file__).resolve().parents[1]
-    p.add_argument("--model", default=str(repo / "models/sacp_fusion"))
+    p.add_argument("--model", default=str(repo / "models/sacp_fusion_compact"))
     p.add_argument(
         "--launch-arg",
         action="append",

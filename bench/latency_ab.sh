@@ -7,7 +7,7 @@
 #
 # A_TREE / B_TREE: source trees (bench/pipeline_latency.py and models/ are taken from each);
 # A_WORKSPACE / B_WORKSPACE: their catkin workspaces (devel/setup.bash is sourced for each run);
-# PAIRS: default 5; ARGS go to pipeline_latency.py (default: --model models/sacp_fusion
+# PAIRS: default 5; ARGS go to pipeline_latency.py (default: --model models/sacp_fusion_compact
 # --episodes 20). PAUSE_TRAININGS=1 stops every running uav-fusion-train (SIGSTOP) for the
 # duration and resumes it after (SIGCONT), for idle figures beside a training. Example (main's
 # workspace against a branch built in a second worktree and workspace):
@@ -21,7 +21,7 @@ pairs=5
 if [[ $# -gt 0 && $1 != -- ]]; then pairs=$1; shift; fi
 [[ ${1:-} == -- ]] && shift
 args=("$@")
-[[ ${#args[@]} -gt 0 ]] || args=(--model models/sacp_fusion --episodes 20)
+[[ ${#args[@]} -gt 0 ]] || args=(--model models/sacp_fusion_compact --episodes 20)
 python="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/.venv/bin/python"  # not realpath: a venv
 for i in 0 1; do
   [[ -f ${spaces[$i]}/devel/setup.bash ]] || { echo "no ${spaces[$i]}/devel/setup.bash" >&2; exit 2; }

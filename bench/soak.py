@@ -11,9 +11,9 @@ growth in per cent) and soak.png (RSS against episodes). Growth is measured from
 each the median of the samples in a window of 3 % of the run's episodes around it.
 
 Run (workspace sourced; 10,000 episodes take a few hours on the idle 2-core machine):
-    .venv/bin/python bench/soak.py --episodes 10000 --out /tmp/soak [--model models/sacp_fusion]
-        [--scenario training_broad] [--seed 0] [--sample-s 5] [--no-safety] [--config YAML]
-        [--perfect-sensing]
+    .venv/bin/python bench/soak.py --episodes 10000 --out /tmp/soak
+        [--model models/sacp_fusion_compact] [--scenario training_broad] [--seed 0]
+        [--sample-s 5] [--no-safety] [--config YAML] [--perfect-sensing]
 """
 
 import argparse
@@ -101,7 +101,11 @@ def plot(rows: list[dict], warmup: int, out: Path) -> None:
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--episodes", type=int, default=10000)
-    p.add_argument("--model", default="models/sacp_fusion", help="exported model directory")
+    p.add_argument(
+        "--model",
+        default="models/sacp_fusion_compact",
+        help="exported model directory (default: the launch files' default)",
+    )
     p.add_argument("--scenario", default="training_broad", help="scenario name or YAML path")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--sample-s", type=float, default=5.0, help="s of wall time between samples")

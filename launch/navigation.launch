@@ -3,8 +3,8 @@
        (TorchScript CNN), policy (TorchScript SAC-P actor) and safety_filter (OctoMap).
        Topics relative to ns: policy -> cmd_vel_raw -> safety_filter -> cmd_topic. -->
   <arg name="ns" default="uav" doc="namespace of the UAV's topics"/>
-  <arg name="model_dir" default="$(find uav_fusion_nav)/models/sacp_fusion"
-       doc="exported model directory (manifest.json, actor.pt, depth_encoder.pt)"/>
+  <arg name="model_dir" default="$(find uav_fusion_nav)/models/sacp_fusion_compact"
+       doc="exported model directory (manifest.json, actor.pt, depth_encoder.pt); default: the shipped SAC-P actor with its distilled depth CNN (models/sacp_fusion has the paper's CNN)"/>
   <arg name="voxel_leaf_m" default="0.05" doc="PCL VoxelGrid leaf of lidar_downsample (0: off)"/>
   <arg name="num_threads" default="1" doc="LibTorch intra-op threads"/>
   <arg name="stale_timeout_s" default="1.0" doc="policy: zero velocity when inputs are older (s)"/>

@@ -11,7 +11,8 @@
   <arg name="lidar_rate_hz" default="10.0" doc="free mode: LiDAR rate (Hz, sim time)"/>
   <arg name="camera_rate_hz" default="30.0" doc="free mode: depth camera rate (Hz, sim time)"/>
   <arg name="odom_rate_hz" default="50.0" doc="free mode: odometry rate (Hz, sim time)"/>
-  <arg name="model_dir" default="$(find uav_fusion_nav)/models/sacp_fusion"/>
+  <arg name="model_dir" default="$(find uav_fusion_nav)/models/sacp_fusion_compact"
+       doc="exported model directory; default: the shipped SAC-P actor with its distilled depth CNN (models/sacp_fusion has the paper's CNN)"/>
   <arg name="log_dir" default="$(env HOME)/.ros/uav_fusion_nav" doc="episode log and bag directory"/>
   <arg name="record" default="false" doc="record a rosbag of the key topics"/>
   <arg name="ns" default="uav"/>

@@ -11,7 +11,7 @@ bash "$REPO/catkin_ws_setup.sh"
 # shellcheck disable=SC1091
 source "$WS/devel/setup.bash"
 
-model="$REPO/models/sacp_fusion"
+model="$REPO/models/sacp_fusion_compact"  # launch files' default: the actor of models/sacp_fusion, its CNN distilled
 if [ ! -f "$model/manifest.json" ]; then
   echo "!!! [run] no shipped policy at $model (train and export one: docs/training.md)" >&2
   exit 1

@@ -24,7 +24,7 @@ from uav_fusion_nav.msg import DecisionStats, EpisodeStatus
 from rostest_helpers import wait_connected, wait_until
 
 RATES_HZ = {"velodyne_points": 10.0, "camera/depth/image_rect_raw": 30.0, "odom": 50.0}
-DECISION_PERIOD_S = 0.4  # models/sacp_fusion/manifest.json
+DECISION_PERIOD_S = 0.4  # the launch default, models/sacp_fusion_compact/manifest.json
 WALL_S_PER_EPISODE = 25.0  # s of wall time: the bound on one episode (about 6 s at factor 4)
 
 
