@@ -38,8 +38,9 @@ declare -A METHOD=(
   [ppo]="ppo_guide ppo trainer/configs/baselines_guide.yaml fusion 300000"
   [ppo600]="ppo_guide600 ppo trainer/configs/baselines_guide.yaml fusion 600000"
   [td3pen]="td3pen td3 trainer/configs/baselines_guide_penalty.yaml fusion 300000"
+  [ddpgpen]="ddpgpen ddpg trainer/configs/baselines_guide_penalty.yaml fusion 300000"
 )
-ORDER=(sacp sac td3 ddpg ppo ppo600 sacp_depth sacp_lidar td3pen)
+ORDER=(sacp sac td3 ddpg ppo ppo600 sacp_depth sacp_lidar td3pen ddpgpen)
 
 log() { echo "[reproduce] $(date +%T) $*"; }
 

@@ -12,6 +12,7 @@ models:
   DDPG: [DDPG_S0, DDPG_S1, DDPG_S2]
   PPO: [PPO_S0, PPO_S1, PPO_S2]
   TD3 + pre-tanh penalty: [TD3PEN_S0, TD3PEN_S1, TD3PEN_S2]   # baselines_guide_penalty.yaml --algo td3 (opt-in variant, not SB3's)
+  DDPG + pre-tanh penalty: [DDPGPEN_S0, DDPGPEN_S1, DDPGPEN_S2]   # baselines_guide_penalty.yaml --algo ddpg
   PPO 600k: [PPO600_S0]    # 600,000 transitions (on-policy: the issue allows more); seed 0 = PPO_S0's run resumed
   SAC-P depth-only: [SACP_DEPTH_S0, SACP_DEPTH_S1, SACP_DEPTH_S2]   # sacp_guide.yaml --sensors depth
   SAC-P LiDAR-only: [SACP_LIDAR_S0, SACP_LIDAR_S1, SACP_LIDAR_S2]   # sacp_guide.yaml --sensors lidar
@@ -22,7 +23,7 @@ models:
   oracle: [Oracle]                            # A* on the true map: the feasibility ceiling
 untrained: [APF, DWA, oracle]          # no training: the "training seeds" column reads "—"
 tables:
-  drl: [SAC-P, SAC, TD3, DDPG, PPO, PPO 600k, TD3 + pre-tanh penalty]
+  drl: [SAC-P, SAC, TD3, DDPG, PPO, PPO 600k, TD3 + pre-tanh penalty, DDPG + pre-tanh penalty]
   classical: [SAC-P, APF, DWA, oracle]
   sensors: {SAC-P depth-only: depth, SAC-P LiDAR-only: lidar, SAC-P: fusion}
   families: [forest, baffles, warehouse, training_broad]
@@ -38,5 +39,6 @@ training:
   PPO: [training/ppo_guide_s0, training/ppo_guide_s1, training/ppo_guide_s2]
   PPO 600k: [training/ppo_guide600_s0]
   TD3 + pre-tanh penalty: [training/td3pen_s0, training/td3pen_s1, training/td3pen_s2]
+  DDPG + pre-tanh penalty: [training/ddpgpen_s0, training/ddpgpen_s1, training/ddpgpen_s2]
   SAC-P depth-only: [training/sacp_depth_s0, training/sacp_depth_s1, training/sacp_depth_s2]
   SAC-P LiDAR-only: [training/sacp_lidar_s0, training/sacp_lidar_s1, training/sacp_lidar_s2]

@@ -78,9 +78,11 @@ struct TorchMethod {
 class TorchModel {
  public:
   /// Loads `file` and runs zeros of `input_shapes` through it; throws std::runtime_error naming
-  /// the file if loading fails, the forward fails, or the output is not `output_shape`.
-  /// `optional`: methods the module may have (a model exported before them has not): each one it
-  /// has is kept through optimize_for_inference and checked like forward (callable with call()).
+  /// the file if loading fails, the forward fails, or the output is not `output_shape`. Each
+  /// method runs three times here: LibTorch optimises a graph on its second call, which would
+  /// otherwise be a first decision's. `optional`: methods the module may have (a model exported
+  /// before them has not): each one it has is kept through optimize_for_inference and checked like
+  /// forward (callable with call()).
   TorchModel(const std::string& file, const std::vector<std::vector<int64_t>>& input_shapes,
              const std::vector<int64_t>& output_shape, const TorchModelConfig& config,
              const std::vector<TorchMethod>& optional = {});
