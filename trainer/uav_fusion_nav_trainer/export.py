@@ -297,8 +297,7 @@ def upgrade_actor(model_dir: Path, run: Path, checks: int = 4096, seed: int = 0)
     manifest["actor_upgrade"] = {
         "methods": methods,
         "from_sha256": old_sha,
-        "checked_inputs": checks,
-        "max_abs_diff": 0.0,
+        "checked_inputs": checks,  # actions equal bit for bit on each, or nothing was written
         "torch_version": torch.__version__,
         "upgraded_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
