@@ -5,8 +5,8 @@
 #   bash scripts/reproduce_results.sh
 #
 # From scratch: retrains every model docs/results/data/results.yaml names, one run at a time
-# (SAC-P fusion, depth-only and LiDAR-only, SAC, TD3, DDPG, PPO, TD3 with the pre-tanh penalty;
-# seeds 0 1 2; about 25-35 min per run on two CPU cores, a restarted run resumes from its
+# (SAC-P fusion, depth-only and LiDAR-only, SAC, TD3, DDPG, PPO, TD3 and DDPG with the pre-tanh
+# penalty; seeds 0 1 2; about 25-40 min per run on two CPU cores, a restarted run resumes from its
 # checkpoint and a finished one is skipped), exports each (--best), distils SAC-P seed 0's depth
 # CNN (models/sacp_fusion_compact's recipe), evaluates each on the protocol (missions 1-3,
 # generalization 1-2, our families, training_broad: evaluation seeds 0 1 2 x 100 episodes
