@@ -1,10 +1,11 @@
 #!/usr/bin/python3
 """rostest: every nodelet reports its health on /diagnostics.
 
-sim_navigation.launch flies mission_1 in lockstep with the shipped policy. The test waits for a
+sim_navigation.launch flies mission_1 in lockstep with its default model. The test waits for a
 status from each nodelet (named "<nodelet>: <title>" by diagnostic_updater) that carries the keys
-the operators' docs list, checks that the policy names the shipped model and that commands were
-decided and checked, then sends one cloud without z on velodyne_points and waits for its drop
+the operators' docs list, checks that the policy names the model, that the goal guide's update
+and the actor's LiDAR branch ran ahead of the depth features and that commands were decided and
+checked, then sends one cloud without z on velodyne_points and waits for its drop
 (cause missing_field) in the lidar_downsample and safety_filter statuses.
 """
 
@@ -182,6 +183,24 @@ class DiagnosticsTest(unittest.TestCase):
         )
         self.assertLessEqual(straight, decisions)
         self.assertGreater(ahead, 0, "no decision read a guide update made ahead")
+        self.assertLessEqual(ahead, decisions)
+
+    def test_01c_the_lidar_branch_runs_ahead_of_the_depth_features(self):
+        # The shipped actor has its LiDAR branch as a method of its own: the policy runs it when
+        # the scan comes (Decider::prepareLidar) and the decision on the features reuses it.
+        pattern = re.compile(r"(\d+) of (\d+) decisions")
+
+        def counts():
+            if "policy" not in self.latest:
+                return None
+            key = "LiDAR branch ahead of the depth features"
+            m = pattern.match(self.value("policy", key) or "")
+            return tuple(int(g) for g in m.groups()) if m else None
+
+        ahead, decisions = self.wait(
+            lambda: (c := counts()) is not None and c[1] >= 20 and c, "no LiDAR branch counts"
+        )
+        self.assertGreater(ahead, 0, "no decision reused a LiDAR branch run ahead")
         self.assertLessEqual(ahead, decisions)
 
     def test_02_a_cloud_without_z_is_counted_as_missing_field(self):
