@@ -20,7 +20,6 @@ get_filename_component(ROOT "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
 
 # Sanitizers on our code; -fsanitize=fuzzer-no-link for the objects shared between targets.
 set(SAN -fsanitize=address,undefined -fno-sanitize-recover=undefined
-        -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/ubsan_ignorelist.txt
         -fno-omit-frame-pointer -g -O1)
 add_compile_options(${SAN} -Wall -Wextra -Werror)
 add_link_options(-fsanitize=address,undefined)

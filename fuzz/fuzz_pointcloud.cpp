@@ -1,17 +1,13 @@
 // libFuzzer target: bytes -> a sensor_msgs::PointCloud2 -> validation::checkPointCloud and, when it
-// passes, what the nodelets do with a valid cloud: pcl::fromROSMsg into LidarDownsampler::compute
-// (lidar_downsample), and tf2::doTransform plus conversions::cloudXyz (safety_filter). The
+// passes, what the nodelets do with a valid cloud: conversions::cloudXyz moved by a transform
+// (both), then LidarDownsampler::computeCloud (lidar_downsample). The
 // validator must refuse every layout those readers cannot handle: a crash or a sanitizer report
 // after it passed a cloud is a finding.
 //
 // Input (fuzz::Reader, little-endian): u8 flags (fuzz::Flags); u8 field count (mod 9); per field
 // a string name (<= 12 bytes), u32 offset, u8 datatype, u32 count; u32 height, width, point_step,
 // row_step; the rest is data.
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl_conversions/pcl_conversions.h>
 #include <sensor_msgs/PointCloud2.h>
-#include <tf2_sensor_msgs/tf2_sensor_msgs.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -48,20 +44,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   if (validation::checkPointCloud(msg)) return 0;  // refused: fine
 
+  // both nodelets: the points in the target frame
+  geometry_msgs::Transform t;
+  t.rotation.w = 1.0;
+  t.translation.x = 1.0;
+  std::vector<float> xyz;
+  conversions::cloudXyz(msg, t, &xyz);
   // lidar_downsample
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  pcl::fromROSMsg(msg, cloud);
   static LidarDownsampler downsampler{LidarDownsamplerConfig{}};
   std::vector<float> ranges(downsampler.config().num_bins);
-  downsampler.compute(cloud, ranges.data());
-
-  // safety_filter
-  geometry_msgs::TransformStamped t;
-  t.transform.rotation.w = 1.0;
-  t.transform.translation.x = 1.0;
-  sensor_msgs::PointCloud2 world;
-  tf2::doTransform(msg, world, t);
-  std::vector<float> xyz;
-  conversions::cloudXyz(world, &xyz);
+  downsampler.computeCloud(xyz.data(), xyz.size() / 3, ranges.data());
   return 0;
 }

@@ -55,6 +55,18 @@ const LidarDownsampleStats& LidarDownsampler::compute(const pcl::PointCloud<pcl:
   return stats_;
 }
 
+const LidarDownsampleStats& LidarDownsampler::computeCloud(const float* xyz, size_t num_points,
+                                                           float* ranges_m) {
+  input_.resize(num_points);  // width num_points, height 1: the binning reads no layout
+  for (size_t i = 0; i < num_points; ++i) {
+    input_[i].x = xyz[3 * i];
+    input_[i].y = xyz[3 * i + 1];
+    input_[i].z = xyz[3 * i + 2];
+  }
+  input_.is_dense = false;  // NaN points (no return) are dropped before the voxel filter
+  return compute(input_, ranges_m);
+}
+
 const LidarDownsampleStats& LidarDownsampler::computeXyz(const float* xyz, size_t num_points,
                                                          float* ranges_m) {
   stats_ = LidarDownsampleStats{};
@@ -94,7 +106,9 @@ void LidarDownsampler::binFiltered(float* ranges_m) {
   stats_.after_voxel = filtered_->size();
   for (const auto& p : filtered_->points) {
     float& bin = ranges_m[binOf(p.x, p.y)];
-    bin = std::min(bin, std::sqrt(p.x * p.x + p.y * p.y));
+    // in double, as computeXyz (accept's r2): the two paths give the same floats
+    const double r2 = static_cast<double>(p.x) * p.x + static_cast<double>(p.y) * p.y;
+    bin = std::min(bin, static_cast<float>(std::sqrt(r2)));
   }
 }
 

@@ -16,6 +16,39 @@ void SensorMount::validate(const char* prefix) const {
   validateFields(kSensorMountFields, *this, prefix);
 }
 
+PointTransform PointTransform::fromQuaternion(double qx, double qy, double qz, double qw, double tx,
+                                              double ty, double tz) {
+  PointTransform p;
+  // the rotation matrix of a unit quaternion (the identity's is exact)
+  p.r[0] = 1 - 2 * (qy * qy + qz * qz);
+  p.r[1] = 2 * (qx * qy - qz * qw);
+  p.r[2] = 2 * (qx * qz + qy * qw);
+  p.r[3] = 2 * (qx * qy + qz * qw);
+  p.r[4] = 1 - 2 * (qx * qx + qz * qz);
+  p.r[5] = 2 * (qy * qz - qx * qw);
+  p.r[6] = 2 * (qx * qz - qy * qw);
+  p.r[7] = 2 * (qy * qz + qx * qw);
+  p.r[8] = 1 - 2 * (qx * qx + qy * qy);
+  p.t[0] = tx;
+  p.t[1] = ty;
+  p.t[2] = tz;
+  return p;
+}
+
+PointTransform PointTransform::fromMount(const SensorMount& m) {
+  const double h = 0.5 * m.yaw_rad;
+  return fromQuaternion(0, 0, std::sin(h), std::cos(h), m.x_m, m.y_m, m.z_m);
+}
+
+void PointTransform::apply(const float* in, size_t n, float* out) const {
+  for (size_t i = 0; i < n; ++i, in += 3, out += 3) {
+    const double x = in[0], y = in[1], z = in[2];
+    for (int k = 0; k < 3; ++k) {
+      out[k] = static_cast<float>(t[k] + r[3 * k] * x + r[3 * k + 1] * y + r[3 * k + 2] * z);
+    }
+  }
+}
+
 SensorPose sensorPose(const SensorMount& m, double x_m, double y_m, double z_m, double yaw_rad) {
   const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
   return {x_m + c * m.x_m - s * m.y_m, y_m + s * m.x_m + c * m.y_m, z_m + m.z_m,

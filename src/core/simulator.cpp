@@ -175,14 +175,16 @@ void Simulator::renderAndObserve() {
   lidar_.render(episode_.obstacles, sensorPose(lm, s.x_m, s.y_m, z, s.yaw_rad), noise_rng_,
                 &lidar_points_);
   const auto t1 = Clock::now();
-  const double c = std::cos(lm.yaw_rad), sn = std::sin(lm.yaw_rad);
+  // the lidar_downsample nodelet's arithmetic on the cloud the sim node publishes
   lidar_xyz_base_.resize(3 * lidar_points_.size());
   for (size_t i = 0; i < lidar_points_.size(); ++i) {
     const LidarPoint& p = lidar_points_[i];
-    lidar_xyz_base_[3 * i] = static_cast<float>(lm.x_m + c * p.x - sn * p.y);
-    lidar_xyz_base_[3 * i + 1] = static_cast<float>(lm.y_m + sn * p.x + c * p.y);
-    lidar_xyz_base_[3 * i + 2] = static_cast<float>(lm.z_m + p.z);
+    lidar_xyz_base_[3 * i] = p.x;
+    lidar_xyz_base_[3 * i + 1] = p.y;
+    lidar_xyz_base_[3 * i + 2] = p.z;
   }
+  PointTransform::fromMount(lm).apply(lidar_xyz_base_.data(), lidar_points_.size(),
+                                      lidar_xyz_base_.data());
   obs_.setLidarXyz(lidar_xyz_base_.data(), lidar_points_.size());
   const auto t2 = Clock::now();
   camera_.render(episode_.obstacles, sensorPose(config_.camera.mount, s.x_m, s.y_m, z, s.yaw_rad),

@@ -55,6 +55,15 @@ void cloudXyz(const sensor_msgs::PointCloud2& msg, std::vector<float>* xyz) {
   }
 }
 
+void cloudXyz(const sensor_msgs::PointCloud2& msg, const geometry_msgs::Transform& t,
+              std::vector<float>* xyz) {
+  cloudXyz(msg, xyz);
+  const auto& q = t.rotation;
+  const auto& o = t.translation;
+  PointTransform::fromQuaternion(q.x, q.y, q.z, q.w, o.x, o.y, o.z)
+      .apply(xyz->data(), xyz->size() / 3, xyz->data());
+}
+
 void toDepthImage(const std::vector<float>& depth, int width, int height, const std::string& frame,
                   const ros::Time& stamp, sensor_msgs::Image* msg) {
   msg->header.frame_id = frame;

@@ -1,21 +1,22 @@
 // velodyne_points (PointCloud2) -> scan_128 (LaserScan): a thin shell over core::LidarDownsampler.
-// The cloud is first transformed into target_frame (base_link) with tf2: the LiDAR sits off the
-// body centre, and the bins (and the collision distance) are measured from the body centre. A cloud
-// that fails validation::checkPointCloud is dropped (InputGuard); NaN points are no return.
+// The cloud is first transformed into target_frame (base_link) with tf2's transform: the LiDAR
+// sits off the body centre, and the bins (and the collision distance) are measured from the body
+// centre. The points are moved by core::PointTransform, the simulator's arithmetic, so a cloud of
+// the sim gives the bins of the in-process observation bit for bit. A cloud that fails
+// validation::checkPointCloud is dropped (InputGuard); NaN points are no return.
 #include <nodelet/nodelet.h>
-#include <pcl_conversions/pcl_conversions.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
-#include <tf2_sensor_msgs/tf2_sensor_msgs.h>
 
 #include <memory>
 #include <pluginlib/class_list_macros.hpp>
 
 #include "uav_fusion_nav/core/lidar_downsampler.h"
 #include "uav_fusion_nav/core/torch_model.h"
+#include "uav_fusion_nav/ros/conversions.h"
 #include "uav_fusion_nav/ros/health.h"
 #include "uav_fusion_nav/ros/input_guard.h"
 #include "uav_fusion_nav/ros/params.h"
@@ -71,8 +72,10 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
 
   /// `msg` has passed validation::checkPointCloud (float32 x, y, z inside a consistent layout).
   void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
-    const sensor_msgs::PointCloud2* in = msg.get();
-    if (!target_frame_.empty() && msg->header.frame_id != target_frame_) {
+    std_msgs::Header header = msg->header;
+    if (target_frame_.empty() || msg->header.frame_id == target_frame_) {
+      conversions::cloudXyz(*msg, &xyz_);  // each of x, y, z at its own offset
+    } else {
       geometry_msgs::TransformStamped t;
       try {
         // The mount is static: the latest transform serves. Never wait on tf (lockstep sim time
@@ -85,16 +88,14 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
                       false);
         return;
       }
-      tf2::doTransform(*msg, transformed_, t);
-      transformed_.header.stamp = msg->header.stamp;  // doTransform stamps it with t's time
-      in = &transformed_;
+      conversions::cloudXyz(*msg, t.transform, &xyz_);
+      header.frame_id = target_frame_;
     }
-    pcl::fromROSMsg(*in, cloud_);
-    downsampler_->compute(cloud_, ranges_.data());
+    downsampler_->computeCloud(xyz_.data(), xyz_.size() / 3, ranges_.data());
 
     const LidarDownsamplerConfig& c = downsampler_->config();
     sensor_msgs::LaserScan scan;
-    scan.header = in->header;
+    scan.header = header;
     scan.angle_increment = static_cast<float>(2.0 * M_PI / c.num_bins);
     // Each beam reports its bin's centre angle.
     scan.angle_min = static_cast<float>(c.angle_min_rad) + 0.5f * scan.angle_increment;
@@ -110,8 +111,7 @@ class LidarDownsampleNodelet : public nodelet::Nodelet {
   std::string target_frame_ = "base_link";
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  sensor_msgs::PointCloud2 transformed_;
-  pcl::PointCloud<pcl::PointXYZ> cloud_;
+  std::vector<float> xyz_;  // the cloud's points, then in target_frame
   std::vector<float> ranges_;
   ros::Publisher scan_pub_;
   ros::Subscriber cloud_sub_;

@@ -13,7 +13,6 @@
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
-#include <tf2_sensor_msgs/tf2_sensor_msgs.h>
 
 #include <array>
 #include <chrono>
@@ -146,7 +145,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   /// path (the OctoMap insertion costs more than the check). A cloud read before still unmapped
   /// (clouds faster than commands) is mapped first. Never waits on tf: in lockstep the sim clock
   /// stands still until a command goes out, so a blocking lookup would deadlock the loop. The
-  /// cloud has passed validation::checkPointCloud, so doTransform finds float32 x, y, z.
+  /// cloud has passed validation::checkPointCloud, so cloudXyz finds float32 x, y, z.
   void readPending() {
     if (!pending_cloud_) return;
     const sensor_msgs::PointCloud2ConstPtr msg = pending_cloud_;
@@ -154,12 +153,11 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     if (!cloudTransform(msg->header, &t)) return;  // retried on the next command
     pending_cloud_.reset();
     mapRead();
-    sensor_msgs::PointCloud2 world;
-    tf2::doTransform(*msg, world, t);
     // Each of x, y, z at its own offset (it[1], it[2] after an "x" iterator read the 4 and 8 bytes
-    // after x, past the point when x was not first: a heap-buffer-overflow fuzz_pointcloud found).
-    xyz_stamp_ = ros::Time();             // xyz_ is this cloud's once cloudXyz returned
-    conversions::cloudXyz(world, &xyz_);  // NaN points (no return) are skipped there
+    // after x, past the point when x was not first: a heap-buffer-overflow fuzz_pointcloud found),
+    // then into the odometry frame (NaN points, no return, stay NaN and are skipped).
+    xyz_stamp_ = ros::Time();  // xyz_ is this cloud's once it is read
+    conversions::cloudXyz(*msg, t.transform, &xyz_);
     const auto& o = t.transform.translation;
     xyz_origin_ = {o.x, o.y, o.z};
     cloud_stamp_ = xyz_stamp_ = msg->header.stamp;

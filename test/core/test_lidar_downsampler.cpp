@@ -98,10 +98,16 @@ TEST(LidarDownsampler, XyzPathAgreesWithPclPathWithoutVoxels) {
     xyz.insert(xyz.end(), p, p + 3);
     cloud.push_back(pcl::PointXYZ(p[0], p[1], p[2]));
   }
-  std::vector<float> a(128), b(128);
+  // to the last bit: the simulator's bins (computeXyz) are the nodelet's (computeCloud)
+  std::vector<float> a(128), b(128), c(128);
   ds.compute(cloud, a.data());
   ds.computeXyz(xyz.data(), 500, b.data());
-  for (int i = 0; i < 128; ++i) EXPECT_FLOAT_EQ(a[i], b[i]) << "bin " << i;
+  ds.computeCloud(xyz.data(), 500, c.data());
+  for (int i = 0; i < 128; ++i) {
+    EXPECT_EQ(a[i], b[i]) << "bin " << i;
+    EXPECT_EQ(c[i], b[i]) << "bin " << i;
+  }
+  EXPECT_EQ(ds.computeCloud(xyz.data(), 500, c.data()).after_voxel, 500u);
 }
 
 TEST(LidarDownsampler, NormalizeMapsToUnitInterval) {

@@ -1,5 +1,6 @@
-// sensors.h (mount poses, sensor -> world points, camera intrinsics) and reward.h's validation:
-// the conventions the observation, the safety filter's map and the CameraInfo rely on.
+// sensors.h (mount poses, point transforms, sensor -> world points, camera intrinsics) and
+// reward.h's validation: the conventions the observation, the safety filter's map and the
+// CameraInfo rely on.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -39,6 +40,39 @@ TEST(Sensors, LidarPointsGoToTheWorldFrame) {
   EXPECT_NEAR(xyz[3], -1.0, 1e-6);  // 2 m to its left: -x
   EXPECT_NEAR(xyz[4], 2.0, 1e-6);
   EXPECT_NEAR(xyz[5], 1.1, 1e-6);
+}
+
+TEST(Sensors, PointTransformSumsInDoubleAndRoundsOnce) {
+  // t + R p in double, one rounding per coordinate: what the simulator gives its LiDAR points and
+  // the nodelets the clouds they receive (docs/design.md: the ROS path's floats)
+  const PointTransform up = PointTransform::fromMount({0.0, 0.0, 0.1, 0.0});
+  const PointTransform turned = PointTransform::fromMount({0.2, -0.1, 0.1, 0.5 * kPi});
+  float in[3 * 50], out[3 * 50], moved[3 * 50];
+  for (int i = 0; i < 50; ++i) {
+    in[3 * i] = 0.37f * i - 7.f;
+    in[3 * i + 1] = 0.011f * i * i - 3.f;
+    in[3 * i + 2] = 0.0173f * i - 0.4f;
+  }
+  up.apply(in, 50, out);
+  for (int i = 0; i < 150; ++i) {
+    const double want = (i % 3 == 2 ? 0.1 : 0.0) + static_cast<double>(in[i]);
+    ASSERT_EQ(out[i], static_cast<float>(want)) << i;
+  }
+  turned.apply(in, 50, moved);
+  for (int i = 0; i < 50; ++i) {  // facing +y: forward is +y, left is -x
+    EXPECT_NEAR(moved[3 * i], 0.2 - in[3 * i + 1], 1e-5);
+    EXPECT_NEAR(moved[3 * i + 1], -0.1 + in[3 * i], 1e-5);
+    EXPECT_EQ(moved[3 * i + 2], out[3 * i + 2]);
+  }
+  // the mount's transform is its tf quaternion's (setRPY(0, 0, yaw)), to the last bit
+  const double h = 0.25 * kPi;
+  const PointTransform q =
+      PointTransform::fromQuaternion(0, 0, std::sin(h), std::cos(h), 0.2, -0.1, 0.1);
+  for (int k = 0; k < 9; ++k) EXPECT_EQ(q.r[k], turned.r[k]) << k;
+  const PointTransform identity = PointTransform::fromQuaternion(0, 0, 0, 1, 0, 0, 0);
+  for (int k = 0; k < 9; ++k) EXPECT_EQ(identity.r[k], k % 4 == 0 ? 1.0 : 0.0) << k;
+  up.apply(in, 50, in);  // in place
+  for (int i = 0; i < 150; ++i) ASSERT_EQ(in[i], out[i]) << i;
 }
 
 TEST(Sensors, CameraIntrinsicsFollowTheFieldOfView) {

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 #include <sensor_msgs/image_encodings.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
-#include <tf2_sensor_msgs/tf2_sensor_msgs.h>
 
 #include <cmath>
 #include <cstring>
@@ -138,22 +137,54 @@ TEST(ValidateCloud, EachDefectIsNamed) {
 }
 
 TEST(ValidateCloud, WhatPassesCanBeTransformedAndRead) {
-  // The safety filter's path: tf2::doTransform, then an iterator over x, y, z. Without the
-  // validator, a cloud without z throws out of doTransform (the bug this guards against).
-  geometry_msgs::TransformStamped t;
-  t.transform.rotation.w = 1.0;
-  t.transform.translation.z = 1.5;
-  sensor_msgs::PointCloud2 out;
+  // The nodelets' path: cloudXyz moved by the transform tf gives. Without the validator, a cloud
+  // without z would be read at offset 0 for z (the bug this guards against: tf2::doTransform
+  // threw out of the callback).
+  geometry_msgs::Transform t;
+  t.rotation.w = 1.0;
+  t.translation.z = 1.5;
   auto no_z = cloudWith({field("x", 0), field("y", 4), field("intensity", 8)}, 12);
   ASSERT_TRUE(v::checkPointCloud(no_z).has_value());
-  EXPECT_THROW(tf2::doTransform(no_z, out, t), std::runtime_error);
-
+  std::vector<float> plain, moved;
   for (auto c : {simCloud(), cloudWith({field("z", 8), field("y", 4), field("x", 0)}, 16)}) {
     ASSERT_FALSE(v::checkPointCloud(c).has_value());
-    ASSERT_NO_THROW(tf2::doTransform(c, out, t));
-    size_t n = 0;
-    for (sensor_msgs::PointCloud2ConstIterator<float> it(out, "x"); it != it.end(); ++it) ++n;
-    EXPECT_EQ(n, static_cast<size_t>(c.width) * c.height);
+    conversions::cloudXyz(c, &plain);
+    conversions::cloudXyz(c, t, &moved);
+    ASSERT_EQ(moved.size(), 3u * c.width * c.height);
+    for (size_t i = 0; i < moved.size(); i += 3) {
+      if (std::isnan(plain[i] + plain[i + 1] + plain[i + 2])) {  // no return stays no return
+        EXPECT_TRUE(std::isnan(moved[i] + moved[i + 1] + moved[i + 2])) << i / 3;
+        continue;
+      }
+      EXPECT_FLOAT_EQ(moved[i], plain[i]) << i / 3;
+      EXPECT_FLOAT_EQ(moved[i + 1], plain[i + 1]) << i / 3;
+      EXPECT_FLOAT_EQ(moved[i + 2], plain[i + 2] + 1.5f) << i / 3;
+    }
+  }
+}
+
+TEST(CloudXyz, TheSimsCloudMovedByItsMountIsTheSimulatorsPoints) {
+  // The sim node publishes its LiDAR points and the mount's tf; the lidar_downsample nodelet moves
+  // them to base_link: the floats the simulator bins in-process, bit for bit, for any mount yaw
+  // (the ROS path then flies the in-process episodes exactly: trainer/tests/test_harness.py).
+  std::vector<LidarPoint> pts;
+  std::vector<float> raw;
+  for (int i = 0; i < 300; ++i) {
+    const float a = 0.021f * i, d = 0.3f + 0.031f * i;
+    pts.push_back({d * std::cos(a), d * std::sin(a), 0.002f * i - 0.3f, 100.f, 0});
+    raw.insert(raw.end(), {pts.back().x, pts.back().y, pts.back().z});
+  }
+  sensor_msgs::PointCloud2 msg;
+  conversions::toPointCloud2(pts, "lidar", ros::Time(1, 0), &msg);
+  for (const SensorMount m :
+       {SensorMount{0.0, 0.0, 0.1, 0.0}, SensorMount{0.12, -0.05, 0.1, 0.7}}) {
+    SCOPED_TRACE(m.yaw_rad);
+    const auto t = conversions::mountTransform(m, "base_link", "lidar", false, ros::Time(1, 0));
+    std::vector<float> got, want(raw.size());
+    conversions::cloudXyz(msg, t.transform, &got);
+    PointTransform::fromMount(m).apply(raw.data(), pts.size(), want.data());
+    ASSERT_EQ(got.size(), want.size());
+    EXPECT_EQ(std::memcmp(got.data(), want.data(), got.size() * sizeof(float)), 0);
   }
 }
 

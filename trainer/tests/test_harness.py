@@ -288,7 +288,9 @@ def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(
     monkeypatch.setenv("UFN_TRACE_DIR", str(trace_dir))  # the launch's environment
     policy = parse_method(str(repo_root() / "models/sacp_fusion"))
     ros = run_ros(policy, "mission_3", 0, 3, safety=True, timeout_s=180, log=tmp_path / "l.log")
-    local = run_in_process(policy, "mission_3", 0, 3)
+    # the commands of the nodelets' own decider (batched PyTorch differs by about 1e-6, which the
+    # closed loop can grow into other paths on some CPUs: 24.4 against 24.5 m on an AVX-512 EPYC)
+    local = run_in_process(policy, "mission_3", 0, 3, core_decider=True)
     # where the filter changed nothing the paths must agree exactly (an intervention may differ)
     same = [(r, q) for r, q in zip(ros, local, strict=True) if r.safety_interventions == 0]
     assert len(same) >= 2, [r.safety_interventions for r in ros]
@@ -332,20 +334,21 @@ def test_ros_path_with_the_policy_and_the_filter_flies_the_in_process_episodes(
 )
 def test_ros_path_flies_the_compact_model_as_in_process(tmp_path):
     """models/sacp_fusion_compact (the distilled depth CNN) is a model like any other to the stack:
-    the depth_encoder nodelet runs its CNN, and each episode ends as in-process, in as many
-    decisions. Not to the last bit: the nodelet's CNN (optimize_for_inference, batch 1) and the
-    harness's (the frozen file as saved, batched) differ by about 1e-6 in the features, and the
-    closed loop turned that into paths 0.1-0.2 m apart on mission_2 (the shipped model's
-    differences happened not to grow there: test above)."""
+    the depth_encoder nodelet runs its CNN, and each episode is the one the core's decider flies
+    in-process, to the last bit. The harness's default, the frozen files batched in PyTorch,
+    differs from the nodelets' LibTorch at batch 1 by about 1e-6 in the features, which the
+    closed loop turned into paths 0.1-0.2 m apart on mission_2: same outcomes and decisions."""
     assert shutil.which("roslaunch"), "roslaunch is not on PATH: source the catkin workspace"
     compact = parse_method(str(repo_root() / "models/sacp_fusion_compact"))
     ros = run_ros(compact, "mission_2", 0, 3, safety=True, timeout_s=120, log=tmp_path / "l.log")
-    local = run_in_process(compact, "mission_2", 0, 3)
+    local = run_in_process(compact, "mission_2", 0, 3, core_decider=True)
+    batched = run_in_process(compact, "mission_2", 0, 3)
     assert [r.outcome for r in local] == ["success"] * 3
-    for r, q in zip(ros, local, strict=True):
+    for r, q, b in zip(ros, local, batched, strict=True):
         assert r.safety_interventions == 0  # mission_2's walls leave the filter nothing to change
-        assert (r.outcome, r.steps) == (q.outcome, q.steps), (r, q)
-        assert r.path_length_m == pytest.approx(q.path_length_m, abs=0.5)
+        assert (r.outcome, r.steps) == (q.outcome, q.steps) == (b.outcome, b.steps), (r, q, b)
+        assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)
+        assert b.path_length_m == pytest.approx(q.path_length_m, abs=0.5)
 
 
 @pytest.mark.skipif(
@@ -397,15 +400,12 @@ train: {{num_envs: 4, total_steps: 96, learning_starts: 64, updates_per_step: 0.
     assert observation["guide"]["enabled"] == ("guide" in memory)
     path = str(repo_root() / scenario)
     ros = run_ros(model, path, 3, 2, safety=False, timeout_s=120, log=tmp_path / "l.log")
-    local = run_in_process(model, path, 3, 2)
+    local = run_in_process(model, path, 3, 2, core_decider=True)
     assert [r.episode for r in ros] == [0, 1]
-    # The stack bins the cloud after PCL's 5 cm VoxelGrid, the simulator its raw points: the
-    # returns the guide maps into 15 cm cells differ by up to a leaf, and so its paths by a little.
-    tolerance_m = 0.05 if "guide" in memory else 1e-4
     for r, q in zip(ros, local, strict=True):
         assert (r.outcome, r.steps) == (q.outcome, q.steps), (r, q)
         assert r.steps > 3  # past the longest lag: the track has moved
-        assert r.path_length_m == pytest.approx(q.path_length_m, abs=tolerance_m)
+        assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)  # logs' rounding
     if "guide" in memory:  # the guide bent these episodes' bearing: the test can tell
         guided = sim.Simulator(
             sim.load_sim_config(sim_config_for(model, None)), sim.load_scenario(path)

@@ -143,14 +143,21 @@ def make_decider(method: Method, sim_config: Any) -> Any:
     return sim.Decider("policy", sim_config, model_dir=str(Path(method.target).resolve()))
 
 
-def make_policy(method: Method, sim_config: Any) -> Callable[[dict[str, np.ndarray]], np.ndarray]:
+def make_policy(
+    method: Method, sim_config: Any, core_decider: bool = False
+) -> Callable[[dict[str, np.ndarray]], np.ndarray]:
     """Batch policy: env observation dict -> actions in [-1, 1]. A planner is the core's Decider;
     a model runs its TorchScript files in PyTorch, batched over the envs in flight (the depth CNN
-    at batch 8 costs far less than 8 batch-1 calls), and gives the bound Decider's commands
-    (trainer/tests/test_harness.py)."""
-    if method.kind == "planner":
+    at batch 8 costs far less than 8 batch-1 calls), and gives the bound Decider's commands to
+    about 1e-6 (trainer/tests/test_harness.py). ``core_decider``: a model decides through the
+    core's Decider too, one observation at a time as the decision nodelets do (LibTorch, the
+    model optimised at batch 1): the ROS path's commands to the last bit, on any CPU, at about
+    twice the time."""
+    if method.kind == "planner" or core_decider:
         decider = make_decider(method, sim_config)
-        return lambda obs: decider.act(obs["lidar"], obs["state"])
+        if method.kind == "planner":
+            return lambda obs: decider.act(obs["lidar"], obs["state"])
+        return lambda obs: decider.act(obs["lidar"], obs["state"], depth=obs.get("depth"))
     # the policy nodelet's start-up check, on the in-process path too
     mismatches = sim_config.model_mismatches(str(Path(method.target) / "manifest.json"))
     if mismatches:
@@ -175,9 +182,11 @@ def run_in_process(
     trajectories: int = 0,
     sim_config: str | None = None,
     progress: Callable[[int], None] | None = None,
+    core_decider: bool = False,
 ) -> list[EpisodeRecord]:
     """Episodes ``0..episodes-1`` of ``(scenario, seed)``; the first ``trajectories`` episodes
-    keep their path and obstacle layout. ``progress(n)`` is called as episodes finish."""
+    keep their path and obstacle layout. ``progress(n)`` is called as episodes finish.
+    ``core_decider``: models decide as the nodelets do (``make_policy``)."""
     cfg_path = sim_config_for(method, sim_config)
     envs = [
         UavFusionNavEnv(scenario=scenario, config=cfg_path, sensors="fusion")
@@ -192,7 +201,7 @@ def run_in_process(
             return np.array([oracles[i].act(envs[i].simulator) for i in active], np.float32)
 
     else:
-        policy = make_policy(method, envs[0].sim_config)
+        policy = make_policy(method, envs[0].sim_config, core_decider)
         oracles = []
     next_index = 0
     slots: list[dict[str, Any]] = []
@@ -466,6 +475,13 @@ def build_parser():
     p.add_argument("--trajectories", type=int, default=3, help="episodes per group to trace")
     p.add_argument("--num-envs", type=int, default=8, help="in-process episodes in flight")
     p.add_argument(
+        "--core-decider",
+        action="store_true",
+        help="in-process: models decide through the C++ core's Decider one observation at a "
+        "time, as the decision nodelets do (the ROS path's commands to the last bit; slower), "
+        "not batched in PyTorch",
+    )
+    p.add_argument(
         "--sim-config",
         type=Path,
         default=None,
@@ -540,6 +556,7 @@ def main(argv: list[str] | None = None) -> int:
                             args.trajectories,
                             sim_config=str(args.sim_config) if args.sim_config else None,
                             progress=bar.update,
+                            core_decider=args.core_decider,
                         )
                     records += recs
                     if args.out:

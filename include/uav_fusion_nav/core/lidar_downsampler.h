@@ -62,6 +62,9 @@ class LidarDownsampler {
   /// Empty bins read max_range_m. Reuses internal buffers: no allocation once warmed up.
   const LidarDownsampleStats& compute(const pcl::PointCloud<pcl::PointXYZ>& cloud, float* ranges_m);
 
+  /// compute() on xyz triples (x0 y0 z0 x1 ...), copied into a PCL cloud held here (no allocation
+  /// once warmed up): the lidar_downsample nodelet's path, voxel filter included.
+  const LidarDownsampleStats& computeCloud(const float* xyz, size_t num_points, float* ranges_m);
   /// Same binning on raw xyz triples (x0 y0 z0 x1 ...), without the voxel filter. The simulator
   /// uses this on its ray-cast points, where every point already lies on a distinct ray.
   const LidarDownsampleStats& computeXyz(const float* xyz, size_t num_points, float* ranges_m);
@@ -82,6 +85,7 @@ class LidarDownsampler {
 
   LidarDownsamplerConfig config_;
   double bin_width_rad_;
+  pcl::PointCloud<pcl::PointXYZ> input_;  // computeCloud()'s points
   pcl::PointCloud<pcl::PointXYZ>::Ptr filtered_;
   pcl::PointCloud<pcl::PointXYZ>::Ptr voxelized_;
   LidarDownsampleStats stats_;

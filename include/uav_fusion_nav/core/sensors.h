@@ -1,6 +1,7 @@
 // Ray-cast sensors: a VLP-16-like LiDAR and a D435-like depth camera, over the exact fan caster.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -26,6 +27,24 @@ inline constexpr NumberField<SensorMount> kSensorMountFields[] = {
     {"y_m", &SensorMount::y_m, -5.0, 5.0, "m"},
     {"z_m", &SensorMount::z_m, -5.0, 5.0, "m"},
     {"yaw_rad", &SensorMount::yaw_rad, -7.0, 7.0, "rad"},
+};
+
+/// A rigid transform of points (rotation, row-major, and translation, in metres), applied in
+/// double and rounded to float once per coordinate: t + R p, summed in the order t, then x, y, z.
+/// The simulator moves its LiDAR points to base_link with the mount's, and the lidar_downsample
+/// nodelet the clouds it receives with the one tf gives, so that both paths bin the same floats
+/// (tf2::doTransform sums in float, whose rounding put the bins an ulp apart).
+struct PointTransform {
+  double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double t[3] = {0, 0, 0};
+  /// A unit quaternion (x, y, z, w) and a translation, as a geometry_msgs/Transform carries them.
+  static PointTransform fromQuaternion(double qx, double qy, double qz, double qw, double tx,
+                                       double ty, double tz);
+  /// Sensor frame -> body frame of a mount: its yaw as the quaternion the sim publishes on tf
+  /// (tf2's setRPY(0, 0, yaw): (0, 0, sin(yaw / 2), cos(yaw / 2))), then its offset.
+  static PointTransform fromMount(const SensorMount& m);
+  /// `n` xyz triples (x0 y0 z0 x1 ...) from `in` to `out` (the same array is allowed).
+  void apply(const float* in, size_t n, float* out) const;
 };
 
 /// World pose of a level sensor: position and heading.

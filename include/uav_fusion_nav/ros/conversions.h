@@ -25,6 +25,11 @@ void toPointCloud2(const std::vector<LidarPoint>& points, const std::string& fra
 /// points kept: the core skips them). `msg` must have passed validation::checkPointCloud; each of
 /// x, y, z is read at its own offset (any order, not necessarily adjacent), rows at row_step.
 void cloudXyz(const sensor_msgs::PointCloud2& msg, std::vector<float>* xyz);
+/// cloudXyz(), then moved by `t` (the transform from the cloud's frame, as tf gives it) with
+/// core::PointTransform: the simulator's arithmetic, so the sim's cloud lands on the floats of
+/// the in-process observation (tf2::doTransform sums in float).
+void cloudXyz(const sensor_msgs::PointCloud2& msg, const geometry_msgs::Transform& t,
+              std::vector<float>* xyz);
 /// 32FC1 depth image in metres, row-major width x height.
 void toDepthImage(const std::vector<float>& depth, int width, int height, const std::string& frame,
                   const ros::Time& stamp, sensor_msgs::Image* msg);
