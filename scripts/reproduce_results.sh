@@ -140,6 +140,7 @@ main() {
     read -r -a only <<<"${ONLY:-${ORDER[*]} sacp_compact classical}"
     bash catkin_ws_setup.sh
     source .catkin_ws/devel/setup.bash
+    mkdir -p runs  # not in git: a fresh clone has none
     for s in "${seeds[@]}"; do
       for m in "${ORDER[@]}"; do
         [[ " ${only[*]} " == *" $m "* ]] || continue
