@@ -55,16 +55,21 @@ SensorPose sensorPose(const SensorMount& m, double x_m, double y_m, double z_m, 
           yaw_rad + m.yaw_rad};
 }
 
+void lidarXyz(const std::vector<LidarPoint>& points, const PointTransform& to,
+              std::vector<float>* xyz) {
+  xyz->resize(3 * points.size());
+  float* out = xyz->data();
+  for (const LidarPoint& p : points) {
+    *out++ = p.x;
+    *out++ = p.y;
+    *out++ = p.z;
+  }
+  to.apply(xyz->data(), points.size(), xyz->data());
+}
+
 void lidarToWorld(const SensorPose& pose, const std::vector<LidarPoint>& points,
                   std::vector<float>* xyz) {
-  const double c = std::cos(pose.yaw_rad), s = std::sin(pose.yaw_rad);
-  xyz->clear();
-  xyz->reserve(3 * points.size());
-  for (const LidarPoint& p : points) {
-    xyz->push_back(static_cast<float>(pose.x_m + c * p.x - s * p.y));
-    xyz->push_back(static_cast<float>(pose.y_m + s * p.x + c * p.y));
-    xyz->push_back(static_cast<float>(pose.z_m + p.z));
-  }
+  lidarXyz(points, PointTransform::fromMount({pose.x_m, pose.y_m, pose.z_m, pose.yaw_rad}), xyz);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -176,15 +176,7 @@ void Simulator::renderAndObserve() {
                 &lidar_points_);
   const auto t1 = Clock::now();
   // the lidar_downsample nodelet's arithmetic on the cloud the sim node publishes
-  lidar_xyz_base_.resize(3 * lidar_points_.size());
-  for (size_t i = 0; i < lidar_points_.size(); ++i) {
-    const LidarPoint& p = lidar_points_[i];
-    lidar_xyz_base_[3 * i] = p.x;
-    lidar_xyz_base_[3 * i + 1] = p.y;
-    lidar_xyz_base_[3 * i + 2] = p.z;
-  }
-  PointTransform::fromMount(lm).apply(lidar_xyz_base_.data(), lidar_points_.size(),
-                                      lidar_xyz_base_.data());
+  lidarXyz(lidar_points_, PointTransform::fromMount(lm), &lidar_xyz_base_);
   obs_.setLidarXyz(lidar_xyz_base_.data(), lidar_points_.size());
   const auto t2 = Clock::now();
   camera_.render(episode_.obstacles, sensorPose(config_.camera.mount, s.x_m, s.y_m, z, s.yaw_rad),

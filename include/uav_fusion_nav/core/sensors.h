@@ -157,7 +157,12 @@ class DepthCamera {
 /// World pose of a sensor mounted on a body at (x, y, z, yaw).
 SensorPose sensorPose(const SensorMount& mount, double x_m, double y_m, double z_m, double yaw_rad);
 
-/// Points of a level sensor at `pose` (sensor frame) as world xyz triples; `xyz` is cleared and
+/// LiDAR points (sensor frame) moved by `to`, as xyz triples; `xyz` is resized and refilled (no
+/// allocation once it holds enough). The simulator's LiDAR points in base_link.
+void lidarXyz(const std::vector<LidarPoint>& points, const PointTransform& to,
+              std::vector<float>* xyz);
+
+/// Points of a level sensor at `pose` (sensor frame) as world xyz triples; `xyz` is resized and
 /// refilled (what the safety filter maps, without ROS: its gtest and bench).
 void lidarToWorld(const SensorPose& pose, const std::vector<LidarPoint>& points,
                   std::vector<float>* xyz);
