@@ -183,6 +183,9 @@ def test_the_bound_decider_gives_the_harness_commands_one_observation_at_a_time(
         else:
             np.testing.assert_allclose(got / scale, want, atol=1e-5, err_msg=spec)
             assert decider.kind == "policy" and decider.uses_depth
+            # core_decider: the nodelets' decider on each row, whatever the batch
+            core = make_policy(method, env.sim_config, core_decider=True)(batch)
+            np.testing.assert_array_equal(core, (got / scale).astype(np.float32), err_msg=spec)
 
 
 def test_cli_writes_jsonl_tables_and_figures_and_redraws(tmp_path):
