@@ -448,8 +448,11 @@ def test_a_model_on_another_vehicle_is_refused_and_its_memory_comes_from_its_man
     other = tmp_path / "sim.yaml"
     other.write_text(cfg.replace("  max_range_m: 10.0", "  max_range_m: 12.0"))
     assert other.read_text() != cfg
-    with pytest.raises(ValueError, match=r"max_range_m: model 10, running 12.*--sim-config"):
-        run_in_process(model, "mission_1", 0, 1, num_envs=1, sim_config=str(other))
+    for core in (False, True):  # either decider
+        with pytest.raises(ValueError, match=r"max_range_m: model 10, running 12.*--sim-config"):
+            run_in_process(
+                model, "mission_1", 0, 1, num_envs=1, sim_config=str(other), core_decider=core
+            )
     # the config it was trained on passes the check
     assert (
         sim.load_sim_config(str(repo_root() / "config/sim.yaml")).model_mismatches(

@@ -151,14 +151,12 @@ def make_policy(
     at batch 8 costs far less than 8 batch-1 calls), and gives the bound Decider's commands to
     about 1e-6 (trainer/tests/test_harness.py). ``core_decider``: a model decides through the
     core's Decider too, one observation at a time as the decision nodelets do (LibTorch, the
-    model optimised at batch 1): the ROS path's commands to the last bit, on any CPU, at about
-    twice the time."""
-    if method.kind == "planner" or core_decider:
+    model optimised at batch 1): the ROS path's commands to the last bit, on any CPU, in 1.1-1.5x
+    the time (mission_1, 16 episodes, 8 in flight: 2.1-2.2 s against 1.4-2.0 s)."""
+    if method.kind == "planner":
         decider = make_decider(method, sim_config)
-        if method.kind == "planner":
-            return lambda obs: decider.act(obs["lidar"], obs["state"])
-        return lambda obs: decider.act(obs["lidar"], obs["state"], depth=obs.get("depth"))
-    # the policy nodelet's start-up check, on the in-process path too
+        return lambda obs: decider.act(obs["lidar"], obs["state"])
+    # the policy nodelet's start-up check, on the in-process path too (either decider)
     mismatches = sim_config.model_mismatches(str(Path(method.target) / "manifest.json"))
     if mismatches:
         raise ValueError(
@@ -166,6 +164,9 @@ def make_policy(
             f"than the sim config gives ({'; '.join(mismatches)}); evaluate it with its run's "
             "sim.yaml (--sim-config RUN/sim.yaml)"
         )
+    if core_decider:
+        decider = make_decider(method, sim_config)
+        return lambda obs: decider.act(obs["lidar"], obs["state"], depth=obs.get("depth"))
     return torchscript_policy(Path(method.target))
 
 
