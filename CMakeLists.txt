@@ -57,12 +57,14 @@ add_library(uav_fusion_nav_core
   src/core/config_error.cpp
   src/core/decider.cpp
   src/core/depth_preprocessor.cpp
+  src/core/disturbances.cpp
   src/core/dwa_planner.cpp
   src/core/episode_summary.cpp
   src/core/geometry.cpp
   src/core/goal_guide.cpp
   src/core/grid_path.cpp
   src/core/lidar_downsampler.cpp
+  src/core/obstacle_motion.cpp
   src/core/observation.cpp
   src/core/oracle_planner.cpp
   src/core/planner.cpp

@@ -1,5 +1,7 @@
 #include "uav_fusion_nav/core/episode_summary.h"
 
+#include <cmath>
+
 #include "uav_fusion_nav/core/config_error.h"
 #include "uav_fusion_nav/core/simulator.h"
 
@@ -33,6 +35,7 @@ EpisodeSummary EpisodeSummary::of(const Simulator& sim) {
   s.final_distance_m = sim.distanceToGoal();
   s.sim_time_s = sim.simTime();
   s.terms_sum = sim.termsSum();
+  s.min_clearance_m = sim.minClearance();
   return s;
 }
 
@@ -47,6 +50,7 @@ nlohmann::json EpisodeSummary::toJson() const {
   j["path_length_m"] = path_length_m;
   j["final_distance_m"] = final_distance_m;
   j["sim_time_s"] = sim_time_s;
+  j["min_clearance_m"] = std::isfinite(min_clearance_m) ? nlohmann::json(min_clearance_m) : nullptr;
   for (int i = 0; i < RewardBreakdown::kCount; ++i) {
     j["terms"][RewardBreakdown::name(i)] = terms_sum[i];
   }
@@ -73,6 +77,9 @@ EpisodeSummary EpisodeSummary::fromJson(const nlohmann::json& j, const std::stri
   s.path_length_m = field<double>(j, "path_length_m", source);
   s.final_distance_m = field<double>(j, "final_distance_m", source);
   s.sim_time_s = field<double>(j, "sim_time_s", source);
+  if (j.contains("min_clearance_m") && !j.at("min_clearance_m").is_null()) {
+    s.min_clearance_m = field<double>(j, "min_clearance_m", source);
+  }
   const nlohmann::json terms = field<nlohmann::json>(j, "terms", source);
   for (int i = 0; i < RewardBreakdown::kCount; ++i) {
     s.terms_sum[i] = field<double>(terms, RewardBreakdown::name(i), source + ": terms");

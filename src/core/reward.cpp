@@ -31,6 +31,16 @@ void EpisodeConfig::validate() const {
 
 void RewardConfig::validate() const { validateFields(kRewardFields, *this, "reward."); }
 
+const char* collisionRuleName(EpisodeConfig::CollisionRule r) {
+  return r == EpisodeConfig::CollisionRule::kLidarMin ? "lidar_min" : "truth";
+}
+
+EpisodeConfig::CollisionRule parseCollisionRule(const std::string& field, const std::string& name) {
+  if (name == "truth") return EpisodeConfig::CollisionRule::kTruth;
+  if (name == "lidar_min") return EpisodeConfig::CollisionRule::kLidarMin;
+  throw ConfigError(field, "must be \"truth\" or \"lidar_min\", got \"" + name + "\"");
+}
+
 const char* progressName(RewardConfig::Progress p) {
   return p == RewardConfig::Progress::kGeodesic ? "geodesic" : "euclidean";
 }

@@ -124,6 +124,47 @@ Structures parseStructures(YamlReader r, Structures::Kind kind) {
   return st;
 }
 
+MovingObstacles parseMoving(YamlReader r) {
+  MovingObstacles m;
+  std::string motion = "bounce";
+  r.require("motion", motion);
+  static const std::pair<const char*, MovingObstacles::Motion> kMotions[] = {
+      {"bounce", MovingObstacles::Motion::kBounce},
+      {"waypoints", MovingObstacles::Motion::kWaypoints},
+      {"crossing", MovingObstacles::Motion::kCrossing},
+      {"head_on", MovingObstacles::Motion::kHeadOn},
+      {"overtaking", MovingObstacles::Motion::kOvertaking}};
+  bool known = false;
+  for (const auto& [name, value] : kMotions) {
+    if (motion == name) {
+      m.motion = value;
+      known = true;
+    }
+  }
+  if (!known) {
+    r.fail("motion", "value '" + motion +
+                         "' is not one of: bounce, waypoints, crossing, head_on, overtaking");
+  }
+  std::vector<int> count;
+  r.require("count", count);
+  if (count.size() != 2) r.fail("count", "must be [min, max]");
+  m.count_min = count[0];
+  m.count_max = count[1];
+  getInterval(r, "speed_mps", m.speed_mps);
+  if (r.has("region")) {
+    m.has_region = true;
+    m.region = parseRegion(r.child("region"));
+  }
+  getInterval(r, "position", m.position);
+  r.get("span_m", m.span_m);
+  getInterval(r, "offset_m", m.offset_m);
+  for (auto& sh : r.sequence("shapes")) m.shapes.push_back(parseRandomShape(sh));
+  r.get("clearance_m", m.clearance_m);
+  r.get("max_attempts", m.max_attempts);
+  r.finish();
+  return m;
+}
+
 void requireObstacle(const Obstacle& o, const std::string& field) {
   requireInRange(field + ".height_m", o.height_m, 0.01, 100.0);
   if (o.shape == ObstacleShape::kCylinder) {
@@ -134,11 +175,39 @@ void requireObstacle(const Obstacle& o, const std::string& field) {
   }
 }
 
+void requireShape(const RandomShape& sh, const std::string& field) {
+  requireGreater(field + ".weight", sh.weight, 0.0);
+  requireInRange(field + ".height_m", sh.height_m.lo, 0.01, 100.0);
+  requireInRange(field + ".radius_m", sh.radius_m.lo, 0.01, 20.0);
+  requireInRange(field + ".size_x_m", sh.size_x_m.lo, 0.01, 40.0);
+  requireInRange(field + ".size_y_m", sh.size_y_m.lo, 0.01, 40.0);
+}
+
 double sample(Rng& rng, const Interval& iv) {
   return iv.lo == iv.hi ? iv.lo : rng.uniform(iv.lo, iv.hi);
 }
 
 Scenario loadScenarioFile(const std::string& path, std::vector<std::filesystem::path>* loading);
+
+}  // namespace
+
+const char* motionName(MovingObstacles::Motion motion) {
+  switch (motion) {
+    case MovingObstacles::Motion::kBounce:
+      return "bounce";
+    case MovingObstacles::Motion::kWaypoints:
+      return "waypoints";
+    case MovingObstacles::Motion::kCrossing:
+      return "crossing";
+    case MovingObstacles::Motion::kHeadOn:
+      return "head_on";
+    case MovingObstacles::Motion::kOvertaking:
+      return "overtaking";
+  }
+  return "?";
+}
+
+namespace {
 
 /// The path as the cycle guard compares it (lexically normal where the OS cannot resolve it).
 std::filesystem::path canonicalOf(const std::filesystem::path& p) {
@@ -200,6 +269,7 @@ Scenario loadScenarioFile(const std::string& path, std::vector<std::filesystem::
     aw.get("height_m", s.arena_walls.height_m);
     aw.finish();
   }
+  for (auto& m : r.sequence("moving_obstacles")) s.moving.push_back(parseMoving(m));
   if (r.has("feasibility")) {
     YamlReader fr = r.child("feasibility");
     s.feasibility.require = true;
@@ -286,13 +356,7 @@ void Scenario::validate() const {
       throw ConfigError("random_obstacles.shapes", "at least one shape is needed");
     }
     for (size_t i = 0; i < random.shapes.size(); ++i) {
-      const RandomShape& sh = random.shapes[i];
-      const std::string f = "random_obstacles.shapes[" + std::to_string(i) + "]";
-      requireGreater(f + ".weight", sh.weight, 0.0);
-      requireInRange(f + ".height_m", sh.height_m.lo, 0.01, 100.0);
-      requireInRange(f + ".radius_m", sh.radius_m.lo, 0.01, 20.0);
-      requireInRange(f + ".size_x_m", sh.size_x_m.lo, 0.01, 40.0);
-      requireInRange(f + ".size_y_m", sh.size_y_m.lo, 0.01, 40.0);
+      requireShape(random.shapes[i], "random_obstacles.shapes[" + std::to_string(i) + "]");
     }
     requireInRange("random_obstacles.min_gap_m", random.min_gap_m, 0.0, 50.0);
     requireInRange("random_obstacles.clearance_m", random.clearance_m, 0.0, 50.0);
@@ -346,6 +410,24 @@ void Scenario::validate() const {
     }
     requireInRange("arena_walls.thickness_m", arena_walls.thickness_m, 0.01, 10.0);
     requireInRange("arena_walls.height_m", arena_walls.height_m, 0.01, 100.0);
+    for (size_t i = 0; i < moving.size(); ++i) {
+      const MovingObstacles& m = moving[i];
+      const std::string f = "moving_obstacles[" + std::to_string(i) + "]";
+      requireInRange(f + ".count[0]", m.count_min, 0, 1000);
+      requireInRange(f + ".count[1]", m.count_max, m.count_min, 1000);
+      requireInRange(f + ".speed_mps", m.speed_mps.lo, 0.0, 50.0);
+      requireInRange(f + ".speed_mps", m.speed_mps.hi, 0.0, 50.0);
+      requireInRange(f + ".position", m.position.lo, 0.0, 1.0);
+      requireInRange(f + ".position", m.position.hi, 0.0, 1.0);
+      requireInRange(f + ".span_m", m.span_m, 0.0, 1000.0);
+      requireInRange(f + ".offset_m", m.offset_m.lo, 0.0, 100.0);
+      requireInRange(f + ".offset_m", m.offset_m.hi, 0.0, 100.0);
+      requireInRange(f + ".clearance_m", m.clearance_m, 0.0, 50.0);
+      requireInRange(f + ".max_attempts", m.max_attempts, 1, 100000);
+      for (size_t k = 0; k < m.shapes.size(); ++k) {
+        requireShape(m.shapes[k], f + ".shapes[" + std::to_string(k) + "]");
+      }
+    }
     requireInRange("feasibility.clearance_m", feasibility.clearance_m, 0.0, 10.0);
     requireInRange("feasibility.max_path_m", feasibility.max_path_m, 0.1, 10000.0);
     requireInRange("feasibility.max_tries", feasibility.max_tries, 1, 100000);
@@ -534,6 +616,23 @@ bool addStructure(const Scenario& s, const Structures& st, Rng& rng, Episode* ep
   return true;
 }
 
+/// Draws an obstacle of one of `shapes` (by weight) centred at the origin.
+Obstacle drawShape(const std::vector<RandomShape>& shapes, Rng& rng) {
+  const RandomShape& sh = shapes[pickByWeight(rng.uniform(), shapes.size(),
+                                              [&](size_t i) { return shapes[i].weight; })];
+  Obstacle o;
+  o.shape = sh.shape;
+  o.height_m = sample(rng, sh.height_m);
+  if (sh.shape == ObstacleShape::kCylinder) {
+    o.radius_m = sample(rng, sh.radius_m);
+  } else {
+    o.size_x_m = sample(rng, sh.size_x_m);
+    o.size_y_m = sh.square ? o.size_x_m : sample(rng, sh.size_y_m);
+    o.yaw_rad = sample(rng, sh.yaw_rad);
+  }
+  return o;
+}
+
 /// Random obstacles keep min_gap_m from each other and from the fixed obstacles by bounding
 /// circles (the rule the paper's scenarios were generated with), and from arena walls and
 /// structures, obstacles [first_structure, end), by footprint.
@@ -601,6 +700,82 @@ Episode drawLayout(const Scenario& s, Rng& rng, uint64_t index) {
   return ep;
 }
 
+/// The default moving obstacle: a pedestrian-sized pole.
+const std::vector<RandomShape>& defaultMovingShapes() {
+  static const std::vector<RandomShape> shapes = [] {
+    RandomShape c;
+    c.radius_m = {0.3, 0.5};
+    return std::vector<RandomShape>{c};
+  }();
+  return shapes;
+}
+
+/// One moving obstacle of group `m`, placed and given its trajectory; false if its start is not
+/// clear of the episode's start and goal.
+bool addMoving(const Scenario& s, const MovingObstacles& m, Rng& rng, Episode* ep) {
+  constexpr double kPi = 3.14159265358979323846;
+  Obstacle o = drawShape(m.shapes.empty() ? defaultMovingShapes() : m.shapes, rng);
+  const double r = o.boundingRadius();
+  const double speed = sample(rng, m.speed_mps);
+  const size_t k = ep->moving_obstacles.size();
+  const double sgx = ep->goal_x_m - ep->start_x_m, sgy = ep->goal_y_m - ep->start_y_m;
+  const double len = std::max(1e-9, std::hypot(sgx, sgy));
+  const double ux = sgx / len, uy = sgy / len;  // along the start-goal line
+  ObstacleMotion motion;
+  using Motion = MovingObstacles::Motion;
+  if (m.motion == Motion::kBounce || m.motion == Motion::kWaypoints) {
+    const Region& g = m.has_region ? m.region : s.arena;
+    // The centre keeps the footprint inside the region (a point where it is too small).
+    const double hx = std::max(0.0, 0.5 * (g.x_max - g.x_min) - r);
+    const double hy = std::max(0.0, 0.5 * (g.y_max - g.y_min) - r);
+    const double cx = 0.5 * (g.x_min + g.x_max), cy = 0.5 * (g.y_min + g.y_max);
+    const double u0 = rng.uniform(-hx, hx), n0 = rng.uniform(-hy, hy);
+    if (m.motion == Motion::kBounce) {
+      const double heading = rng.uniform(-kPi, kPi);
+      motion = ObstacleMotion::shuttle(k, cx, cy, 1.0, 0.0, hx, hy, u0, n0,
+                                       speed * std::cos(heading), speed * std::sin(heading));
+    } else {
+      motion = ObstacleMotion::waypoints(k, cx + u0, cy + n0, cx - hx, cx + hx, cy - hy, cy + hy,
+                                         m.speed_mps.lo, m.speed_mps.hi, Rng(rng.next(), k));
+    }
+  } else if (m.motion == Motion::kCrossing) {
+    const double f = sample(rng, m.position);
+    const double half = 0.5 * m.span_m;
+    const double u0 = rng.uniform(-half, half);
+    const double sign = rng.uniform() < 0.5 ? -1.0 : 1.0;
+    // the track runs along the line's normal (-uy, ux)
+    motion = ObstacleMotion::shuttle(k, ep->start_x_m + f * sgx, ep->start_y_m + f * sgy, -uy, ux,
+                                     half, 0.0, u0, 0.0, sign * speed, 0.0);
+  } else {  // head-on or overtaking: along the line, between its ends extended by 2 m
+    const double f = sample(rng, m.position);
+    const double off = sample(rng, m.offset_m) * (rng.uniform() < 0.5 ? -1.0 : 1.0);
+    const double half = 0.5 * len + 2.0;
+    const double sign = m.motion == Motion::kHeadOn ? -1.0 : 1.0;
+    motion = ObstacleMotion::shuttle(k, ep->start_x_m + 0.5 * sgx - off * uy,
+                                     ep->start_y_m + 0.5 * sgy + off * ux, ux, uy, half, 0.0,
+                                     (f - 0.5) * len, 0.0, sign * speed, 0.0);
+  }
+  const MotionState at0 = motion.at(0.0);
+  o.x_m = at0.x_m;
+  o.y_m = at0.y_m;
+  if (!clearOfStartGoal(o, *ep, m.clearance_m)) return false;
+  ep->moving_obstacles.push_back(o);
+  ep->motions.push_back(motion);
+  return true;
+}
+
+/// Every moving group of the scenario, from a stream of the episode's own.
+void addMovingObstacles(const Scenario& s, uint64_t seed, uint64_t index, Episode* ep) {
+  if (s.moving.empty()) return;
+  Rng rng(seed ^ 0x4D0B11Eull, index);
+  for (const MovingObstacles& m : s.moving) {
+    const int n = static_cast<int>(rng.integer(m.count_min, m.count_max));
+    for (int i = 0; i < n; ++i) {
+      for (int attempt = 0; attempt < m.max_attempts && !addMoving(s, m, rng, ep); ++attempt) {
+      }
+    }
+  }
+}
 }  // namespace
 
 Episode generateEpisode(const Scenario& s, uint64_t seed, uint64_t index) {
@@ -632,6 +807,7 @@ Episode generateEpisode(const Scenario& s, uint64_t seed, uint64_t index) {
       if (ep.feasible) break;
     }
   }
+  addMovingObstacles(s, seed, index, &ep);
   ep.seed = seed;
   ep.index = index;
   ep.family = s.name;

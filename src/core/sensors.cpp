@@ -123,14 +123,14 @@ void Lidar::render(const std::vector<Obstacle>& obstacles, const SensorPose& pos
   castFan(obstacles, pose.x_m, pose.y_m, pose.z_m, fan, config_.range_max_m, h_.data());
   out->clear();
   out->reserve(h_.size());
-  const bool noisy = config_.noise_std_m > 0.0, drops = config_.dropout_prob > 0.0;
+  const bool noisy = config_.noisy(), drops = config_.dropout_prob > 0.0;
   for (int c = 0; c < columns_; ++c) {
     const double ca = local_cos_[c], sa = local_sin_[c];
     for (int r = 0; r < config_.rings; ++r) {
       const float h = h_[static_cast<size_t>(c) * config_.rings + r];
       if (!std::isfinite(h)) continue;
       double range = h * inv_cos_el_[r];
-      if (noisy) range += config_.noise_std_m * rng.normal();
+      if (noisy) range += config_.noiseStd(range) * rng.normal();
       if (drops && rng.uniform() < config_.dropout_prob) continue;
       if (range < config_.range_min_m || range > config_.range_max_m) continue;
       const double hh = range / inv_cos_el_[r];

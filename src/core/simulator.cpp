@@ -45,6 +45,8 @@ void SimConfig::validate() const {
   depth.validate();
   episode.validate();
   reward.validate();
+  wind.validate();
+  odometry.validate();
   if (reward.progress == RewardConfig::Progress::kGeodesic &&
       reward.geodesic_clearance_m >= episode.d_coll_m) {
     throw ConfigError("reward.geodesic_clearance_m",
@@ -94,6 +96,9 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
     YamlReader e = r.child("episode");
     readFields(kEpisodeIntFields, e, c.episode);
     readFields(kEpisodeFields, e, c.episode);
+    std::string rule = collisionRuleName(c.episode.collision_rule);
+    e.get("collision_rule", rule);
+    c.episode.collision_rule = parseCollisionRule(e.fieldPath("collision_rule"), rule);
     e.finish();
   }
   {
@@ -118,6 +123,16 @@ SimConfig parseSimConfig(const YAML::Node& root, const std::string& source) {
     }
     o.finish();
   }
+  {
+    YamlReader w = r.child("wind");
+    readFields(kWindFields, w, c.wind);
+    w.finish();
+  }
+  {
+    YamlReader d = r.child("odometry");
+    readFields(kOdometryDriftFields, d, c.odometry);
+    d.finish();
+  }
   r.finish();
   validateFrom(c, source);
   return c;
@@ -135,6 +150,10 @@ Simulator::Simulator(const SimConfig& config, const Scenario& scenario)
       camera_(config_.camera),
       obs_(config_.lidar_bins, config_.depth, config_.stateNormalization(), config_.lidar_frames),
       guide_(config_.guide, config_.lidar_bins),
+      wind_(config_.wind, config_.uav.mass_kg, config_.uav.dt_s),
+      drift_(config_.odometry, config_.uav.dt_s),
+      max_latency_s_(std::max(config_.lidar.latency_s, config_.camera.latency_s)),
+      flown_over_below_m_(config_.flownOverBelowM()),
       goal_field_(goalFieldGrid(config_)) {
   depth_image_.resize(static_cast<size_t>(config_.camera.width) * config_.camera.height);
   lidar_xyz_base_.reserve(3 * static_cast<size_t>(config_.lidar.columns()) * config_.lidar.rings);
@@ -147,7 +166,15 @@ void Simulator::reset(uint64_t seed, uint64_t index) {
   // consumers (tf, the policy's input sync) see a new state.
   sim_time_s_ += config_.uav.decisionPeriod();
   noise_rng_ = Rng(splitmix64(seed) + 0x5EED, index);
-  world_.setObstacles(episode_.obstacles);
+  disturbance_rng_ = Rng(splitmix64(seed) + 0xD157B, index);
+  if (config_.wind.enabled()) wind_.reset(disturbance_rng_);
+  drift_.reset();
+  command_queue_.assign(static_cast<size_t>(config_.uav.commandDelaySteps()), VelocityCommand{});
+  episode_time_s_ = 0.0;
+  world_.setObstacles(episode_.obstacles, episode_.moving_obstacles);
+  world_obstacles_ = episode_.obstacles;
+  world_obstacles_.insert(world_obstacles_.end(), episode_.moving_obstacles.begin(),
+                          episode_.moving_obstacles.end());
   // Where the goal has no free cell (closer to an obstacle than the field's clearance) the
   // episode falls back to Euclidean progress.
   geodesic_ = config_.reward.progress == RewardConfig::Progress::kGeodesic &&
@@ -155,6 +182,9 @@ void Simulator::reset(uint64_t seed, uint64_t index) {
                                          episode_.goal_y_m);
   progress_d_m_ = std::numeric_limits<double>::quiet_NaN();  // no earlier value to hold
   world_.resetUav(episode_.start_x_m, episode_.start_y_m, episode_.start_yaw_rad);
+  history_.assign(1, Stamped{0.0, world_.state()});
+  clearance_m_ = min_clearance_m_ = trueClearance(episode_.start_x_m, episode_.start_y_m);
+  too_close_ = false;
   obs_.reset();
   guide_.reset(episode_.arena);
   outcome_ = Outcome::kRunning;
@@ -168,30 +198,32 @@ void Simulator::reset(uint64_t seed, uint64_t index) {
 
 void Simulator::renderAndObserve() {
   const UavState s = world_.state();
-  const double z = config_.uav.altitude_m;
   // LiDAR: render in its frame, then move the points to base_link (level) for the bins.
-  const SensorMount& lm = config_.lidar.mount;
   const auto t0 = Clock::now();
-  lidar_.render(episode_.obstacles, sensorPose(lm, s.x_m, s.y_m, z, s.yaw_rad), noise_rng_,
-                &lidar_points_);
+  renderLidarAt(config_.lidar.latency_s);
   const auto t1 = Clock::now();
   // the lidar_downsample nodelet's arithmetic on the cloud the sim node publishes
-  lidarXyz(lidar_points_, PointTransform::fromMount(lm), &lidar_xyz_base_);
+  lidarXyz(lidar_points_, PointTransform::fromMount(config_.lidar.mount), &lidar_xyz_base_);
   obs_.setLidarXyz(lidar_xyz_base_.data(), lidar_points_.size());
   const auto t2 = Clock::now();
-  camera_.render(episode_.obstacles, sensorPose(config_.camera.mount, s.x_m, s.y_m, z, s.yaw_rad),
-                 noise_rng_, depth_image_.data());
+  renderDepthAt(config_.camera.latency_s);
   const auto t3 = Clock::now();
   obs_.pushDepth(
       cv::Mat(config_.camera.height, config_.camera.width, CV_32FC1, depth_image_.data()));
   const auto t4 = Clock::now();
+  // The reward and the outcome measure the truth; the observation is the odometry's.
   goalGeometry(s.x_m, s.y_m, s.yaw_rad, episode_.goal_x_m, episode_.goal_y_m, &d_m_, &theta_diff_);
+  const UavState o = odometryState();
   double state_d_m = d_m_, state_theta = theta_diff_;
+  if (config_.odometry.enabled()) {
+    goalGeometry(o.x_m, o.y_m, o.yaw_rad, episode_.goal_x_m, episode_.goal_y_m, &state_d_m,
+                 &state_theta);
+  }
   if (config_.guide.enabled) {
-    guide_.update(obs_.binsM().data(), s.x_m, s.y_m, s.yaw_rad, episode_.goal_x_m,
+    guide_.update(obs_.binsM().data(), o.x_m, o.y_m, o.yaw_rad, episode_.goal_x_m,
                   episode_.goal_y_m, &state_d_m, &state_theta);
   }
-  obs_.setState(state_d_m, state_theta, s.v_mps, s.w_radps, s.x_m, s.y_m, s.yaw_rad);
+  obs_.setState(state_d_m, state_theta, o.v_mps, o.w_radps, o.x_m, o.y_m, o.yaw_rad);
   updateProgressGeometry(s);
   times_.lidar_render_s += seconds(t0, t1);
   times_.lidar_bins_s += seconds(t1, t2);
@@ -245,12 +277,38 @@ void Simulator::requireRunning(const char* who) const {
 void Simulator::physicsStep(double v_mps, double w_radps) {
   if (sub_step_ == 0) {  // a decision starts: what its reward compares against
     d_prev_m_ = progress_d_m_;
-    contact_ = out_ = reached_ = false;
+    contact_ = out_ = reached_ = too_close_ = false;
+  }
+  VelocityCommand applied{v_mps, w_radps};
+  if (!command_queue_.empty()) {  // uav.command_delay_s: the command given that long ago
+    command_queue_.push_back(applied);
+    applied = command_queue_.front();
+    command_queue_.pop_front();
+  }
+  double push_x = 0.0, push_y = 0.0;
+  if (config_.wind.enabled()) {
+    wind_.step(disturbance_rng_);
+    push_x = wind_.driftX();
+    push_y = wind_.driftY();
   }
   const UavState before = world_.state();
-  contact_ = world_.step(v_mps, w_radps) || contact_;
+  world_.advance(applied.v_mps, applied.w_radps, push_x, push_y);
   sim_time_s_ += config_.uav.dt_s;
+  episode_time_s_ += config_.uav.dt_s;
+  if (!episode_.motions.empty()) placeMoving(episode_time_s_);
+  contact_ = world_.contact() || contact_;
   const UavState after = world_.state();
+  clearance_m_ = trueClearance(after.x_m, after.y_m);
+  min_clearance_m_ = std::min(min_clearance_m_, clearance_m_);
+  too_close_ = too_close_ || clearance_m_ < config_.episode.d_coll_m;
+  if (config_.odometry.enabled()) drift_.step(disturbance_rng_);
+  if (max_latency_s_ > 0.0) {
+    history_.push_back({episode_time_s_, after});
+    // keep the newest state at or before now - max latency, and everything after it
+    while (history_.size() > 2 && history_[1].t_s <= episode_time_s_ - max_latency_s_) {
+      history_.pop_front();
+    }
+  }
   path_length_m_ += std::hypot(after.x_m - before.x_m, after.y_m - before.y_m);
   out_ = out_ || !episode_.arena.contains(after.x_m, after.y_m);
   reached_ = reached_ || std::hypot(episode_.goal_x_m - after.x_m, episode_.goal_y_m - after.y_m) <=
@@ -270,7 +328,7 @@ StepResult Simulator::step(double v_mps, double w_radps) {
   const auto t0 = Clock::now();
   do {
     physicsStep(v_mps, w_radps);
-  } while (sub_step_ < u.steps_per_decision && !contact_ && !out_ && !reached_);
+  } while (sub_step_ < u.steps_per_decision && !flightEnded());
   times_.physics_s += seconds(t0, Clock::now());
   return finishDecision(v_mps, w_radps);
 }
@@ -284,23 +342,85 @@ bool Simulator::stepPhysics(double v_mps, double w_radps) {
   const auto t0 = Clock::now();
   physicsStep(v_mps, w_radps);
   times_.physics_s += seconds(t0, Clock::now());
-  if (sub_step_ < u.steps_per_decision && !contact_ && !out_ && !reached_) return false;
+  if (sub_step_ < u.steps_per_decision && !flightEnded()) return false;
   last_result_ = finishDecision(v_mps, w_radps);
   return true;
 }
 
-void Simulator::renderLidar() {
-  const UavState s = world_.state();
-  lidar_.render(episode_.obstacles,
+void Simulator::renderLidar() { renderLidarAt(config_.lidar.latency_s); }
+
+void Simulator::renderDepth() { renderDepthAt(config_.camera.latency_s); }
+
+void Simulator::renderLidarAt(double latency_s) {
+  const UavState s = latency_s > 0.0 ? stateAgo(latency_s) : world_.state();
+  lidar_.render(obstaclesAgo(latency_s),
                 sensorPose(config_.lidar.mount, s.x_m, s.y_m, config_.uav.altitude_m, s.yaw_rad),
                 noise_rng_, &lidar_points_);
 }
 
-void Simulator::renderDepth() {
-  const UavState s = world_.state();
-  camera_.render(episode_.obstacles,
+void Simulator::renderDepthAt(double latency_s) {
+  const UavState s = latency_s > 0.0 ? stateAgo(latency_s) : world_.state();
+  camera_.render(obstaclesAgo(latency_s),
                  sensorPose(config_.camera.mount, s.x_m, s.y_m, config_.uav.altitude_m, s.yaw_rad),
                  noise_rng_, depth_image_.data());
+}
+
+UavState Simulator::odometryState() const {
+  UavState s = world_.state();
+  if (!config_.odometry.enabled()) return s;
+  s.x_m += drift_.dx();
+  s.y_m += drift_.dy();
+  s.yaw_rad = wrapAngle(s.yaw_rad + drift_.dyaw());
+  return s;
+}
+
+UavState Simulator::stateAgo(double ago_s) const {
+  const double t = episode_time_s_ - ago_s;
+  if (t <= history_.front().t_s) return history_.front().s;
+  size_t k = 1;
+  while (k + 1 < history_.size() && history_[k].t_s < t) ++k;
+  const Stamped &a = history_[k - 1], &b = history_[k];
+  const double f = std::clamp((t - a.t_s) / (b.t_s - a.t_s), 0.0, 1.0);
+  UavState s = b.s;
+  s.x_m = a.s.x_m + f * (b.s.x_m - a.s.x_m);
+  s.y_m = a.s.y_m + f * (b.s.y_m - a.s.y_m);
+  s.yaw_rad = wrapAngle(a.s.yaw_rad + f * wrapAngle(b.s.yaw_rad - a.s.yaw_rad));
+  return s;
+}
+
+const std::vector<Obstacle>& Simulator::obstaclesAgo(double ago_s) {
+  if (ago_s <= 0.0 || episode_.motions.empty()) return world_obstacles_;
+  past_obstacles_ = world_obstacles_;
+  const size_t first = episode_.obstacles.size();
+  for (const ObstacleMotion& m : episode_.motions) {
+    const MotionState st = m.at(episode_time_s_ - ago_s);
+    past_obstacles_[first + m.obstacle()].x_m = st.x_m;
+    past_obstacles_[first + m.obstacle()].y_m = st.y_m;
+  }
+  return past_obstacles_;
+}
+
+void Simulator::placeMoving(double t_s) {
+  const size_t first = episode_.obstacles.size();
+  for (const ObstacleMotion& m : episode_.motions) {
+    const MotionState st = m.at(t_s);
+    world_obstacles_[first + m.obstacle()].x_m = st.x_m;
+    world_obstacles_[first + m.obstacle()].y_m = st.y_m;
+    world_.moveObstacle(m.obstacle(), st.x_m, st.y_m, st.vx_mps, st.vy_mps);
+  }
+}
+
+double Simulator::trueClearance(double x_m, double y_m) const {
+  double c = std::numeric_limits<double>::infinity();
+  for (const Obstacle& o : world_obstacles_) {
+    if (o.height_m > flown_over_below_m_) c = std::min(c, o.signedDistance(x_m, y_m));
+  }
+  return c;
+}
+
+bool Simulator::flightEnded() const {
+  return contact_ || out_ || reached_ ||
+         (too_close_ && config_.episode.collision_rule == EpisodeConfig::CollisionRule::kTruth);
 }
 
 StepResult Simulator::finishDecision(double v_mps, double w_radps) {
@@ -311,7 +431,10 @@ StepResult Simulator::finishDecision(double v_mps, double w_radps) {
   const auto t1 = Clock::now();
 
   const EpisodeConfig& e = config_.episode;
-  if (contact_ || obs_.minRange() < e.d_coll_m) {
+  const bool too_close = e.collision_rule == EpisodeConfig::CollisionRule::kTruth
+                             ? too_close_
+                             : obs_.minRange() < e.d_coll_m;
+  if (contact_ || too_close) {
     outcome_ = Outcome::kCollision;
   } else if (out_) {
     outcome_ = Outcome::kOutOfBounds;

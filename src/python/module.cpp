@@ -48,6 +48,14 @@ py::dict episodeDict(const Episode& e) {
   py::list obs;
   for (const auto& o : e.obstacles) obs.append(obstacleDict(o));
   d["obstacles"] = obs;
+  py::list moving;
+  for (const ObstacleMotion& m : e.motions) {
+    py::dict o = obstacleDict(e.moving_obstacles[m.obstacle()]);
+    o["motion"] = m.kind() == ObstacleMotion::Kind::kShuttle ? "shuttle" : "waypoints";
+    o["max_speed_mps"] = m.maxSpeed();
+    moving.append(o);
+  }
+  d["moving_obstacles"] = moving;  // where each stands at t = 0
   d["start"] = py::make_tuple(e.start_x_m, e.start_y_m, e.start_yaw_rad);
   d["goal"] = py::make_tuple(e.goal_x_m, e.goal_y_m);
   d["seed"] = e.seed;
@@ -374,6 +382,7 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
         d["path_length_m"] = e.path_length_m;
         d["final_distance_m"] = e.final_distance_m;
         d["sim_time_s"] = e.sim_time_s;
+        d["min_clearance_m"] = e.min_clearance_m;
         d["terms"] = termsDict(e.terms_sum);
         return d;
       },
@@ -456,6 +465,48 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
           },
           "(x m, y m, yaw rad, v m/s, w rad/s)")
       .def("episode", [](const Simulator& s) { return episodeDict(s.episode()); })
+      .def(
+          "odometry_state",
+          [](const Simulator& s) {
+            const UavState u = s.odometryState();
+            return py::make_tuple(u.x_m, u.y_m, u.yaw_rad, u.v_mps, u.w_radps);
+          },
+          "(x m, y m, yaw rad, v m/s, w rad/s) as the stack's odometry reports it (the truth "
+          "plus odometry drift)")
+      .def(
+          "world_obstacles",
+          [](const Simulator& s) {
+            py::list l;
+            for (const auto& o : s.worldObstacles()) l.append(obstacleDict(o));
+            return l;
+          },
+          "The obstacles as they stand now: the static layout, then the moving ones")
+      .def(
+          "moving_states",
+          [](const Simulator& s) {
+            const double t = s.episodeTime();
+            auto a = zeros<double>({static_cast<py::ssize_t>(s.episode().motions.size()), 4});
+            double* p = a.mutable_data();
+            for (const ObstacleMotion& m : s.episode().motions) {
+              const MotionState st = m.at(t);
+              *p++ = st.x_m;
+              *p++ = st.y_m;
+              *p++ = st.vx_mps;
+              *p++ = st.vy_mps;
+            }
+            return a;
+          },
+          "The moving obstacles' true states now: rows x m, y m, vx m/s, vy m/s")
+      .def(
+          "wind",
+          [](const Simulator& s) {
+            const WindProcess& w = s.wind();
+            return py::make_tuple(w.windX(), w.windY(), w.driftX(), w.driftY());
+          },
+          "(wind x, wind y, push x, push y) in m/s: the wind and the velocity it adds")
+      .def_property_readonly("episode_time_s", &Simulator::episodeTime)
+      .def_property_readonly("clearance_m", &Simulator::clearance)
+      .def_property_readonly("min_clearance_m", &Simulator::minClearance)
       .def_property_readonly("outcome",
                              [](const Simulator& s) { return static_cast<int>(s.outcome()); })
       .def_property_readonly("step_count", &Simulator::stepCount)

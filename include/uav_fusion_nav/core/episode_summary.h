@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -24,15 +25,19 @@ struct EpisodeSummary {
   double path_length_m = 0;     //!< metres flown
   double final_distance_m = 0;  //!< metres from the goal at the end, in the horizontal plane
   double sim_time_s = 0;        //!< seconds of sim time at the end
-  RewardBreakdown terms_sum;    //!< each reward term summed over the episode ("terms")
+  /// metres: the least true clearance of the episode (body centre to the nearest obstacle not
+  /// flown over, every physics step; +inf with no obstacle, null in JSON)
+  double min_clearance_m = std::numeric_limits<double>::infinity();
+  RewardBreakdown terms_sum;  //!< each reward term summed over the episode ("terms")
 
   /// The episode `sim` has just run (its current state).
   static EpisodeSummary of(const Simulator& sim);
   /// The log's JSON object: scenario, seed, episode_index, outcome (its name), steps, return,
-  /// path_length_m, final_distance_m, sim_time_s, terms {name: sum}.
+  /// path_length_m, final_distance_m, sim_time_s, min_clearance_m, terms {name: sum}.
   nlohmann::json toJson() const;
-  /// Reads toJson()'s object (extra fields ignored); throws ConfigError naming `source` and the
-  /// first missing or mistyped field, or an unknown outcome.
+  /// Reads toJson()'s object (extra fields ignored; min_clearance_m may be missing, as in logs
+  /// older than it); throws ConfigError naming `source` and the first missing or mistyped field,
+  /// or an unknown outcome.
   static EpisodeSummary fromJson(const nlohmann::json& j, const std::string& source);
 };
 

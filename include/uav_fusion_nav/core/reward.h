@@ -21,10 +21,19 @@ const char* outcomeName(Outcome o);
 struct EpisodeConfig {
   int max_decisions = 70;      //!< T_max: decisions per episode before a timeout
   double goal_radius_m = 0.5;  //!< metres: success when the body centre is this close to the goal
-  double d_coll_m = 1.0;       //!< metres: collision when the minimum LiDAR range drops below this
+  double d_coll_m = 1.0;       //!< metres: collision when the clearance drops below this
   double d_pre_m = 1.4;        //!< metres: pre-collision band (d_coll, d_pre) is penalised
+  /// What "the clearance" is. kTruth: ODE contact, or the true horizontal distance from the body
+  /// centre to the nearest obstacle (static or moving, geometry, not sensors) below d_coll at
+  /// any physics step. kLidarMin (the paper's): ODE contact, or the minimum of the noisy LiDAR
+  /// bins below d_coll at a decision's end.
+  enum class CollisionRule : uint8_t { kTruth, kLidarMin };
+  CollisionRule collision_rule = CollisionRule::kTruth;
   void validate() const;
 };
+/// "truth" / "lidar_min"; parseCollisionRule throws ConfigError naming `field` on anything else.
+const char* collisionRuleName(EpisodeConfig::CollisionRule r);
+EpisodeConfig::CollisionRule parseCollisionRule(const std::string& field, const std::string& name);
 /// The episode's numeric fields, once (episode.KEY in the sim config); d_pre_m lies above d_coll_m.
 inline constexpr NumberField<EpisodeConfig, int> kEpisodeIntFields[] = {
     {"max_decisions", &EpisodeConfig::max_decisions, 1, 100000, "1"},

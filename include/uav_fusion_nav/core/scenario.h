@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "uav_fusion_nav/core/geometry.h"
+#include "uav_fusion_nav/core/obstacle_motion.h"
 
 namespace uav_fusion_nav {
 
@@ -92,6 +93,33 @@ struct FeasibilityRule {
   int max_tries = 50;
 };
 
+/// A group of moving obstacles (kinematic: they pass through static obstacles and each other),
+/// drawn per episode from a random stream of their own, so the static layout is the one the
+/// scenario gives without them. Each starts clear of the start and the goal by clearance_m.
+struct MovingObstacles {
+  /// bounce: constant velocity reflecting inside `region`; waypoints: straight legs to random
+  /// points of `region`; crossing: back and forth across the start-goal line on a track of
+  /// span_m; head_on: along the line toward the start; overtaking: along the line toward the
+  /// goal (slower than the UAV, it is overtaken). Along the line they shuttle between the start
+  /// and the goal ends, extended by 2 m.
+  enum class Motion { kBounce, kWaypoints, kCrossing, kHeadOn, kOvertaking };
+  Motion motion = Motion::kBounce;
+  int count_min = 0, count_max = 0;  //!< obstacles per episode, uniform in [min, max]
+  Interval speed_mps{0.2, 1.5};      //!< m/s (waypoints: per leg)
+  bool has_region = false;           //!< bounce, waypoints: region given (else the arena)
+  Region region;                     //!< bounce, waypoints: where the centres move
+  /// crossing: where its track crosses the start-goal segment; head_on, overtaking: where it
+  /// starts along it (fraction, 0 = start)
+  Interval position{0.3, 0.7};
+  double span_m = 8.0;          //!< metres, crossing: length of the track across the line
+  Interval offset_m{0.0, 0.5};  //!< metres, head_on and overtaking: sideways offset (random side)
+  std::vector<RandomShape> shapes;  //!< empty: a cylinder of radius 0.3-0.5 m, height 4-6 m
+  double clearance_m = 3.0;         //!< metres from start and goal at t = 0 to its surface
+  int max_attempts = 100;           //!< per obstacle, before giving up on placing it
+};
+
+const char* motionName(MovingObstacles::Motion motion);
+
 struct StartGoalPair {
   double start_x_m, start_y_m, goal_x_m, goal_y_m;
 };
@@ -113,6 +141,7 @@ struct Scenario {
   AnywhereStartGoal anywhere;   //!< if enabled: replaces pairs and regions
   std::vector<Structures> structures;
   ArenaWalls arena_walls;
+  std::vector<MovingObstacles> moving;
   FeasibilityRule feasibility;
   /// A mixture of scenario files (families): each episode draws one by weight and is generated
   /// by it, in that component's arena.
@@ -128,8 +157,12 @@ Scenario loadScenario(const std::string& path);
 
 /// A concrete episode drawn from a scenario.
 struct Episode {
-  Region arena;  //!< the generating scenario's arena (leaving it: out of bounds)
-  std::vector<Obstacle> obstacles;
+  Region arena;                     //!< the generating scenario's arena (leaving it: out of bounds)
+  std::vector<Obstacle> obstacles;  //!< the static layout
+  /// Moving obstacles as they stand at t = 0; motions[k] moves moving_obstacles[motions[k]
+  /// .obstacle()] (the simulator's world holds both lists, the moving ones where they are now).
+  std::vector<Obstacle> moving_obstacles;
+  std::vector<ObstacleMotion> motions;
   double start_x_m = 0, start_y_m = 0, start_yaw_rad = 0;
   double goal_x_m = 0, goal_y_m = 0;
   uint64_t seed = 0, index = 0;

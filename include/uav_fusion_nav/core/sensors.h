@@ -60,10 +60,21 @@ struct LidarConfig {
   double range_min_m = 0.1;             //!< metres, closer returns are dropped
   double range_max_m = 100.0;           //!< metres, farther returns are dropped
   double noise_std_m = 0.03;            //!< metres, Gaussian range noise (VLP-16: +-3 cm)
+  double noise_std_per_m = 0.0;         //!< metres of noise std per metre of range
+  double noise_std_per_m2 = 0.0;        //!< 1/m: noise std per square metre of range
   double dropout_prob = 0.0;            //!< probability that a return is lost
+  double latency_s = 0.0;  //!< s: a scan shows the world this long before it is delivered
   SensorMount mount{0.0, 0.0, 0.1, 0.0};
   void validate() const;
   int columns() const;
+  /// metres: the range noise's standard deviation at `range_m` (noise_std_m + noise_std_per_m r
+  /// + noise_std_per_m2 r^2).
+  double noiseStd(double range_m) const {
+    return noise_std_m + noise_std_per_m * range_m + noise_std_per_m2 * range_m * range_m;
+  }
+  bool noisy() const {
+    return noise_std_m > 0.0 || noise_std_per_m > 0.0 || noise_std_per_m2 > 0.0;
+  }
 };
 
 /// The LiDAR's fields, once (lidar.KEY in the sim config): its validation and parser iterate the
@@ -81,7 +92,10 @@ inline constexpr NumberField<LidarConfig> kLidarFields[] = {
     {"range_max_m", &LidarConfig::range_max_m, 0.0, kNoUpperBound, "m", Bound::kAbove,
      &LidarConfig::range_min_m},
     {"noise_std_m", &LidarConfig::noise_std_m, 0.0, 1.0, "m"},
+    {"noise_std_per_m", &LidarConfig::noise_std_per_m, 0.0, 0.1, "m/m"},
+    {"noise_std_per_m2", &LidarConfig::noise_std_per_m2, 0.0, 0.01, "1/m"},
     {"dropout_prob", &LidarConfig::dropout_prob, 0.0, 1.0, "1"},
+    {"latency_s", &LidarConfig::latency_s, 0.0, 2.0, "s"},
 };
 
 /// One LiDAR return in the sensor frame (x forward, y left, z up), as velodyne_points carries it.
@@ -116,6 +130,7 @@ struct DepthCameraConfig {
   double range_min_m = 0.3;        //!< metres, closer surfaces read 0 (invalid), as on a D435
   double range_max_m = 10.0;       //!< metres, farther surfaces read 0 (invalid)
   double noise_std_at_1m_m = 0.0;  //!< metres at 1 m depth; std grows with depth squared (stereo)
+  double latency_s = 0.0;          //!< s: an image shows the world this long before it is delivered
   SensorMount mount{0.1, 0.0, 0.0, 0.0};
   void validate() const;
   double fx() const;  //!< focal length in pixels
@@ -137,6 +152,7 @@ inline constexpr NumberField<DepthCameraConfig> kDepthCameraFields[] = {
     {"range_max_m", &DepthCameraConfig::range_max_m, 0.0, kNoUpperBound, "m", Bound::kAbove,
      &DepthCameraConfig::range_min_m},
     {"noise_std_at_1m_m", &DepthCameraConfig::noise_std_at_1m_m, 0.0, 1.0, "m"},
+    {"latency_s", &DepthCameraConfig::latency_s, 0.0, 2.0, "s"},
 };
 
 class DepthCamera {

@@ -7,10 +7,12 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "uav_fusion_nav/core/disturbances.h"
 #include "uav_fusion_nav/core/goal_guide.h"
 #include "uav_fusion_nav/core/grid_path.h"
 #include "uav_fusion_nav/core/observation.h"
@@ -41,6 +43,8 @@ struct SimConfig {
   /// The state's goal part along a path planned on the returns seen (observation.guide; disabled:
   /// the straight line, the paper's)
   GoalGuideConfig guide;
+  WindConfig wind;               //!< wind (default off)
+  OdometryDriftConfig odometry;  //!< the stack's odometry drifting from the truth (default off)
   void validate() const;
   /// Floats of the observation's LiDAR part: lidar_frames x lidar_bins.num_bins.
   int lidarSize() const { return lidar_frames * lidar_bins.num_bins; }
@@ -119,7 +123,21 @@ class Simulator {
   const std::vector<LidarPoint>& lidarPoints() const { return lidar_points_; }
   const std::vector<float>& depthImage() const { return depth_image_; }
 
+  /// The true state (physics, sensors, collisions and outcomes use it).
   UavState uavState() const { return world_.state(); }
+  /// The state as the stack's odometry reports it: the truth plus the drift (odometry.*); the
+  /// observation's state and the goal guide read it. The truth when drift is off.
+  UavState odometryState() const;
+  /// Seconds since the episode's start (moving obstacles' clock).
+  double episodeTime() const { return episode_time_s_; }
+  /// The world as it stands now: static obstacles, then the moving ones where they are.
+  const std::vector<Obstacle>& worldObstacles() const { return world_obstacles_; }
+  /// Metres from the body centre to the nearest obstacle that is not flown over (true geometry),
+  /// now, and the least over the episode so far (+inf with no obstacle).
+  double clearance() const { return clearance_m_; }
+  double minClearance() const { return min_clearance_m_; }
+  /// m/s, world frame: the wind now, and the velocity its push has added to the body.
+  const WindProcess& wind() const { return wind_; }
   const Episode& episode() const { return episode_; }
   const Scenario& scenario() const { return scenario_; }
   const SimConfig& config() const { return config_; }
@@ -142,9 +160,22 @@ class Simulator {
 
  private:
   void renderAndObserve();
+  /// Renders the LiDAR and the depth camera as each saw the world its latency ago.
+  void renderLidarAt(double latency_s);
+  void renderDepthAt(double latency_s);
+  /// The true pose `ago_s` seconds back (interpolated between physics steps, held at the episode's
+  /// start) and the world obstacles then (world_obstacles_ itself when nothing moves or ago is 0).
+  UavState stateAgo(double ago_s) const;
+  const std::vector<Obstacle>& obstaclesAgo(double ago_s);
+  /// Moving obstacles to their place at `t_s` (world_obstacles_ and the ODE bodies).
+  void placeMoving(double t_s);
+  double trueClearance(double x_m, double y_m) const;
   void requireRunning(const char* who) const;
   void physicsStep(double v_mps, double w_radps);  // clamped command; sets contact_/out_/reached_
   StepResult finishDecision(double v_mps, double w_radps);
+  /// The decision under way ends here: contact, out of bounds, goal reached, or (collision_rule
+  /// truth) closer than d_coll.
+  bool flightEnded() const;
   void updateProgressGeometry(const UavState& s);
 
   SimConfig config_;
@@ -156,6 +187,20 @@ class Simulator {
   GoalGuide guide_;  // the state's goal part (observation.guide; disabled: the straight line)
   Episode episode_;
   Rng noise_rng_;
+  Rng disturbance_rng_;  // wind and drift: a stream of their own, drawn only when they are on
+  WindProcess wind_;
+  OdometryDrift drift_;
+  std::deque<VelocityCommand> command_queue_;  // uav.command_delay_s: commands not applied yet
+  struct Stamped {
+    double t_s;
+    UavState s;
+  };
+  std::deque<Stamped> history_;  // sensor latency: true states of the last physics steps
+  double max_latency_s_ = 0.0;
+  double episode_time_s_ = 0.0;
+  std::vector<Obstacle> world_obstacles_, past_obstacles_;
+  double clearance_m_ = 0.0, min_clearance_m_ = 0.0, flown_over_below_m_ = 0.0;
+  bool too_close_ = false;  // the decision under way came within d_coll (collision_rule truth)
   std::vector<LidarPoint> lidar_points_;
   std::vector<float> lidar_xyz_base_;  // points in base_link for the bins
   std::vector<float> depth_image_;
