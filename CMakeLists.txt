@@ -183,6 +183,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_simulator.cpp
     test/core/test_torch_model.cpp
     test/core/test_uav_world.cpp
+    test/core/test_world_outside.cpp
     test/core/test_yaml_reader.cpp)
   target_compile_options(test_core PRIVATE ${UFN_WARNINGS})
   target_compile_definitions(test_core PRIVATE UFN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -243,7 +243,10 @@ TEST(ConfigFields, SensorTables) {
                {"range_min_m", &L::range_min_m, 0.0, 10.0},
                {"range_max_m", &L::range_max_m, 0.0, kNoUpperBound, Bound::kAbove, &L::range_min_m},
                {"noise_std_m", &L::noise_std_m, 0.0, 1.0},
-               {"dropout_prob", &L::dropout_prob, 0.0, 1.0}},
+               {"noise_std_per_m", &L::noise_std_per_m, 0.0, 0.1},
+               {"noise_std_per_m2", &L::noise_std_per_m2, 0.0, 0.01},
+               {"dropout_prob", &L::dropout_prob, 0.0, 1.0},
+               {"latency_s", &L::latency_s, 0.0, 2.0}},
               "lidar.", lidar_ok, one_ring);
   expectSimYamlReads(kLidarIntFields, "lidar", [](const SimConfig& c) { return c.lidar; });
   expectSimYamlReads(kLidarFields, "lidar", [](const SimConfig& c) { return c.lidar; });
@@ -259,7 +262,8 @@ TEST(ConfigFields, SensorTables) {
                {"vfov_deg", &K::vfov_deg, 1.0, 170.0},
                {"range_min_m", &K::range_min_m, 0.0, 10.0},
                {"range_max_m", &K::range_max_m, 0.0, kNoUpperBound, Bound::kAbove, &K::range_min_m},
-               {"noise_std_at_1m_m", &K::noise_std_at_1m_m, 0.0, 1.0}},
+               {"noise_std_at_1m_m", &K::noise_std_at_1m_m, 0.0, 1.0},
+               {"latency_s", &K::latency_s, 0.0, 2.0}},
               "camera.");
   expectSimYamlReads(kDepthCameraIntFields, "camera", [](const SimConfig& c) { return c.camera; });
   expectSimYamlReads(kDepthCameraFields, "camera", [](const SimConfig& c) { return c.camera; });
@@ -289,7 +293,9 @@ TEST(ConfigFields, UavAndEpisodeTables) {
                {"w_max_radps", &U::w_max_radps, 0.01, 20.0},
                {"accel_max_mps2", &U::accel_max_mps2, 0.01, 100.0},
                {"yaw_accel_max_radps2", &U::yaw_accel_max_radps2, 0.01, 100.0},
-               {"dt_s", &U::dt_s, 0.001, 1.0}},
+               {"dt_s", &U::dt_s, 0.001, 1.0},
+               {"velocity_lag_s", &U::velocity_lag_s, 0.0, 10.0},
+               {"command_delay_s", &U::command_delay_s, 0.0, 10.0}},
               "uav.");
   expectTable(kUavIntFields, {{"steps_per_decision", &U::steps_per_decision, 1, 1000}}, "uav.");
   auto uav = [](const SimConfig& c) { return c.uav; };
@@ -306,6 +312,26 @@ TEST(ConfigFields, UavAndEpisodeTables) {
   auto episode = [](const SimConfig& c) { return c.episode; };
   expectSimSectionReads(kEpisodeIntFields, "episode", "{}", episode);
   expectSimSectionReads(kEpisodeFields, "episode", "{d_pre_m: 20.0}", episode);
+}
+
+TEST(ConfigFields, DisturbanceTables) {
+  using W = WindConfig;
+  expectTable(kWindFields,
+              {{"mean_mps", &W::mean_mps, 0.0, 30.0},
+               {"gust_std_mps", &W::gust_std_mps, 0.0, 20.0},
+               {"gust_time_s", &W::gust_time_s, 0.01, 1000.0},
+               {"drag_kg_s", &W::drag_kg_s, 0.0, 100.0},
+               {"rejection_time_s", &W::rejection_time_s, 0.001, 100.0}},
+              "wind.");
+  expectSimSectionReads(kWindFields, "wind", "{}", [](const SimConfig& c) { return c.wind; });
+  using D = OdometryDriftConfig;
+  expectTable(kOdometryDriftFields,
+              {{"position_walk_m_sqrt_s", &D::position_walk_m_sqrt_s, 0.0, 10.0},
+               {"yaw_walk_rad_sqrt_s", &D::yaw_walk_rad_sqrt_s, 0.0, 1.0},
+               {"correlation_time_s", &D::correlation_time_s, 0.0, 1e5}},
+              "odometry.");
+  expectSimSectionReads(kOdometryDriftFields, "odometry", "{}",
+                        [](const SimConfig& c) { return c.odometry; });
 }
 
 TEST(ConfigFields, ObservationTables) {
