@@ -32,7 +32,8 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
 add_message_files(FILES
-  RewardTerms.msg EpisodeStatus.msg DepthFeatures.msg DecisionStats.msg SafetyStatus.msg)
+  RewardTerms.msg EpisodeStatus.msg DepthFeatures.msg DecisionStats.msg SafetyStatus.msg
+  ObstacleState.msg ObstacleStates.msg)
 add_service_files(FILES ResetEpisode.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
@@ -213,6 +214,7 @@ if(CATKIN_ENABLE_TESTING)
 
   add_rostest(test/ros/lidar_downsample_nodelet.test)
   add_rostest(test/ros/sim.test)
+  add_rostest(test/ros/sim_world.test)
   add_rostest(test/ros/invalid_parameters.test)
   add_rostest(test/ros/apf_planner_nodelet.test)
   add_rostest(test/ros/dwa_planner_nodelet.test)

@@ -11,6 +11,8 @@ uav:
   yaw_accel_max_radps2: 4.0
   dt_s: 0.1                   # physics step (paper's dt)
   steps_per_decision: 4       # one action held for 0.4 s (makes T_max = 70 and ATS ~ 61 consistent)
+  velocity_lag_s: 0.0         # s, first-order lag of the velocity loop (0: none)
+  command_delay_s: 0.0        # s, a command takes effect this late (rounded to dt_s; 0: none)
 lidar:                        # VLP-16-like
   rings: 16
   elevation_min_deg: -15.0
@@ -19,7 +21,10 @@ lidar:                        # VLP-16-like
   range_min_m: 0.1
   range_max_m: 100.0
   noise_std_m: 0.03
+  noise_std_per_m: 0.0        # m of noise std per m of range (std = noise_std_m + this r + next r^2)
+  noise_std_per_m2: 0.0       # 1/m
   dropout_prob: 0.0
+  latency_s: 0.0              # s, a scan shows the world this long before the decision (0: none)
   mount: {x_m: 0.0, y_m: 0.0, z_m: 0.1, yaw_rad: 0.0}
 camera:                       # D435-like depth
   width: 96
@@ -28,7 +33,8 @@ camera:                       # D435-like depth
   vfov_deg: 58.0
   range_min_m: 0.3
   range_max_m: 10.0
-  noise_std_at_1m_m: 0.002
+  noise_std_at_1m_m: 0.002   # m at 1 m; the std grows with depth squared (D435: ~0.01 at 1 m)
+  latency_s: 0.0              # s, an image shows the world this long before the decision
   mount: {x_m: 0.1, y_m: 0.0, z_m: 0.0, yaw_rad: 0.0}
 lidar_bins:                   # scan_128, in base_link
   num_bins: 128
@@ -48,6 +54,8 @@ episode:
   goal_radius_m: 0.5
   d_coll_m: 1.0
   d_pre_m: 1.4
+  collision_rule: truth       # truth: ODE contact or true clearance < d_coll_m at any physics step;
+                              # lidar_min (the paper's): the noisy LiDAR minimum at a decision's end
 reward:                       # paper Table 3
   c_d: 10.0
   c_p: 2.0
@@ -84,3 +92,13 @@ observation:
     clearance_weight: 2.0     # path-cost weight of a clearance shortfall
     boundary_margin_m: 0.5    # m the path keeps inside the arena (the nodelets' geofence)
     lookahead_m: 1.0          # m along the path to the point whose bearing the state reads
+wind:                         # default off (docs/simulator.md, "Disturbances")
+  mean_mps: 0.0               # m/s, mean wind speed; its direction is drawn per episode
+  gust_std_mps: 0.0           # m/s, Ornstein-Uhlenbeck gusts' standard deviation per axis
+  gust_time_s: 2.0            # s, the gusts' correlation time
+  drag_kg_s: 0.3              # kg/s, force on the body per m/s of wind
+  rejection_time_s: 0.5       # s, time constant with which the velocity loop cancels the push
+odometry:                     # drift of the stack's odometry from the truth; default off
+  position_walk_m_sqrt_s: 0.0 # m/sqrt(s), random-walk intensity per horizontal axis
+  yaw_walk_rad_sqrt_s: 0.0    # rad/sqrt(s)
+  correlation_time_s: 0.0     # s, 0 = a random walk; else Gauss-Markov (PX4's GPS model: 60)

@@ -3,7 +3,7 @@ std_msgs/Header header          # stamp: sim time of the step; frame_id: odom
 
 uint8 RUNNING=0
 uint8 SUCCESS=1                 # within goal_radius_m of the goal
-uint8 COLLISION=2               # min LiDAR range < d_coll, or an ODE contact with the UAV body
+uint8 COLLISION=2               # ODE contact with the UAV body, or closer than d_coll (episode.collision_rule)
 uint8 OUT_OF_BOUNDS=3           # left the arena
 uint8 TIMEOUT=4                 # T_max decisions without another outcome
 uint8 outcome

@@ -5,6 +5,7 @@
 #include <tf2/LinearMath/Quaternion.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 
+#include <cmath>
 #include <cstring>
 
 namespace uav_fusion_nav {
@@ -180,6 +181,37 @@ EpisodeStatus episodeStatus(const Simulator& sim, const std::string& frame,
   m.goal.z = sim.config().uav.altitude_m;
   const Region& a = sim.episode().arena;
   m.arena = {a.x_min, a.x_max, a.y_min, a.y_max};
+  return m;
+}
+
+ObstacleStates obstacleStates(const Simulator& sim, const std::string& frame,
+                              const ros::Time& stamp) {
+  ObstacleStates m;
+  m.header.frame_id = frame;
+  m.header.stamp = stamp;
+  const std::vector<Obstacle>& world = sim.worldObstacles();
+  const size_t first_moving = sim.episode().obstacles.size();
+  m.obstacles.resize(world.size());
+  for (size_t i = 0; i < world.size(); ++i) {
+    const Obstacle& o = world[i];
+    ObstacleState& s = m.obstacles[i];
+    s.shape = o.shape == ObstacleShape::kCylinder ? ObstacleState::CYLINDER : ObstacleState::BOX;
+    s.moving = i >= first_moving;
+    s.x_m = o.x_m;
+    s.y_m = o.y_m;
+    s.radius_m = o.radius_m;
+    s.size_x_m = o.size_x_m;
+    s.size_y_m = o.size_y_m;
+    s.yaw_rad = o.yaw_rad;
+    s.height_m = o.height_m;
+  }
+  for (const ObstacleMotion& motion : sim.episode().motions) {
+    const MotionState st = motion.at(sim.episodeTime());
+    ObstacleState& s = m.obstacles[first_moving + motion.obstacle()];
+    s.vx_mps = st.vx_mps;
+    s.vy_mps = st.vy_mps;
+  }
+  m.min_clearance_m = std::isfinite(sim.minClearance()) ? sim.minClearance() : -1.0;
   return m;
 }
 

@@ -99,6 +99,9 @@ class SimNodelet : public nodelet::Nodelet {
     goal_pub_ = nh.advertise<geometry_msgs::PoseStamped>("goal", 1, true);
     episode_pub_ = nh.advertise<EpisodeStatus>("episode", 10, true);
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    // Ground truth for evaluation and recording only: nothing in the stack subscribes to it.
+    truth_odom_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth/odom", 10);
+    truth_obstacles_pub_ = nh.advertise<ObstacleStates>("ground_truth/obstacles", 10);
     static_tf_.sendTransform(
         {conversions::mountTransform(config.lidar.mount, base_frame_, lidar_frame_, false, stamp()),
          conversions::mountTransform(config.camera.mount, base_frame_, camera_frame_, true,
@@ -257,11 +260,21 @@ class SimNodelet : public nodelet::Nodelet {
     clock_pub_.publish(clock);
   }
 
+  /// The stack's odometry (and tf) is the odometry's, drift included; the truth goes to
+  /// ground_truth/odom, beside the obstacles' true states.
   void publishOdom(const ros::Time& t, bool with_tf) {
-    const nav_msgs::Odometry odom = conversions::odometry(
-        sim_->uavState(), sim_->config().uav.altitude_m, odom_frame_, base_frame_, t);
+    const double z = sim_->config().uav.altitude_m;
+    const nav_msgs::Odometry odom =
+        conversions::odometry(sim_->odometryState(), z, odom_frame_, base_frame_, t);
     if (with_tf) tf_.sendTransform(conversions::odomTransform(odom));
     odom_pub_.publish(odom);
+    if (truth_odom_pub_.getNumSubscribers() > 0) {
+      truth_odom_pub_.publish(
+          conversions::odometry(sim_->uavState(), z, odom_frame_, base_frame_, t));
+    }
+    if (truth_obstacles_pub_.getNumSubscribers() > 0) {
+      truth_obstacles_pub_.publish(conversions::obstacleStates(*sim_, odom_frame_, t));
+    }
   }
 
   void publishCloud(const ros::Time& t) {
@@ -390,7 +403,8 @@ class SimNodelet : public nodelet::Nodelet {
   std::vector<double> response_ms_;  // lockstep: wall ms from publishing a state to its command
   std::chrono::steady_clock::time_point wall_start_;
   ros::WallTime last_publish_;
-  ros::Publisher cloud_pub_, depth_pub_, info_pub_, odom_pub_, goal_pub_, episode_pub_, clock_pub_;
+  ros::Publisher cloud_pub_, depth_pub_, info_pub_, odom_pub_, goal_pub_, episode_pub_, clock_pub_,
+      truth_odom_pub_, truth_obstacles_pub_;
   ros::Subscriber cmd_sub_;
   ros::ServiceServer reset_srv_;
   ros::WallTimer timer_;

@@ -10,6 +10,7 @@ import threading
 import time
 import unittest
 
+import rosgraph
 import rospkg
 import rospy
 import rostest
@@ -93,6 +94,21 @@ class SimNavigationSmokeTest(unittest.TestCase):
             j = logged[e.episode_index]
             self.assertEqual(j["outcome"], ENDED[e.outcome])
             self.assertEqual(j["steps"], e.step)
+            self.assertIn("min_clearance_m", j)  # the episode's least true clearance
+
+    def test_no_node_of_the_stack_reads_the_ground_truth(self):
+        """The sim's ground_truth/* topics are for evaluation: with the whole stack up, no node
+        subscribes to them (the policy, the filter and the guide read sensors and odom only)."""
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline:  # the stack is up once its manager reads odom
+            _, subs, _ = rosgraph.Master(rospy.get_name()).getSystemState()
+            if dict(subs).get(rospy.resolve_name("odom")):
+                break
+            time.sleep(0.2)
+        else:
+            self.fail("the stack never subscribed to odom")
+        for topic, nodes in subs:
+            self.assertFalse("ground_truth" in topic and nodes, f"{topic} read by {nodes}")
 
 
 if __name__ == "__main__":

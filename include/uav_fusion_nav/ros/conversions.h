@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "uav_fusion_nav/EpisodeStatus.h"
+#include "uav_fusion_nav/ObstacleStates.h"
 #include "uav_fusion_nav/core/sensors.h"
 #include "uav_fusion_nav/core/simulator.h"
 
@@ -46,6 +47,10 @@ geometry_msgs::TransformStamped mountTransform(const SensorMount& m, const std::
                                                const std::string& child, bool optical,
                                                const ros::Time& stamp);
 EpisodeStatus episodeStatus(const Simulator& sim, const std::string& frame, const ros::Time& stamp);
+/// The world's true obstacles now (static, then moving with their velocities) and the episode's
+/// least true clearance: the sim's ground_truth/obstacles, for evaluation only.
+ObstacleStates obstacleStates(const Simulator& sim, const std::string& frame,
+                              const ros::Time& stamp);
 geometry_msgs::PoseStamped goalPose(const Episode& e, double altitude_m, const std::string& frame,
                                     const ros::Time& stamp);
 
