@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "uav_fusion_nav/core/config_error.h"
 
@@ -16,6 +17,8 @@ void OracleConfig::validate() const {
   requireInRange("oracle.lookahead_m", lookahead_m, 0.05, 10.0);
   requireInRange("oracle.heading_gain", heading_gain, 0.01, 100.0);
   requireInRange("oracle.stop_heading_rad", stop_heading_rad, 0.05, 3.15);
+  requireInRange("oracle.horizon_s", horizon_s, 0.1, 30.0);
+  requireInRange("oracle.dynamic_margin_m", dynamic_margin_m, 0.0, 5.0);
 }
 
 namespace {
@@ -36,9 +39,16 @@ GridPathConfig trackingGrid(const SimConfig& sim, const OracleConfig& c) {
 }  // namespace
 
 OraclePlanner::OraclePlanner(const SimConfig& sim, const OracleConfig& config)
-    : uav_(sim.uav), config_(config), planner_(trackingGrid(sim, config)) {}
+    : uav_(sim.uav),
+      d_coll_m_(sim.episode.d_coll_m),
+      flown_over_below_m_(sim.flownOverBelowM()),
+      config_(config),
+      planner_(trackingGrid(sim, config)) {}
 
 bool OraclePlanner::reset(const Episode& ep) {
+  static_ = ep.obstacles;
+  moving_ = ep.moving_obstacles;
+  motions_ = ep.motions;
   path_ =
       planner_.plan(ep.obstacles, ep.arena, ep.start_x_m, ep.start_y_m, ep.goal_x_m, ep.goal_y_m);
   dense_.clear();
@@ -83,6 +93,77 @@ VelocityCommand OraclePlanner::command(const UavState& s) {
   cmd.w_radps = std::clamp(config_.heading_gain * err, -u.w_max_radps, u.w_max_radps);
   cmd.v_mps = u.v_max_mps * std::clamp(1.0 - std::abs(err) / config_.stop_heading_rad, 0.0, 1.0);
   return cmd;
+}
+
+double OraclePlanner::rollout(const UavState& s0, double t_s, const VelocityCommand& cmd,
+                              UavState* end) const {
+  const int steps = static_cast<int>(std::ceil(config_.horizon_s / uav_.dt_s));
+  double least = std::numeric_limits<double>::infinity();
+  UavState s = s0;
+  for (int k = 1; k <= steps; ++k) {
+    s = predictStep(uav_, s, cmd.v_mps, cmd.w_radps);
+    const double t = t_s + k * uav_.dt_s;
+    for (const ObstacleMotion& m : motions_) {
+      Obstacle o = moving_[m.obstacle()];
+      const MotionState st = m.at(t);
+      o.x_m = st.x_m;
+      o.y_m = st.y_m;
+      // moving obstacles must keep the margin; static ones only d_coll (the path keeps more)
+      least = std::min(least, o.signedDistance(s.x_m, s.y_m) - config_.dynamic_margin_m);
+    }
+    for (const Obstacle& o : static_) {
+      if (o.height_m > flown_over_below_m_) least = std::min(least, o.signedDistance(s.x_m, s.y_m));
+    }
+  }
+  *end = s;
+  return least;
+}
+
+double OraclePlanner::pathCost(const UavState& s) const {
+  // metres still to fly along the path from the point nearest `s` (searched ahead of the
+  // progress so far), plus the distance off the path
+  const double step = config_.resolution_m;
+  const size_t window = static_cast<size_t>(std::ceil((3.0 + config_.horizon_s) / step));
+  size_t best = progress_;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (size_t i = progress_; i < dense_.size() && i <= progress_ + window; ++i) {
+    const double d = std::hypot(dense_[i].x - s.x_m, dense_[i].y - s.y_m);
+    if (d < best_d) {
+      best_d = d;
+      best = i;
+    }
+  }
+  return (dense_.size() - 1 - best) * step + best_d;
+}
+
+VelocityCommand OraclePlanner::command(const UavState& s, double t_s) {
+  const VelocityCommand nominal = command(s);
+  if (motions_.empty() || dense_.empty()) return nominal;
+  UavState end;
+  if (rollout(s, t_s, nominal, &end) >= d_coll_m_) return nominal;
+  // The path's command would come too close: of the commands that keep clear over the horizon,
+  // the one that ends farthest along the path; if none, the one whose closest approach is
+  // farthest.
+  const UavConfig& u = uav_;
+  VelocityCommand best = nominal, safest = nominal;
+  double best_cost = std::numeric_limits<double>::infinity(), safest_clearance = -1e18;
+  for (double fv : {1.0, 0.66, 0.33, 0.0, -0.5}) {
+    for (double fw : {-1.0, -0.6, -0.3, 0.0, 0.3, 0.6, 1.0}) {
+      const VelocityCommand c{fv * u.v_max_mps, fw * u.w_max_radps};
+      const double clearance = rollout(s, t_s, c, &end);
+      if (clearance > safest_clearance) {
+        safest_clearance = clearance;
+        safest = c;
+      }
+      if (clearance < d_coll_m_) continue;
+      const double cost = pathCost(end);
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = c;
+      }
+    }
+  }
+  return std::isfinite(best_cost) ? best : safest;
 }
 
 }  // namespace uav_fusion_nav

@@ -593,6 +593,10 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
                  oc.heading_gain = v;
                else if (k == "stop_heading_rad")
                  oc.stop_heading_rad = v;
+               else if (k == "horizon_s")
+                 oc.horizon_s = v;
+               else if (k == "dynamic_margin_m")
+                 oc.dynamic_margin_m = v;
                else
                  throw ConfigError("oracle." + k, "unknown oracle parameter");
              }
@@ -607,7 +611,8 @@ PYBIND11_MODULE(uav_fusion_nav_sim, m) {
           "act",
           [](OraclePlanner& o, const Simulator& sim) {
             float a[2];
-            commandToAction(sim.config().stateNormalization(), o.command(sim.uavState()), a);
+            commandToAction(sim.config().stateNormalization(),
+                            o.command(sim.uavState(), sim.episodeTime()), a);
             return py::make_tuple(a[0], a[1]);
           },
           py::arg("simulator"), "The action in [-1, 1] for the simulator's current state")

@@ -313,5 +313,58 @@ TEST(BroadScenarios, MixtureContainingItselfIsNamed) {
   }
 }
 
+/// Flies an episode with the oracle (foresight: with the episode time, else the path alone).
+Outcome flyOracle(Simulator& sim, OraclePlanner& oracle, bool foresight, uint64_t index) {
+  sim.reset(0, index);
+  oracle.reset(sim.episode());
+  while (sim.outcome() == Outcome::kRunning) {
+    const VelocityCommand c = foresight ? oracle.command(sim.uavState(), sim.episodeTime())
+                                        : oracle.command(sim.uavState());
+    sim.step(c.v_mps, c.w_radps);
+  }
+  return sim.outcome();
+}
+
+TEST(Oracle, ForesightOfMovingObstaclesAvoidsWhatThePathAloneHits) {
+  // poles coming down the empty start-goal line: the path is the line, tracking it meets them
+  const std::string path = testing::writeTemp("oracle_head_on.yaml", R"(
+start_goal:
+  pairs: [{start: [-8, 0], goal: [8, 0]}]
+moving_obstacles:
+  - motion: head_on
+    count: [1, 1]
+    speed_mps: [0.4, 0.9]
+    position: [0.5, 0.9]
+    offset_m: [0.0, 0.3]
+    clearance_m: 2.0
+)");
+  SimConfig c = testing::noiselessConfig();
+  c.episode.max_decisions = 140;
+  Simulator sim(c, loadScenario(path));
+  OraclePlanner oracle(c);
+  int blind = 0, seeing = 0;
+  for (uint64_t i = 0; i < 10; ++i) {
+    blind += flyOracle(sim, oracle, false, i) == Outcome::kSuccess;
+    seeing += flyOracle(sim, oracle, true, i) == Outcome::kSuccess;
+  }
+  EXPECT_LE(blind, 2);
+  EXPECT_GE(seeing, 9);
+}
+
+TEST(Oracle, WithoutMovingObstaclesForesightChangesNothing) {
+  const SimConfig c = testing::noiselessConfig();
+  Simulator sim(c, loadScenario(sourcePath("scenarios/generalization_2.yaml")));
+  OraclePlanner oracle(c);
+  sim.reset(0, 3);
+  oracle.reset(sim.episode());
+  for (int k = 0; k < 30 && sim.outcome() == Outcome::kRunning; ++k) {
+    const VelocityCommand a = oracle.command(sim.uavState(), sim.episodeTime());
+    const VelocityCommand b = oracle.command(sim.uavState());
+    EXPECT_EQ(a.v_mps, b.v_mps);
+    EXPECT_EQ(a.w_radps, b.w_radps);
+    sim.step(a.v_mps, a.w_radps);
+  }
+}
+
 }  // namespace
 }  // namespace uav_fusion_nav
