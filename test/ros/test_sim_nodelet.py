@@ -194,6 +194,7 @@ class SimNodeletTest(unittest.TestCase):
             core.load_scenario(rospy.get_param("~scenario_file")),
         )
         sim.reset(3, 2)
+        t0 = sim.sim_time_s
         commands = [(1.0, 0.2 * np.sin(0.3 * k)) for k in range(12)]
         for k, (v, w) in enumerate(commands):
             status = self.step(v, w)
@@ -205,8 +206,10 @@ class SimNodeletTest(unittest.TestCase):
         self.assertAlmostEqual(status.episode_return, sim.episode_return, places=6)
         self.assertAlmostEqual(status.path_length_m, sim.path_length_m, places=9)
         self.assertAlmostEqual(status.distance_to_goal_m, sim.distance_to_goal_m, places=9)
-        # One decision = 4 physics steps of 0.1 s on /clock.
-        self.assertAlmostEqual(status.header.stamp.to_sec() - clock0, 0.4 * (k + 1), places=6)
+        # /clock advances as the core's sim time: 4 physics steps of 0.1 s per decision, fewer
+        # in the one that ends the flight (a collision under the truth rule ends it mid-way).
+        self.assertAlmostEqual(status.header.stamp.to_sec() - clock0, sim.sim_time_s - t0, places=6)
+        self.assertGreater(sim.sim_time_s - t0, 0.4 * k)
 
     def test_3b_last_step_has_no_sensor_frames(self):
         """In lockstep every command steps the sim: a decision on an episode's final observation
