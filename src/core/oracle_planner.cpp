@@ -47,6 +47,7 @@ OraclePlanner::OraclePlanner(const SimConfig& sim, const OracleConfig& config)
 
 bool OraclePlanner::reset(const Episode& ep) {
   static_ = ep.obstacles;
+  arena_ = ep.arena;
   moving_ = ep.moving_obstacles;
   motions_ = ep.motions;
   path_ =
@@ -70,100 +71,133 @@ bool OraclePlanner::reset(const Episode& ep) {
 
 VelocityCommand OraclePlanner::command(const UavState& s) {
   if (dense_.empty()) return {};
-  // Closest path point, searched forward from the progress so far (a few metres ahead), so the
-  // tracker never jumps to a later stretch of a path that folds back near itself.
+  return pursue(s, 0.0, 1.0, &progress_);
+}
+
+size_t OraclePlanner::closestAhead(const UavState& s, size_t from, double* distance) const {
+  // Closest path point, searched forward from `from` (a few metres ahead), so the tracker never
+  // jumps to a later stretch of a path that folds back near itself.
   const double step = config_.resolution_m;
   const size_t window = static_cast<size_t>(std::ceil(3.0 / step));
-  size_t best = progress_;
+  size_t best = from;
   double best_d = 1e18;
-  for (size_t i = progress_; i < dense_.size() && i <= progress_ + window; ++i) {
+  for (size_t i = from; i < dense_.size() && i <= from + window; ++i) {
     const double d = std::hypot(dense_[i].x - s.x_m, dense_[i].y - s.y_m);
     if (d < best_d) {
       best_d = d;
       best = i;
     }
   }
-  progress_ = best;
+  if (distance) *distance = best_d;
+  return best;
+}
+
+VelocityCommand OraclePlanner::pursue(const UavState& s, double offset_m, double speed_scale,
+                                      size_t* progress) const {
+  const double step = config_.resolution_m;
+  const size_t best = closestAhead(s, *progress, nullptr);
+  *progress = best;
   const size_t ahead = std::min(dense_.size() - 1,
                                 best + static_cast<size_t>(std::ceil(config_.lookahead_m / step)));
-  const Point2 target = dense_[ahead];
+  Point2 target = dense_[ahead];
+  if (offset_m != 0.0) {  // the path shifted sideways (left of its direction for offset > 0)
+    const Point2 a = dense_[ahead > 0 ? ahead - 1 : 0],
+                 b = dense_[std::min(ahead + 1, dense_.size() - 1)];
+    const double len = std::max(1e-9, std::hypot(b.x - a.x, b.y - a.y));
+    target.x -= offset_m * (b.y - a.y) / len;
+    target.y += offset_m * (b.x - a.x) / len;
+  }
   const double err = wrapAngle(std::atan2(target.y - s.y_m, target.x - s.x_m) - s.yaw_rad);
   const UavConfig& u = uav_;
   VelocityCommand cmd;
   cmd.w_radps = std::clamp(config_.heading_gain * err, -u.w_max_radps, u.w_max_radps);
   cmd.v_mps = u.v_max_mps * std::clamp(1.0 - std::abs(err) / config_.stop_heading_rad, 0.0, 1.0);
+  if (speed_scale != 1.0) cmd.v_mps *= speed_scale;
   return cmd;
 }
 
-double OraclePlanner::rollout(const UavState& s0, double t_s, const VelocityCommand& cmd,
-                              UavState* end) const {
-  const int steps = static_cast<int>(std::ceil(config_.horizon_s / uav_.dt_s));
+double OraclePlanner::clearanceAt(const UavState& s, double t_s) const {
   double least = std::numeric_limits<double>::infinity();
-  UavState s = s0;
-  for (int k = 1; k <= steps; ++k) {
-    s = predictStep(uav_, s, cmd.v_mps, cmd.w_radps);
-    const double t = t_s + k * uav_.dt_s;
-    for (const ObstacleMotion& m : motions_) {
-      Obstacle o = moving_[m.obstacle()];
-      const MotionState st = m.at(t);
-      o.x_m = st.x_m;
-      o.y_m = st.y_m;
-      // moving obstacles must keep the margin; static ones only d_coll (the path keeps more)
-      least = std::min(least, o.signedDistance(s.x_m, s.y_m) - config_.dynamic_margin_m);
-    }
-    for (const Obstacle& o : static_) {
-      if (o.height_m > flown_over_below_m_) least = std::min(least, o.signedDistance(s.x_m, s.y_m));
-    }
+  for (const ObstacleMotion& m : motions_) {
+    Obstacle o = moving_[m.obstacle()];
+    const MotionState st = m.at(t_s);
+    o.x_m = st.x_m;
+    o.y_m = st.y_m;
+    // moving obstacles must keep the margin; static ones only d_coll (the path keeps more)
+    least = std::min(least, o.signedDistance(s.x_m, s.y_m) - config_.dynamic_margin_m);
   }
-  *end = s;
-  return least;
+  for (const Obstacle& o : static_) {
+    if (o.height_m > flown_over_below_m_) least = std::min(least, o.signedDistance(s.x_m, s.y_m));
+  }
+  // the arena's edges count as an obstacle d_coll - boundary_margin_m beyond them
+  const double edge = std::min(
+      {s.x_m - arena_.x_min, arena_.x_max - s.x_m, s.y_m - arena_.y_min, arena_.y_max - s.y_m});
+  return std::min(least, edge - config_.boundary_margin_m + d_coll_m_);
 }
 
-double OraclePlanner::pathCost(const UavState& s) const {
-  // metres still to fly along the path from the point nearest `s` (searched ahead of the
-  // progress so far), plus the distance off the path
-  const double step = config_.resolution_m;
-  const size_t window = static_cast<size_t>(std::ceil((3.0 + config_.horizon_s) / step));
-  size_t best = progress_;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (size_t i = progress_; i < dense_.size() && i <= progress_ + window; ++i) {
-    const double d = std::hypot(dense_[i].x - s.x_m, dense_[i].y - s.y_m);
-    if (d < best_d) {
-      best_d = d;
-      best = i;
+OraclePlanner::Candidate OraclePlanner::rollout(const UavState& s0, double t_s, double offset_m,
+                                                double speed_scale,
+                                                const VelocityCommand* held) const {
+  // Closed loop: the shifted path is tracked, one command per decision, as the oracle would.
+  const int steps = static_cast<int>(std::ceil(config_.horizon_s / uav_.dt_s));
+  Candidate c;
+  c.clearance_m = std::numeric_limits<double>::infinity();
+  c.safe_s = config_.horizon_s;
+  size_t progress = progress_;
+  UavState s = s0;
+  VelocityCommand cmd;
+  for (int k = 0; k < steps; ++k) {
+    if (k % uav_.steps_per_decision == 0) {
+      cmd = held ? *held : pursue(s, offset_m, speed_scale, &progress);
+      if (k == 0) c.first = cmd;
     }
+    s = predictStep(uav_, s, cmd.v_mps, cmd.w_radps);
+    c.clearance_m = std::min(c.clearance_m, clearanceAt(s, t_s + (k + 1) * uav_.dt_s));
+    if (c.clearance_m < d_coll_m_ && c.safe_s >= config_.horizon_s) c.safe_s = k * uav_.dt_s;
   }
-  return (dense_.size() - 1 - best) * step + best_d;
+  double off_path = 0.0;
+  const size_t at = closestAhead(s, progress, &off_path);
+  // metres still to fly along the path, plus a little for being off it (passing a slow
+  // obstacle beside the path beats following it)
+  c.cost_m = (dense_.size() - 1 - at) * config_.resolution_m + 0.3 * off_path;
+  return c;
 }
 
 VelocityCommand OraclePlanner::command(const UavState& s, double t_s) {
-  const VelocityCommand nominal = command(s);
-  if (motions_.empty() || dense_.empty()) return nominal;
-  UavState end;
-  if (rollout(s, t_s, nominal, &end) >= d_coll_m_) return nominal;
-  // The path's command would come too close: of the commands that keep clear over the horizon,
-  // the one that ends farthest along the path; if none, the one whose closest approach is
-  // farthest.
-  const UavConfig& u = uav_;
-  VelocityCommand best = nominal, safest = nominal;
-  double best_cost = std::numeric_limits<double>::infinity(), safest_clearance = -1e18;
-  for (double fv : {1.0, 0.66, 0.33, 0.0, -0.5}) {
-    for (double fw : {-1.0, -0.6, -0.3, 0.0, 0.3, 0.6, 1.0}) {
-      const VelocityCommand c{fv * u.v_max_mps, fw * u.w_max_radps};
-      const double clearance = rollout(s, t_s, c, &end);
-      if (clearance > safest_clearance) {
-        safest_clearance = clearance;
-        safest = c;
+  if (motions_.empty() || dense_.empty()) return command(s);
+  // The path's own tracking first; if it comes too close to a moving obstacle within the
+  // horizon, the safe variant (the path shifted sideways, slower, stopped, backing off) that
+  // ends farthest along it; if none is safe, the one whose closest approach is farthest.
+  const Candidate nominal = rollout(s, t_s, 0.0, 1.0);
+  Candidate best, safest = nominal;
+  best.cost_m = std::numeric_limits<double>::infinity();
+  if (nominal.clearance_m >= d_coll_m_) best = nominal;
+  // the unsafe: the one that stays clear longest, then the one with the larger closest approach
+  auto safer = [](const Candidate& a, const Candidate& b) {
+    return a.safe_s > b.safe_s || (a.safe_s == b.safe_s && a.clearance_m > b.clearance_m);
+  };
+  if (!std::isfinite(best.cost_m)) {
+    for (double offset : {0.0, -0.8, 0.8, -1.6, 1.6, -2.4, 2.4}) {
+      for (double scale : {1.0, 0.5, 0.0, -0.5}) {
+        const Candidate c = rollout(s, t_s, offset, scale);
+        if (safer(c, safest)) safest = c;
+        if (c.clearance_m >= d_coll_m_ && c.cost_m < best.cost_m) best = c;
       }
-      if (clearance < d_coll_m_) continue;
-      const double cost = pathCost(end);
-      if (cost < best_cost) {
-        best_cost = cost;
-        best = c;
+    }
+    // and evasive manoeuvres: constant commands held for the horizon
+    const UavConfig& u = uav_;
+    for (double fv : {1.0, 0.5, 0.0, -0.5}) {
+      for (double fw : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
+        const VelocityCommand held{fv * u.v_max_mps, fw * u.w_max_radps};
+        const Candidate c = rollout(s, t_s, 0.0, 1.0, &held);
+        if (safer(c, safest)) safest = c;
+        if (c.clearance_m >= d_coll_m_ && c.cost_m < best.cost_m) best = c;
       }
     }
   }
-  return std::isfinite(best_cost) ? best : safest;
+  const Candidate& chosen = std::isfinite(best.cost_m) ? best : safest;
+  progress_ = closestAhead(s, progress_, nullptr);
+  return chosen.first;
 }
 
 }  // namespace uav_fusion_nav

@@ -351,6 +351,29 @@ moving_obstacles:
   EXPECT_GE(seeing, 9);
 }
 
+TEST(Oracle, PassesASlowPoleAheadOnItsPath) {
+  // a pole moving toward the goal at a third of the UAV's speed, on the line: following it
+  // times out, passing it beside the path succeeds
+  const std::string path = testing::writeTemp("oracle_overtaking.yaml", R"(
+start_goal:
+  pairs: [{start: [-10, 0], goal: [10, 0]}]
+moving_obstacles:
+  - motion: overtaking
+    count: [1, 1]
+    speed_mps: [0.2, 0.35]
+    position: [0.2, 0.3]
+    offset_m: [0.0, 0.3]
+    clearance_m: 2.0
+)");
+  SimConfig c = testing::noiselessConfig();
+  c.episode.max_decisions = 100;
+  Simulator sim(c, loadScenario(path));
+  OraclePlanner oracle(c);
+  int passed = 0;
+  for (uint64_t i = 0; i < 10; ++i) passed += flyOracle(sim, oracle, true, i) == Outcome::kSuccess;
+  EXPECT_GE(passed, 9);
+}
+
 TEST(Oracle, WithoutMovingObstaclesForesightChangesNothing) {
   const SimConfig c = testing::noiselessConfig();
   Simulator sim(c, loadScenario(sourcePath("scenarios/generalization_2.yaml")));

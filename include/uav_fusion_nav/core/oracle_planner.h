@@ -3,9 +3,9 @@
 // for flying close), and tracks it with pure pursuit under the simulator's own limits, one command
 // per 0.4 s decision. Its success rate is the ceiling that every results table shows: an episode
 // the oracle cannot fly is not held against a learned policy, and one it flies is feasible.
-// Among moving obstacles it also knows their future: each decision, candidate commands are rolled
-// out over a horizon against the obstacles' true trajectories and the path's command is replaced
-// by the closest safe one.
+// Among moving obstacles it also knows their future: each decision, variants of its path tracking
+// (shifted sideways, slower, stopped, reversing) are rolled out over a horizon against the
+// obstacles' true trajectories, and the safe one that ends farthest along the path is flown.
 #pragma once
 
 #include <vector>
@@ -39,26 +39,41 @@ class OraclePlanner {
   /// The command for the current state; (0, 0) if reset() found no path.
   VelocityCommand command(const UavState& state);
   /// The same at `t_s` seconds into the episode among its moving obstacles (reset()'s): the
-  /// path's command if holding it for the horizon keeps d_coll + dynamic_margin_m from every
-  /// moving obstacle's true future position (and d_coll from the static ones), else of the
-  /// commands that do the one ending farthest along the path, else the one whose closest
-  /// approach is farthest.
+  /// path's command if tracking the path over the horizon keeps d_coll + dynamic_margin_m from
+  /// every moving obstacle's true future position (and d_coll from the static ones); else, of
+  /// the path's variants (shifted up to 2.4 m sideways; full, half, zero or reverse speed) and
+  /// the constant commands held for the horizon that do, the first command of the one ending
+  /// farthest along the path; else the one that stays clear longest.
   VelocityCommand command(const UavState& state, double t_s);
 
   const GridPath& path() const { return path_; }
   const OracleConfig& config() const { return config_; }
 
  private:
-  /// The least clearance over the horizon of holding `cmd` from `s` at time t_s (moving
-  /// obstacles' less dynamic_margin_m); `end`: the state at the horizon.
-  double rollout(const UavState& s, double t_s, const VelocityCommand& cmd, UavState* end) const;
-  /// Metres along the path still to fly from the path point nearest `s`, plus its distance off.
-  double pathCost(const UavState& s) const;
+  struct Candidate {
+    VelocityCommand first;  // its command now
+    double clearance_m;     // least over the horizon (moving obstacles' less dynamic_margin_m)
+    double cost_m;          // metres along the path still to fly at the horizon, plus off it
+    double safe_s;          // seconds before it first comes within d_coll (horizon_s: never)
+  };
+  /// Pure pursuit of the path shifted sideways by `offset_m` (left positive), forward speed
+  /// scaled by `speed_scale`, from the path index `progress` (advanced to the closest point).
+  VelocityCommand pursue(const UavState& s, double offset_m, double speed_scale,
+                         size_t* progress) const;
+  /// The path index closest to `s` within a few metres ahead of `from`, and its distance.
+  size_t closestAhead(const UavState& s, size_t from, double* distance) const;
+  /// Clearance at `s` at episode time `t_s` (moving obstacles less the margin).
+  double clearanceAt(const UavState& s, double t_s) const;
+  /// Tracking the shifted, scaled path over the horizon from `s` at `t_s`, closed loop; or,
+  /// with `held`, that command held for the horizon.
+  Candidate rollout(const UavState& s, double t_s, double offset_m, double speed_scale,
+                    const VelocityCommand* held = nullptr) const;
 
   UavConfig uav_;  // the limits the commands respect
   double d_coll_m_, flown_over_below_m_;
   std::vector<Obstacle> static_, moving_;  // the episode's (moving: as at t = 0)
   std::vector<ObstacleMotion> motions_;
+  Region arena_;
   OracleConfig config_;
   GridPathPlanner planner_;
   GridPath path_;
