@@ -1,9 +1,12 @@
 """The evaluation harness: metrics on hand-made logs, reproducible episodes on both paths, and the
-report (tables, figures) from a tiny real run."""
+report (tables, figures) from a tiny real run; --sim-set, --tag, the least clearance and the
+robustness curves (and sweeps/robustness.yaml, which runs them)."""
 
+import csv
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -12,25 +15,32 @@ from pathlib import Path
 import numpy as np
 import pytest
 import uav_fusion_nav_sim as sim
+import yaml
 
 from uav_fusion_nav_trainer.envs import UavFusionNavEnv
 from uav_fusion_nav_trainer.harness import (
     main,
     make_decider,
     make_policy,
+    merged_sim_config,
+    parse_assignments,
     parse_method,
     run_in_process,
     run_ros,
     sim_config_for,
+    sim_navigation_command,
 )
 from uav_fusion_nav_trainer.paths import repo_root, resolve_scenario
 from uav_fusion_nav_trainer.records import EpisodeRecord, aggregate, episode_metrics, load_records
 from uav_fusion_nav_trainer.report import (
+    robustness_rows,
     summarise,
     tables_markdown,
     training_seed_markdown,
     training_seed_rows,
+    wilson_interval,
 )
+from uav_fusion_nav_trainer.sweep import load_grid
 
 
 def _rec(outcome, steps, path=10.0, ret=1.0, seed=0, safety=None, method="M"):
@@ -485,3 +495,361 @@ def test_the_episode_log_is_read_through_the_core_schema():
         sim.read_episode_summary(line.replace('"path_length_m"', '"path_m"'), "log line 2")
     with pytest.raises(ValueError, match="log line 3: not JSON"):
         sim.read_episode_summary(line[:-2], "log line 3")
+
+
+# -- --sim-set, --tag, min_clearance_m, robustness curves ----------------------------------------
+
+EASY = str(repo_root() / "test/data/easy.yaml")
+
+
+def _eval(out, *extra, methods=("apf",), episodes=2, seeds=("0",)):
+    argv = ["--methods", *methods, "--scenarios", EASY, "--seeds", *seeds]
+    argv += ["--episodes", str(episodes), "--timing-decisions", "0", "--trajectories", "3"]
+    assert main([*argv, "--out", str(out), *extra]) == 0
+    return load_records(out / "episodes.jsonl")
+
+
+def _key(recs):
+    return [(r.method, r.episode, r.outcome, r.steps, round(r.path_length_m, 6)) for r in recs]
+
+
+def test_sim_set_reaches_the_simulator_of_every_method(tmp_path):
+    methods = ("apf", "dwa", "oracle")
+    plain = _eval(tmp_path / "plain", methods=methods)
+    delayed = _eval(tmp_path / "delay", "--sim-set", "uav.command_delay_s=0.4", methods=methods)
+    windy = _eval(
+        tmp_path / "wind",
+        "--sim-set",
+        "wind.mean_mps=3",
+        "--sim-set",  # repeatable as well as several items at once
+        "wind.gust_std_mps=1",
+        methods=methods,
+    )
+    for a, b in ((plain, delayed), (plain, windy)):
+        assert [(r.method, r.episode) for r in a] == [(r.method, r.episode) for r in b]
+        for method in ("APF", "DWA", "Oracle"):  # each method's episodes changed
+            mine = [(p, q) for p, q in zip(a, b, strict=True) if p.method == method]
+            assert any(_key([p]) != _key([q]) for p, q in mine), method
+            assert any(p.trajectory != q.trajectory for p, q in mine), method
+    # the start and goal are the episode's: only the flight differs
+    assert [r.start for r in plain] == [r.start for r in windy]
+    # the merged file the episodes flew is kept beside them, and the C++ parser reads it back
+    merged = tmp_path / "wind" / "sim_config.yaml"
+    cfg = yaml.safe_load(merged.read_text())
+    assert cfg["wind"]["mean_mps"] == 3 and cfg["wind"]["gust_std_mps"] == 1
+    assert cfg["uav"] == yaml.safe_load((repo_root() / "config/sim.yaml").read_text())["uav"]
+    sim.load_sim_config(str(merged))
+    assert not (tmp_path / "plain" / "sim_config.yaml").exists()
+    # --sim-set on --sim-config: the two merge, and the same keys give the same episodes
+    assert _key(_eval(tmp_path / "again", "--sim-set", "uav.command_delay_s=0.4")) == _key(
+        [r for r in delayed if r.method == "APF"]
+    )
+    base = tmp_path / "base.yaml"
+    base.write_text(merged.read_text())
+    both = _eval(tmp_path / "both", "--sim-config", str(base), "--sim-set", "wind.gust_std_mps=1")
+    assert _key(both) == _key([r for r in windy if r.method == "APF"])
+
+
+def test_sim_set_comes_before_the_models_own_observation_memory(tmp_path):
+    model = parse_method(str(repo_root() / "models/sacp_fusion"))
+    merged = merged_sim_config(None, {"observation.lidar_frames": 3, "wind.mean_mps": 3})
+    used = yaml.safe_load(Path(sim_config_for(model, merged)).read_text())
+    # the model's memory (one scan) replaces the file's, the disturbance stays
+    assert used["observation"]["lidar_frames"] == 1 and used["wind"]["mean_mps"] == 3
+    assert sim.load_sim_config(merged).lidar_frames == 3  # the merged file had three
+    windy = run_in_process(model, EASY, 0, 1, num_envs=1, trajectories=1, sim_config=merged)
+    calm = run_in_process(model, EASY, 0, 1, num_envs=1, trajectories=1)
+    assert windy[0].trajectory != calm[0].trajectory
+
+
+def test_assignments_are_read_as_yaml_and_a_bad_sim_set_key_is_refused_before_any_episode(
+    tmp_path, capsys
+):
+    got = parse_assignments(
+        ["a.b=2", "a.c=1e-3", "a.d=[1, 3]", "a.e=true", "a.f=text", "a.b=4"], "--sim-set", True
+    )
+    assert got == {"a.b": 4, "a.c": 0.001, "a.d": [1, 3], "a.e": True, "a.f": "text"}
+    assert parse_assignments(["level=0.10"], "--tag", False) == {"level": "0.10"}
+    for bad in ("wind.mean_mps", "=2", "wind..mean_mps=2"):
+        with pytest.raises(ValueError, match="expected NAME=VALUE"):
+            parse_assignments([bad], "--sim-set", True)
+    out = tmp_path / "bad"
+    cases = {
+        "wind.mean_mpss=1": r"wind\.mean_mpss.*unknown key",  # misspelt: the C++ parser's words
+        "lidar.noise_std_m=-1": r"lidar\.noise_std_m.*outside the allowed range",
+        "uav.command_delay_s=soon": r"uav\.command_delay_s.*cannot read",
+        "windy.mean_mps=1": r"windy.*unknown key",
+        "wind.mean_mps.x=1": r"wind\.mean_mps is a value in the sim config, not a section",
+        "wind.mean_mps": r"expected NAME=VALUE",
+    }
+    for item, message in cases.items():
+        with pytest.raises(SystemExit) as e:
+            main(["--methods", "apf", "--scenarios", EASY, "--episodes", "1", "--out", str(out)]
+                 + ["--sim-set", "wind.gust_std_mps=0.5", item])  # fmt: skip
+        assert re.search(message, str(e.value)), (item, e.value)
+        if "section" not in message and "NAME" not in message:
+            assert "refused by the sim config parser" in str(e.value)
+            assert item in str(e.value) and "gust_std_mps" not in str(e.value)  # the culprit
+        assert not out.exists()  # refused before anything ran or was written
+
+
+def test_tags_and_the_least_clearance_land_in_episodes_jsonl(tmp_path):
+    out = tmp_path / "tagged"
+    recs = _eval(out, "--tag", "axis=wind", "level=2", "--tag", "unit=m/s", episodes=3)
+    lines = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+    assert all(j["tags"] == {"axis": "wind", "level": "2", "unit": "m/s"} for j in lines)
+    assert [r.tags for r in recs] == [{"axis": "wind", "level": "2", "unit": "m/s"}] * 3
+    # the least true clearance: to the one cylinder (x 0, y 0.4, r 0.5) of easy.yaml from the
+    # body centre, at the 0.1 s physics steps; the trace is per 0.4 s decision (<= 0.4 m apart)
+    for r in recs:
+        traced = min(math.dist(p, (0.0, 0.4)) - 0.5 for p in r.trajectory)
+        assert traced - 0.4 <= r.min_clearance_m <= traced + 1e-6, (r.min_clearance_m, traced)
+        assert 0.5 < r.min_clearance_m < 3.0
+    rows = list(csv.DictReader((out / "summary.csv").open()))
+    assert rows[0]["tags"] == "axis=wind level=2 unit=m/s"
+    want = [r.min_clearance_m for r in recs]
+    assert float(rows[0]["clearance_min_m"]) == pytest.approx(min(want))
+    assert float(rows[0]["clearance_m_mean"]) == pytest.approx(np.mean(want))
+    assert "## easy (in-process, 1 seeds x 3 episodes) [axis=wind level=2 unit=m/s]" in (
+        (out / "tables.md").read_text()
+    )
+    # no obstacle: +inf, written as JSON null; untagged runs carry no tags
+    empty = tmp_path / "empty.yaml"
+    empty.write_text(
+        "arena: {x_min: -7.0, x_max: 7.0, y_min: -5.0, y_max: 5.0}\nobstacles: []\n"
+        "start_goal: {pairs: [{start: [-3, 0], goal: [3, 0]}]}\n"
+    )
+    assert main(["--methods", "apf", "--scenarios", str(empty), "--episodes", "1",
+                 "--timing-decisions", "0", "--out", str(tmp_path / "e")]) == 0  # fmt: skip
+    (line,) = (tmp_path / "e" / "episodes.jsonl").read_text().splitlines()
+    assert '"min_clearance_m": null' in line and "tags" not in json.loads(line)
+    assert "tags" not in next(csv.DictReader((tmp_path / "e" / "summary.csv").open()))
+
+
+def _tagged(method, outcome, axis, level, seed=0, episode=0, clearance=1.5, unit="m/s"):
+    tags = {"axis": axis, "level": str(level), "unit": unit}
+    return EpisodeRecord(method, "s", seed, episode, outcome, 10, 5.0, 1.0,
+                         min_clearance_m=clearance, tags=tags)  # fmt: skip
+
+
+def _table(md):
+    """robustness.md's table rows (every table's, under its own header) as dicts of their cells."""
+    rows, head = [], None
+    for line in md.splitlines():
+        if not line.startswith("| "):
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if cells[0] == "axis":
+            head = cells
+        else:
+            rows.append(dict(zip(head, cells, strict=True)))
+    return rows
+
+
+def test_robustness_curves_are_the_records_rates(tmp_path, capsys):
+    recs = []
+    # wind: one seed; APF 8 of 10 successes at level 0, 3/10 (5 collisions) at 2; DWA all fail
+    strong = ["success"] * 3 + ["collision"] * 5 + ["timeout"] * 2
+    for k in range(10):
+        recs.append(_tagged("APF", "success" if k < 8 else "timeout", "wind", 0, episode=k))
+        recs.append(_tagged("APF", strong[k], "wind", 2, episode=k, clearance=1.0 + 0.02 * k))
+        recs.append(_tagged("DWA", "collision", "wind", 0, episode=k))
+    # delay: two seeds at each level (SD over seeds)
+    for seed, outcomes in ((0, ["success", "success"]), (1, ["success", "collision"])):
+        for k, o in enumerate(outcomes):
+            recs.append(_tagged("APF", o, "delay", 0.1, seed=seed, episode=k, unit="s"))
+            recs.append(_tagged("APF", "out_of_bounds", "delay", 0.4, seed, k, unit="s"))
+    a, b = tmp_path / "a", tmp_path / "b"
+    for d, part in ((a, recs[::2]), (b, recs[1::2])):
+        d.mkdir()
+        (d / "episodes.jsonl").write_text("".join(r.to_json() + "\n" for r in part))
+    out = tmp_path / "curves"
+    assert main(["--report-only", "--merge", str(a), str(b), "--out", str(out), "--curves",
+                 "wind"]) == 0  # fmt: skip
+    assert (out / "robustness_wind.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not (out / "robustness_delay.png").exists()  # not asked for
+    rows = _table((out / "robustness.md").read_text())
+    assert {r["axis"] for r in rows} == {"wind"} and len(rows) == 3
+    by = {(r["method"], r["level (m/s)"]): r for r in rows}
+    lo, hi = wilson_interval(8, 10)
+    assert (round(100 * lo, 1), round(100 * hi, 1)) == (49.0, 94.3)  # the textbook's 8 of 10
+    assert by[("APF", "0")]["SR %"] == "80.0 [49.0, 94.3]" and by[("APF", "0")]["n"] == "10"
+    assert by[("APF", "0")]["TR %"] == "20.0" and by[("APF", "0")]["CR %"].startswith("0.0 [")
+    apf2 = by[("APF", "2")]
+    assert apf2["SR %"].startswith("30.0 [") and apf2["CR %"].startswith("50.0 [")
+    assert (apf2["TR %"], apf2["least m"], apf2["clearance m"]) == ("20.0", "1.00", "1.09")
+    assert by[("DWA", "0")]["CR %"].startswith("100.0 [") and by[("DWA", "0")]["SR %"] == (
+        "0.0 [0.0, 27.8]"
+    )
+    # every axis by default; several seeds: mean +- SD over them
+    assert main(["--report-only", "--merge", str(a), str(b), "--out", str(out)]) == 0
+    assert (out / "robustness_delay.png").exists()
+    delay = {r["level (s)"]: r for r in _table((out / "robustness.md").read_text())
+             if r["axis"] == "delay"}  # fmt: skip
+    # seeds 1.0 and 0.5: mean 75 %, SD 25 %
+    assert delay["0.1"]["SR %"] == "75.0 ± 25.0" and delay["0.1"]["CR %"] == "25.0 ± 25.0"
+    assert delay["0.4"]["OR %"] == "100.0 ± 0.0" and delay["0.4"]["seeds"] == "2"
+    rows = robustness_rows(load_records(out / "episodes.jsonl"), ["delay"])
+    assert [(r["level"], r["bar"]) for r in rows] == [(0.1, "sd"), (0.4, "sd")]
+    assert rows[0]["SR_lo"] == pytest.approx(0.5) and rows[0]["SR_hi"] == pytest.approx(1.0)
+    with pytest.raises(SystemExit, match="no records tagged axis=gusts.*axes: wind, delay"):
+        main(["--report-only", "--out", str(out), "--curves", "gusts"])
+    # untagged records: no curves, and no robustness files
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    (plain / "episodes.jsonl").write_text(_rec("success", 5).to_json() + "\n")
+    assert main(["--report-only", "--out", str(plain)]) == 0
+    assert not list(plain.glob("robustness*"))
+
+
+def test_robustness_curves_of_real_runs_at_three_wind_levels(tmp_path):
+    cells = []
+    for level in (0, 2, 4):
+        out = tmp_path / f"wind_{level}"
+        _eval(out, "--sim-set", f"wind.mean_mps={level}", f"wind.gust_std_mps={level / 3}",
+              "--tag", "axis=wind", f"level={level}", "unit=m/s", methods=("apf", "dwa"),
+              episodes=3, seeds=("0", "1"))  # fmt: skip
+        cells.append(str(out))
+    merged = tmp_path / "merged"
+    assert main(["--report-only", "--merge", *cells, "--out", str(merged)]) == 0
+    recs = load_records(merged / "episodes.jsonl")
+    assert len(recs) == 3 * 2 * 2 * 3 and (merged / "robustness_wind.png").stat().st_size > 0
+    rows = _table((merged / "robustness.md").read_text())
+    assert len(rows) == 3 * 2
+    for row in rows:
+        mine = [
+            r for r in recs if r.method == row["method"] and r.tags["level"] == row["level (m/s)"]
+        ]
+        per_seed = [[r for r in mine if r.seed == s] for s in (0, 1)]
+        for col, outcome in (("SR %", "success"), ("CR %", "collision")):
+            rates = [np.mean([r.outcome == outcome for r in v]) for v in per_seed]
+            assert row[col] == f"{100 * np.mean(rates):.1f} ± {100 * np.std(rates):.1f}", row
+        assert row["least m"] == f"{min(r.min_clearance_m for r in mine):.2f}"
+    # the wind made a difference the curves show (DWA fails in the strong wind on easy.yaml)
+    dwa = {r["level (m/s)"]: r["SR %"] for r in rows if r["method"] == "DWA"}
+    assert dwa["0"] != dwa["4"], dwa
+
+
+def test_the_robustness_sweep_is_every_axis_and_level_and_its_report_merges_them():
+    path = repo_root() / "sweeps/robustness.yaml"
+    cells = load_grid(path, {"walkers": [], "walker_speeds": []})  # the static world's axes
+    evals, report = cells[:-1], cells[-1]
+    axes = {
+        "wind": ([0, 1, 2, 3, 4], "wind.mean_mps"),
+        "delay": ([0, 0.1, 0.2, 0.4], "uav.command_delay_s"),
+        "drift": ([0, 0.05, 0.1, 0.2], "odometry.position_walk_m_sqrt_s"),
+        "lidar_noise": ([0.03, 0.06, 0.1, 0.15], "lidar.noise_std_m"),
+        "depth_noise": ([0.002, 0.01, 0.02, 0.04], "camera.noise_std_at_1m_m"),
+        "all": ([0, 1], None),
+    }
+    assert len(evals) == sum(len(v) for v, _ in axes.values())
+    seen = {}
+    for c in evals:
+        argv = c.argv
+        assert c.kind == "eval" and c.done_file == "timings.json" and not c.ros
+        assert argv[:12] == ["--methods", "models/sacp_fusion", "apf", "dwa", "oracle",
+                             "--scenarios", "generalization_2", "--seeds", "0", "--episodes",
+                             "50", "--path"] and argv[12] == "in-process"  # fmt: skip
+        tags = parse_assignments(_values(argv, "--tag"), "--tag", False)
+        sets = parse_assignments(_values(argv, "--sim-set"), "--sim-set", True)
+        merged_sim_config(None, sets)  # every level is a config the C++ parser takes
+        level = float(tags["level"])
+        seen.setdefault(tags["axis"], []).append(level)
+        assert c.out.endswith(f"results/robustness/cells/{tags['axis']}_{tags['level']}")
+        assert tags["unit"]
+        key = axes[tags["axis"]][1]
+        if key:  # each axis alone: its level is its key's value, the others untouched
+            assert sets[key] == level and all(k.split(".")[0] == key.split(".")[0] for k in sets)
+        if tags["axis"] == "wind":
+            assert sets["wind.gust_std_mps"] == pytest.approx(level / 3, abs=1e-4)
+        if tags["axis"] == "drift":
+            assert sets["odometry.yaw_walk_rad_sqrt_s"] == pytest.approx(0.1 * level)
+        if tags["axis"] == "lidar_noise":
+            assert sets["lidar.noise_std_per_m"] == (0.002 if level >= 0.1 else 0)
+        if tags["axis"] == "all" and level == 1:
+            assert sets == {"wind.mean_mps": 2, "wind.gust_std_mps": 0.7,
+                            "uav.command_delay_s": 0.1, "odometry.position_walk_m_sqrt_s": 0.05,
+                            "odometry.yaw_walk_rad_sqrt_s": 0.005, "lidar.noise_std_m": 0.05,
+                            "camera.noise_std_at_1m_m": 0.01, "lidar.latency_s": 0.05,
+                            "camera.latency_s": 0.05}  # fmt: skip
+        if tags["axis"] == "all" and level == 0:  # off: the default config, set explicitly
+            default = yaml.safe_load((repo_root() / "config/sim.yaml").read_text())
+            for k, v in sets.items():
+                section, field = k.split(".")
+                assert default[section][field] == v, k
+    assert {a: sorted(v) for a, v in seen.items()} == {a: v for a, (v, _) in axes.items()}
+    assert report.argv[:2] == ["--report-only", "--merge"] and report.done_file == ""
+    assert report.argv[2:-2] == [str(Path(c.out).relative_to(c.workdir)) for c in evals]
+    assert report.after == [c.name for c in evals] and report.argv[-2:] == [
+        "--out",
+        "results/robustness",
+    ]
+    # the moving-obstacle axes: a scenario file per level (every one of them exists), T_max 140
+    default = load_grid(path)
+    moving = [c for c in default if "/walker" in c.name]
+    assert len(moving) == 6 + 4
+    for c in moving:
+        assert (repo_root() / _values(c.argv, "--scenarios")[0]).exists(), c.name
+        assert _values(c.argv, "--sim-set") == ["episode.max_decisions=140"]
+    more = load_grid(path, {"walkers": [0, 4], "walker_speeds": [0.5], "methods": ["apf"]})
+    walkers = [c for c in more if "/walker" in c.name]
+    assert [c.name for c in walkers] == ["robustness/walkers/0", "robustness/walkers/4",
+                                         "robustness/walker_speed/0.5"]  # fmt: skip
+    assert _values(walkers[1].argv, "--scenarios") == ["scenarios/dynamic/levels/walkers_n4.yaml"]
+    assert _values(walkers[1].argv, "--tag")[:2] == ["axis=walkers", "level=4"]
+    assert more[-1].argv[-4:-2] == ["results/robustness/cells/walkers_4",
+                                    "results/robustness/cells/walker_speed_0.5"]  # fmt: skip
+    assert more[-1].after[-3:] == [c.name for c in walkers]
+
+
+def _values(argv, flag):
+    """The values after ``flag`` up to the next option."""
+    i = argv.index(flag) + 1
+    out = []
+    while i < len(argv) and not argv[i].startswith("--"):
+        out.append(argv[i])
+        i += 1
+    return out
+
+
+def test_grid_fields_read_mapping_levels(tmp_path):
+    grid = tmp_path / "g.yaml"
+    grid.write_text(
+        "workdir: .\nvars:\n  lv: [{level: 1, sets: [a.b=1, a.c=2]}, {level: 2, sets: [a.b=3]}]\n"
+        "cells:\n"
+        "  - {name: 'e/{p.level}', kind: eval, grid: {p: lv},\n"
+        "     args: {sim_set: '{p.sets}', tag: ['level={p.level}'], out: 'o/{p.level}'}}\n"
+        "  - {name: r, kind: eval, after: ['e/*'],\n"
+        "     args: {report_only: true, merge: ['o/{lv.level}'], out: o}}\n"
+    )
+    cells = load_grid(grid)
+    assert cells[0].argv == ["--sim-set", "a.b=1", "a.c=2", "--tag", "level=1", "--out", "o/1"]
+    assert cells[1].argv[:3] == ["--sim-set", "a.b=3", "--tag"] and cells[1].name == "e/2"
+    assert cells[2].argv == ["--report-only", "--merge", "o/1", "o/2", "--out", "o"]
+    grid.write_text(grid.read_text().replace("{p.sets}", "{p.set}"))
+    with pytest.raises(ValueError, match=r"\{p.set\}.*not a mapping.*'set'"):
+        load_grid(grid)
+
+
+@pytest.mark.skipif(
+    shutil.which("roslaunch") is None and os.environ.get("UFN_REQUIRE_ROS") != "1",
+    reason="needs the catkin workspace",
+)
+def test_ros_path_flies_the_sim_set_config(tmp_path):
+    """--sim-set on the ROS path: the merged file is the launch file's config:= (the sim and the
+    stack), so the stack flies the in-process episodes of the same config, not the default's."""
+    assert shutil.which("roslaunch"), "roslaunch is not on PATH: source the catkin workspace"
+    merged = merged_sim_config(None, {"uav.command_delay_s": 0.4})
+    apf = parse_method("apf")
+    cmd = sim_navigation_command(11999, EASY, 3, 2, tmp_path, False, "apf", None, Path(merged))
+    assert f"config:={Path(merged).resolve()}" in cmd
+    ros = run_ros(apf, EASY, 3, 2, safety=False, timeout_s=120, log=tmp_path / "l.log",
+                  config=merged)  # fmt: skip
+    local = run_in_process(apf, EASY, 3, 2, sim_config=merged)
+    plain = run_in_process(apf, EASY, 3, 2)
+    assert _key(local) != _key(plain)  # the delay changes these episodes
+    for r, q in zip(ros, local, strict=True):
+        assert (r.outcome, r.steps) == (q.outcome, q.steps), (r, q)
+        assert r.path_length_m == pytest.approx(q.path_length_m, abs=1e-4)
+        # the sim's episode log carries the least clearance (rounded there)
+        assert r.min_clearance_m == pytest.approx(q.min_clearance_m, abs=1e-3)

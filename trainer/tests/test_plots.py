@@ -1,11 +1,18 @@
-"""The Figure 9 plot command and its convergence rule, on hand-made training logs."""
+"""The Figure 9 plot command and its convergence rule, on hand-made training logs; the
+robustness curves of the evaluation on hand-made rows."""
 
 import csv
 import json
 
 import numpy as np
 
-from uav_fusion_nav_trainer.plots import convergence_step, load_run, load_validation, main
+from uav_fusion_nav_trainer.plots import (
+    convergence_step,
+    load_run,
+    load_validation,
+    main,
+    robustness_figure,
+)
 
 
 def test_convergence_rule():
@@ -69,3 +76,48 @@ def test_an_oracle_warm_up_is_not_the_learners_curve(tmp_path, capsys):
     # the demonstrations would have made it "converged" at the first log
     assert convergence_step(steps, got) == 12000
     assert load_run(tmp_path / "u")[1][0] == 2000  # random warm-up actions are the learner's start
+
+
+def _row(method, level, sr, cr, lo, hi, path="in-process", bar="wilson"):
+    return {"axis": "wind", "unit": "m/s", "level": level, "method": method, "path": path,
+            "n": 10, "bar": bar, "SR_mean": sr, "SR_lo": lo, "SR_hi": hi, "CR_mean": cr,
+            "CR_lo": max(0.0, cr - 0.1), "CR_hi": min(1.0, cr + 0.1)}  # fmt: skip
+
+
+def test_robustness_figure_draws_success_and_collision_against_the_level(tmp_path, monkeypatch):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [_row("APF", 0.0, 0.8, 0.0, 0.49, 0.94), _row("APF", 2.0, 0.3, 0.5, 0.1, 0.6)]
+    rows += [_row("DWA", 2.0, 0.1, 0.9, 0.0, 0.4), _row("DWA", 0.0, 0.5, 0.5, 0.3, 0.7)]
+    rows.append(_row("APF", 2.0, 0.2, 0.6, 0.1, 0.3, path="ros", bar="sd"))
+    saved = []
+    monkeypatch.setattr(plt.Figure, "savefig", lambda fig, *a, **k: saved.append(fig))
+    robustness_figure(tmp_path / "r.png", rows)
+    (fig,) = saved
+    sr, cr = fig.axes
+    assert "success" in sr.get_ylabel() and "collision" in cr.get_ylabel()
+    assert sr.get_xlabel() == "wind level (m/s)"
+    # one errorbar per (method, path), the path named as there are two; points in level order
+    bars = {c.get_label(): c for c in sr.containers}
+    assert sorted(bars) == ["APF (in-process)", "APF (ros)", "DWA (in-process)"]
+    line = bars["DWA (in-process)"].lines[0]
+    assert list(line.get_ydata()) == [50.0, 10.0]
+    # at the levels, set apart by 1.2 % of their range per line (in first-seen order: DWA is the
+    # middle one of three, APF on the ROS path the last)
+    np.testing.assert_allclose(line.get_xdata(), [0.0, 2.0])
+    np.testing.assert_allclose(bars["APF (ros)"].lines[0].get_xdata(), [2.0 + 0.024])
+    assert [t.get_position()[0] for t in sr.get_xticklabels()] == [0.0, 2.0]
+    cr_dwa = {c.get_label(): c for c in cr.containers}["DWA (in-process)"].lines[0]
+    assert list(cr_dwa.get_ydata()) == [50.0, 90.0]
+    # the error bars are the rows' intervals in % (asymmetric where Wilson's)
+    spans = [
+        tuple(np.round(seg[:, 1], 6)) for seg in bars["APF (in-process)"].lines[2][0].get_segments()
+    ]
+    assert spans == [(49.0, 94.0), (10.0, 60.0)]
+    plt.close(fig)
+    monkeypatch.undo()
+    out = robustness_figure(tmp_path / "sub" / "r.png", rows[:2])
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

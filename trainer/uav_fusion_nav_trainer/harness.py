@@ -13,6 +13,11 @@ same episodes (start, goal, obstacle layout, sensor noise).
 - ROS-in-the-loop: ``roslaunch uav_fusion_nav sim_navigation.launch`` (lockstep, the full nodelet
   stack) per (method, scenario, seed); the sim's episode log gives the outcomes, a listener
   counts safety-filter interventions and decision times (``decision_stats``).
+
+``--sim-set KEY=VALUE`` overlays dotted keys on the sim config (:func:`merged_sim_config`, checked
+by the C++ parser before any episode) for both paths; ``--tag NAME=VALUE`` labels every record
+(``EpisodeRecord.tags``), and records tagged ``axis`` and ``level`` give robustness curves
+(``report.write_robustness``).
 """
 
 from __future__ import annotations
@@ -37,11 +42,21 @@ import torch
 from .envs import UavFusionNavEnv
 from .evaluate import torchscript_policy
 from .paths import default_sim_config, master_port, repo_root
-from .records import EpisodeRecord, episode_metrics, load_records, load_timings, save_timings
+from .records import (
+    EpisodeRecord,
+    clearance_or_none,
+    episode_metrics,
+    load_records,
+    load_timings,
+    save_timings,
+)
 from .report import summarise, tables_markdown, write_report
 
 __all__ = [
     "Method",
+    "merged_sim_config",
+    "overlay_sim_config",
+    "parse_assignments",
     "parse_method",
     "run_in_process",
     "run_ros",
@@ -93,6 +108,92 @@ def parse_method(spec: str) -> Method:
 
 
 _model_configs: tempfile.TemporaryDirectory | None = None  # sim_config_for's files, made on use
+_merged_configs: tempfile.TemporaryDirectory | None = None  # merged_sim_config's files
+
+
+def parse_assignments(items: Sequence[str], option: str, yaml_values: bool) -> dict[str, Any]:
+    """``NAME=VALUE`` items (``--sim-set``, ``--tag``) -> {name: value}, in order, a later item
+    replacing an earlier one. ``yaml_values``: each value read as a YAML scalar or list
+    (``2`` -> 2, ``[1, 3]`` -> [1, 3], ``true`` -> True; ``1e-3``, which YAML 1.1 reads as text,
+    -> 0.001); else kept as text. ValueError naming the item when it has no ``=`` or no name."""
+    import yaml
+
+    out: dict[str, Any] = {}
+    for item in items:
+        name, eq, value = item.partition("=")
+        name = name.strip()
+        if not eq or not name or any(not part for part in name.split(".")):
+            raise ValueError(f"{option} {item!r}: expected NAME=VALUE")
+        if yaml_values:
+            try:
+                parsed = yaml.safe_load(value)
+            except yaml.YAMLError as e:
+                raise ValueError(f"{option} {item!r}: the value is not YAML ({e})") from None
+            if isinstance(parsed, str):
+                try:
+                    parsed = float(parsed)
+                except ValueError:
+                    pass
+            out[name] = parsed
+        else:
+            out[name] = value
+    return out
+
+
+def overlay_sim_config(cfg: dict[str, Any], sets: dict[str, Any]) -> dict[str, Any]:
+    """A copy of the sim config mapping ``cfg`` with each dotted key of ``sets`` set
+    (``{"wind.mean_mps": 2}`` -> ``cfg["wind"]["mean_mps"] = 2``; missing sections made). Whether
+    a key exists is the C++ parser's to say (:func:`merged_sim_config`); ValueError where a
+    key's section is a value, not a mapping."""
+    import copy
+
+    out = copy.deepcopy(cfg)
+    for key, value in sets.items():
+        *sections, leaf = key.split(".")
+        node = out
+        for depth, section in enumerate(sections):
+            node = node.setdefault(section, {})
+            if not isinstance(node, dict):
+                head = ".".join(sections[: depth + 1])
+                raise ValueError(
+                    f"--sim-set {key}: {head} is a value in the sim config, not a section"
+                )
+        node[leaf] = value
+    return out
+
+
+def merged_sim_config(sim_config: str | os.PathLike[str] | None, sets: dict[str, Any]) -> str:
+    """The sim config file ``sim_config`` (default config/sim.yaml) with ``sets`` (dotted
+    keys, :func:`overlay_sim_config`) applied, written to a temporary file whose path is returned
+    (the file itself where ``sets`` is empty). The merged text is parsed by the C++ core's parser
+    (``uav_fusion_nav_sim.parse_sim_config``, the one the bindings and the nodelets use) first:
+    an unknown key, a mistyped or out-of-range value is a ValueError with its message, which
+    names the key."""
+    import uav_fusion_nav_sim as sim
+    import yaml
+
+    path = str(sim_config or default_sim_config())
+    if not sets:
+        return path
+    cfg = yaml.safe_load(Path(path).read_text()) or {}
+    text = yaml.safe_dump(overlay_sim_config(cfg, sets), sort_keys=False)
+    try:
+        sim.parse_sim_config(text)
+    except ValueError as e:  # sim.ConfigError: "FIELD: <string>: field 'FIELD' ..."
+        field = str(e).split(":", 1)[0].strip()
+        named = [
+            k for k in sets if k == field or k.startswith(field + ".") or field.startswith(k + ".")
+        ]
+        given = " ".join(f"{k}={sets[k]}" for k in named or sets)
+        raise ValueError(f"--sim-set {given}: refused by the sim config parser: {e}") from None
+    global _merged_configs
+    if _merged_configs is None:
+        _merged_configs = tempfile.TemporaryDirectory(prefix="ufn_sim_set_")
+    out = Path(_merged_configs.name) / f"{len(os.listdir(_merged_configs.name))}_sim.yaml"
+    out.write_text(
+        f"# {path} with --sim-set {' '.join(f'{k}={v}' for k, v in sets.items())}\n" + text
+    )
+    return str(out)
 
 
 def sim_config_for(method: Method, sim_config: str | None) -> str:
@@ -240,6 +341,7 @@ def run_in_process(
                 final_distance_m=round(float(info["distance_to_goal_m"]), 3),
                 start=list(ep["start"]),
                 goal=list(ep["goal"]),
+                min_clearance_m=clearance_or_none(sim.min_clearance_m),
             )
             if slot["index"] < trajectories:
                 rec.trajectory = slot["traj"] + [[round(v, 3) for v in sim.uav_state()[:2]]]
@@ -347,10 +449,13 @@ def run_ros(
     timeout_s: float = 1800.0,
     log: Path | None = None,
     launch_args: tuple[str, ...] = (),
+    config: str | os.PathLike[str] | None = None,
 ) -> list[EpisodeRecord]:
     """Flies the episodes through ``sim_navigation.launch`` (lockstep, the nodelet stack) and
     returns their records, with safety interventions and decision times per episode.
-    ``launch_args``: more ``name:=value`` for the launch file (e.g. ``sim_in_stack:=true``)."""
+    ``launch_args``: more ``name:=value`` for the launch file (e.g. ``sim_in_stack:=true``);
+    ``config``: the sim config of the sim and the stack (``config:=``; default the launch
+    file's, config/sim.yaml), e.g. a :func:`merged_sim_config` file."""
     if method.kind == ORACLE:
         raise ValueError("the oracle reads the true layout: it runs in-process only")
     tmp = Path(tempfile.mkdtemp(prefix="ufn_eval_ros_"))
@@ -360,7 +465,15 @@ def run_ros(
     # the master) before any node publishes, so it connects to each publisher as it appears.
     with private_master() as (port, env):
         args = sim_navigation_command(
-            port, scenario, seed, episodes, tmp, safety, planner, model_dir
+            port,
+            scenario,
+            seed,
+            episodes,
+            tmp,
+            safety,
+            planner,
+            model_dir,
+            Path(config) if config is not None else None,
         ) + list(launch_args)
         ready = tmp / "listener_ready"
         listener = subprocess.Popen(
@@ -430,6 +543,7 @@ def run_ros(
                 path="ros",
                 safety_interventions=int(sum(d["modified"])),  # pass-through: measured too
                 decision_ms=[round(x, 3) for x in d["ms"]] or None,
+                min_clearance_m=clearance_or_none(j["min_clearance_m"]),
             )
         )
     shutil.rmtree(tmp, ignore_errors=True)
@@ -486,7 +600,36 @@ def build_parser():
         "--sim-config",
         type=Path,
         default=None,
-        help="in-process: simulator config (default config/sim.yaml), e.g. a longer T_max",
+        help="simulator config (default config/sim.yaml), e.g. a longer T_max; the ROS path "
+        "passes it to the launch file as config:=",
+    )
+    p.add_argument(
+        "--sim-set",
+        nargs="+",
+        action="extend",
+        default=[],
+        metavar="KEY=VALUE",
+        help="dotted keys overlaid on the sim config (values read as YAML), e.g. "
+        "wind.mean_mps=2 lidar.noise_std_m=0.1; checked by the C++ parser before any episode; "
+        "both paths",
+    )
+    p.add_argument(
+        "--tag",
+        nargs="+",
+        action="extend",
+        default=[],
+        metavar="NAME=VALUE",
+        help="stored in every episode record (tags), to group merged runs; axis=A level=X "
+        "[unit=U] make robustness curves",
+    )
+    p.add_argument(
+        "--curves",
+        action="extend",
+        type=lambda s: [a for a in s.split(",") if a],
+        default=None,
+        metavar="AXIS[,AXIS...]",
+        help="robustness curves (robustness_AXIS.png, robustness.md) of these axes (the records' "
+        "tag axis, x = tag level); default: every axis the records are tagged with",
     )
     p.add_argument(
         "--timing-decisions", type=int, default=200, help="batch-1 decisions timed (0: skip)"
@@ -514,6 +657,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.report_only:
         if args.out is None:
             raise SystemExit("--report-only needs --out")
+        if args.sim_set or args.tag:
+            raise SystemExit("--sim-set and --tag apply to runs, not to --report-only")
         records, timings = [], {}
         for d in args.merge or [args.out]:
             records += load_records(d / "episodes.jsonl")
@@ -523,18 +668,35 @@ def main(argv: list[str] | None = None) -> int:
             with (args.out / "episodes.jsonl").open("w") as f:
                 f.writelines(r.to_json() + "\n" for r in records)
             save_timings(args.out / "timings.json", timings)
-        write_report(args.out, records, timings, command)
+        try:
+            written = write_report(args.out, records, timings, command, curves=args.curves)
+        except ValueError as e:  # --curves of an axis the records lack, a level not a number
+            raise SystemExit(f"uav-fusion-eval: {e}") from None
         print((args.out / "tables.md").read_text())
+        if written:
+            print(f"[eval] robustness curves: {', '.join(str(p) for p in written)}")
         return 0
+    try:  # before any episode: a bad key fails with the C++ parser's message naming it
+        tags = parse_assignments(args.tag, "--tag", yaml_values=False)
+        sets = parse_assignments(args.sim_set, "--sim-set", yaml_values=True)
+        sim_config = merged_sim_config(args.sim_config, sets) if sets else args.sim_config
+    except ValueError as e:
+        raise SystemExit(f"uav-fusion-eval: {e}") from None
+    sim_config = str(sim_config) if sim_config else None
+    if args.curves and any(a != tags.get("axis") for a in args.curves):
+        raise SystemExit(
+            f"--curves {','.join(args.curves)}: this run's records are tagged "
+            f"axis={tags.get('axis')} (--tag axis=NAME level=X)"
+        )
     methods = [parse_method(m) for m in args.methods]
     if args.path != "in-process" and any(m.kind == ORACLE for m in methods):
         raise SystemExit("--methods oracle runs in-process only (it reads the true layout)")
-    if args.sim_config and args.path != "in-process":
-        raise SystemExit("--sim-config applies to the in-process path only")
     paths = ["in-process", "ros"] if args.path == "both" else [args.path]
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
         jsonl = (args.out / "episodes.jsonl").open("w")
+        if sets:  # the merged config the episodes flew, for the record
+            shutil.copyfile(sim_config, args.out / "sim_config.yaml")
     records: list[EpisodeRecord] = []
     timings: dict[tuple[str, str, str], list[float]] = {}
     total = len(methods) * len(args.scenarios) * len(args.seeds) * args.episodes * len(paths)
@@ -545,7 +707,14 @@ def main(argv: list[str] | None = None) -> int:
                 for seed in args.seeds:
                     bar.set_postfix_str(f"{path} {method.name} {Path(scenario).stem} s{seed}")
                     if path == "ros":
-                        recs = run_ros(method, scenario, seed, args.episodes, not args.no_safety)
+                        recs = run_ros(
+                            method,
+                            scenario,
+                            seed,
+                            args.episodes,
+                            not args.no_safety,
+                            config=sim_config,
+                        )
                         bar.update(len(recs))
                     else:
                         recs = run_in_process(
@@ -555,10 +724,12 @@ def main(argv: list[str] | None = None) -> int:
                             args.episodes,
                             args.num_envs,
                             args.trajectories,
-                            sim_config=str(args.sim_config) if args.sim_config else None,
+                            sim_config=sim_config,
                             progress=bar.update,
                             core_decider=args.core_decider,
                         )
+                    for r in recs:
+                        r.tags = dict(tags) or None
                     records += recs
                     if args.out:
                         for r in recs:
@@ -575,13 +746,13 @@ def main(argv: list[str] | None = None) -> int:
                         scenario,
                         args.seeds[0],
                         args.timing_decisions,
-                        str(args.sim_config) if args.sim_config else None,
+                        sim_config,
                     ).tolist()
     bar.close()
     rows = summarise(records, timings)
     if args.out:
         jsonl.close()
-        write_report(args.out, records, timings, command)
+        write_report(args.out, records, timings, command, curves=args.curves)
         save_timings(args.out / "timings.json", timings)
         if args.path == "both":
             _paths_check(args.out, rows)

@@ -11,6 +11,10 @@ share it (an oracle warm-up's demonstrations left out). Steps to convergence, pe
 rule: the first logged step
 from which the sliding success rate stays at or above 90 % of its mean over the last 20 % of the
 run for three consecutive logs; printed with the mean over seeds.
+
+Also the evaluation's robustness curves (:func:`robustness_figure`, drawn by
+``uav-fusion-eval --curves`` through ``report.write_robustness``): success and collision rates
+against the level of one disturbance axis.
 """
 
 from __future__ import annotations
@@ -21,10 +25,18 @@ import json
 import sys
 from collections import defaultdict
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-__all__ = ["convergence_step", "load_run", "load_validation", "main", "plot_runs"]
+__all__ = [
+    "convergence_step",
+    "load_run",
+    "load_validation",
+    "main",
+    "plot_runs",
+    "robustness_figure",
+]
 
 
 def load_run(run: Path) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
@@ -153,6 +165,64 @@ def plot_runs(runs: list[Path], labels: list[str] | None, out: Path) -> list[int
     fig.savefig(out, dpi=110)
     print(f"[plot] {out}")
     return convergence
+
+
+def robustness_figure(out: Path, rows: list[dict[str, Any]]) -> Path:
+    """``out`` (PNG): the robustness curves of one axis, from ``report.robustness_rows``'s rows
+    of that axis: success rate (left) and collision rate (right), in %, against the level, one
+    line per (method, path) (the path named only where the rows have several; the lines set a
+    little apart along x so that equal rates stay visible), with error bars
+    from each row's ``SR_lo``/``SR_hi`` and ``CR_lo``/``CR_hi`` (SD over evaluation seeds, or the
+    Wilson 95 % interval over episodes with one seed). Returns ``out``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    axis, unit = rows[0]["axis"], rows[0]["unit"]
+    lines = list(dict.fromkeys((r["method"], r["path"]) for r in rows))
+    several_paths = len({p for _, p in lines}) > 1
+    levels = sorted({r["level"] for r in rows})
+    # lines side by side around each level (1.2 % of the range apart), so equal rates stay visible
+    dodge = 0.012 * ((levels[-1] - levels[0]) or 1.0)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for i, (method, path) in enumerate(lines):
+        rs = sorted(
+            (r for r in rows if (r["method"], r["path"]) == (method, path)),
+            key=lambda r: r["level"],
+        )
+        x = np.array([r["level"] for r in rs]) + (i - (len(lines) - 1) / 2) * dodge
+        label = f"{method} ({path})" if several_paths else method
+        for ax, m in ((axes[0], "SR"), (axes[1], "CR")):
+            y = 100 * np.array([r[f"{m}_mean"] for r in rs])
+            lo = 100 * np.array([r[f"{m}_lo"] for r in rs])
+            hi = 100 * np.array([r[f"{m}_hi"] for r in rs])
+            err = np.clip(np.stack([y - lo, hi - y]), 0.0, None)
+            ax.errorbar(x, y, yerr=err, marker="o", ms=4, capsize=3, lw=1.4, label=label)
+    xlabel = f"{axis} level ({unit})" if unit else f"{axis} level"
+    axes[0].set(xlabel=xlabel, ylabel="success rate %", ylim=(-2, 102))
+    axes[1].set(xlabel=xlabel, ylabel="collision rate %", ylim=(-2, 102))
+    for ax in axes:
+        ax.set_xticks(levels)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    n = sorted({r["n"] for r in rows})
+    bars = {r["bar"] for r in rows}
+    how = " or ".join(
+        {"sd": "SD over evaluation seeds", "wilson": "Wilson 95 % over episodes"}[b]
+        for b in sorted(bars)
+    )
+    fig.suptitle(
+        f"Robustness: {axis} ({'-'.join(map(str, (n[0], n[-1]))) if len(n) > 1 else n[0]} "
+        f"episodes per point; error bars: {how})",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
 
 
 if __name__ == "__main__":

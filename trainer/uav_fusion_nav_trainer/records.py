@@ -5,7 +5,8 @@ rates only).
 
 - :class:`EpisodeRecord`: one finished episode, one line of ``episodes.jsonl``;
 - :func:`outcome_metrics`: SR, CR, OR, TR, ATS and mean return of a list of outcomes;
-- :func:`episode_metrics`: those plus path length, safety share and d@timeout of records;
+- :func:`episode_metrics`: those plus path length, safety share, d@timeout and the least true
+  clearance of records;
 - :func:`aggregate`: mean and SD over seeds of per-seed metrics;
 - :func:`save_timings` / :func:`load_timings`: timings.json, per-decision times of the harness;
 - :func:`strict_json`: JSON text without NaN (a rate of no episodes), for readers other than
@@ -27,6 +28,7 @@ import numpy as np
 __all__ = [
     "EpisodeRecord",
     "aggregate",
+    "clearance_or_none",
     "episode_metrics",
     "load_records",
     "load_timings",
@@ -73,10 +75,29 @@ class EpisodeRecord:
     start: list[float] = field(default_factory=list)
     goal: list[float] = field(default_factory=list)
     obstacles: list[dict] | None = None  #: with the trajectory: the episode's layout
+    #: least true clearance of the episode (m; the simulator's min_clearance_m); None (JSON null)
+    #: where it was +inf (no obstacle) or not measured (logs older than the field)
+    min_clearance_m: float | None = None
+    #: --tag NAME=VALUE of the run (e.g. axis, level, unit of a robustness sweep), for grouping
+    #: merged runs; None: untagged
+    tags: dict[str, str] | None = None
 
     def to_json(self) -> str:
-        """One JSON line."""
-        return json.dumps({k: v for k, v in asdict(self).items() if v is not None})
+        """One JSON line (``min_clearance_m`` always written, null for +inf; other unset
+        optional fields left out)."""
+        return json.dumps(
+            {k: v for k, v in asdict(self).items() if v is not None or k == "min_clearance_m"}
+        )
+
+    def tag_key(self) -> str:
+        """The tags as one sortable text, ``"axis=wind level=2"`` (``""`` untagged)."""
+        return " ".join(f"{k}={v}" for k, v in sorted((self.tags or {}).items()))
+
+
+def clearance_or_none(value: float) -> float | None:
+    """A clearance as a record stores it (m): None for +inf, an episode without obstacles."""
+    value = float(value)
+    return value if np.isfinite(value) else None
 
 
 def _read_text(path: Path) -> str:
@@ -134,7 +155,8 @@ def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
     """SR, CR, OR, TR (rates), ATS (mean steps of successes), path length (mean over
     successes, m), return, safety share (interventions per step, where known), interventions
     (the safety filter's per episode, where known), d_timeout (mean distance to the goal of the
-    timed-out episodes, m) and n."""
+    timed-out episodes, m), clearance_m and clearance_min_m (mean and least of the episodes'
+    least true clearance, m, over the episodes that have one) and n."""
     recs = list(records)
     nan = float("nan")
     ok = np.array([r.outcome == "success" for r in recs], bool)
@@ -147,6 +169,7 @@ def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
     )
     timed_out = [r.final_distance_m for r in recs if r.outcome == "timeout"]
     timed_out = [d for d in timed_out if d is not None]
+    clear = [r.min_clearance_m for r in recs if r.min_clearance_m is not None]
     m = outcome_metrics(
         [r.outcome for r in recs], [r.steps for r in recs], [r.episode_return for r in recs]
     )
@@ -159,6 +182,8 @@ def episode_metrics(records: Iterable[EpisodeRecord]) -> dict[str, float]:
             float(np.mean([r.safety_interventions for r in known])) if known else nan
         ),
         "d_timeout": float(np.mean(timed_out)) if timed_out else nan,
+        "clearance_m": float(np.mean(clear)) if clear else nan,
+        "clearance_min_m": float(np.min(clear)) if clear else nan,
         "n": len(recs),
     }
 

@@ -2,17 +2,23 @@
 --report-only OUT`` redraws them from ``OUT/episodes.jsonl``), from the records and metrics of
 :mod:`.records` (``load_records`` is re-exported here for the report's readers).
 
-- ``summary.csv``: one row per (path, method, scenario) with each metric's mean and SD over seeds;
+- ``summary.csv``: one row per (path, method, scenario, tags) with each metric's mean and SD over
+  seeds, and the episodes' least true clearance (mean and SD over seeds, and the least of all);
 - ``tables.md``: the paper's Tables 5-8 layout (methods x metrics, one table per scenario);
 - ``sr_bars.png``: success rate per method per scenario, mean +- SD over seeds (Figures 10, 12);
 - ``trajectories_SCENARIO.png``: one episode per method over the obstacle layout (Figures 11, 13;
-  for generalization scenarios, several sample episodes each with its own layout, Figures 14, 15).
+  for generalization scenarios, several sample episodes each with its own layout, Figures 14, 15);
+- ``robustness.md`` and ``robustness_AXIS.png``: where records are tagged ``axis`` and ``level``
+  (``uav-fusion-eval --tag``, sweeps/robustness.yaml), success and collision rates against the
+  level of each axis, one line per (method, path) (:func:`write_robustness`).
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import math
+import re
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -23,11 +29,16 @@ from .records import EpisodeRecord, aggregate, episode_metrics, load_records
 
 __all__ = [
     "SEED_METRICS",
+    "curve_axes",
     "load_records",
     "main",
+    "robustness_markdown",
+    "robustness_rows",
     "summarise",
     "training_seed_rows",
+    "wilson_interval",
     "write_report",
+    "write_robustness",
 ]
 
 METRICS = (
@@ -52,34 +63,37 @@ SEED_METRICS = ("SR", "CR", "OR", "TR", "ATS", "interventions")
 def summarise(
     records: list[EpisodeRecord], timings: dict[tuple[str, str, str], list[float]] | None = None
 ) -> list[dict[str, Any]]:
-    """Rows (path, method, scenario, seeds, episodes, METRIC_mean, METRIC_sd).
+    """Rows (path, method, scenario, [tags,] seeds, episodes, METRIC_mean, METRIC_sd, ...,
+    clearance_m_mean, clearance_m_sd, clearance_min_m).
 
-    ``timings[(path, method, scenario)]`` are per-decision times in ms (the in-process batch-1
-    measurement); on the ROS path the episodes' own ``decision_ms`` are used.
+    Records with tags (``--tag``) are grouped by them too, and every row then has ``tags``
+    (``"axis=wind level=2"``, ``""`` untagged). ``clearance_m`` is the mean over the episodes of
+    their least true clearance (m; mean and SD over seeds), ``clearance_min_m`` the least of all
+    the group's episodes. ``timings[(path, method, scenario)]`` are per-decision times in ms (the
+    in-process batch-1 measurement); on the ROS path the episodes' own ``decision_ms`` are used.
     """
-    groups: dict[tuple[str, str, str], dict[int, list[EpisodeRecord]]] = defaultdict(
+    groups: dict[tuple[str, str, str, str], dict[int, list[EpisodeRecord]]] = defaultdict(
         lambda: defaultdict(list)
     )
-    order: list[tuple[str, str, str]] = []
+    order: list[tuple[str, str, str, str]] = []
     for r in records:
-        key = (r.path, r.method, r.scenario)
+        key = (r.path, r.method, r.scenario, r.tag_key())
         if key not in groups:
             order.append(key)
         groups[key][r.seed].append(r)
+    tagged = any(key[3] for key in order)
     rows = []
     for key in order:
         per_seed = [episode_metrics(v) for _, v in sorted(groups[key].items())]
         agg = aggregate(per_seed)
-        ms = list((timings or {}).get(key, []))
+        ms = list((timings or {}).get(key[:3], []))
         if not ms:
             ms = [t for v in groups[key].values() for r in v for t in (r.decision_ms or [])]
-        row: dict[str, Any] = {
-            "path": key[0],
-            "method": key[1],
-            "scenario": key[2],
-            "seeds": len(per_seed),
-            "episodes": sum(m["n"] for m in per_seed),
-        }
+        row: dict[str, Any] = {"path": key[0], "method": key[1], "scenario": key[2]}
+        if tagged:
+            row["tags"] = key[3]
+        row["seeds"] = len(per_seed)
+        row["episodes"] = sum(m["n"] for m in per_seed)
         for m in METRICS[:-2]:
             row[f"{m}_mean"], row[f"{m}_sd"] = agg[m]
         arr = np.asarray(ms, float)
@@ -87,6 +101,9 @@ def summarise(
         row["ASDT_ms_sd"] = float(arr.std()) if arr.size else float("nan")
         row["ASDT_p99_ms_mean"] = float(np.percentile(arr, 99)) if arr.size else float("nan")
         row["ASDT_p99_ms_sd"] = float("nan")
+        row["clearance_m_mean"], row["clearance_m_sd"] = agg["clearance_m"]
+        least = [m["clearance_min_m"] for m in per_seed if np.isfinite(m["clearance_min_m"])]
+        row["clearance_min_m"] = float(min(least)) if least else float("nan")
         rows.append(row)
     return rows
 
@@ -141,12 +158,13 @@ def tables_markdown(rows: list[dict[str, Any]], command: str = "") -> str:
         "ASDT_ms",
         "ASDT_p99_ms",
     ]
-    by: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    by: dict[tuple[str, str, str], list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
-        by[(r["path"], r["scenario"])].append(r)
-    for (path, scenario), rs in by.items():
+        by[(r["path"], r["scenario"], r.get("tags", ""))].append(r)
+    for (path, scenario, tags), rs in by.items():
         n = rs[0]["episodes"] // max(1, rs[0]["seeds"])
-        out += [f"## {scenario} ({path}, {rs[0]['seeds']} seeds x {n} episodes)", ""]
+        tail = f" [{tags}]" if tags else ""
+        out += [f"## {scenario} ({path}, {rs[0]['seeds']} seeds x {n} episodes){tail}", ""]
         out.append("| method | " + " | ".join(heads) + " |")
         out.append("|---" * (len(heads) + 1) + "|")
         for r in rs:
@@ -155,8 +173,16 @@ def tables_markdown(rows: list[dict[str, Any]], command: str = "") -> str:
     return "\n".join(out)
 
 
-def write_report(out: Path, records: list[EpisodeRecord], timings=None, command: str = "") -> None:
-    """summary.csv, tables.md and the figures into ``out``."""
+def write_report(
+    out: Path,
+    records: list[EpisodeRecord],
+    timings=None,
+    command: str = "",
+    curves: list[str] | None = None,
+) -> list[Path]:
+    """summary.csv, tables.md and the figures into ``out``; with records tagged ``axis`` and
+    ``level``, the robustness curves of ``curves`` (default: every tagged axis;
+    :func:`write_robustness`). Returns the robustness files written."""
     out = Path(out)
     rows = summarise(records, timings)
     if rows:
@@ -166,6 +192,176 @@ def write_report(out: Path, records: list[EpisodeRecord], timings=None, command:
             w.writerows(rows)
     (out / "tables.md").write_text(tables_markdown(rows, command) + "\n")
     _figures(out, rows, records)
+    return write_robustness(out, records, curves, command)
+
+
+# -- robustness curves --------------------------------------------------------------------------
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval (95 % for z = 1.96) of a rate of ``successes`` in ``n`` episodes,
+    as fractions; (NaN, NaN) for no episodes."""
+    if n <= 0:
+        return float("nan"), float("nan")
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def curve_axes(records: list[EpisodeRecord]) -> list[str]:
+    """The axes (tag ``axis``) of the records that are tagged with an ``axis`` and a
+    ``level``, in first-seen order."""
+    return list(
+        dict.fromkeys(
+            r.tags["axis"] for r in records if r.tags and "axis" in r.tags and "level" in r.tags
+        )
+    )
+
+
+def robustness_rows(
+    records: list[EpisodeRecord], axes: list[str] | None = None
+) -> list[dict[str, Any]]:
+    """One row per (axis, level, path, method) of the records tagged ``axis`` (those of
+    ``axes``, default :func:`curve_axes`) and ``level`` (x = float(level)): axis, unit (tag
+    ``unit``, "" without), level, method, path, scenarios, seeds, n, SR/CR/OR/TR mean and SD over
+    evaluation seeds (each seed's rate over its episodes; scenarios of a level pooled), and for SR
+    and CR the error bar (``SR_lo``, ``SR_hi``): mean +- SD over seeds, or with one seed the
+    Wilson 95 % interval over episodes (``bar``: "sd" or "wilson"); clearance_m (mean over the
+    episodes of their least true clearance, m) and clearance_min_m (the least). Rows by axis,
+    then level, then (path, method) in first-seen order. ValueError for an axis no record has
+    (naming those there are) or a level that is not a number."""
+    present = curve_axes(records)
+    axes = present if axes is None else list(axes)
+    missing = [a for a in axes if a not in present]
+    if missing:
+        raise ValueError(
+            f"--curves {','.join(missing)}: no records tagged axis={missing[0]} with a level; "
+            f"the records' axes: {', '.join(present) or 'none (--tag axis=NAME level=X)'}"
+        )
+    groups: dict[tuple[str, float, str, str], dict[int, list[EpisodeRecord]]] = defaultdict(
+        lambda: defaultdict(list)
+    )
+    lines: list[tuple[str, str]] = []
+    units: dict[str, str] = {}
+    for r in records:
+        tags = r.tags or {}
+        if tags.get("axis") not in axes or "level" not in tags:
+            continue
+        try:
+            level = float(tags["level"])
+        except ValueError:
+            raise ValueError(
+                f"axis {tags['axis']}: level {tags['level']!r} is not a number "
+                f"({r.method}, {r.scenario}, seed {r.seed}, episode {r.episode})"
+            ) from None
+        if tags.get("unit") and not units.get(tags["axis"]):
+            units[tags["axis"]] = tags["unit"]
+        if (r.path, r.method) not in lines:
+            lines.append((r.path, r.method))
+        groups[(tags["axis"], level, r.path, r.method)][r.seed].append(r)
+    rows = []
+    for key in sorted(groups, key=lambda k: (axes.index(k[0]), k[1], lines.index(k[2:]))):
+        axis, level, path, method = key
+        by_seed = groups[key]
+        recs = [r for _, v in sorted(by_seed.items()) for r in v]
+        agg = aggregate([episode_metrics(v) for _, v in sorted(by_seed.items())])
+        pooled = episode_metrics(recs)
+        row: dict[str, Any] = {
+            "axis": axis,
+            "unit": units.get(axis, ""),
+            "level": level,
+            "method": method,
+            "path": path,
+            "scenarios": ", ".join(dict.fromkeys(r.scenario for r in recs)),
+            "seeds": len(by_seed),
+            "n": len(recs),
+            "bar": "sd" if len(by_seed) > 1 else "wilson",
+        }
+        for m in ("SR", "CR", "OR", "TR"):
+            row[f"{m}_mean"], row[f"{m}_sd"] = agg[m]
+        for m, outcome in (("SR", "success"), ("CR", "collision")):
+            if row["bar"] == "sd":
+                row[f"{m}_lo"] = row[f"{m}_mean"] - row[f"{m}_sd"]
+                row[f"{m}_hi"] = row[f"{m}_mean"] + row[f"{m}_sd"]
+            else:
+                k = sum(r.outcome == outcome for r in recs)
+                row[f"{m}_lo"], row[f"{m}_hi"] = wilson_interval(k, len(recs))
+        row["clearance_m"] = pooled["clearance_m"]
+        row["clearance_min_m"] = pooled["clearance_min_m"]
+        rows.append(row)
+    return rows
+
+
+def _rate(row: dict[str, Any], m: str) -> str:
+    """A rate of a robustness row in %, with its SD over seeds or, for SR and CR of one seed,
+    its Wilson interval."""
+    mean = 100 * row[f"{m}_mean"]
+    if row["bar"] == "sd":
+        return f"{mean:.1f} ± {100 * row[f'{m}_sd']:.1f}"
+    if m in ("SR", "CR"):
+        return f"{mean:.1f} [{100 * row[f'{m}_lo']:.1f}, {100 * row[f'{m}_hi']:.1f}]"
+    return f"{mean:.1f}"
+
+
+def robustness_markdown(rows: list[dict[str, Any]], command: str = "") -> str:
+    """robustness.md: one table per axis, a row per (level, method, path): SR, CR, OR, TR, n
+    and the episodes' least true clearance (mean and least)."""
+    out = ["# Robustness curves", ""]
+    if command:
+        out += [f"Command: `{command}`", ""]
+    out += [
+        "Rates in % of the episodes of each (axis, level, method, path): mean ± SD over",
+        "evaluation seeds, or with one seed, for SR and CR, [the Wilson 95 % interval] over",
+        "episodes (the error bars of robustness_AXIS.png). n = episodes. clearance = the mean",
+        "over the episodes of each episode's least true clearance to an obstacle (m), least = the",
+        "smallest of them (n/a: no obstacle in reach).",
+        "",
+    ]
+
+    def metres(v: float) -> str:
+        return f"{v:.2f}" if np.isfinite(v) else "n/a"
+
+    for axis in dict.fromkeys(r["axis"] for r in rows):
+        rs = [r for r in rows if r["axis"] == axis]
+        unit = f" ({rs[0]['unit']})" if rs[0]["unit"] else ""
+        out += [
+            f"## {axis}{unit}",
+            "",
+            f"| axis | level{unit} | method | path | scenario | seeds | n | SR % | CR % | OR % "
+            "| TR % | clearance m | least m |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        for r in rs:
+            out.append(
+                f"| {axis} | {r['level']:g} | {r['method']} | {r['path']} | {r['scenarios']} | "
+                f"{r['seeds']} | {r['n']} | "
+                + " | ".join(_rate(r, m) for m in ("SR", "CR", "OR", "TR"))
+                + f" | {metres(r['clearance_m'])} | {metres(r['clearance_min_m'])} |"
+            )
+        out.append("")
+    return "\n".join(out)
+
+
+def write_robustness(
+    out: Path, records: list[EpisodeRecord], axes: list[str] | None = None, command: str = ""
+) -> list[Path]:
+    """``out/robustness.md`` (:func:`robustness_markdown`) and ``out/robustness_AXIS.png``
+    (``plots.robustness_figure``) for each axis of ``axes`` (default: every axis the records
+    are tagged with; nothing without one). Returns the files written."""
+    from .plots import robustness_figure
+
+    rows = robustness_rows(records, axes)
+    if not rows:
+        return []
+    out = Path(out)
+    written = [out / "robustness.md"]
+    written[0].write_text(robustness_markdown(rows, command) + "\n")
+    for axis in dict.fromkeys(r["axis"] for r in rows):
+        path = out / f"robustness_{re.sub(r'[^A-Za-z0-9_.-]', '_', axis)}.png"
+        robustness_figure(path, [r for r in rows if r["axis"] == axis])
+        written.append(path)
+    return written
 
 
 def sr_bar_figure(
@@ -205,10 +401,14 @@ def sr_bar_figure(
 def _figures(out: Path, rows: list[dict[str, Any]], records: list[EpisodeRecord]) -> None:
     in_proc = [r for r in rows if r["path"] == "in-process"] or rows
     if in_proc:
-        by = {(r["method"], r["scenario"]): (r["SR_mean"], r["SR_sd"]) for r in in_proc}
+
+        def group(r: dict[str, Any]) -> str:  # a tagged group (--tag) is a bar group of its own
+            return f"{r['scenario']}\n{r['tags']}" if r.get("tags") else r["scenario"]
+
+        by = {(r["method"], group(r)): (r["SR_mean"], r["SR_sd"]) for r in in_proc}
         sr_bar_figure(
             out / "sr_bars.png",
-            list(dict.fromkeys(r["scenario"] for r in in_proc)),
+            list(dict.fromkeys(group(r) for r in in_proc)),
             list(dict.fromkeys(r["method"] for r in in_proc)),
             by,
             "Success rate per scenario (mean ± SD over seeds)",

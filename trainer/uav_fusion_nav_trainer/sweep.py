@@ -127,29 +127,62 @@ def _flag(argv: list[str], name: str) -> str | None:
     return None
 
 
-def _fields(template: str) -> list[str]:
-    return [f for _, f, _, _ in string.Formatter().parse(template) if f]
+def _lookup(field: str, env: dict[str, Any], where: str, template: str) -> Any:
+    """The value of a template field: ``var``, or ``var.key``, the ``key`` of a mapping
+    variable (a grid axis over a list of mappings binds one), or for a list of mappings the
+    list of their ``key`` values."""
+    name, dot, key = field.partition(".")
+    if name not in env:
+        raise ValueError(f"{where}: unknown variable {{{name}}} in {template!r}")
+    value = env[name]
+    if not dot:
+        return value
+    items = value if isinstance(value, list) else [value]
+    if not all(isinstance(v, dict) and key in v for v in items):
+        raise ValueError(
+            f"{where}: {{{field}}} in {template!r}: {name} is not a mapping (or a list of "
+            f"mappings) with the key {key!r}"
+        )
+    return [v[key] for v in items] if isinstance(value, list) else value[key]
 
 
 def _render(template: Any, env: dict[str, Any], where: str) -> Any:
-    """A template with ``{var}`` fields: a string, or a list where it names a list variable.
+    """A template with ``{var}`` (or ``{var.key}``) fields: a string, or a list where a field is
+    a list.
 
     ``"{seeds}"`` alone is the list itself; inside a longer string each list variable expands
-    the string into one item per value (``"runs/{algos}"`` -> ``["runs/ppo", ...]``)."""
+    the string into one item per value (``"runs/{algos}"`` -> ``["runs/ppo", ...]``).
+    ``{var.key}`` reads the ``key`` of a mapping (``{p.level}``, with ``grid: {p: levels}`` over
+    a list of mappings), or the list of the ``key`` of each mapping of a list variable
+    (``"out/{levels.level}"`` -> one item per mapping)."""
     if not isinstance(template, str):
         return template
-    names = _fields(template)
-    for n in names:
-        if n not in env:
-            raise ValueError(f"{where}: unknown variable {{{n}}} in {template!r}")
-    lists = [n for n in dict.fromkeys(names) if isinstance(env[n], list)]
-    if re.fullmatch(r"\{\w+\}", template) and lists:
-        return list(env[lists[0]])
+    parts = list(string.Formatter().parse(template))
+    values: dict[str, Any] = {}
+    for _, field, _, _ in parts:
+        if field == "":
+            raise ValueError(f"{where}: an empty {{}} in {template!r}")
+        if field is not None and field not in values:
+            values[field] = _lookup(field, env, where, template)
+    lists = [f for f, v in values.items() if isinstance(v, list)]
+    if re.fullmatch(r"\{\w+(\.\w+)?\}", template) and lists:
+        return list(values[lists[0]])
+
+    def fill(vals: dict[str, Any]) -> str:
+        text = []
+        for literal, field, spec, conversion in parts:
+            text.append(literal)
+            if field is not None:
+                v = vals[field]
+                v = {"r": repr, "s": str, "a": ascii}[conversion](v) if conversion else v
+                text.append(format(v, spec or ""))
+        return "".join(text)
+
     if not lists:
-        return template.format_map(env)
+        return fill(values)
     return [
-        template.format_map({**env, **dict(zip(lists, combo, strict=True))})
-        for combo in itertools.product(*(env[n] for n in lists))
+        fill({**values, **dict(zip(lists, combo, strict=True))})
+        for combo in itertools.product(*(values[f] for f in lists))
     ]
 
 
