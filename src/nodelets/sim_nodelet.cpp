@@ -153,12 +153,14 @@ class SimNodelet : public nodelet::Nodelet {
     throw std::invalid_argument(why);
   }
 
-  /// A file path as given, else a name (or family/name, e.g. validation/forest) in scenarios/.
+  /// A file path as given, else a path relative to the package (scenarios/dynamic/crossing.yaml),
+  /// else a name (or family/name, e.g. validation/forest) in scenarios/.
   std::string resolveScenario(const std::string& s) const {
     if (std::filesystem::exists(s)) return s;
+    const std::string package = ros::package::getPath("uav_fusion_nav");
+    if (std::filesystem::exists(package + "/" + s)) return package + "/" + s;
     const bool has_suffix = s.size() > 5 && s.substr(s.size() - 5) == ".yaml";
-    const std::string in_package =
-        ros::package::getPath("uav_fusion_nav") + "/scenarios/" + s + (has_suffix ? "" : ".yaml");
+    const std::string in_package = package + "/scenarios/" + s + (has_suffix ? "" : ".yaml");
     return std::filesystem::exists(in_package) ? in_package : s;
   }
 

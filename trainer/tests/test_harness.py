@@ -831,6 +831,15 @@ def test_grid_fields_read_mapping_levels(tmp_path):
         load_grid(grid)
 
 
+def test_ros_command_passes_a_scenario_file_as_an_absolute_path(tmp_path, monkeypatch):
+    """The sim node runs in ROS_HOME: a scenario file given relative to here must reach it
+    absolute; a name (mission_1) stays a name for the node to find in scenarios/."""
+    monkeypatch.chdir(repo_root())
+    cmd = sim_navigation_command(11999, "scenarios/dynamic/crossing.yaml", 0, 1, tmp_path, True)
+    assert f"scenario:={repo_root() / 'scenarios/dynamic/crossing.yaml'}" in cmd
+    assert "scenario:=mission_1" in sim_navigation_command(11999, "mission_1", 0, 1, tmp_path, True)
+
+
 @pytest.mark.skipif(
     shutil.which("roslaunch") is None and os.environ.get("UFN_REQUIRE_ROS") != "1",
     reason="needs the catkin workspace",

@@ -419,6 +419,8 @@ def sim_navigation_command(
     """``roslaunch`` of sim_navigation.launch (lockstep) on the master of ``port``: the sim's
     episode log goes to ``log_dir``/episodes.jsonl; ``config`` the sim config of the sim and the
     stack (default the launch file's, config/sim.yaml)."""
+    if Path(scenario).is_file():  # a file here: the sim node runs in another directory
+        scenario = str(Path(scenario).resolve())
     args = [
         "roslaunch",
         "-p",
@@ -504,6 +506,13 @@ def run_ros(
             listener.wait(timeout=10)
     if proc.returncode != 0:
         raise RuntimeError(f"roslaunch exited with {proc.returncode}; see {log or tmp}")
+    if not (tmp / "episodes.jsonl").exists():  # a node refused to start: say what it said
+        said = (log or tmp / "roslaunch.log").read_text(errors="replace").splitlines()
+        fatal = [s for s in said if "FATAL" in s or "refuses" in s] or said[-5:]
+        raise RuntimeError(
+            f"the ROS sim logged no episode ({scenario}, seed {seed}); roslaunch said:\n"
+            + "\n".join(fatal[:5])
+        )
     lines = (tmp / "episodes.jsonl").read_text().splitlines()
     ends = sorted(
         (float(j["end_stamp_s"]), int(j["episode_index"])) for j in map(json.loads, lines)
