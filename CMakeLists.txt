@@ -71,6 +71,7 @@ add_library(uav_fusion_nav_core
   src/core/planner.cpp
   src/core/ray_caster.cpp
   src/core/safety_checker.cpp
+  src/core/scan_motion.cpp
   src/core/reward.cpp
   src/core/scenario.cpp
   src/core/sensor_schedule.cpp
@@ -178,6 +179,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_ray_caster.cpp
     test/core/test_rng.cpp
     test/core/test_safety_checker.cpp
+    test/core/test_scan_motion.cpp
     test/core/test_scenario.cpp
     test/core/test_sensor_schedule.cpp
     test/core/test_sensors_reward.cpp

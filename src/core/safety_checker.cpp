@@ -31,6 +31,7 @@ SafetyChecker::SafetyChecker(const SafetyConfig& config, const UavConfig& uav)
   const double travel =
       uav_.v_max_mps * (config_.horizon_s + uav_.v_max_mps / uav_.accel_max_mps2 + 2 * uav_.dt_s);
   reach_m_ = travel + requiredClearance() + config_.resolution_m;
+  rollout_s_ = config_.horizon_s + uav_.v_max_mps / uav_.accel_max_mps2 + 2 * uav_.dt_s;
   // Keys of x - reach and x + reach differ by at most ceil(2 reach / resolution) (+1 of rounding).
   window_ = static_cast<int>(std::ceil(2 * reach_m_ / config_.resolution_m)) + 2;
   col_of_.assign(static_cast<size_t>(window_) * window_, 0);
@@ -39,6 +40,7 @@ SafetyChecker::SafetyChecker(const SafetyConfig& config, const UavConfig& uav)
   pts_.reserve(16384);  // a VLP-16 scan at 0.4 deg has 14,400 points
   scan_.reserve(16384);
   scan_col_.reserve(16384);
+  movers_.reserve(16384);
 }
 
 SafetyChecker::~SafetyChecker() = default;
@@ -60,10 +62,12 @@ bool SafetyChecker::mappedZ(float x, float y, double oz, float* z) const {
   return true;
 }
 
-void SafetyChecker::insertCloud(const float* xyz, size_t n, double ox, double oy, double oz) {
+void SafetyChecker::insertCloud(const float* xyz, size_t n, double ox, double oy, double oz,
+                                const float* vxy) {
   octomap::Pointcloud cloud;
   cloud.reserve(n);
   for (size_t i = 0; i < n; ++i) {
+    if (vxy && (vxy[2 * i] != 0.0f || vxy[2 * i + 1] != 0.0f)) continue;
     const float x = xyz[3 * i], y = xyz[3 * i + 1];
     float z = xyz[3 * i + 2];
     if (mappedZ(x, y, oz, &z)) cloud.push_back(x, y, z);
@@ -105,6 +109,7 @@ void SafetyChecker::gatherNear(double x, double y, double altitude_m,
   scan_.clear();
   scan_col_.clear();
   cols_.clear();
+  movers_.clear();
   const double res = config_.resolution_m, h = 0.5 * res;
   const octomap::key_type kx0 = tree_->coordToKey(x - reach_m_);
   const octomap::key_type ky0 = tree_->coordToKey(y - reach_m_);
@@ -120,6 +125,17 @@ void SafetyChecker::gatherNear(double x, double y, double altitude_m,
     for (size_t i = 0; i < scan.num_points; ++i) {
       const float px = scan.xyz[3 * i], py = scan.xyz[3 * i + 1];
       float pz = scan.xyz[3 * i + 2];
+      if (scan.vxy && (scan.vxy[2 * i] != 0.0f || scan.vxy[2 * i + 1] != 0.0f)) {
+        // A moving point: within reach of the rollout at any instant of it (finite values only).
+        const double vx = scan.vxy[2 * i], vy = scan.vxy[2 * i + 1];
+        const double r = reach_m_ + std::hypot(vx, vy) * rollout_s_;
+        if (!(std::abs(px - x) <= r && std::abs(py - y) <= r) || !std::isfinite(vx) ||
+            !std::isfinite(vy) || !mappedZ(px, py, oz, &pz) ||
+            std::abs(pz - altitude_m) > config_.band_m)
+          continue;
+        movers_.push_back({px, py, vx, vy});
+        continue;
+      }
       // Within reach (NaN fails the comparison), and mapped by insertCloud at the z it maps.
       if (!(std::abs(px - x) <= reach_m_ && std::abs(py - y) <= reach_m_)) continue;
       if (!mappedZ(px, py, oz, &pz)) continue;
@@ -175,7 +191,7 @@ void SafetyChecker::gatherNear(double x, double y, double altitude_m,
   for (const Column& col : cols_) col_of_[col.slot] = 0;
 }
 
-double SafetyChecker::clearanceAt(double x, double y) const {
+double SafetyChecker::clearanceAt(double x, double y, double t_s) const {
   // Distance from the body centre to each cell's square footprint (errs low by up to a voxel
   // diagonal); for a column of scan points, that of its nearest point less scan_margin_m, read
   // only where the footprint (a lower bound of it) could beat the best so far.
@@ -205,6 +221,14 @@ double SafetyChecker::clearanceAt(double x, double y) const {
       best2 = d * d;
     }
   }
+  if (!movers_.empty()) {
+    double p2 = std::numeric_limits<double>::infinity();
+    for (const Mover& p : movers_) {
+      const double ex = p.x + p.vx * t_s - x, ey = p.y + p.vy * t_s - y;
+      p2 = std::min(p2, ex * ex + ey * ey);
+    }
+    best = std::min(best, std::max(0.0, std::sqrt(p2) - m));
+  }
   return best;
 }
 
@@ -213,18 +237,25 @@ double SafetyChecker::rolloutClearanceNear(const UavState& state, const Velocity
   UavState s = state;
   double best = clearanceAt(s.x_m, s.y_m);
   const int steps = std::max(1, static_cast<int>(std::ceil(config_.horizon_s / uav_.dt_s)));
+  const double dt = uav_.dt_s;
   for (int k = 0; k < steps; ++k) {
     s = predictStep(uav_, s, cmd.v_mps, cmd.w_radps);
-    best = std::min(best, clearanceAt(s.x_m, s.y_m));
+    best = std::min(best, clearanceAt(s.x_m, s.y_m, (k + 1) * dt));
   }
   // The stop that must stay possible after it (the yaw rate is braked too).
   const int max_brake =
       static_cast<int>(std::ceil(uav_.v_max_mps / (uav_.accel_max_mps2 * uav_.dt_s))) + 1;
-  for (int k = 0; k < max_brake && std::abs(s.v_mps) > 1e-9; ++k) {
+  int k = 0;
+  for (; k < max_brake && std::abs(s.v_mps) > 1e-9; ++k) {
     s = predictStep(uav_, s, 0.0, 0.0);
-    best = std::min(best, clearanceAt(s.x_m, s.y_m));
+    best = std::min(best, clearanceAt(s.x_m, s.y_m, (steps + k + 1) * dt));
   }
-  if (end_clearance) *end_clearance = clearanceAt(s.x_m, s.y_m);
+  // Moving points keep coming after the UAV has stopped: at rest, up to the longest rollout's end.
+  for (int j = steps + k; !movers_.empty() && j * dt < rollout_s_; ++j)
+    best = std::min(best, clearanceAt(s.x_m, s.y_m, (j + 1) * dt));
+  if (end_clearance) {
+    *end_clearance = clearanceAt(s.x_m, s.y_m, movers_.empty() ? 0.0 : rollout_s_);
+  }
   return best;
 }
 
@@ -267,7 +298,32 @@ SafetyResult SafetyChecker::recover(const UavState& state, const VelocityCommand
     for (double scale : config_.speed_scales) consider({scale * requested.v_mps, w});
     if (config_.reverse_mps > 0) consider({-config_.reverse_mps, w});
   }
+  if (best_end < 0.0 && !movers_.empty()) return evade(state, requested, r);
   settle(best_end >= 0.0, state, &r);
+  return r;
+}
+
+SafetyResult SafetyChecker::evade(const UavState& state, const VelocityCommand& requested,
+                                  SafetyResult r) const {
+  double best = -1.0, best_cost = std::numeric_limits<double>::infinity();
+  auto consider = [&](const VelocityCommand& c) {
+    ++r.candidates_checked;
+    const double clearance = rolloutClearanceNear(state, c);
+    const double cost = changeCost(c, requested);
+    if (clearance > best + 1e-6 || (clearance > best - 1e-6 && cost < best_cost)) {
+      best = clearance;
+      best_cost = cost;
+      r.applied = c;
+      r.min_clearance_m = clearance;
+    }
+  };
+  for (double dw : config_.yaw_offsets_radps) {
+    const double w = std::clamp(requested.w_radps + dw, -uav_.w_max_radps, uav_.w_max_radps);
+    for (double scale : config_.speed_scales) consider({scale * requested.v_mps, w});
+    consider({uav_.v_max_mps, w});
+    if (config_.reverse_mps > 0) consider({-config_.reverse_mps, w});
+  }
+  settle(true, state, &r);
   return r;
 }
 
@@ -315,6 +371,7 @@ SafetyResult SafetyChecker::check(const UavState& state, double altitude_m,
       }
     }
   }
+  if (!std::isfinite(best_cost) && !movers_.empty()) return evade(state, requested, r);
   settle(std::isfinite(best_cost), state, &r);
   return r;
 }

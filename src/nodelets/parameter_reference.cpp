@@ -10,6 +10,7 @@
 #include "uav_fusion_nav/core/dwa_planner.h"
 #include "uav_fusion_nav/core/lidar_downsampler.h"
 #include "uav_fusion_nav/core/safety_checker.h"
+#include "uav_fusion_nav/core/scan_motion.h"
 #include "uav_fusion_nav/core/sensor_schedule.h"
 #include "uav_fusion_nav/core/torch_model.h"
 #include "uav_fusion_nav/ros/health.h"
@@ -122,9 +123,12 @@ std::string parameterReference() {
          "`SafetyConfig` (kSafetyFields, core/safety_checker.h) and `SafetyFilterNodeParams` "
          "(kSafetyFilterNodeFields). With `~sim/` set (navigation.launch loads config/sim.yaml "
          "there), `min_clearance_m` defaults to the simulator's collision distance "
-         "(`episode.d_coll_m`) and `scan_margin_m` to twice its LiDAR noise.");
+         "(`episode.d_coll_m`) and `scan_margin_m` to twice its LiDAR noise. Under `~motion/`: "
+         "`ScanMotionConfig` (kScanMotionFields, core/scan_motion.h), the velocities of what "
+         "moves in the scan (`~motion/enabled`, default true).");
   rows(out, kSafetyFields, "");
   rows(out, kSafetyFilterNodeFields, "");
+  rows(out, kScanMotionFields, "motion/");
 
   header(out, "every nodelet: ~diagnostics/",
          "`HealthConfig` (kHealthFields, ros/health.h): the thresholds of the nodelet's status "

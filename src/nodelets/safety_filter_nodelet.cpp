@@ -23,6 +23,7 @@
 #include "uav_fusion_nav/EpisodeStatus.h"
 #include "uav_fusion_nav/SafetyStatus.h"
 #include "uav_fusion_nav/core/safety_checker.h"
+#include "uav_fusion_nav/core/scan_motion.h"
 #include "uav_fusion_nav/core/simulator.h"
 #include "uav_fusion_nav/ros/conversions.h"
 #include "uav_fusion_nav/ros/health.h"
@@ -49,10 +50,15 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       ros_params::get(pnh, "planar", c.planar);
       ros_params::getFields(pnh, kSafetyFields, c);
       ros_params::getFields(pnh, kSafetyFilterNodeFields, params_);
+      ScanMotionConfig motion;
+      ros_params::get(pnh, "motion/enabled", motion.enabled);
+      ros_params::getFields(pnh, kScanMotionFields, motion, "motion");
+      ros_params::validate(pnh, "", motion, "safety.");
       ros_params::get(pnh, "odom_frame", odom_frame_);
       ros_params::validate(pnh, "", c, "safety.");
       ros_params::validate(pnh, "", params_);
       checker_ = std::make_unique<SafetyChecker>(c, uav);
+      motion_ = std::make_unique<ScanMotion>(motion);
     } catch (const ConfigError& e) {
       NODELET_FATAL("safety_filter refuses to start: invalid parameter '%s': %s",
                     ros_params::paramName(pnh, "sim", e.field()).c_str(), e.reason().c_str());
@@ -88,9 +94,10 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     health_->start();
     NODELET_INFO(
         "safety_filter: %s, OctoMap %.2f m, horizon %.1f s, keeps %.2f m from mapped "
-        "obstacles (%.3f m more from the latest scan's points)",
+        "obstacles (%.3f m more from the latest scan's points); moving obstacles %s",
         c.enabled ? "enabled" : "pass-through", c.resolution_m, c.horizon_s,
-        checker_->requiredClearance(), c.scan_margin_m);
+        checker_->requiredClearance(), c.scan_margin_m,
+        motion_->config().enabled ? "tracked (safety_filter/motion)" : "not tracked");
   }
 
   void onEpisode(const EpisodeStatusConstPtr& msg) {
@@ -102,8 +109,11 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     if (pending_cloud_ && pending_cloud_->header.stamp < episode_start_) pending_cloud_.reset();
     // The episode's first cloud may have been read (or mapped) before this status: it goes into
     // the new map after the next check.
+    motion_->reset();  // nothing moved from the last episode's world into this one
     if (!xyz_stamp_.isZero() && xyz_stamp_ >= episode_start_) {
       unmapped_ = true;
+      motion_->update(xyz_.data(), xyz_.size() / 3, xyz_origin_[2], checker_->config().band_m,
+                      xyz_stamp_.toSec());  // the episode's first scan: no velocity yet
     } else {
       unmapped_ = false;
       cloud_stamp_ = xyz_stamp_ = ros::Time();
@@ -133,6 +143,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     if (!time_.jumpedBack(stamp, &back_s)) return;
     NODELET_WARN("safety_filter: time went back by %.2f s; map and inputs reset", back_s);
     checker_->reset();
+    motion_->reset();
     tf_buffer_.clear();  // static transforms stay
     odom_.reset();
     pending_cloud_.reset();
@@ -160,6 +171,9 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     conversions::cloudXyz(*msg, t.transform, &xyz_);
     const auto& o = t.transform.translation;
     xyz_origin_ = {o.x, o.y, o.z};
+    // What moved since the last cloud: its points are rolled forward in the check, not mapped.
+    motion_->update(xyz_.data(), xyz_.size() / 3, o.z, checker_->config().band_m,
+                    msg->header.stamp.toSec());
     cloud_stamp_ = xyz_stamp_ = msg->header.stamp;
     unmapped_ = true;
   }
@@ -169,7 +183,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
     if (!unmapped_) return;
     unmapped_ = false;
     checker_->insertCloud(xyz_.data(), xyz_.size() / 3, xyz_origin_[0], xyz_origin_[1],
-                          xyz_origin_[2]);
+                          xyz_origin_[2], motion_->velocities().data());
   }
 
   /// odom <- cloud frame at the cloud's stamp: from tf, or else from the odometry of the same stamp
@@ -233,7 +247,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
       // holds the clouds before it (and this one, when it came in a command earlier).
       ScanPoints scan;
       if (!xyz_stamp_.isZero() && xyz_stamp_ == cloud_stamp_) {
-        scan = {xyz_.data(), xyz_.size() / 3, xyz_origin_[2]};
+        scan = {xyz_.data(), xyz_.size() / 3, xyz_origin_[2], motion_->velocities().data()};
       }
       r = checker_->check(s, p.position.z, {msg->linear.x, msg->angular.z}, scan);
       if (r.action == SafetyAction::kModified || r.action == SafetyAction::kStopped) {
@@ -276,6 +290,7 @@ class SafetyFilterNodelet : public nodelet::Nodelet {
   InputGuard guard_;  // before the subscribers, which call into it
   TimeJumpDetector time_;
   std::unique_ptr<SafetyChecker> checker_;
+  std::unique_ptr<ScanMotion> motion_;  // velocities of the latest cloud's points (xyz_)
   SafetyFilterNodeParams params_;
   std::string odom_frame_ = "odom";
   nav_msgs::OdometryConstPtr odom_;

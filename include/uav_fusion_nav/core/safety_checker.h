@@ -11,7 +11,10 @@
 // scan has a point in is represented by those points (less scan_margin_m, for the LiDAR's range
 // noise), not by its footprint (which errs low by up to a voxel diagonal), and so are its points
 // within reach whose voxel is not occupied (yet); remembered voxels it has no point in keep their
-// footprint.
+// footprint. Points of the scan that move (ScanPoints::vxy, from ScanMotion) are rolled forward
+// with the rollout's time instead, and stay out of the map; where no candidate keeps the clearance
+// from them (a walker closing in on a UAV that stopping would not save), the candidate whose
+// manoeuvre keeps the most clearance is flown: evading, not stopping.
 #pragma once
 
 #include <cstddef>
@@ -82,6 +85,9 @@ struct ScanPoints {
   const float* xyz = nullptr;
   size_t num_points = 0;
   double origin_z_m = 0.0;
+  /// Optional: vx, vy per point (m/s, the same frame; ScanMotion::velocities()). A point with a
+  /// velocity is where it will be at each instant of the rollout, and the map never holds it.
+  const float* vxy = nullptr;
 };
 
 enum class SafetyAction : uint8_t {
@@ -107,7 +113,10 @@ class SafetyChecker {
 
   /// Inserts points (world/odom frame, xyz triples) seen from `origin` by ray casting: voxels
   /// along each beam are marked free, the end point occupied.
-  void insertCloud(const float* xyz, size_t num_points, double ox, double oy, double oz);
+  /// `vxy`, if given: vx, vy per point (ScanPoints::vxy); moving points are not inserted (their
+  /// beams still clear the voxels they pass).
+  void insertCloud(const float* xyz, size_t num_points, double ox, double oy, double oz,
+                   const float* vxy = nullptr);
   /// Forgets the map (a new episode is a new world) at once: checks and insertions read an
   /// empty map from here on. The old map is emptied by releaseRetired() (call it off the
   /// critical path, e.g. after the command has gone out) or else by the next reset().
@@ -142,6 +151,9 @@ class SafetyChecker {
     double x, y;
     uint16_t kz;  // the point's voxel layer (3D)
   };
+  struct Mover {
+    double x, y, vx, vy;
+  };
   struct Column {
     uint32_t slot;         // its index in the window (col_of_)
     uint32_t cell;         // its index in near_
@@ -155,7 +167,8 @@ class SafetyChecker {
   /// OctoMap box query per check; the rollouts then only read near_): the scan's points, grouped
   /// by voxel column, and the footprints of the occupied voxels the scan has no point in.
   void gatherNear(double x, double y, double altitude_m, const ScanPoints& scan) const;
-  double clearanceAt(double x, double y) const;
+  /// Clearance at (x, y), `t_s` seconds into the rollout (moving points rolled forward to then).
+  double clearanceAt(double x, double y, double t_s = 0.0) const;
   /// `end_clearance`, if given: the clearance where the manoeuvre comes to rest.
   double rolloutClearanceNear(const UavState& state, const VelocityCommand& cmd,
                               double* end_clearance = nullptr) const;
@@ -163,6 +176,9 @@ class SafetyChecker {
   /// and backing off at reverse_mps) that comes no closer than `need` and ends farthest away.
   SafetyResult recover(const UavState& state, const VelocityCommand& requested, double need,
                        SafetyResult r) const;
+  /// Moving points near and no candidate keeps `need`: the candidate (nearest-change set,
+  /// full speed at each yaw offset, backing off) whose rollout keeps the most clearance.
+  SafetyResult evade(const UavState& state, const VelocityCommand& requested, SafetyResult r) const;
   /// The change from `requested` to `c`, each component relative to its limit.
   double changeCost(const VelocityCommand& c, const VelocityCommand& requested) const;
   /// MODIFIED, or STOPPED when the applied command is zero; if no candidate was `found`, zero.
@@ -174,13 +190,15 @@ class SafetyChecker {
   std::unique_ptr<octomap::OcTree> tree_;
   std::unique_ptr<octomap::OcTree> spare_;  // empty, or the map before the last reset()
   bool spare_dirty_ = false;                // spare_ holds that map (releaseRetired() empties it)
-  double reach_m_ = 0.0;  // farthest a rollout gets from its start, plus the clearance
-  int window_ = 0;        // voxel columns across the square of side 2 reach_m_ (bound)
+  double reach_m_ = 0.0;    // farthest a rollout gets from its start, plus the clearance
+  double rollout_s_ = 0.0;  // longest rollout: the horizon and a full stop
+  int window_ = 0;          // voxel columns across the square of side 2 reach_m_ (bound)
   // Scratch of check(), reserved once (the point buffers grow to the largest scan once).
   mutable std::vector<Cell> near_;
   mutable std::vector<Point> pts_, scan_;
   mutable std::vector<uint32_t> scan_col_;  // scan_[i]'s column in the window
   mutable std::vector<Column> cols_;
+  mutable std::vector<Mover> movers_;     // the scan's moving points within reach of a rollout
   mutable std::vector<uint32_t> col_of_;  // window column -> cols_ index + 1 (0: no point)
 };
 
