@@ -42,11 +42,13 @@ set(SYSTEM_INCLUDES ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_
 add_library(ufn_fuzz_core STATIC
   ${ROOT}/src/core/config_error.cpp
   ${ROOT}/src/core/depth_preprocessor.cpp
+  ${ROOT}/src/core/disturbances.cpp
   ${ROOT}/src/core/geometry.cpp
   ${ROOT}/src/core/goal_guide.cpp
   ${ROOT}/src/core/grid_path.cpp
   ${ROOT}/src/core/lidar_downsampler.cpp
   ${ROOT}/src/core/observation.cpp
+  ${ROOT}/src/core/obstacle_motion.cpp
   ${ROOT}/src/core/ray_caster.cpp
   ${ROOT}/src/core/reward.cpp
   ${ROOT}/src/core/scenario.cpp
