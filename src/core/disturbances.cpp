@@ -29,7 +29,6 @@ double GaussMarkov::stationaryStd() const {
 WindProcess::WindProcess(const WindConfig& config, double mass_kg, double dt_s)
     : config_(config),
       mass_kg_(mass_kg),
-      dt_s_(dt_s),
       decay_(std::exp(-dt_s / config.rejection_time_s)),
       // gusts of standard deviation gust_std: intensity gust_std sqrt(2 / tau)
       gust_x_(config.gust_std_mps * std::sqrt(2.0 / config.gust_time_s), config.gust_time_s, dt_s),

@@ -85,7 +85,7 @@ class WindProcess {
 
  private:
   WindConfig config_;
-  double mass_kg_, dt_s_, decay_;
+  double mass_kg_, decay_;
   double mean_x_ = 0.0, mean_y_ = 0.0, drift_x_ = 0.0, drift_y_ = 0.0;
   GaussMarkov gust_x_, gust_y_;
 };
